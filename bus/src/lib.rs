@@ -1,0 +1,32 @@
+//! quadloop's shared vocabulary, at the bottom of the workspace.
+//!
+//! - [`axis`]: the six controlled coordinates q = [x y z φ θ ψ]ᵀ of eq. (2);
+//! - [`params`]: Table 1's vehicle and the rotor constants the paper leaves open;
+//! - [`kinematics`]: the Euler-rate map W(η) that plant and controller share;
+//! - [`topics`]: the fixed-size samples the processes exchange, one file per topic;
+//! - [`scenario`]: the TOML schema of an experiment, with its validation.
+//!
+//! Every other crate depends on this one and on nothing beside it (DESIGN.md).
+
+pub mod axis;
+pub mod kinematics;
+pub mod params;
+pub mod scenario;
+pub mod topics;
+
+pub use axis::{Axis, AXES, NUM_AXES};
+pub use params::{RotorParams, VehicleParams, NUM_ROTORS};
+pub use topics::{CommandSample, ReferenceSample, SensorSample, TruthSample};
+
+/// [s] The tick: every process advances by one 1 ms step (DESIGN.md, "Time").
+pub const DT: f64 = 1e-3;
+
+/// [m/s²] Standard gravity, Table 1.
+pub const GRAVITY: f64 = 9.81;
+
+/// [s] Simulated time of tick k, t_k = k · dt: the one formula every crate uses, so that
+/// the in-process loop and the processes agree bit for bit (invariant I1).
+#[inline]
+pub fn tick_time(k: u64) -> f64 {
+    k as f64 * DT
+}

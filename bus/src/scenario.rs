@@ -1,0 +1,836 @@
+//! The scenario: one TOML file describes a whole experiment (docs/scenarios.md).
+//!
+//! Parsing rejects unknown keys and wrong types, [`Scenario::validate`] rejects values out
+//! of range; both answer with one line that names the file, the field and the value.
+
+use crate::params::{RotorParams, VehicleParams};
+use serde::{Deserialize, Serialize};
+use std::fmt;
+
+/// A whole experiment. Every key but `name`, `duration` and `reference` has a default.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Scenario {
+    /// Short name, used for run directories (`runs/<name>-<stamp>`).
+    pub name: String,
+    /// One line for `quadloop scenarios`.
+    #[serde(default)]
+    pub description: String,
+    /// [s] simulated time; the run has duration / 1 ms ticks.
+    pub duration: f64,
+    /// How u and τ reach the rigid body.
+    #[serde(default)]
+    pub fidelity: Fidelity,
+    /// Gain mode when the command line does not say.
+    #[serde(default)]
+    pub gains: GainsMode,
+    /// [-] seed for everything random in a run (noise, random faults).
+    #[serde(default)]
+    pub seed: u64,
+    #[serde(default)]
+    pub vehicle: VehicleParams,
+    #[serde(default)]
+    pub rotors: RotorParams,
+    #[serde(default)]
+    pub plant: PlantSettings,
+    /// Where the vehicle starts; by default on the ground under the reference's first point.
+    #[serde(default)]
+    pub start: StartSpec,
+    pub reference: ReferenceSpec,
+    #[serde(default)]
+    pub controller: ControllerSpec,
+    #[serde(default)]
+    pub disturbances: Vec<Disturbance>,
+    #[serde(default)]
+    pub objective: Objective,
+}
+
+/// How the controller's u and τ reach the rigid body.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Fidelity {
+    /// u and τ applied as computed, as in the paper.
+    #[default]
+    Ideal,
+    /// Through the mixer, rotor-speed limits and motor lag (eq. 1).
+    Rotors,
+}
+
+impl Fidelity {
+    pub const fn name(self) -> &'static str {
+        match self {
+            Fidelity::Ideal => "ideal",
+            Fidelity::Rotors => "rotors",
+        }
+    }
+}
+
+/// Where the gain-map parameters come from (DESIGN.md, shared flags).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum GainsMode {
+    /// Constant parameters `controller.<axis>.fixed`, no network.
+    Fixed,
+    /// The B-spline networks with their initial weights, no online learning.
+    Frozen,
+    /// The B-spline networks with online learning, eq. (28).
+    #[default]
+    Adaptive,
+}
+
+impl GainsMode {
+    pub const fn name(self) -> &'static str {
+        match self {
+            GainsMode::Fixed => "fixed",
+            GainsMode::Frozen => "frozen",
+            GainsMode::Adaptive => "adaptive",
+        }
+    }
+}
+
+/// Integration settings of the plant.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct PlantSettings {
+    /// [-] RK4 steps per 1 ms tick, command held over the tick (1..=64).
+    pub substeps: u32,
+    /// Ground contact at z = 0 (the vehicle rests on it before take-off and after landing).
+    pub ground: bool,
+}
+
+impl Default for PlantSettings {
+    fn default() -> Self {
+        Self { substeps: 1, ground: true }
+    }
+}
+
+/// Initial pose; velocities start at zero. Unset fields follow the reference at t = 0,
+/// except z, which defaults to the ground (0 m).
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct StartSpec {
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub x: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub y: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub z: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub psi: Option<f64>,
+}
+
+/// The planned trajectory, composed of pieces of the `reference` crate.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ReferenceSpec {
+    /// (x*, y*) on the plane.
+    pub xy: PlaneReference,
+    /// z*.
+    pub z: ScalarReference,
+    /// ψ*; default: regulation about 0 rad.
+    #[serde(default = "ScalarReference::zero")]
+    pub psi: ScalarReference,
+}
+
+/// A reference for one coordinate (z* or ψ*).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "kebab-case", deny_unknown_fields)]
+pub enum ScalarReference {
+    /// Regulation about a constant value.
+    Constant { value: f64 },
+    /// A chain of smooth Bézier transitions, eq. (30): holds `start`, then for each move
+    /// goes to `to` between `t1` and `t2`. Eq. (29) is two moves, eq. (52) one.
+    Profile { start: f64, moves: Vec<Move> },
+    /// A step from `from` to `to` at time `at` (Exp. 3, Algorithm 1).
+    Step { from: f64, to: f64, at: f64 },
+}
+
+impl ScalarReference {
+    fn zero() -> Self {
+        ScalarReference::Constant { value: 0.0 }
+    }
+}
+
+/// One transition of a [`ScalarReference::Profile`].
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Move {
+    /// [m or rad] value reached at `t2`.
+    pub to: f64,
+    /// [s] start of the transition.
+    pub t1: f64,
+    /// [s] end of the transition (> t1).
+    pub t2: f64,
+}
+
+/// A reference on the plane (x*, y*).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "kebab-case", deny_unknown_fields)]
+pub enum PlaneReference {
+    /// A fixed point.
+    Hold { x: f64, y: f64 },
+    /// Cubic Bézier segments, eq. (31) and Table 2; the end point is held after the last.
+    BezierPath { segments: Vec<BezierSegment> },
+    /// A polar curve about `center`: r(t) = radius + ripple cos(ripple_rate t), angle
+    /// T = rate t. Eq. (47): radius 5, ripple 1, ripple_rate 0.3, rate 0.1; eqs. (50)–(51):
+    /// radius 5, ripple 0.2, ripple_rate 1, rate 1/6.
+    Polar {
+        #[serde(default)]
+        center: [f64; 2],
+        radius: f64,
+        #[serde(default)]
+        ripple: f64,
+        #[serde(default)]
+        ripple_rate: f64,
+        rate: f64,
+    },
+}
+
+/// One segment of a [`PlaneReference::BezierPath`]: 𝒯 = (t − t1)/(t2 − t1) clamped to [0, 1].
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct BezierSegment {
+    /// [s] start of the segment.
+    pub t1: f64,
+    /// [s] end of the segment (> t1).
+    pub t2: f64,
+    /// [m] (X₁, Y₁) … (X₄, Y₄): end point, two control points, end point.
+    pub points: [[f64; 2]; 4],
+}
+
+/// The controller: one compensator per axis (eqs. 13–14) with its gain map.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct ControllerSpec {
+    /// [-] order r of the Taylor model of the disturbance, eq. (10); 1 in the paper (1..=4).
+    pub taylor_order: u32,
+    /// [rad] bound on |φ*| and |θ*| from eq. (8).
+    pub tilt_limit: f64,
+    /// [m] below this measured height the vehicle counts as on the ground (anti-windup).
+    pub ground_height: f64,
+    pub x: AxisGains,
+    pub y: AxisGains,
+    pub z: AxisGains,
+    pub phi: AxisGains,
+    pub theta: AxisGains,
+    pub psi: AxisGains,
+}
+
+impl Default for ControllerSpec {
+    /// Position γ = 2, height γ = 3, attitude γ = 24: the attitude loop 12 times faster than
+    /// the position loop, well past the ≈ 3× limit of PAPER-NOTES.
+    fn default() -> Self {
+        Self {
+            taylor_order: 1,
+            tilt_limit: 0.6,
+            ground_height: 0.02,
+            x: AxisGains::binomial(2.0, 1.0),
+            y: AxisGains::binomial(2.0, 1.0),
+            z: AxisGains::binomial(3.0, 1.0),
+            phi: AxisGains::binomial(24.0, 0.2),
+            theta: AxisGains::binomial(24.0, 0.2),
+            psi: AxisGains::binomial(24.0, 0.2),
+        }
+    }
+}
+
+impl ControllerSpec {
+    /// The axis gains in the order of eq. (2).
+    pub fn axes(&self) -> [&AxisGains; 6] {
+        [&self.x, &self.y, &self.z, &self.phi, &self.theta, &self.psi]
+    }
+
+    /// Mutable axis gains in the order of eq. (2).
+    pub fn axes_mut(&mut self) -> [&mut AxisGains; 6] {
+        [
+            &mut self.x,
+            &mut self.y,
+            &mut self.z,
+            &mut self.phi,
+            &mut self.theta,
+            &mut self.psi,
+        ]
+    }
+}
+
+/// The closed-loop polynomial an axis's gains come from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Polynomial {
+    /// (s + γ)^(r+4), eqs. (16)–(17); (34) for r = 1. Parameters: [γ].
+    #[default]
+    Binomial,
+    /// (s² + 2ζ_c ω_c s + ω_c²)² (s + P_c), eq. (45) (PAPER-NOTES 7); r = 1 only.
+    /// Parameters: [ζ_c, ω_c, P_c].
+    Pair,
+}
+
+impl Polynomial {
+    /// Number of parameters of the map.
+    pub const fn num_params(self) -> usize {
+        match self {
+            Polynomial::Binomial => 1,
+            Polynomial::Pair => 3,
+        }
+    }
+
+    /// Parameter names, for headers and reports.
+    pub const fn param_names(self) -> &'static [&'static str] {
+        match self {
+            Polynomial::Binomial => &["gamma"],
+            Polynomial::Pair => &["zeta", "omega", "pole"],
+        }
+    }
+}
+
+/// Gains of one axis.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct AxisGains {
+    #[serde(default)]
+    pub polynomial: Polynomial,
+    /// Parameters for `gains = "fixed"`, as many as the polynomial has.
+    pub fixed: Vec<f64>,
+    /// One B-spline network per parameter, for `frozen` and `adaptive`.
+    pub networks: Vec<NetworkSpec>,
+}
+
+impl AxisGains {
+    /// Binomial map with γ fixed, and a network whose initial output is γ everywhere.
+    pub fn binomial(gamma: f64, error_scale: f64) -> Self {
+        Self {
+            polynomial: Polynomial::Binomial,
+            fixed: vec![gamma],
+            networks: vec![NetworkSpec {
+                weights: [gamma / 2.0; 4],
+                error_scale,
+                input_range: [error_scale, error_scale],
+                bounds: [gamma * 0.5, gamma * 2.0],
+                ..NetworkSpec::default()
+            }],
+        }
+    }
+}
+
+/// One B-spline network (eqs. 27–28) computing one gain-map parameter; the design the
+/// paper leaves open is documented in the `controller` crate (module `bsann`).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct NetworkSpec {
+    /// [-] initial weights w₁..w₄: two for |e|, two for |ê| (Table 3 for Exp. 2).
+    pub weights: [f64; 4],
+    /// [-] learning rate ℓ of eq. (28); 0 freezes the network.
+    pub learning_rate: f64,
+    /// [m or rad, m/s or rad/s] the input magnitudes |e|, |ê| that reach the second basis
+    /// function's peak.
+    pub input_range: [f64; 2],
+    /// [m or rad] error magnitude at which the learning signal is 1.
+    pub error_scale: f64,
+    /// [-] pull of the learning signal back to the initial weights.
+    pub leak: f64,
+    /// [-] the parameter's range: the output is clamped (`identity`) or squashed (`logistic`)
+    /// into it.
+    pub bounds: [f64; 2],
+    pub map: OutputMap,
+}
+
+impl Default for NetworkSpec {
+    fn default() -> Self {
+        Self {
+            weights: [1.0; 4],
+            learning_rate: 5e-4,
+            input_range: [1.0, 1.0],
+            error_scale: 1.0,
+            leak: 0.1,
+            bounds: [1.0, 4.0],
+            map: OutputMap::Identity,
+        }
+    }
+}
+
+/// How a network output y becomes a parameter in `bounds` = [lo, hi].
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum OutputMap {
+    /// p = clamp(y, lo, hi): y is the parameter, as γ in Exps. 1, 2, 4, 5.
+    #[default]
+    Identity,
+    /// p = lo + (hi − lo) / (1 + e^(−y)): any weight gives a valid parameter (Exp. 3, PSO).
+    Logistic,
+}
+
+/// One disturbance with its active window [start, end).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "kebab-case", deny_unknown_fields)]
+pub enum Disturbance {
+    /// Eq. (32): world-frame forces ξ_j = A_j sin(ω_j t + φ_j), j = x, y, z (t absolute).
+    Vibration {
+        #[serde(default)]
+        start: f64,
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        end: Option<f64>,
+        /// [N]
+        amplitude: [f64; 3],
+        /// [rad/s]
+        omega: [f64; 3],
+        /// [rad]
+        #[serde(default)]
+        phase: [f64; 3],
+    },
+    /// Eqs. (35)–(40): extra lift near the ground, rotor height z_r = z + `rotor_height`.
+    GroundEffect {
+        #[serde(default)]
+        start: f64,
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        end: Option<f64>,
+        /// [-] ρ
+        rho: f64,
+        /// [m] propeller radius r
+        rotor_radius: f64,
+        /// [m] rotor height above the ground when the vehicle stands on it
+        rotor_height: f64,
+    },
+    /// Eq. (46) with Table 5: generalised torques ξ_η = d + Σ A sin(ω t + φ).
+    WindGust {
+        #[serde(default)]
+        start: f64,
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        end: Option<f64>,
+        phi: GustAxis,
+        theta: GustAxis,
+        psi: GustAxis,
+    },
+    /// Eqs. (48)–(49): m = m_n + M_Δ(t), two Gaussian bumps switching at `switch_time`.
+    MassVariation {
+        #[serde(default)]
+        start: f64,
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        end: Option<f64>,
+        /// [s] centre of the first bump
+        a: f64,
+        /// [kg] offset before the switch
+        b: f64,
+        /// [s] centre of the second bump
+        c: f64,
+        /// [kg] offset after the switch
+        d: f64,
+        /// [s] σ_Δ
+        sigma: f64,
+        /// [s] the switch, 20.4 s in eq. (49)
+        switch_time: f64,
+    },
+}
+
+impl Disturbance {
+    /// The active window [start, end).
+    pub fn window(&self) -> (f64, f64) {
+        let (start, end) = match self {
+            Disturbance::Vibration { start, end, .. }
+            | Disturbance::GroundEffect { start, end, .. }
+            | Disturbance::WindGust { start, end, .. }
+            | Disturbance::MassVariation { start, end, .. } => (*start, *end),
+        };
+        (start, end.unwrap_or(f64::INFINITY))
+    }
+
+    /// The `kind` key.
+    pub fn kind(&self) -> &'static str {
+        match self {
+            Disturbance::Vibration { .. } => "vibration",
+            Disturbance::GroundEffect { .. } => "ground-effect",
+            Disturbance::WindGust { .. } => "wind-gust",
+            Disturbance::MassVariation { .. } => "mass-variation",
+        }
+    }
+}
+
+/// One axis of eq. (46): d_w + Σ_σ A_σ sin(π ω̄_σ t + φ_σ).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct GustAxis {
+    /// [N m] static term d_w^s.
+    pub static_torque: f64,
+    /// [N m] A₁..A_n.
+    pub amplitude: Vec<f64>,
+    /// [-] ω_σ / π, as Table 5 prints them.
+    pub omega_over_pi: Vec<f64>,
+    /// [rad] φ₁..φ_n.
+    pub phase: Vec<f64>,
+}
+
+/// Weights of the objective f_o = ε (M_p + ITAE) + κ ISCI, eq. (41).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Objective {
+    pub epsilon: f64,
+    pub kappa: f64,
+}
+
+impl Default for Objective {
+    /// ε = 0.5, κ = 0.1 (Section 4.3).
+    fn default() -> Self {
+        Self { epsilon: 0.5, kappa: 0.1 }
+    }
+}
+
+/// A scenario that could not be loaded: one line naming origin, field and problem.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("{origin}: {field}: {message}")]
+pub struct ScenarioError {
+    /// The file (or built-in name) the scenario came from.
+    pub origin: String,
+    /// Dotted path of the offending key, or `line L, column C` for syntax errors.
+    pub field: String,
+    /// What is wrong, with the value.
+    pub message: String,
+}
+
+impl Scenario {
+    /// Parses and validates a scenario; `origin` names the file in errors.
+    pub fn parse(text: &str, origin: &str) -> Result<Scenario, ScenarioError> {
+        let deserializer = toml::Deserializer::new(text);
+        let scenario: Scenario = serde_path_to_error::deserialize(deserializer).map_err(|e| {
+            let path = e.path().to_string();
+            let inner = e.into_inner();
+            let message = inner.message().replace('\n', " ").trim().to_string();
+            let field = if path.is_empty() || path == "." {
+                match inner.span() {
+                    Some(span) => line_column(text, span.start),
+                    None => "(top level)".to_string(),
+                }
+            } else {
+                path
+            };
+            ScenarioError { origin: origin.to_string(), field, message }
+        })?;
+        scenario.validate().map_err(|(field, message)| ScenarioError {
+            origin: origin.to_string(),
+            field,
+            message,
+        })?;
+        Ok(scenario)
+    }
+
+    /// The scenario as TOML, every default filled in (the run directory's copy).
+    pub fn to_toml(&self) -> String {
+        toml::to_string(self).expect("a validated scenario serialises")
+    }
+
+    /// Number of 1 ms ticks.
+    pub fn ticks(&self) -> u64 {
+        (self.duration / crate::DT).round() as u64
+    }
+
+    /// Checks every value's range; the error is (dotted field path, message with value).
+    pub fn validate(&self) -> Result<(), (String, String)> {
+        let mut v = Validator::default();
+        v.range("duration", self.duration, 1e-3, 86_400.0);
+        v.nonempty("name", &self.name);
+        let veh = &self.vehicle;
+        v.range("vehicle.mass", veh.mass, 0.01, 100.0);
+        v.range("vehicle.arm", veh.arm, 0.01, 10.0);
+        for (i, j) in veh.inertia.iter().enumerate() {
+            v.range(&format!("vehicle.inertia[{i}]"), *j, 1e-6, 100.0);
+        }
+        let rot = &self.rotors;
+        v.range("rotors.k_thrust", rot.k_thrust, 1e-12, 1.0);
+        v.range("rotors.k_drag", rot.k_drag, 1e-14, 1.0);
+        v.range("rotors.omega_min", rot.omega_min, 0.0, 1e5);
+        v.range("rotors.omega_max", rot.omega_max, rot.omega_min + 1e-9, 1e5);
+        v.range("rotors.time_constant", rot.time_constant, 0.0, 10.0);
+        v.range_u32("plant.substeps", self.plant.substeps, 1, 64);
+        for (name, val) in [("x", self.start.x), ("y", self.start.y), ("psi", self.start.psi)] {
+            if let Some(val) = val {
+                v.range(&format!("start.{name}"), val, -1e4, 1e4);
+            }
+        }
+        if let Some(z) = self.start.z {
+            v.range("start.z", z, 0.0, 1e4);
+        }
+        v.scalar_reference("reference.z", &self.reference.z);
+        v.scalar_reference("reference.psi", &self.reference.psi);
+        v.plane_reference("reference.xy", &self.reference.xy);
+        v.controller(&self.controller);
+        for (i, d) in self.disturbances.iter().enumerate() {
+            v.disturbance(&format!("disturbances[{i}]"), d);
+        }
+        v.range("objective.epsilon", self.objective.epsilon, 0.0, 1e6);
+        v.range("objective.kappa", self.objective.kappa, 0.0, 1e6);
+        match v.error {
+            Some(e) => Err(e),
+            None => Ok(()),
+        }
+    }
+}
+
+fn line_column(text: &str, offset: usize) -> String {
+    let before = &text[..offset.min(text.len())];
+    let line = before.matches('\n').count() + 1;
+    let column = before.rsplit('\n').next().map_or(0, |l| l.chars().count()) + 1;
+    format!("line {line}, column {column}")
+}
+
+/// Collects the first range error.
+#[derive(Default)]
+struct Validator {
+    error: Option<(String, String)>,
+}
+
+impl Validator {
+    fn fail(&mut self, field: &str, message: String) {
+        if self.error.is_none() {
+            self.error = Some((field.to_string(), message));
+        }
+    }
+
+    fn range(&mut self, field: &str, value: f64, lo: f64, hi: f64) {
+        if !value.is_finite() || value < lo || value > hi {
+            self.fail(field, format!("{value} is out of range [{lo}, {hi}]"));
+        }
+    }
+
+    fn range_u32(&mut self, field: &str, value: u32, lo: u32, hi: u32) {
+        if value < lo || value > hi {
+            self.fail(field, format!("{value} is out of range [{lo}, {hi}]"));
+        }
+    }
+
+    fn finite(&mut self, field: &str, value: f64) {
+        self.range(field, value, -1e6, 1e6);
+    }
+
+    fn nonempty(&mut self, field: &str, value: &str) {
+        let ok = !value.is_empty()
+            && value
+                .chars()
+                .all(|c| c.is_ascii_alphanumeric() || c == '-' || c == '_' || c == '.');
+        if !ok {
+            self.fail(
+                field,
+                format!("{value:?} must be non-empty ASCII letters, digits, '-', '_' or '.'"),
+            );
+        }
+    }
+
+    fn window(&mut self, field: &str, t1: f64, t2: f64) {
+        self.range(&format!("{field}.t1"), t1, 0.0, 1e6);
+        if !(t2 > t1) || !t2.is_finite() {
+            self.fail(&format!("{field}.t2"), format!("{t2} must be after t1 = {t1}"));
+        }
+    }
+
+    fn scalar_reference(&mut self, field: &str, r: &ScalarReference) {
+        match r {
+            ScalarReference::Constant { value } => self.finite(&format!("{field}.value"), *value),
+            ScalarReference::Step { from, to, at } => {
+                self.finite(&format!("{field}.from"), *from);
+                self.finite(&format!("{field}.to"), *to);
+                self.range(&format!("{field}.at"), *at, 0.0, 1e6);
+            }
+            ScalarReference::Profile { start, moves } => {
+                self.finite(&format!("{field}.start"), *start);
+                let mut previous_end = 0.0;
+                for (i, m) in moves.iter().enumerate() {
+                    let f = format!("{field}.moves[{i}]");
+                    self.finite(&format!("{f}.to"), m.to);
+                    self.window(&f, m.t1, m.t2);
+                    if m.t1 < previous_end {
+                        self.fail(
+                            &format!("{f}.t1"),
+                            format!("{} starts before the previous move ends at {previous_end}", m.t1),
+                        );
+                    }
+                    previous_end = m.t2;
+                }
+            }
+        }
+    }
+
+    fn plane_reference(&mut self, field: &str, r: &PlaneReference) {
+        match r {
+            PlaneReference::Hold { x, y } => {
+                self.finite(&format!("{field}.x"), *x);
+                self.finite(&format!("{field}.y"), *y);
+            }
+            PlaneReference::BezierPath { segments } => {
+                if segments.is_empty() {
+                    self.fail(&format!("{field}.segments"), "[] must hold at least one segment".into());
+                }
+                let mut previous_end = 0.0;
+                for (i, s) in segments.iter().enumerate() {
+                    let f = format!("{field}.segments[{i}]");
+                    self.window(&f, s.t1, s.t2);
+                    if s.t1 < previous_end {
+                        self.fail(
+                            &format!("{f}.t1"),
+                            format!("{} starts before the previous segment ends at {previous_end}", s.t1),
+                        );
+                    }
+                    previous_end = s.t2;
+                    for (j, p) in s.points.iter().enumerate() {
+                        self.finite(&format!("{f}.points[{j}][0]"), p[0]);
+                        self.finite(&format!("{f}.points[{j}][1]"), p[1]);
+                    }
+                }
+            }
+            PlaneReference::Polar { center, radius, ripple, ripple_rate, rate } => {
+                self.finite(&format!("{field}.center[0]"), center[0]);
+                self.finite(&format!("{field}.center[1]"), center[1]);
+                self.range(&format!("{field}.radius"), *radius, 0.0, 1e4);
+                self.range(&format!("{field}.ripple"), *ripple, -1e4, 1e4);
+                self.range(&format!("{field}.ripple_rate"), *ripple_rate, -100.0, 100.0);
+                self.range(&format!("{field}.rate"), *rate, -100.0, 100.0);
+            }
+        }
+    }
+
+    fn controller(&mut self, c: &ControllerSpec) {
+        self.range_u32("controller.taylor_order", c.taylor_order, 1, 4);
+        self.range("controller.tilt_limit", c.tilt_limit, 0.01, 1.4);
+        self.range("controller.ground_height", c.ground_height, 0.0, 1.0);
+        for (axis, gains) in crate::AXES.iter().zip(c.axes()) {
+            let f = format!("controller.{}", axis.name());
+            let n = gains.polynomial.num_params();
+            if gains.polynomial == Polynomial::Pair && c.taylor_order != 1 {
+                self.fail(
+                    &format!("{f}.polynomial"),
+                    format!("\"pair\" (eq. 45) is degree 5 and needs taylor_order = 1, not {}", c.taylor_order),
+                );
+            }
+            if gains.fixed.len() != n {
+                self.fail(
+                    &format!("{f}.fixed"),
+                    format!("{:?} must hold {n} value(s) {:?}", gains.fixed, gains.polynomial.param_names()),
+                );
+            }
+            if gains.networks.len() != n {
+                self.fail(
+                    &format!("{f}.networks"),
+                    format!("{} network(s) given, {n} needed {:?}", gains.networks.len(), gains.polynomial.param_names()),
+                );
+            }
+            for (i, p) in gains.fixed.iter().enumerate() {
+                self.range(&format!("{f}.fixed[{i}]"), *p, 1e-3, 1e3);
+            }
+            for (i, net) in gains.networks.iter().enumerate() {
+                let nf = format!("{f}.networks[{i}]");
+                for (j, w) in net.weights.iter().enumerate() {
+                    self.finite(&format!("{nf}.weights[{j}]"), *w);
+                }
+                self.range(&format!("{nf}.learning_rate"), net.learning_rate, 0.0, 1.0);
+                self.range(&format!("{nf}.input_range[0]"), net.input_range[0], 1e-9, 1e6);
+                self.range(&format!("{nf}.input_range[1]"), net.input_range[1], 1e-9, 1e6);
+                self.range(&format!("{nf}.error_scale"), net.error_scale, 1e-9, 1e6);
+                self.range(&format!("{nf}.leak"), net.leak, 0.0, 1e3);
+                self.range(&format!("{nf}.bounds[0]"), net.bounds[0], 1e-3, 1e3);
+                if !(net.bounds[1] > net.bounds[0]) || net.bounds[1] > 1e3 {
+                    self.fail(
+                        &format!("{nf}.bounds[1]"),
+                        format!("{} must be above bounds[0] = {} and at most 1000", net.bounds[1], net.bounds[0]),
+                    );
+                }
+            }
+        }
+        // The cascade of eq. (8): the attitude loop must be clearly faster than the
+        // position loop (PAPER-NOTES: limit near γ_attitude ≈ 3 γ_position).
+        let fastest_position = [&c.x, &c.y]
+            .iter()
+            .filter(|g| g.polynomial == Polynomial::Binomial)
+            .flat_map(|g| g.fixed.first().copied().into_iter().chain(g.networks.first().map(|n| n.bounds[1])))
+            .fold(0.0_f64, f64::max);
+        let slowest_attitude = [&c.phi, &c.theta]
+            .iter()
+            .filter(|g| g.polynomial == Polynomial::Binomial)
+            .flat_map(|g| g.fixed.first().copied().into_iter().chain(g.networks.first().map(|n| n.bounds[0])))
+            .fold(f64::INFINITY, f64::min);
+        if slowest_attitude < CASCADE_RATIO * fastest_position {
+            self.fail(
+                "controller.phi",
+                format!(
+                    "slowest attitude γ {slowest_attitude} is below {CASCADE_RATIO} × the fastest position γ {fastest_position}: the cascade of eq. (8) would not be stable"
+                ),
+            );
+        }
+    }
+
+    fn disturbance(&mut self, field: &str, d: &Disturbance) {
+        let (start, end) = d.window();
+        self.range(&format!("{field}.start"), start, 0.0, 1e6);
+        if end <= start {
+            self.fail(&format!("{field}.end"), format!("{end} must be after start = {start}"));
+        }
+        match d {
+            Disturbance::Vibration { amplitude, omega, phase, .. } => {
+                for i in 0..3 {
+                    self.range(&format!("{field}.amplitude[{i}]"), amplitude[i], -1e3, 1e3);
+                    self.range(&format!("{field}.omega[{i}]"), omega[i], 0.0, 1e4);
+                    self.finite(&format!("{field}.phase[{i}]"), phase[i]);
+                }
+            }
+            Disturbance::GroundEffect { rho, rotor_radius, rotor_height, .. } => {
+                self.range(&format!("{field}.rho"), *rho, 0.0, 100.0);
+                self.range(&format!("{field}.rotor_radius"), *rotor_radius, 1e-3, 10.0);
+                self.range(&format!("{field}.rotor_height"), *rotor_height, 1e-3, 10.0);
+                let at_rest = rho * (rotor_radius / (4.0 * rotor_height)).powi(2);
+                if at_rest >= 0.9 {
+                    self.fail(
+                        &format!("{field}.rho"),
+                        format!("{rho}: ρ (r / 4 z_r)² = {at_rest:.3} on the ground, eq. (35) needs it below 0.9"),
+                    );
+                }
+            }
+            Disturbance::WindGust { phi, theta, psi, .. } => {
+                for (name, g) in [("phi", phi), ("theta", theta), ("psi", psi)] {
+                    let f = format!("{field}.{name}");
+                    self.range(&format!("{f}.static_torque"), g.static_torque, -1e3, 1e3);
+                    let n = g.amplitude.len();
+                    if g.omega_over_pi.len() != n || g.phase.len() != n {
+                        self.fail(
+                            &format!("{f}.omega_over_pi"),
+                            format!(
+                                "{} frequencies and {} phases for {n} amplitudes: the three lists must be as long",
+                                g.omega_over_pi.len(),
+                                g.phase.len()
+                            ),
+                        );
+                    }
+                    if n > MAX_GUST_TERMS {
+                        self.fail(&format!("{f}.amplitude"), format!("{n} terms, at most {MAX_GUST_TERMS}"));
+                    }
+                    for (i, a) in g.amplitude.iter().enumerate() {
+                        self.range(&format!("{f}.amplitude[{i}]"), *a, -1e3, 1e3);
+                    }
+                    for (i, w) in g.omega_over_pi.iter().enumerate() {
+                        self.range(&format!("{f}.omega_over_pi[{i}]"), *w, 0.0, 1e3);
+                    }
+                    for (i, p) in g.phase.iter().enumerate() {
+                        self.finite(&format!("{f}.phase[{i}]"), *p);
+                    }
+                }
+            }
+            Disturbance::MassVariation { a, b, c, d, sigma, switch_time, .. } => {
+                self.finite(&format!("{field}.a"), *a);
+                self.range(&format!("{field}.b"), *b, -10.0, 100.0);
+                self.finite(&format!("{field}.c"), *c);
+                self.range(&format!("{field}.d"), *d, -10.0, 100.0);
+                self.range(&format!("{field}.sigma"), *sigma, 1e-3, 1e3);
+                self.finite(&format!("{field}.switch_time"), *switch_time);
+            }
+        }
+    }
+}
+
+/// The slowest attitude γ must be at least this many times the fastest position γ.
+pub const CASCADE_RATIO: f64 = 3.0;
+
+/// Most sinusoids one axis of a wind gust may have.
+pub const MAX_GUST_TERMS: usize = 16;
+
+impl fmt::Display for Polynomial {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(match self {
+            Polynomial::Binomial => "binomial",
+            Polynomial::Pair => "pair",
+        })
+    }
+}

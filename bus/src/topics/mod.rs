@@ -1,0 +1,33 @@
+//! The samples of the four topics (DESIGN.md, "Topics"), one file each.
+//!
+//! Every sample is `#[repr(C)]`, `Copy`, fixed size and made of numbers and fixed arrays
+//! only, so it can live in shared memory as it is. Every sample starts with `seq` (the tick
+//! k) and `stamp_ns` (CLOCK_MONOTONIC when published). Field docs read "[unit] meaning".
+
+mod command;
+mod reference;
+mod sensor;
+mod truth;
+
+pub use command::{CommandSample, COMMAND_FLAG_IDLE, COMMAND_FLAG_ROTOR_SATURATED, COMMAND_FLAG_TILT_LIMITED};
+pub use reference::ReferenceSample;
+pub use sensor::SensorSample;
+pub use truth::{TruthSample, TRUTH_FLAG_ON_GROUND};
+
+/// Number of gain-map parameters an axis can carry (γ of eq. 34, or ζ_c, ω_c, P_c of eq. 45).
+pub const MAX_GAIN_PARAMS: usize = 3;
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use core::mem::{align_of, size_of};
+
+    /// The layouts are an interface between processes: pin them.
+    #[test]
+    fn sample_layouts_are_pinned() {
+        assert_eq!((size_of::<SensorSample>(), align_of::<SensorSample>()), (64, 8));
+        assert_eq!((size_of::<ReferenceSample>(), align_of::<ReferenceSample>()), (48, 8));
+        assert_eq!((size_of::<CommandSample>(), align_of::<CommandSample>()), (456, 8));
+        assert_eq!((size_of::<TruthSample>(), align_of::<TruthSample>()), (272, 8));
+    }
+}
