@@ -1,1 +1,380 @@
-//! plant
+//! The plant: the paper's non-linear quadrotor with its disturbances, stepped one 1 ms tick
+//! at a time with the command held over the tick.
+//!
+//! - [`rigid_body`]: eqs. (4)–(6), corrected by PAPER-NOTES 2–3;
+//! - [`actuators`]: eq. (1) and the motor lag of the `rotors` fidelity;
+//! - [`disturbances`]: eqs. (32), (35)–(40), (46), (48)–(49);
+//! - [`Plant`]: state, RK4 integration, ground contact, sensor and truth samples.
+//!
+//! Fidelities: `ideal` applies the commanded u and τ_η as they are (the paper);
+//! `rotors` applies the commanded rotor speeds through motor lag and eq. (1), the body
+//! torques entering eq. (5) as τ_η = Wᵀ τ_b.
+//!
+//! Ground contact (PAPER-NOTES, "Ground"): the vehicle starts resting on the ground when
+//! its start height is 0. While it rests, its pose is held (the landing gear takes
+//! torques and friction holds it in place) until the net upward force is positive. When
+//! it comes down to z < 0 it lands: z = 0, level (φ = θ = 0), every velocity zero.
+//!
+//! References: Yañez-Badillo et al., Mathematics 2021, 9(19), 2367, Sections 2 and 4.
+
+pub mod actuators;
+pub mod disturbances;
+pub mod rigid_body;
+
+use bus::kinematics::euler_rate_matrix;
+use bus::scenario::{Fidelity, Scenario};
+use bus::topics::TRUTH_FLAG_ON_GROUND;
+use bus::{CommandSample, RotorParams, SensorSample, TruthSample, VehicleParams, DT, GRAVITY, NUM_ROTORS};
+use disturbances::Disturbances;
+use nalgebra::{SVector, Vector3};
+use rigid_body::BodyInput;
+
+/// Integration state: position, attitude, their rates, rotor speeds.
+pub type State = SVector<f64, 16>;
+
+const POS: usize = 0;
+const ETA: usize = 3;
+const VEL: usize = 6;
+const ETA_DOT: usize = 9;
+const ROTOR: usize = 12;
+
+/// The input held over one tick: what the last valid command asked for.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct HeldInput {
+    thrust: f64,
+    torque: Vector3<f64>,
+    rotor_speed: [f64; NUM_ROTORS],
+}
+
+/// Why a run cannot go on.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Divergence {
+    /// A state variable is NaN or infinite.
+    NotFinite,
+    /// Tilt beyond 80°: eq. (8) and eq. (26) lose their meaning, and J(η) nears its singularity.
+    Tilt,
+    /// More than 1 km from the origin.
+    Distance,
+}
+
+impl Divergence {
+    /// One sentence for the report.
+    pub fn sentence(self) -> &'static str {
+        match self {
+            Divergence::NotFinite => "the plant state became NaN or infinite",
+            Divergence::Tilt => "the vehicle tilted past 80 degrees",
+            Divergence::Distance => "the vehicle flew more than 1 km from the origin",
+        }
+    }
+}
+
+/// The simulated vehicle.
+#[derive(Debug, Clone)]
+pub struct Plant {
+    vehicle: VehicleParams,
+    rotors: RotorParams,
+    inertia: Vector3<f64>,
+    fidelity: Fidelity,
+    ground: bool,
+    substeps: u32,
+    disturbances: Disturbances,
+    state: State,
+    on_ground: bool,
+    k: u64,
+    held: HeldInput,
+    applied_command_seq: u64,
+    command_received_ns: u64,
+}
+
+impl Plant {
+    /// A plant at rest at `pose` = (x, y, z, φ, θ, ψ) at tick 0, motors stopped.
+    pub fn new(scenario: &Scenario, pose: [f64; 6]) -> Self {
+        let mut state = State::zeros();
+        for (i, p) in pose.iter().enumerate() {
+            state[i] = *p;
+        }
+        let ground = scenario.plant.ground;
+        Self {
+            vehicle: scenario.vehicle,
+            rotors: scenario.rotors,
+            inertia: Vector3::from(scenario.vehicle.inertia),
+            fidelity: scenario.fidelity,
+            ground,
+            substeps: scenario.plant.substeps,
+            disturbances: Disturbances::new(&scenario.disturbances),
+            state,
+            on_ground: ground && pose[2] <= 0.0,
+            k: 0,
+            held: HeldInput {
+                thrust: 0.0,
+                torque: Vector3::zeros(),
+                rotor_speed: [scenario.rotors.omega_min; NUM_ROTORS],
+            },
+            applied_command_seq: u64::MAX,
+            command_received_ns: 0,
+        }
+    }
+
+    /// The tick k of the current state.
+    pub fn tick(&self) -> u64 {
+        self.k
+    }
+
+    /// The full state.
+    pub fn state(&self) -> &State {
+        &self.state
+    }
+
+    /// True while the vehicle rests on the ground.
+    pub fn on_ground(&self) -> bool {
+        self.on_ground
+    }
+
+    /// Writes sensor sample k: positions and angles only. Leaves `stamp_ns` to the caller.
+    pub fn sense(&self, out: &mut SensorSample) {
+        out.seq = self.k;
+        for i in 0..6 {
+            out.measured[i] = self.state[i];
+        }
+    }
+
+    /// Writes truth sample k: full state and what was applied at t_k. Leaves the stamps to
+    /// the caller except the command's receive stamp, which the plant keeps.
+    pub fn truth(&self, out: &mut TruthSample) {
+        out.seq = self.k;
+        out.applied_command_seq = self.applied_command_seq;
+        out.command_received_ns = self.command_received_ns;
+        out.flags = if self.on_ground { TRUTH_FLAG_ON_GROUND } else { 0 };
+        for i in 0..6 {
+            out.position[i] = self.state[POS + i];
+            out.velocity[i] = self.state[VEL + i];
+        }
+        let t = bus::tick_time(self.k);
+        let (thrust, torque) = self.actuation(&self.state);
+        let applied = self.disturbances_at(t, &self.state, thrust);
+        out.mass = applied.mass;
+        out.force_disturbance = applied.force.into();
+        out.ground_effect = applied.ground_effect;
+        out.torque_disturbance = applied.torque.into();
+        out.applied_thrust = thrust;
+        out.applied_torque = torque.into();
+        for i in 0..NUM_ROTORS {
+            out.rotor_speed[i] = match self.fidelity {
+                Fidelity::Ideal => self.held.rotor_speed[i],
+                Fidelity::Rotors => self.state[ROTOR + i],
+            };
+        }
+    }
+
+    /// Integrates [t_k, t_k+1]. With `Some(command)` the command becomes the held input
+    /// (stamped as received at `received_ns`); with `None` the last one is held, as an ESC
+    /// holds its last set-point.
+    pub fn step(&mut self, command: Option<(&CommandSample, u64)>) {
+        if let Some((c, received_ns)) = command {
+            self.held = HeldInput {
+                thrust: c.thrust,
+                torque: Vector3::from(c.torque),
+                rotor_speed: c.rotor_speed,
+            };
+            self.applied_command_seq = c.seq;
+            self.command_received_ns = received_ns;
+        }
+        if self.fidelity == Fidelity::Rotors && self.rotors.time_constant == 0.0 {
+            for i in 0..NUM_ROTORS {
+                self.state[ROTOR + i] = actuators::clip_speed(self.held.rotor_speed[i], &self.rotors);
+            }
+        }
+        let t0 = bus::tick_time(self.k);
+        if self.on_ground && self.net_lift(t0) > 0.0 {
+            self.on_ground = false;
+        }
+        let h = DT / f64::from(self.substeps);
+        for j in 0..self.substeps {
+            let t = t0 + f64::from(j) * h;
+            self.state = self.rk4(t, h);
+        }
+        if self.ground && !self.on_ground && self.state[POS + 2] < 0.0 {
+            self.land();
+        }
+        self.k += 1;
+    }
+
+    /// First sign of divergence, if any.
+    pub fn divergence(&self) -> Option<Divergence> {
+        if !self.state.iter().all(|v| v.is_finite()) {
+            return Some(Divergence::NotFinite);
+        }
+        let tilt = (self.state[ETA].cos() * self.state[ETA + 1].cos()).clamp(-1.0, 1.0).acos();
+        if tilt > 80f64.to_radians() {
+            return Some(Divergence::Tilt);
+        }
+        let distance = (self.state[POS].powi(2) + self.state[POS + 1].powi(2) + self.state[POS + 2].powi(2)).sqrt();
+        if distance > 1000.0 {
+            return Some(Divergence::Distance);
+        }
+        None
+    }
+
+    fn land(&mut self) {
+        self.on_ground = true;
+        self.state[POS + 2] = 0.0;
+        self.state[ETA] = 0.0;
+        self.state[ETA + 1] = 0.0;
+        for i in 0..6 {
+            self.state[VEL + i] = 0.0;
+        }
+    }
+
+    /// Net upward force on the resting vehicle [N].
+    fn net_lift(&self, t: f64) -> f64 {
+        let (thrust, _) = self.actuation(&self.state);
+        let tilt = self.state[ETA].cos() * self.state[ETA + 1].cos();
+        let applied = self.disturbances_at(t, &self.state, thrust);
+        thrust * tilt + applied.force.z - applied.mass * GRAVITY
+    }
+
+    /// Thrust u and generalised torques τ_η acting at `state`.
+    #[inline]
+    fn actuation(&self, state: &State) -> (f64, Vector3<f64>) {
+        match self.fidelity {
+            Fidelity::Ideal => (self.held.thrust, self.held.torque),
+            Fidelity::Rotors => {
+                let speed = [state[ROTOR], state[ROTOR + 1], state[ROTOR + 2], state[ROTOR + 3]];
+                let (thrust, body_torque) = actuators::thrust_and_torques(&speed, &self.rotors, self.vehicle.arm);
+                let (sphi, cphi) = state[ETA].sin_cos();
+                let (stheta, ctheta) = state[ETA + 1].sin_cos();
+                let w = euler_rate_matrix(sphi, cphi, stheta, ctheta);
+                (thrust, w.transpose() * body_torque)
+            }
+        }
+    }
+
+    #[inline]
+    fn disturbances_at(&self, t: f64, state: &State, thrust: f64) -> disturbances::Applied {
+        let tilt = state[ETA].cos() * state[ETA + 1].cos();
+        let z = if self.ground { state[POS + 2].max(0.0) } else { state[POS + 2] };
+        self.disturbances.at(t, z, tilt, thrust, self.vehicle.mass)
+    }
+
+    /// dx/dt at (t, state) with the held input.
+    #[inline]
+    fn derivative(&self, t: f64, state: &State) -> State {
+        let mut d = State::zeros();
+        if self.fidelity == Fidelity::Rotors && self.rotors.time_constant > 0.0 {
+            let speed = [state[ROTOR], state[ROTOR + 1], state[ROTOR + 2], state[ROTOR + 3]];
+            let rate = actuators::speed_rate(&speed, &self.held.rotor_speed, &self.rotors);
+            for i in 0..NUM_ROTORS {
+                d[ROTOR + i] = rate[i];
+            }
+        }
+        if self.on_ground {
+            return d;
+        }
+        let (thrust, torque) = self.actuation(state);
+        let applied = self.disturbances_at(t, state, thrust);
+        let input = BodyInput {
+            thrust,
+            torque,
+            force_disturbance: applied.force,
+            torque_disturbance: applied.torque,
+            mass: applied.mass,
+        };
+        let (sphi, cphi) = state[ETA].sin_cos();
+        let (stheta, ctheta) = state[ETA + 1].sin_cos();
+        let eta_dot = Vector3::new(state[ETA_DOT], state[ETA_DOT + 1], state[ETA_DOT + 2]);
+        let acc = rigid_body::translational_acceleration(sphi, cphi, stheta, ctheta, &input);
+        let alpha = rigid_body::angular_acceleration(sphi, cphi, stheta, ctheta, &eta_dot, &self.inertia, &input);
+        for i in 0..3 {
+            d[POS + i] = state[VEL + i];
+            d[ETA + i] = state[ETA_DOT + i];
+            d[VEL + i] = acc[i];
+            d[ETA_DOT + i] = alpha[i];
+        }
+        d
+    }
+
+    /// One classical Runge–Kutta step of length h from t.
+    #[inline]
+    fn rk4(&self, t: f64, h: f64) -> State {
+        let s = &self.state;
+        let k1 = self.derivative(t, s);
+        let k2 = self.derivative(t + 0.5 * h, &(s + k1 * (0.5 * h)));
+        let k3 = self.derivative(t + 0.5 * h, &(s + k2 * (0.5 * h)));
+        let k4 = self.derivative(t + h, &(s + k3 * h));
+        s + (k1 + k2 * 2.0 + k3 * 2.0 + k4) * (h / 6.0)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn scenario(text: &str) -> Scenario {
+        Scenario::parse(text, "test.toml").unwrap()
+    }
+
+    const HOVER: &str = r#"
+        name = "t"
+        duration = 1.0
+        [reference]
+        xy = { kind = "hold", x = 0.0, y = 0.0 }
+        z = { kind = "constant", value = 1.0 }
+    "#;
+
+    /// Torque-free rotation conserves ½ η̇ᵀ J η̇ (PAPER-NOTES 3), to RK4 accuracy.
+    #[test]
+    fn torque_free_rotation_conserves_energy() {
+        let s = scenario(HOVER);
+        let mut plant = Plant::new(&s, [0.0, 0.0, 100.0, 0.2, -0.3, 0.5]);
+        plant.state[ETA_DOT] = 1.5;
+        plant.state[ETA_DOT + 1] = -0.8;
+        plant.state[ETA_DOT + 2] = 2.0;
+        let energy = |p: &Plant| {
+            let eta = Vector3::new(p.state[ETA], p.state[ETA + 1], p.state[ETA + 2]);
+            let rate = Vector3::new(p.state[ETA_DOT], p.state[ETA_DOT + 1], p.state[ETA_DOT + 2]);
+            rigid_body::rotational_energy(&eta, &rate, &p.inertia)
+        };
+        let e0 = energy(&plant);
+        let mut worst: f64 = 0.0;
+        for _ in 0..2000 {
+            plant.step(None);
+            worst = worst.max((energy(&plant) - e0).abs() / e0);
+        }
+        assert!(worst < 1e-9, "relative energy drift {worst}");
+        // and the body really tumbled: the Euler rates changed
+        assert!((plant.state[ETA_DOT] - 1.5).abs() > 1e-3);
+    }
+
+    #[test]
+    fn rests_on_the_ground_without_thrust_and_lifts_off_with_it() {
+        let s = scenario(HOVER);
+        let mut plant = Plant::new(&s, [0.0; 6]);
+        for _ in 0..100 {
+            plant.step(None);
+        }
+        assert!(plant.on_ground());
+        assert_eq!(plant.state[POS + 2], 0.0);
+        let lift = CommandSample { thrust: 1.2 * 0.98 * GRAVITY, ..Default::default() };
+        plant.step(Some((&lift, 0)));
+        for _ in 0..100 {
+            plant.step(None);
+        }
+        assert!(!plant.on_ground());
+        let expected = 0.5 * 0.2 * GRAVITY * 0.101_f64.powi(2);
+        assert!((plant.state[POS + 2] - expected).abs() < 1e-3 * expected, "{}", plant.state[POS + 2]);
+    }
+
+    #[test]
+    fn lands_level_and_at_rest() {
+        let s = scenario(HOVER);
+        let mut plant = Plant::new(&s, [0.0, 0.0, 0.5, 0.05, 0.0, 0.3]);
+        for _ in 0..1000 {
+            plant.step(None);
+        }
+        assert!(plant.on_ground());
+        assert_eq!(plant.state[POS + 2], 0.0);
+        assert_eq!(plant.state[ETA], 0.0);
+        assert_eq!(plant.state[ETA + 2], 0.3);
+        assert!(plant.state.rows(VEL, 6).iter().all(|v| *v == 0.0));
+    }
+}
