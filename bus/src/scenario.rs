@@ -208,6 +208,9 @@ pub struct ControllerSpec {
     pub tilt_limit: f64,
     /// [m] below this measured height the vehicle counts as on the ground (anti-windup).
     pub ground_height: f64,
+    /// [rad/s] corner of the washout that turns the reconstructor ê into the networks' rate
+    /// input (module `bsann` of the `controller` crate).
+    pub rate_washout: f64,
     pub x: AxisGains,
     pub y: AxisGains,
     pub z: AxisGains,
@@ -224,6 +227,7 @@ impl Default for ControllerSpec {
             taylor_order: 1,
             tilt_limit: 0.6,
             ground_height: 0.02,
+            rate_washout: 1.0,
             x: AxisGains::binomial(2.0, 1.0),
             y: AxisGains::binomial(2.0, 1.0),
             z: AxisGains::binomial(3.0, 1.0),
@@ -688,6 +692,7 @@ impl Validator {
         self.range_u32("controller.taylor_order", c.taylor_order, 1, 4);
         self.range("controller.tilt_limit", c.tilt_limit, 0.01, 1.4);
         self.range("controller.ground_height", c.ground_height, 0.0, 1.0);
+        self.range("controller.rate_washout", c.rate_washout, 1e-3, 100.0);
         for (axis, gains) in crate::AXES.iter().zip(c.axes()) {
             let f = format!("controller.{}", axis.name());
             let n = gains.polynomial.num_params();

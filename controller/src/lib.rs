@@ -1,1 +1,250 @@
-//! controller
+//! The controller: per-axis dynamic compensators with integral reconstructors, gain maps
+//! from B-spline neural networks, under-actuation and input maps, and the mixer.
+//!
+//! - [`compensator`]: eqs. (11), (13)–(14), (20)–(22);
+//! - [`gains`]: eqs. (16)–(17), (34), (45);
+//! - [`bsann`]: eqs. (27)–(28), with the decisions the paper leaves open;
+//! - [`underactuation`]: eq. (8); [`input_map`]: eq. (26); [`mixer`]: inverse of eq. (1);
+//! - [`Controller`]: one tick, from a sensor and a reference sample to a command.
+//!
+//! The controller sees only the measured positions and angles of the `sensor` topic and the
+//! `reference` topic: it never depends on the plant and never sees velocities.
+//!
+//! **Ground (anti-windup).** Below `ground_height` the vehicle is on the ground. If the
+//! height reference is below it too, nothing is asked: every compensator is held at rest,
+//! learning pauses, and the motors idle (u = 0). If the height reference rises, only the
+//! height loop runs (it must build up thrust to lift off) while the lateral and attitude
+//! loops stay at rest, since the vehicle cannot move sideways or tilt on its gear.
+//!
+//! References: Yañez-Badillo et al., Mathematics 2021, 9(19), 2367, Section 3.
+
+pub mod bsann;
+pub mod compensator;
+pub mod gains;
+pub mod input_map;
+pub mod mixer;
+pub mod underactuation;
+
+use bsann::{BsplineNetwork, Washout};
+use bus::scenario::{AxisGains, GainsMode, Polynomial, Scenario};
+use bus::topics::{COMMAND_FLAG_IDLE, COMMAND_FLAG_ROTOR_SATURATED, COMMAND_FLAG_TILT_LIMITED, MAX_GAIN_PARAMS};
+use bus::{Axis, CommandSample, ReferenceSample, RotorParams, SensorSample, DT, NUM_AXES};
+use compensator::Compensator;
+use gains::MAX_GAINS;
+
+/// One axis: its compensator and where its gains come from.
+#[derive(Debug, Clone)]
+struct AxisLoop {
+    polynomial: Polynomial,
+    order: usize,
+    networks: [Option<BsplineNetwork>; MAX_GAIN_PARAMS],
+    use_networks: bool,
+    compensator: Compensator,
+    washout: Washout,
+    params: [f64; MAX_GAIN_PARAMS],
+    beta: [f64; MAX_GAINS],
+}
+
+impl AxisLoop {
+    fn new(spec: &AxisGains, mode: GainsMode, order: usize, washout_corner: f64) -> Self {
+        let n = spec.polynomial.num_params();
+        let mut fixed = [f64::NAN; MAX_GAIN_PARAMS];
+        let mut networks = [None; MAX_GAIN_PARAMS];
+        for i in 0..n {
+            fixed[i] = spec.fixed[i];
+            networks[i] = Some(BsplineNetwork::new(&spec.networks[i], mode == GainsMode::Adaptive));
+        }
+        let mut axis = Self {
+            polynomial: spec.polynomial,
+            order,
+            networks,
+            use_networks: mode != GainsMode::Fixed,
+            compensator: Compensator::new(order, DT),
+            washout: Washout::new(order + 2, washout_corner, DT),
+            params: fixed,
+            beta: [0.0; MAX_GAINS],
+        };
+        axis.schedule(0.0, false);
+        axis
+    }
+
+    /// This tick's parameters and gains; `learn` lets the networks take a step of eq. (28).
+    #[inline]
+    fn schedule(&mut self, error: f64, learn: bool) {
+        if self.use_networks {
+            let rate = if learn { self.washout.step(self.compensator.reconstructed_rate()) } else { 0.0 };
+            for (param, net) in self.params.iter_mut().zip(self.networks.iter_mut()) {
+                if let Some(net) = net {
+                    *param = if learn { net.step(error, rate) } else { net.evaluate(error, rate) };
+                }
+            }
+        }
+        gains::gains(self.polynomial, &self.params, self.order, &mut self.beta);
+    }
+
+    #[inline]
+    fn output(&self, error: f64) -> f64 {
+        self.compensator.output(error, &self.beta)
+    }
+
+    #[inline]
+    fn update(&mut self, error: f64, realised: f64) {
+        self.compensator.update(error, &self.beta, realised);
+    }
+
+    /// Held at rest (on the ground): gains follow the networks without learning.
+    fn rest(&mut self, error: f64) {
+        self.compensator.reset();
+        self.washout.reset();
+        self.schedule(error, false);
+    }
+
+    fn lead_gain(&self) -> f64 {
+        self.beta[self.order + 3]
+    }
+}
+
+/// The whole controller; built once, [`Controller::step`] each tick without allocating.
+#[derive(Debug, Clone)]
+pub struct Controller {
+    axes: [AxisLoop; NUM_AXES],
+    mass: f64,
+    inertia: [f64; 3],
+    arm: f64,
+    rotors: RotorParams,
+    tilt_limit: f64,
+    ground_height: f64,
+}
+
+/// Wraps an angle difference into (−π, π].
+#[inline]
+fn wrap_angle(a: f64) -> f64 {
+    use std::f64::consts::{PI, TAU};
+    let w = a.rem_euclid(TAU);
+    if w > PI {
+        w - TAU
+    } else {
+        w
+    }
+}
+
+impl Controller {
+    /// The controller of `scenario` with gains from `mode`. It knows only the nominal mass
+    /// `vehicle.mass` (eq. 48's m_n), the inertia and the rotor constants.
+    pub fn new(scenario: &Scenario, mode: GainsMode) -> Self {
+        let c = &scenario.controller;
+        let order = c.taylor_order as usize;
+        let specs = c.axes();
+        let axes = std::array::from_fn(|i| AxisLoop::new(specs[i], mode, order, c.rate_washout));
+        Self {
+            axes,
+            mass: scenario.vehicle.mass,
+            inertia: scenario.vehicle.inertia,
+            arm: scenario.vehicle.arm,
+            rotors: scenario.rotors,
+            tilt_limit: c.tilt_limit,
+            ground_height: c.ground_height,
+        }
+    }
+
+    /// The current weights of every network, [axis][parameter]; None where an axis has
+    /// fewer parameters.
+    pub fn network_weights(&self) -> [[Option<[f64; 4]>; MAX_GAIN_PARAMS]; NUM_AXES] {
+        std::array::from_fn(|a| std::array::from_fn(|p| self.axes[a].networks[p].map(|n| *n.weights())))
+    }
+
+    /// One tick: command k from sensor k and reference k. Sets every field of `out` but
+    /// `stamp_ns` and `sensor_received_ns`, which belong to the caller.
+    pub fn step(&mut self, sensor: &SensorSample, reference: &ReferenceSample, out: &mut CommandSample) {
+        let q = &sensor.measured;
+        let mut error = [0.0; NUM_AXES];
+        for i in 0..3 {
+            error[i] = q[i] - reference.position[i];
+        }
+        error[Axis::Psi.index()] = wrap_angle(q[5] - reference.yaw);
+        let on_ground = q[2] < self.ground_height;
+        let idle = on_ground && reference.position[2] < self.ground_height;
+        let cphi = q[3].cos();
+        let (_, ctheta) = q[4].sin_cos();
+        let mut v = [0.0; NUM_AXES];
+        let mut flags = 0;
+        let mut thrust = 0.0;
+        let mut attitude_ref = [0.0; 2];
+
+        if idle {
+            flags |= COMMAND_FLAG_IDLE;
+            for (i, axis) in self.axes.iter_mut().enumerate() {
+                axis.rest(error[i]);
+            }
+        } else {
+            // height, eq. (26) first row
+            let z = &mut self.axes[Axis::Z.index()];
+            z.schedule(error[2], true);
+            v[2] = z.output(error[2]);
+            let (u, realised_z) = input_map::thrust(v[2], self.mass, cphi * ctheta);
+            z.update(error[2], realised_z);
+            thrust = u;
+
+            if on_ground {
+                for i in [0, 1, 3, 4, 5] {
+                    self.axes[i].rest(error[i]);
+                }
+            } else {
+                // plane, eq. (8)
+                for i in [0, 1] {
+                    self.axes[i].schedule(error[i], true);
+                    v[i] = self.axes[i].output(error[i]);
+                }
+                let att = underactuation::attitude_references(v[0], v[1], thrust, self.mass, ctheta, self.tilt_limit);
+                if att.limited {
+                    flags |= COMMAND_FLAG_TILT_LIMITED;
+                }
+                for i in [0, 1] {
+                    self.axes[i].update(error[i], att.realised[i]);
+                }
+                attitude_ref = [att.roll, att.pitch];
+                error[3] = q[3] - att.roll;
+                error[4] = q[4] - att.pitch;
+                // attitude, eq. (26) last three rows
+                for i in [3, 4, 5] {
+                    self.axes[i].schedule(error[i], true);
+                    v[i] = self.axes[i].output(error[i]);
+                    self.axes[i].update(error[i], v[i]);
+                }
+            }
+        }
+        let torque = input_map::torques([v[3], v[4], v[5]], &self.inertia);
+        let (rotor_speed, saturated) = mixer::rotor_speeds(thrust, &torque, q[3], q[4], &self.rotors, self.arm);
+        if saturated {
+            flags |= COMMAND_FLAG_ROTOR_SATURATED;
+        }
+
+        out.seq = sensor.seq;
+        out.sensor_stamp_ns = sensor.stamp_ns;
+        out.flags = flags;
+        out.thrust = thrust;
+        out.torque = torque;
+        out.rotor_speed = rotor_speed;
+        out.virtual_control = v;
+        out.attitude_ref = attitude_ref;
+        out.error = error;
+        for (i, axis) in self.axes.iter().enumerate() {
+            out.gain_params[i] = axis.params;
+            out.lead_gain[i] = axis.lead_gain();
+            out.reconstructed_rate[i] = axis.compensator.reconstructed_rate();
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn wrap_angle_stays_in_half_open_interval() {
+        use std::f64::consts::PI;
+        assert!((wrap_angle(3.0 * PI / 2.0) + PI / 2.0).abs() < 1e-12);
+        assert!((wrap_angle(-3.0 * PI / 2.0) - PI / 2.0).abs() < 1e-12);
+        assert!((wrap_angle(0.1) - 0.1).abs() < 1e-15);
+    }
+}

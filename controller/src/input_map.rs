@@ -1,0 +1,43 @@
+//! Eq. (26): from the virtual controls v_μ to thrust u and generalised torques τ_η.
+//!
+//! The torques are in the generalised (Euler-angle) coordinates of eq. (5), as the plant's
+//! torque input (PAPER-NOTES 9).
+//!
+//! References: Yañez-Badillo et al., Mathematics 2021, 9(19), 2367, eq. (26).
+
+/// cos φ cos θ is not allowed below this in eq. (26)'s division.
+pub const MIN_TILT_FACTOR: f64 = 0.2;
+
+/// Eq. (26): u = (m v_z + m g) / (cos φ cos θ), never negative (rotors only push).
+/// Returns u and the v_z it realises, u cos φ cos θ / m − g.
+#[inline]
+pub fn thrust(v_z: f64, mass: f64, tilt_factor: f64) -> (f64, f64) {
+    let tilt_factor = tilt_factor.max(MIN_TILT_FACTOR);
+    let u = (mass * (v_z + bus::GRAVITY) / tilt_factor).max(0.0);
+    (u, u * tilt_factor / mass - bus::GRAVITY)
+}
+
+/// Eq. (26): τ_φ = I_x v_φ, τ_θ = I_y v_θ, τ_ψ = I_z v_ψ.
+#[inline]
+pub fn torques(v_attitude: [f64; 3], inertia: &[f64; 3]) -> [f64; 3] {
+    [inertia[0] * v_attitude[0], inertia[1] * v_attitude[1], inertia[2] * v_attitude[2]]
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn hover_needs_the_weight() {
+        let (u, realised) = thrust(0.0, 0.98, 1.0);
+        assert!((u - 0.98 * bus::GRAVITY).abs() < 1e-12);
+        assert!(realised.abs() < 1e-12);
+    }
+
+    #[test]
+    fn thrust_never_pulls() {
+        let (u, realised) = thrust(-20.0, 0.98, 1.0);
+        assert_eq!(u, 0.0);
+        assert!((realised + bus::GRAVITY).abs() < 1e-12);
+    }
+}

@@ -1,0 +1,107 @@
+//! STYLE.md habit 6: the tick does not allocate. A counting allocator sees zero
+//! allocations over 10 000 ticks of `ReferenceGenerator::fill` for each kind of reference.
+
+use bus::scenario::{BezierSegment, Move, PlaneReference, ReferenceSpec, ScalarReference};
+use reference::ReferenceGenerator;
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::cell::Cell;
+
+thread_local! {
+    /// Allocations made by this thread (other test threads do not count).
+    static ALLOCATIONS: Cell<u64> = const { Cell::new(0) };
+}
+
+struct Counting;
+
+unsafe impl GlobalAlloc for Counting {
+    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+        let _ = ALLOCATIONS.try_with(|n| n.set(n.get() + 1));
+        unsafe { System.alloc(layout) }
+    }
+
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        unsafe { System.dealloc(ptr, layout) }
+    }
+}
+
+#[global_allocator]
+static GLOBAL: Counting = Counting;
+
+fn allocations() -> u64 {
+    ALLOCATIONS.with(Cell::get)
+}
+
+fn specs() -> Vec<ReferenceSpec> {
+    let segment = |t1: f64, points: [[f64; 2]; 4]| BezierSegment {
+        t1,
+        t2: t1 + 10.0,
+        points,
+    };
+    vec![
+        ReferenceSpec {
+            xy: PlaneReference::BezierPath {
+                segments: vec![
+                    segment(0.0, [[0.0, 0.0], [1.0, 0.0], [1.0, 2.0], [2.0, 2.0]]),
+                    segment(10.0, [[2.0, 2.0], [3.0, 2.0], [3.0, 4.0], [4.0, 4.0]]),
+                ],
+            },
+            z: ScalarReference::Profile {
+                start: 0.0,
+                moves: vec![
+                    Move {
+                        to: 2.0,
+                        t1: 1.0,
+                        t2: 3.0,
+                    },
+                    Move {
+                        to: 0.0,
+                        t1: 7.0,
+                        t2: 9.0,
+                    },
+                ],
+            },
+            psi: ScalarReference::Step {
+                from: 0.0,
+                to: 0.3,
+                at: 5.0,
+            },
+        },
+        ReferenceSpec {
+            xy: PlaneReference::Polar {
+                center: [0.0, 0.0],
+                radius: 5.0,
+                ripple: 1.0,
+                ripple_rate: 0.3,
+                rate: 0.1,
+            },
+            z: ScalarReference::Constant { value: 1.0 },
+            psi: ScalarReference::Constant { value: 0.0 },
+        },
+        ReferenceSpec {
+            xy: PlaneReference::Hold { x: 1.0, y: 2.0 },
+            z: ScalarReference::Step {
+                from: 0.0,
+                to: 1.0,
+                at: 2.0,
+            },
+            psi: ScalarReference::Constant { value: 0.0 },
+        },
+    ]
+}
+
+#[test]
+fn fill_does_not_allocate_over_10000_ticks() {
+    for spec in specs() {
+        let generator = ReferenceGenerator::new(&spec);
+        let mut out = bus::ReferenceSample::default();
+        let mut checksum = 0.0;
+        let before = allocations();
+        for k in 0..10_000 {
+            generator.fill(k, &mut out);
+            checksum += out.position[0] + out.position[1] + out.position[2] + out.yaw;
+        }
+        let after = allocations();
+        assert!(checksum.is_finite());
+        assert_eq!(after - before, 0, "{:?} allocated in the tick", spec.xy);
+    }
+}
