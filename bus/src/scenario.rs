@@ -336,6 +336,9 @@ pub struct NetworkSpec {
     /// into it.
     pub bounds: [f64; 2],
     pub map: OutputMap,
+    /// [s] time constant of the low-pass between the network and the gain map: a gain must
+    /// vary slowly against the loop it tunes, or the modulation itself destabilises it.
+    pub smoothing: f64,
 }
 
 impl Default for NetworkSpec {
@@ -348,6 +351,7 @@ impl Default for NetworkSpec {
             leak: 0.1,
             bounds: [1.0, 4.0],
             map: OutputMap::Identity,
+            smoothing: 0.5,
         }
     }
 }
@@ -727,6 +731,7 @@ impl Validator {
                 self.range(&format!("{nf}.input_range[1]"), net.input_range[1], 1e-9, 1e6);
                 self.range(&format!("{nf}.error_scale"), net.error_scale, 1e-9, 1e6);
                 self.range(&format!("{nf}.leak"), net.leak, 0.0, 1e3);
+                self.range(&format!("{nf}.smoothing"), net.smoothing, 0.0, 100.0);
                 self.range(&format!("{nf}.bounds[0]"), net.bounds[0], 1e-3, 1e3);
                 if !(net.bounds[1] > net.bounds[0]) || net.bounds[1] > 1e3 {
                     self.fail(

@@ -22,6 +22,12 @@
 //! Hurwitz (ζ, ω, P, γ > 0) and the scenario check keeps the attitude γ at least three
 //! times the position γ (PAPER-NOTES, cascade).
 //!
+//! **Smoothing.** The parameter reaches the gain map through a first-order low-pass of
+//! time constant `smoothing`: gains that follow |e| instantly modulate the loop at its own
+//! frequencies and destabilise it (observed in Exp. 4 with attitude γ ≈ 30, stable when
+//! fixed at any value in [16, 48]); a slowly varying gain keeps the frozen-time analysis of
+//! eq. (15) valid.
+//!
 //! **Learning signal** e_i(t) of eq. (28), the "instantaneous output error": the gain
 //! should rise while the tracking error is large and relax to its trained value when it is
 //! small, so e_i = |e| / E − σ (y − y₀), with E the `error_scale`, σ the `leak` and y₀ the
@@ -82,6 +88,10 @@ pub struct BsplineNetwork {
     leak: f64,
     bounds: [f64; 2],
     map: OutputMap,
+    /// dt / smoothing, 1 for no smoothing.
+    smoothing_gain: f64,
+    /// The smoothed parameter; NaN before the first tick.
+    smoothed: f64,
 }
 
 impl BsplineNetwork {
@@ -96,6 +106,8 @@ impl BsplineNetwork {
             leak: spec.leak,
             bounds: spec.bounds,
             map: spec.map,
+            smoothing_gain: if spec.smoothing > bus::DT { bus::DT / spec.smoothing } else { 1.0 },
+            smoothed: f64::NAN,
         }
     }
 
@@ -125,11 +137,18 @@ impl BsplineNetwork {
         }
     }
 
-    /// The parameter for these inputs, without learning.
+    /// The parameter for these inputs, without learning, through the smoothing low-pass.
     #[inline]
-    pub fn evaluate(&self, error: f64, rate: f64) -> f64 {
+    pub fn evaluate(&mut self, error: f64, rate: f64) -> f64 {
         let a = basis(error, rate, &self.input_range);
-        self.map_output(Self::raw_output(&self.weights, &a))
+        let p = self.map_output(Self::raw_output(&self.weights, &a));
+        self.smooth(p)
+    }
+
+    #[inline]
+    fn smooth(&mut self, p: f64) -> f64 {
+        self.smoothed = if self.smoothed.is_nan() { p } else { self.smoothed + (p - self.smoothed) * self.smoothing_gain };
+        self.smoothed
     }
 
     /// The parameter for this tick's inputs, then one learning step of eq. (28).
@@ -137,7 +156,7 @@ impl BsplineNetwork {
     pub fn step(&mut self, error: f64, rate: f64) -> f64 {
         let a = basis(error, rate, &self.input_range);
         let y = Self::raw_output(&self.weights, &a);
-        let parameter = self.map_output(y);
+        let parameter = self.smooth(self.map_output(y));
         if self.learning_rate > 0.0 && error.is_finite() {
             let y0 = Self::raw_output(&self.initial, &a);
             let signal = error.abs() / self.error_scale - self.leak * (y - y0);
@@ -203,6 +222,7 @@ mod tests {
             leak: 0.5,
             bounds: [1.0, 100.0],
             map: OutputMap::Identity,
+            smoothing: 0.0,
         }
     }
 

@@ -13,8 +13,16 @@
 //! gain that changes over time (the adaptive networks) moves no state abruptly.
 //!
 //! Discrete form: explicit Euler at the tick, dt = 1 ms, states updated after the output.
-//! The reconstructor integrates the virtual control that was realised after saturation
-//! (anti-windup: it is the acceleration that was really asked of the vehicle).
+//!
+//! Anti-windup: the reconstructor integrates the virtual control that was realised after
+//! saturation (the acceleration really asked of the vehicle), and while the output is
+//! saturated the integrators δ hold (conditional integration), so a saturated loop does
+//! not wind up its disturbance model.
+//!
+//! Bumpless engagement: an axis that was held at rest (on the ground) and starts again
+//! sets δ_{r+1} = −β_{r+2} e, so that v starts from 0 instead of jumping to −β_{r+2} e; the
+//! closed loop is the same linear system from other initial states, and the error still
+//! decays as eq. (15) predicts.
 //!
 //! References: Yañez-Badillo et al., Mathematics 2021, 9(19), 2367, Section 3.1.
 
@@ -54,15 +62,24 @@ impl Compensator {
     }
 
     /// Advances eqs. (11) and (14) by one tick; `realised` is the virtual control that
-    /// was applied (v itself unless it was saturated).
+    /// was applied, `saturated` says it differs from the asked v (the δ then hold).
     #[inline]
-    pub fn update(&mut self, error: f64, beta: &[f64; MAX_GAINS], realised: f64) {
+    pub fn update(&mut self, error: f64, beta: &[f64; MAX_GAINS], realised: f64, saturated: bool) {
         let dt = self.dt;
+        self.reconstructed_rate += realised * dt;
+        if saturated {
+            return;
+        }
         for j in (1..=self.order + 1).rev() {
             self.delta[j] += (self.delta[j - 1] + beta[j] * error) * dt;
         }
         self.delta[0] += beta[0] * error * dt;
-        self.reconstructed_rate += realised * dt;
+    }
+
+    /// Starts from rest so that v = 0 for this error (bumpless engagement).
+    pub fn engage(&mut self, error: f64, beta: &[f64; MAX_GAINS]) {
+        self.reset();
+        self.delta[self.order + 1] = -beta[self.order + 2] * error;
     }
 
     /// Back to rest: the vehicle sits on the ground and nothing may wind up.
@@ -95,7 +112,7 @@ mod tests {
             let t = k as f64 * dt;
             out.push((t, e));
             let v = c.output(e, &beta);
-            c.update(e, &beta, v);
+            c.update(e, &beta, v, false);
             // exact integration of ë = v + a + b t over the step, v held
             let acc0 = v + a + b * t;
             e += rate * dt + 0.5 * acc0 * dt * dt + b * dt * dt * dt / 6.0;
@@ -150,7 +167,7 @@ mod tests {
             for k in 0..(12.0 / dt) as usize {
                 let t = k as f64 * dt;
                 let v = c.output(e, &beta);
-                c.update(e, &beta, v);
+                c.update(e, &beta, v, false);
                 let acc = v + 1.0 + t + t * t;
                 e += rate * dt + 0.5 * acc * dt * dt;
                 rate += acc * dt;

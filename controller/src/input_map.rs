@@ -9,12 +9,17 @@
 pub const MIN_TILT_FACTOR: f64 = 0.2;
 
 /// Eq. (26): u = (m v_z + m g) / (cos φ cos θ), never negative (rotors only push).
-/// Returns u and the v_z it realises, u cos φ cos θ / m − g.
+/// Returns u, the v_z it realises (v_z itself, or −g when u had to be clipped at 0), and
+/// whether it was clipped.
 #[inline]
-pub fn thrust(v_z: f64, mass: f64, tilt_factor: f64) -> (f64, f64) {
+pub fn thrust(v_z: f64, mass: f64, tilt_factor: f64) -> (f64, f64, bool) {
     let tilt_factor = tilt_factor.max(MIN_TILT_FACTOR);
-    let u = (mass * (v_z + bus::GRAVITY) / tilt_factor).max(0.0);
-    (u, u * tilt_factor / mass - bus::GRAVITY)
+    let u = mass * (v_z + bus::GRAVITY) / tilt_factor;
+    if u < 0.0 {
+        (0.0, -bus::GRAVITY, true)
+    } else {
+        (u, v_z, false)
+    }
 }
 
 /// Eq. (26): τ_φ = I_x v_φ, τ_θ = I_y v_θ, τ_ψ = I_z v_ψ.
@@ -29,15 +34,14 @@ mod tests {
 
     #[test]
     fn hover_needs_the_weight() {
-        let (u, realised) = thrust(0.0, 0.98, 1.0);
+        let (u, realised, clipped) = thrust(0.0, 0.98, 1.0);
         assert!((u - 0.98 * bus::GRAVITY).abs() < 1e-12);
-        assert!(realised.abs() < 1e-12);
+        assert_eq!((realised, clipped), (0.0, false));
     }
 
     #[test]
     fn thrust_never_pulls() {
-        let (u, realised) = thrust(-20.0, 0.98, 1.0);
-        assert_eq!(u, 0.0);
-        assert!((realised + bus::GRAVITY).abs() < 1e-12);
+        let (u, realised, clipped) = thrust(-20.0, 0.98, 1.0);
+        assert_eq!((u, realised, clipped), (0.0, -bus::GRAVITY, true));
     }
 }

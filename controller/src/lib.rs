@@ -12,9 +12,11 @@
 //!
 //! **Ground (anti-windup).** Below `ground_height` the vehicle is on the ground. If the
 //! height reference is below it too, nothing is asked: every compensator is held at rest,
-//! learning pauses, and the motors idle (u = 0). If the height reference rises, only the
-//! height loop runs (it must build up thrust to lift off) while the lateral and attitude
-//! loops stay at rest, since the vehicle cannot move sideways or tilt on its gear.
+//! learning pauses, and the motors idle (u = 0). If the height reference rises, the height
+//! loop runs (it must build up thrust to lift off) and so do the attitude loops (so that a
+//! torque disturbance meets an engaged loop at lift-off), while the lateral loops stay at
+//! rest, since the vehicle cannot move sideways on its gear; they engage bumplessly once
+//! it is off the ground.
 //!
 //! References: Yañez-Badillo et al., Mathematics 2021, 9(19), 2367, Section 3.
 
@@ -43,6 +45,8 @@ struct AxisLoop {
     washout: Washout,
     params: [f64; MAX_GAIN_PARAMS],
     beta: [f64; MAX_GAINS],
+    /// Held at rest last tick: the next active tick engages bumplessly.
+    resting: bool,
 }
 
 impl AxisLoop {
@@ -63,6 +67,7 @@ impl AxisLoop {
             washout: Washout::new(order + 2, washout_corner, DT),
             params: fixed,
             beta: [0.0; MAX_GAINS],
+            resting: false,
         };
         axis.schedule(0.0, false);
         axis
@@ -82,18 +87,24 @@ impl AxisLoop {
         gains::gains(self.polynomial, &self.params, self.order, &mut self.beta);
     }
 
+    /// Eq. (13) for this tick, engaging bumplessly after a rest.
     #[inline]
-    fn output(&self, error: f64) -> f64 {
+    fn output(&mut self, error: f64) -> f64 {
+        if self.resting {
+            self.resting = false;
+            self.compensator.engage(error, &self.beta);
+        }
         self.compensator.output(error, &self.beta)
     }
 
     #[inline]
-    fn update(&mut self, error: f64, realised: f64) {
-        self.compensator.update(error, &self.beta, realised);
+    fn update(&mut self, error: f64, realised: f64, saturated: bool) {
+        self.compensator.update(error, &self.beta, realised, saturated);
     }
 
     /// Held at rest (on the ground): gains follow the networks without learning.
     fn rest(&mut self, error: f64) {
+        self.resting = true;
         self.compensator.reset();
         self.washout.reset();
         self.schedule(error, false);
@@ -181,16 +192,22 @@ impl Controller {
             let z = &mut self.axes[Axis::Z.index()];
             z.schedule(error[2], true);
             v[2] = z.output(error[2]);
-            let (u, realised_z) = input_map::thrust(v[2], self.mass, cphi * ctheta);
-            z.update(error[2], realised_z);
+            let (u, mut realised_z, mut saturated) = input_map::thrust(v[2], self.mass, cphi * ctheta);
+            if on_ground && realised_z < 0.0 {
+                // the ground holds the vehicle up: no downward acceleration is realised
+                realised_z = 0.0;
+                saturated = true;
+            }
+            z.update(error[2], realised_z, saturated);
             thrust = u;
 
+            // plane, eq. (8): on the ground the vehicle cannot move sideways, so the
+            // lateral loops rest and ask for a level attitude
             if on_ground {
-                for i in [0, 1, 3, 4, 5] {
+                for i in [0, 1] {
                     self.axes[i].rest(error[i]);
                 }
             } else {
-                // plane, eq. (8)
                 for i in [0, 1] {
                     self.axes[i].schedule(error[i], true);
                     v[i] = self.axes[i].output(error[i]);
@@ -200,17 +217,18 @@ impl Controller {
                     flags |= COMMAND_FLAG_TILT_LIMITED;
                 }
                 for i in [0, 1] {
-                    self.axes[i].update(error[i], att.realised[i]);
+                    self.axes[i].update(error[i], att.realised[i], att.realised[i] != v[i]);
                 }
                 attitude_ref = [att.roll, att.pitch];
-                error[3] = q[3] - att.roll;
-                error[4] = q[4] - att.pitch;
-                // attitude, eq. (26) last three rows
-                for i in [3, 4, 5] {
-                    self.axes[i].schedule(error[i], true);
-                    v[i] = self.axes[i].output(error[i]);
-                    self.axes[i].update(error[i], v[i]);
-                }
+            }
+            // attitude, eq. (26) last three rows: running from the first thrust on, so that
+            // a torque disturbance meets an engaged loop at lift-off
+            error[3] = q[3] - attitude_ref[0];
+            error[4] = q[4] - attitude_ref[1];
+            for i in [3, 4, 5] {
+                self.axes[i].schedule(error[i], true);
+                v[i] = self.axes[i].output(error[i]);
+                self.axes[i].update(error[i], v[i], false);
             }
         }
         let torque = input_map::torques([v[3], v[4], v[5]], &self.inertia);

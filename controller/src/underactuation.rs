@@ -12,7 +12,7 @@ pub struct AttitudeReferences {
     /// [rad] φ*.
     pub roll: f64,
     /// [m/s²] the v_x and v_y that θ*, φ* deliver in eq. (4): −u sin θ* / m and
-    /// u cos θ sin φ* / m. Equal to the asked ones unless limited.
+    /// u cos θ sin φ* / m. Exactly the asked ones unless limited.
     pub realised: [f64; 2],
     /// True when the tilt limit clipped either angle.
     pub limited: bool,
@@ -30,12 +30,13 @@ pub fn attitude_references(v_x: f64, v_y: f64, thrust: f64, mass: f64, cos_theta
     let sin_roll = mass * v_y / (thrust * cos_theta.max(1e-3));
     let clipped_pitch = sin_pitch.clamp(-limit, limit);
     let clipped_roll = sin_roll.clamp(-limit, limit);
+    let realise = |asked: f64, sine: f64, clipped: f64, gain: f64| if sine == clipped { asked } else { gain * clipped };
     AttitudeReferences {
         pitch: clipped_pitch.asin(),
         roll: clipped_roll.asin(),
         realised: [
-            -thrust * clipped_pitch / mass,
-            thrust * cos_theta.max(1e-3) * clipped_roll / mass,
+            realise(v_x, sin_pitch, clipped_pitch, -thrust / mass),
+            realise(v_y, sin_roll, clipped_roll, thrust * cos_theta.max(1e-3) / mass),
         ],
         limited: clipped_pitch != sin_pitch || clipped_roll != sin_roll,
     }
@@ -52,7 +53,7 @@ mod tests {
         assert!(!r.limited);
         assert!((-u * r.pitch.sin() / m - 0.5).abs() < 1e-12);
         assert!((u * r.roll.sin() / m + 0.3).abs() < 1e-12);
-        assert_eq!(r.realised, [-u * r.pitch.sin() / m, u * r.roll.sin() / m]);
+        assert_eq!(r.realised, [0.5, -0.3]);
     }
 
     #[test]

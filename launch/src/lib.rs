@@ -1,1 +1,13 @@
-//! launch
+//! quadloop's top: the in-process closed loop (the tick order written once), the run
+//! directory, the built-in scenarios and the subcommands of the `quadloop` binary.
+//!
+//! - [`closed_loop`]: reference → plant sensor → controller → plant step, shared by
+//!   `quadloop sim`, the tuner and the tests;
+//! - [`sim`]: `quadloop sim`, writing a run directory;
+//! - [`run_dir`]: the run directory and its atomic `report.json`;
+//! - [`scenarios`]: the embedded `scenarios/*.toml`.
+
+pub mod closed_loop;
+pub mod run_dir;
+pub mod scenarios;
+pub mod sim;

@@ -1,8 +1,10 @@
-//! The logger's library: metrics now; latency histograms and report rendering come later.
+//! The logger's library: metrics, the run report and the time series.
 //!
 //! - [`metrics`]: the performance indexes of Section 4.3 (eqs. 41–43) and the error and
 //!   effort figures of `report.json`'s `metrics` object (DESIGN.md), accumulated tick by
-//!   tick without allocating.
+//!   tick without allocating;
+//! - [`report`]: `report.json` (DESIGN.md's contract) and `report.md`;
+//! - [`timeseries`]: `timeseries.csv`, one row a tick.
 //!
 //! # References
 //!
@@ -11,5 +13,7 @@
 //! 2367, Section 4.3.
 
 pub mod metrics;
+pub mod report;
+pub mod timeseries;
 
 pub use metrics::{AxisFigures, EffortFigures, Metrics, MetricsSummary};

@@ -1,0 +1,63 @@
+//! The built-in scenarios (`scenarios/*.toml`, embedded in the binary) and loading a
+//! scenario by name or from a file.
+
+use bus::scenario::{Scenario, ScenarioError};
+use std::path::Path;
+
+/// (name, TOML text) of every built-in scenario.
+pub const BUILT_IN: &[(&str, &str)] = &[
+    ("exp1", include_str!("../../scenarios/exp1.toml")),
+    ("exp2", include_str!("../../scenarios/exp2.toml")),
+    ("exp2-case1", include_str!("../../scenarios/exp2-case1.toml")),
+    ("exp3", include_str!("../../scenarios/exp3.toml")),
+    ("exp4", include_str!("../../scenarios/exp4.toml")),
+    ("exp5", include_str!("../../scenarios/exp5.toml")),
+];
+
+/// The default scenario of `quadloop sim` and `quadloop run`.
+pub const DEFAULT: &str = "exp1";
+
+/// A built-in scenario by name.
+pub fn built_in(name: &str) -> Option<Result<Scenario, ScenarioError>> {
+    BUILT_IN
+        .iter()
+        .find(|(n, _)| *n == name)
+        .map(|(n, text)| Scenario::parse(text, &format!("built-in scenario {n}")))
+}
+
+/// A scenario from a name (built-in) or a path to a TOML file.
+pub fn load(name_or_path: &str) -> Result<Scenario, ScenarioError> {
+    if let Some(s) = built_in(name_or_path) {
+        return s;
+    }
+    let path = Path::new(name_or_path);
+    let looks_like_file = name_or_path.ends_with(".toml") || name_or_path.contains('/') || path.exists();
+    if !looks_like_file {
+        let names: Vec<&str> = BUILT_IN.iter().map(|(n, _)| *n).collect();
+        return Err(ScenarioError {
+            origin: name_or_path.to_string(),
+            field: "scenario".to_string(),
+            message: format!("no built-in scenario of that name (built-in: {}) and no such file", names.join(", ")),
+        });
+    }
+    let text = std::fs::read_to_string(path).map_err(|e| ScenarioError {
+        origin: name_or_path.to_string(),
+        field: "file".to_string(),
+        message: format!("cannot read: {e}"),
+    })?;
+    Scenario::parse(&text, name_or_path)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_built_in_scenario_parses_and_is_named_after_itself() {
+        for (name, _) in BUILT_IN {
+            let s = built_in(name).unwrap().unwrap_or_else(|e| panic!("{e}"));
+            assert_eq!(&s.name, name);
+            assert!(!s.description.is_empty());
+        }
+    }
+}

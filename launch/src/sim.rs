@@ -1,0 +1,124 @@
+//! `quadloop sim`: the closed loop in one process, writing a run directory.
+
+use crate::closed_loop::{ClosedLoop, Tick, TickObserver};
+use bus::scenario::{Fidelity, GainsMode, Scenario};
+use bus::topics::{COMMAND_FLAG_IDLE, COMMAND_FLAG_ROTOR_SATURATED, COMMAND_FLAG_TILT_LIMITED, TRUTH_FLAG_ON_GROUND};
+use logger::report::{Counters, Report, SCHEMA_VERSION};
+use logger::timeseries::TimeseriesWriter;
+use logger::Metrics;
+use std::fs::File;
+use std::io::BufWriter;
+use std::path::PathBuf;
+
+/// The version written into reports: crate version + git commit.
+pub const VERSION: &str = concat!(env!("CARGO_PKG_VERSION"), "+", env!("QUADLOOP_GIT_COMMIT"));
+
+/// Command-line overrides shared by `sim` and `run` (DESIGN.md, shared flags).
+#[derive(Debug, Clone, Default)]
+pub struct Overrides {
+    pub duration: Option<f64>,
+    pub gains: Option<GainsMode>,
+    pub fidelity: Option<Fidelity>,
+    pub seed: Option<u64>,
+}
+
+impl Overrides {
+    /// The scenario with the overrides applied, validated again.
+    pub fn apply(&self, mut scenario: Scenario) -> Result<Scenario, String> {
+        if let Some(d) = self.duration {
+            scenario.duration = d;
+        }
+        if let Some(g) = self.gains {
+            scenario.gains = g;
+        }
+        if let Some(f) = self.fidelity {
+            scenario.fidelity = f;
+        }
+        if let Some(s) = self.seed {
+            scenario.seed = s;
+        }
+        scenario
+            .validate()
+            .map_err(|(field, message)| format!("command line: --{}: {message}", if field == "duration" { "duration" } else { field.as_str() }))?;
+        Ok(scenario)
+    }
+}
+
+/// Metrics and counters of a run, plus an optional time series.
+pub struct Recorder<W: std::io::Write> {
+    pub metrics: Metrics,
+    pub counters: Counters,
+    pub timeseries: Option<TimeseriesWriter<W>>,
+    pub io_error: Option<String>,
+}
+
+impl<W: std::io::Write> Recorder<W> {
+    pub fn new(scenario: &Scenario, timeseries: Option<TimeseriesWriter<W>>) -> Self {
+        Self { metrics: Metrics::new(scenario.objective), counters: Counters::default(), timeseries, io_error: None }
+    }
+}
+
+impl<W: std::io::Write> TickObserver for Recorder<W> {
+    #[inline]
+    fn record(&mut self, t: &Tick<'_>) -> bool {
+        self.metrics.record(t.k, t.truth, t.reference, t.command);
+        let c = &mut self.counters;
+        c.tilt_limited_ticks += u64::from(t.command.flags & COMMAND_FLAG_TILT_LIMITED != 0);
+        c.rotor_saturated_ticks += u64::from(t.command.flags & COMMAND_FLAG_ROTOR_SATURATED != 0);
+        c.idle_ticks += u64::from(t.command.flags & COMMAND_FLAG_IDLE != 0);
+        c.on_ground_ticks += u64::from(t.truth.flags & TRUTH_FLAG_ON_GROUND != 0);
+        if let Some(ts) = &mut self.timeseries {
+            if let Err(e) = ts.write(bus::tick_time(t.k), t.sensor, t.truth, t.reference, t.command) {
+                self.io_error = Some(format!("timeseries.csv: {e}"));
+                return false;
+            }
+        }
+        true
+    }
+}
+
+/// Runs `scenario` in-process and returns its report, without writing anything.
+pub fn evaluate(scenario: &Scenario) -> Report {
+    let mut recorder = Recorder::<std::io::Sink>::new(scenario, None);
+    let result = ClosedLoop::new(scenario, scenario.gains).run(&mut recorder);
+    build_report(scenario, &recorder, &result)
+}
+
+fn build_report<W: std::io::Write>(scenario: &Scenario, recorder: &Recorder<W>, result: &crate::closed_loop::LoopResult) -> Report {
+    Report {
+        schema_version: SCHEMA_VERSION,
+        quadloop_version: VERSION.to_string(),
+        scenario: scenario.name.clone(),
+        mode: "sim".into(),
+        clock: "sim".into(),
+        gains: scenario.gains.name().into(),
+        fidelity: scenario.fidelity.name().into(),
+        duration_s: bus::tick_time(result.ticks),
+        ticks: result.ticks,
+        wall_time_s: result.wall_time_s,
+        outcome: result.outcome,
+        outcome_reason: result.reason.clone(),
+        metrics: recorder.metrics.summary(),
+        counters: recorder.counters,
+    }
+}
+
+/// Runs `scenario` and writes its run directory at `out`; returns the report.
+pub fn simulate_to_dir(scenario: &Scenario, out: PathBuf) -> Result<(Report, PathBuf), String> {
+    let dir = crate::run_dir::RunDir::create(&out)?;
+    let io = |e: std::io::Error| format!("{}: {e}", dir.path().display());
+    dir.write("scenario.toml", &scenario.to_toml()).map_err(io)?;
+    let file = File::create(dir.file("timeseries.csv")).map_err(io)?;
+    let ts = TimeseriesWriter::new(BufWriter::with_capacity(1 << 20, file), scenario).map_err(|e| format!("timeseries.csv: {e}"))?;
+    let mut recorder = Recorder::new(scenario, Some(ts));
+    let result = ClosedLoop::new(scenario, scenario.gains).run(&mut recorder);
+    if let Some(e) = recorder.io_error.take() {
+        return Err(e);
+    }
+    if let Some(ts) = recorder.timeseries.take() {
+        ts.finish().map_err(io)?;
+    }
+    let report = build_report(scenario, &recorder, &result);
+    dir.complete(&report).map_err(io)?;
+    Ok((report, dir.path().to_path_buf()))
+}

@@ -1,0 +1,148 @@
+//! `timeseries.csv`: one row a tick, streamed to disk as the run goes.
+//!
+//! Columns: time; references (x*, y*, z*, ψ*, and the online φ*, θ*); measured q; true q
+//! and q̇; true mass; commands u, τ; rotor speed commands and actual speeds; virtual
+//! controls v; gain-map parameters and leading gain β_{r+3} per axis; disturbances
+//! applied; flags. Numbers are written in their shortest round-trip form.
+
+use bus::scenario::Scenario;
+use bus::topics::{COMMAND_FLAG_IDLE, COMMAND_FLAG_ROTOR_SATURATED, COMMAND_FLAG_TILT_LIMITED, TRUTH_FLAG_ON_GROUND};
+use bus::{CommandSample, ReferenceSample, SensorSample, TruthSample, AXES, NUM_ROTORS};
+use std::io::Write;
+
+/// Streams rows into a CSV writer; formatting does not allocate.
+pub struct TimeseriesWriter<W: Write> {
+    csv: csv::Writer<W>,
+    /// For each axis, how many gain parameters it has.
+    params_per_axis: [usize; 6],
+    number: ryu::Buffer,
+}
+
+impl<W: Write> TimeseriesWriter<W> {
+    /// Writes the header for `scenario`'s axes.
+    pub fn new(out: W, scenario: &Scenario) -> csv::Result<Self> {
+        let mut csv = csv::Writer::from_writer(out);
+        let mut header: Vec<String> = vec!["t".into()];
+        for name in ["x_ref", "y_ref", "z_ref", "psi_ref", "phi_ref", "theta_ref"] {
+            header.push(name.into());
+        }
+        for axis in AXES {
+            header.push(format!("{}_meas", axis.name()));
+        }
+        for axis in AXES {
+            header.push(axis.name().into());
+        }
+        for axis in AXES {
+            header.push(format!("{}_dot", axis.name()));
+        }
+        header.push("mass".into());
+        for name in ["u", "tau_phi", "tau_theta", "tau_psi"] {
+            header.push(name.into());
+        }
+        for i in 1..=NUM_ROTORS {
+            header.push(format!("rotor{i}_cmd"));
+        }
+        for i in 1..=NUM_ROTORS {
+            header.push(format!("rotor{i}"));
+        }
+        for axis in AXES {
+            header.push(format!("v_{}", axis.name()));
+        }
+        let mut params_per_axis = [0; 6];
+        for (i, (axis, gains)) in AXES.iter().zip(scenario.controller.axes()).enumerate() {
+            let names = gains.polynomial.param_names();
+            params_per_axis[i] = names.len();
+            for p in names {
+                header.push(format!("{p}_{}", axis.name()));
+            }
+        }
+        for axis in AXES {
+            header.push(format!("lead_gain_{}", axis.name()));
+        }
+        for name in ["dist_fx", "dist_fy", "dist_fz", "ground_effect", "dist_tau_phi", "dist_tau_theta", "dist_tau_psi"] {
+            header.push(name.into());
+        }
+        for name in ["on_ground", "idle", "tilt_limited", "rotor_saturated"] {
+            header.push(name.into());
+        }
+        csv.write_record(&header)?;
+        Ok(Self { csv, params_per_axis, number: ryu::Buffer::new() })
+    }
+
+    #[inline]
+    fn num(&mut self, v: f64) -> csv::Result<()> {
+        if v.is_finite() {
+            self.csv.write_field(self.number.format_finite(v))
+        } else if v.is_nan() {
+            self.csv.write_field("NaN")
+        } else if v > 0.0 {
+            self.csv.write_field("inf")
+        } else {
+            self.csv.write_field("-inf")
+        }
+    }
+
+    #[inline]
+    fn flag(&mut self, on: bool) -> csv::Result<()> {
+        self.csv.write_field(if on { "1" } else { "0" })
+    }
+
+    /// One row for tick k.
+    pub fn write(&mut self, t: f64, sensor: &SensorSample, truth: &TruthSample, reference: &ReferenceSample, command: &CommandSample) -> csv::Result<()> {
+        self.num(t)?;
+        for v in reference.position {
+            self.num(v)?;
+        }
+        self.num(reference.yaw)?;
+        self.num(command.attitude_ref[0])?;
+        self.num(command.attitude_ref[1])?;
+        for v in sensor.measured {
+            self.num(v)?;
+        }
+        for v in truth.position {
+            self.num(v)?;
+        }
+        for v in truth.velocity {
+            self.num(v)?;
+        }
+        self.num(truth.mass)?;
+        self.num(command.thrust)?;
+        for v in command.torque {
+            self.num(v)?;
+        }
+        for v in command.rotor_speed {
+            self.num(v)?;
+        }
+        for v in truth.rotor_speed {
+            self.num(v)?;
+        }
+        for v in command.virtual_control {
+            self.num(v)?;
+        }
+        for i in 0..6 {
+            for p in 0..self.params_per_axis[i] {
+                self.num(command.gain_params[i][p])?;
+            }
+        }
+        for v in command.lead_gain {
+            self.num(v)?;
+        }
+        for v in truth.force_disturbance {
+            self.num(v)?;
+        }
+        self.num(truth.ground_effect)?;
+        for v in truth.torque_disturbance {
+            self.num(v)?;
+        }
+        self.flag(truth.flags & TRUTH_FLAG_ON_GROUND != 0)?;
+        self.flag(command.flags & COMMAND_FLAG_IDLE != 0)?;
+        self.flag(command.flags & COMMAND_FLAG_TILT_LIMITED != 0)?;
+        self.flag(command.flags & COMMAND_FLAG_ROTOR_SATURATED != 0)?;
+        self.csv.write_record(None::<&[u8]>)
+    }
+
+    /// Flushes and returns the inner writer.
+    pub fn finish(self) -> std::io::Result<W> {
+        self.csv.into_inner().map_err(|e| e.into_error())
+    }
+}
