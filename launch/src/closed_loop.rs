@@ -58,6 +58,15 @@ pub fn start_pose(scenario: &Scenario, reference: &ReferenceGenerator) -> [f64; 
     [s.x.unwrap_or(p[0]), s.y.unwrap_or(p[1]), s.z.unwrap_or(0.0), 0.0, 0.0, s.psi.unwrap_or(yaw)]
 }
 
+/// The four samples of one tick, owned by the caller and reused every tick.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct Samples {
+    pub sensor: SensorSample,
+    pub truth: TruthSample,
+    pub reference: ReferenceSample,
+    pub command: CommandSample,
+}
+
 /// The three parts of the loop, built from a scenario.
 pub struct ClosedLoop {
     pub reference: ReferenceGenerator,
@@ -75,39 +84,57 @@ impl ClosedLoop {
         Self { reference, plant, controller, ticks: scenario.ticks() }
     }
 
+    /// First half of tick k (the plant's current tick): reference_k, sensor_k, truth_k and
+    /// command_k into `samples`.
+    #[inline]
+    pub fn sense_and_control(&mut self, samples: &mut Samples) {
+        let k = self.plant.tick();
+        self.reference.fill(k, &mut samples.reference);
+        self.plant.sense(&mut samples.sensor);
+        self.plant.truth(&mut samples.truth);
+        self.controller.step(&samples.sensor, &samples.reference, &mut samples.command);
+    }
+
+    /// Second half of tick k: the plant integrates [t_k, t_k+1] with command_k.
+    #[inline]
+    pub fn actuate(&mut self, samples: &Samples) {
+        self.plant.step(Some((&samples.command, 0)));
+    }
+
     /// Runs every tick of the scenario through `observer`.
     pub fn run(&mut self, observer: &mut impl TickObserver) -> LoopResult {
         let started = Instant::now();
-        let mut sensor = SensorSample::default();
-        let mut truth = TruthSample::default();
-        let mut reference = ReferenceSample::default();
-        let mut command = CommandSample::default();
-        let mut outcome = (Outcome::Completed, Outcome::Completed.sentence().to_string());
-        let mut k = 0;
-        while k < self.ticks {
+        let mut samples = Samples::default();
+        let mut outcome = None;
+        while self.plant.tick() < self.ticks {
+            let k = self.plant.tick();
             if let Some(d) = self.plant.divergence() {
-                outcome = (Outcome::Diverged, format!("{} at t = {:.3} s", d.sentence(), bus::tick_time(k)));
+                outcome = Some((Outcome::Diverged, format!("{} at t = {:.3} s", d.sentence(), bus::tick_time(k))));
                 break;
             }
-            self.reference.fill(k, &mut reference);
-            self.plant.sense(&mut sensor);
-            self.plant.truth(&mut truth);
-            self.controller.step(&sensor, &reference, &mut command);
-            let tick = Tick { k, sensor: &sensor, truth: &truth, reference: &reference, command: &command };
-            if !observer.record(&tick) {
-                k += 1;
-                outcome = (Outcome::Aborted, format!("stopped at t = {:.3} s", bus::tick_time(k)));
+            self.sense_and_control(&mut samples);
+            let tick = Tick {
+                k,
+                sensor: &samples.sensor,
+                truth: &samples.truth,
+                reference: &samples.reference,
+                command: &samples.command,
+            };
+            let keep_going = observer.record(&tick);
+            let c = &samples.command;
+            if !(c.thrust.is_finite() && c.torque.iter().all(|t| t.is_finite())) {
+                outcome = Some((Outcome::Diverged, format!("the controller commanded a non-finite input at t = {:.3} s", bus::tick_time(k))));
+            } else if !keep_going {
+                outcome = Some((Outcome::Aborted, format!("stopped at t = {:.3} s", bus::tick_time(k))));
+            }
+            self.actuate(&samples);
+            if outcome.is_some() {
                 break;
             }
-            if !(command.thrust.is_finite() && command.torque.iter().all(|t| t.is_finite())) {
-                k += 1;
-                outcome = (Outcome::Diverged, format!("the controller commanded a non-finite input at t = {:.3} s", bus::tick_time(k - 1)));
-                break;
-            }
-            self.plant.step(Some((&command, 0)));
-            k += 1;
         }
-        LoopResult { outcome: outcome.0, reason: outcome.1, ticks: k, wall_time_s: started.elapsed().as_secs_f64() }
+        let (outcome, reason) = outcome.unwrap_or_else(|| (Outcome::Completed, Outcome::Completed.sentence().to_string()));
+        // every tick the observer saw was also integrated, so the plant's tick counts them
+        LoopResult { outcome, reason, ticks: self.plant.tick(), wall_time_s: started.elapsed().as_secs_f64() }
     }
 }
 

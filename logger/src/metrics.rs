@@ -134,9 +134,10 @@ pub struct MetricsSummary {
     pub isci: EffortFigures,
     /// [%] M_p of Algorithm 1, line 10: the overshoot of z in percent of the step height,
     /// as MATLAB's `stepinfo` gives it, generalised to any z*:
-    /// 100 · max(0, max_k z_k − max_k z*_k) / |max_k z*_k − z*_0|, with z*_0 the reference at
-    /// the first recorded tick. 0 when z* never rises above z*_0 by 1e-9 m or more (a
-    /// hover, a landing).
+    /// 100 · max(0, max_k z_k − max_k z*_k) / |max_k z*_k − z_0|, with z_0 the vehicle's
+    /// height at the first recorded tick (stepinfo's initial value, so a step at t = 0
+    /// counts from where the vehicle stood). 0 when z* never rises above z_0 by 1e-9 m or
+    /// more (a hover, a landing).
     pub overshoot_z: f64,
     /// Eq. (41): f_o = ε (M_p + ITAE) + κ ISCI = ε (`overshoot_z` + `itae.z`) + κ `isci.u`,
     /// with ε, κ from the scenario's `objective`.
@@ -185,8 +186,8 @@ pub struct Metrics {
     max_error: [f64; NUM_AXES],
     /// Σ u² Δt, Σ τ² Δt.
     isci: [CompensatedSum; NUM_INPUTS],
-    /// [m] z*_0, the reference at the first recorded tick.
-    z_ref_start: f64,
+    /// [m] z_0, the true height at the first recorded tick.
+    z_start: f64,
     /// [m] max z*.
     z_ref_max: f64,
     /// [m] max true z.
@@ -206,7 +207,7 @@ impl Metrics {
             square_error: [CompensatedSum::ZERO; NUM_AXES],
             max_error: [0.0; NUM_AXES],
             isci: [CompensatedSum::ZERO; NUM_INPUTS],
-            z_ref_start: 0.0,
+            z_start: 0.0,
             z_ref_max: f64::NEG_INFINITY,
             z_max: f64::NEG_INFINITY,
             max_tilt: 0.0,
@@ -253,7 +254,7 @@ impl Metrics {
         let z = truth.position[Axis::Z.index()];
         let z_ref = reference.position[Axis::Z.index()];
         if self.ticks == 0 {
-            self.z_ref_start = z_ref;
+            self.z_start = z;
         }
         self.z_ref_max = sticky_max(self.z_ref_max, z_ref);
         self.z_max = sticky_max(self.z_max, z);
@@ -302,7 +303,7 @@ impl Metrics {
         if self.ticks == 0 {
             return 0.0;
         }
-        let span = (self.z_ref_max - self.z_ref_start).abs();
+        let span = (self.z_ref_max - self.z_start).abs();
         if span < MIN_STEP_SPAN {
             return 0.0;
         }
@@ -515,6 +516,18 @@ mod tests {
             metrics.record(k, &truth, &reference, &command);
         }
         metrics
+    }
+
+    #[test]
+    fn step_at_time_zero_counts_from_where_the_vehicle_stood() {
+        let mut metrics = Metrics::new(PAPER_OBJECTIVE);
+        for k in 0..3000_u64 {
+            let z = if k < 1000 { 1.5 * k as f64 / 1000.0 } else { 1.5 - 0.5 * (k - 1000) as f64 / 2000.0 };
+            let (truth, reference, command) = samples([0.0, 0.0, z, 0.0, 0.0, 0.0], [0.0, 0.0, 1.0], 0.0, [0.0; 2], 9.0, [0.0; 3]);
+            metrics.record(k, &truth, &reference, &command);
+        }
+        let overshoot = metrics.summary().overshoot_z;
+        assert!((overshoot - 50.0).abs() < 0.2, "{overshoot}");
     }
 
     #[test]
