@@ -12,13 +12,23 @@ use bus::scenario::Polynomial;
 /// Most compensator gains: r + 4 for r ≤ 4.
 pub const MAX_GAINS: usize = 8;
 
+/// C(r + 4, k) for r = 1 … 4, k = 0 … r + 3: the binomial coefficients of eq. (17).
+const BINOMIAL: [[f64; MAX_GAINS]; 4] = [
+    [1.0, 5.0, 10.0, 10.0, 5.0, 0.0, 0.0, 0.0],
+    [1.0, 6.0, 15.0, 20.0, 15.0, 6.0, 0.0, 0.0],
+    [1.0, 7.0, 21.0, 35.0, 35.0, 21.0, 7.0, 0.0],
+    [1.0, 8.0, 28.0, 56.0, 70.0, 56.0, 28.0, 8.0],
+];
+
 /// Eq. (17): β_k = (r+4)! / (k! (r+4−k)!) γ^(r+4−k), k = 0 … r+3, into `beta[..r+4]`.
+#[inline]
 pub fn binomial_gains(gamma: f64, order: usize, beta: &mut [f64; MAX_GAINS]) {
     let n = order + 4;
-    let mut binom = 1.0; // C(n, 0)
-    for k in 0..n {
-        beta[k] = binom * gamma.powi((n - k) as i32);
-        binom = binom * (n - k) as f64 / (k + 1) as f64;
+    let binomial = &BINOMIAL[order - 1];
+    let mut power = gamma;
+    for k in (0..n).rev() {
+        beta[k] = binomial[k] * power;
+        power *= gamma;
     }
 }
 

@@ -175,8 +175,8 @@ impl Controller {
         error[Axis::Psi.index()] = wrap_angle(q[5] - reference.yaw);
         let on_ground = q[2] < self.ground_height;
         let idle = on_ground && reference.position[2] < self.ground_height;
-        let cphi = q[3].cos();
-        let (_, ctheta) = q[4].sin_cos();
+        let (sphi, cphi) = q[3].sin_cos();
+        let (stheta, ctheta) = q[4].sin_cos();
         let mut v = [0.0; NUM_AXES];
         let mut flags = 0;
         let mut thrust = 0.0;
@@ -232,7 +232,7 @@ impl Controller {
             }
         }
         let torque = input_map::torques([v[3], v[4], v[5]], &self.inertia);
-        let (rotor_speed, saturated) = mixer::rotor_speeds(thrust, &torque, q[3], q[4], &self.rotors, self.arm);
+        let (rotor_speed, saturated) = mixer::rotor_speeds_at(thrust, &torque, [sphi, cphi, stheta, ctheta], &self.rotors, self.arm);
         if saturated {
             flags |= COMMAND_FLAG_ROTOR_SATURATED;
         }

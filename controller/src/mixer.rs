@@ -24,6 +24,18 @@ pub fn rotor_speeds(
 ) -> ([f64; NUM_ROTORS], bool) {
     let (sphi, cphi) = roll.sin_cos();
     let (stheta, ctheta) = pitch.sin_cos();
+    rotor_speeds_at(thrust, torque, [sphi, cphi, stheta, ctheta], rotors, arm)
+}
+
+/// [`rotor_speeds`] with (sin φ, cos φ, sin θ, cos θ) already at hand.
+#[inline]
+pub fn rotor_speeds_at(
+    thrust: f64,
+    torque: &[f64; 3],
+    [sphi, cphi, stheta, ctheta]: [f64; 4],
+    rotors: &RotorParams,
+    arm: f64,
+) -> ([f64; NUM_ROTORS], bool) {
     let w_inv = euler_rate_matrix_inverse(sphi, cphi, stheta, ctheta.max(1e-3));
     let body = w_inv.transpose() * Vector3::from(*torque);
     let yaw_as_force = body.z * rotors.k_thrust / rotors.k_drag;

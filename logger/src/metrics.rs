@@ -192,8 +192,9 @@ pub struct Metrics {
     z_ref_max: f64,
     /// [m] max true z.
     z_max: f64,
-    /// [rad] max true tilt.
-    max_tilt: f64,
+    /// [-] min over ticks of cos φ cos θ (acos is monotone: the max tilt is its acos,
+    /// taken once in `summary`).
+    min_cos_tilt: f64,
 }
 
 impl Metrics {
@@ -210,7 +211,7 @@ impl Metrics {
             z_start: 0.0,
             z_ref_max: f64::NEG_INFINITY,
             z_max: f64::NEG_INFINITY,
-            max_tilt: 0.0,
+            min_cos_tilt: 1.0,
         }
     }
 
@@ -261,7 +262,7 @@ impl Metrics {
 
         let cos_tilt =
             truth.position[Axis::Phi.index()].cos() * truth.position[Axis::Theta.index()].cos();
-        self.max_tilt = sticky_max(self.max_tilt, cos_tilt.clamp(-1.0, 1.0).acos());
+        self.min_cos_tilt = sticky_min(self.min_cos_tilt, cos_tilt.clamp(-1.0, 1.0));
 
         self.ticks += 1;
     }
@@ -294,7 +295,7 @@ impl Metrics {
             isci,
             overshoot_z,
             f_o,
-            max_tilt: self.max_tilt,
+            max_tilt: self.min_cos_tilt.acos(),
         }
     }
 
@@ -320,6 +321,14 @@ impl Metrics {
 
 /// max(m, v) that keeps a NaN once one is seen (f64::max would drop it).
 #[inline]
+fn sticky_min(m: f64, v: f64) -> f64 {
+    if v < m || v.is_nan() {
+        v
+    } else {
+        m
+    }
+}
+
 fn sticky_max(m: f64, v: f64) -> f64 {
     if v > m || v.is_nan() {
         v

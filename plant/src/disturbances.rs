@@ -77,6 +77,30 @@ struct Active {
     kind: Kind,
 }
 
+/// The time-only part of [`Applied`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TimeTerms {
+    /// [N] world-frame forces (vibration).
+    pub force: Vector3<f64>,
+    /// [N m] generalised torques (gusts).
+    pub torque: Vector3<f64>,
+    /// [kg] true mass.
+    pub mass: f64,
+}
+
+impl TimeTerms {
+    /// Adds the ground effect ξ_z.
+    #[inline]
+    pub fn with_ground_effect(self, ground_effect: f64) -> Applied {
+        Applied {
+            force: self.force + Vector3::new(0.0, 0.0, ground_effect),
+            ground_effect,
+            torque: self.torque,
+            mass: self.mass,
+        }
+    }
+}
+
 /// Every disturbance of a scenario, built once; evaluation does not allocate.
 #[derive(Debug, Clone, Default)]
 pub struct Disturbances {
@@ -121,12 +145,13 @@ impl Disturbances {
     /// Everything applied at time t for height z, tilt factor cos θ cos φ and commanded
     /// thrust u, on a vehicle of nominal mass `nominal_mass`.
     pub fn at(&self, t: f64, z: f64, tilt_factor: f64, thrust: f64, nominal_mass: f64) -> Applied {
-        let mut applied = Applied {
-            force: Vector3::zeros(),
-            ground_effect: 0.0,
-            torque: Vector3::zeros(),
-            mass: nominal_mass,
-        };
+        self.time_terms(t, nominal_mass).with_ground_effect(self.ground_effect(t, z, tilt_factor, thrust))
+    }
+
+    /// The disturbances that depend on time only (vibration, gusts, mass), which the
+    /// integrator evaluates once per distinct stage time.
+    pub fn time_terms(&self, t: f64, nominal_mass: f64) -> TimeTerms {
+        let mut terms = TimeTerms { force: Vector3::zeros(), torque: Vector3::zeros(), mass: nominal_mass };
         for d in &self.active {
             if t < d.start || t >= d.end {
                 continue;
@@ -134,25 +159,35 @@ impl Disturbances {
             match &d.kind {
                 Kind::Vibration { amplitude, omega, phase } => {
                     for j in 0..3 {
-                        applied.force[j] += vibration(amplitude[j], omega[j], phase[j], t);
+                        terms.force[j] += vibration(amplitude[j], omega[j], phase[j], t);
                     }
-                }
-                Kind::GroundEffect { rho, rotor_radius, rotor_height } => {
-                    let xi = ground_effect(*rho, *rotor_radius, z + rotor_height, thrust, tilt_factor);
-                    applied.ground_effect += xi;
-                    applied.force.z += xi;
                 }
                 Kind::WindGust { axes } => {
                     for (j, axis) in axes.iter().enumerate() {
-                        applied.torque[j] += axis.at(t);
+                        terms.torque[j] += axis.at(t);
                     }
                 }
                 Kind::MassVariation { a, b, c, d, sigma, switch_time } => {
-                    applied.mass += mass_variation(*a, *b, *c, *d, *sigma, *switch_time, t);
+                    terms.mass += mass_variation(*a, *b, *c, *d, *sigma, *switch_time, t);
+                }
+                Kind::GroundEffect { .. } => {}
+            }
+        }
+        terms
+    }
+
+    /// The ground-effect force ξ_z at time t (it depends on the state and the thrust).
+    #[inline]
+    pub fn ground_effect(&self, t: f64, z: f64, tilt_factor: f64, thrust: f64) -> f64 {
+        let mut xi = 0.0;
+        for d in &self.active {
+            if let Kind::GroundEffect { rho, rotor_radius, rotor_height } = &d.kind {
+                if t >= d.start && t < d.end {
+                    xi += ground_effect(*rho, *rotor_radius, z + rotor_height, thrust, tilt_factor);
                 }
             }
         }
-        applied
+        xi
     }
 }
 

@@ -25,7 +25,7 @@ use bus::kinematics::euler_rate_matrix;
 use bus::scenario::{Fidelity, Scenario};
 use bus::topics::TRUTH_FLAG_ON_GROUND;
 use bus::{CommandSample, RotorParams, SensorSample, TruthSample, VehicleParams, DT, GRAVITY, NUM_ROTORS};
-use disturbances::Disturbances;
+use disturbances::{Disturbances, TimeTerms};
 use nalgebra::{SVector, Vector3};
 use rigid_body::BodyInput;
 
@@ -45,6 +45,9 @@ struct HeldInput {
     torque: Vector3<f64>,
     rotor_speed: [f64; NUM_ROTORS],
 }
+
+/// cos 80°: the tilt beyond which a run counts as diverged.
+const COS_80_DEG: f64 = 0.173_648_177_666_930_33;
 
 /// Why a run cannot go on.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -82,6 +85,10 @@ pub struct Plant {
     on_ground: bool,
     k: u64,
     held: HeldInput,
+    /// The time-only disturbances at t_k, kept from the end of the last step.
+    terms_now: TimeTerms,
+    /// cos φ cos θ of the current state, for the tilt check and the ground effect.
+    tilt_factor: f64,
     applied_command_seq: u64,
     command_received_ns: u64,
 }
@@ -94,6 +101,8 @@ impl Plant {
             state[i] = *p;
         }
         let ground = scenario.plant.ground;
+        let disturbances = Disturbances::new(&scenario.disturbances);
+        let terms_now = disturbances.time_terms(0.0, scenario.vehicle.mass);
         Self {
             vehicle: scenario.vehicle,
             rotors: scenario.rotors,
@@ -101,7 +110,7 @@ impl Plant {
             fidelity: scenario.fidelity,
             ground,
             substeps: scenario.plant.substeps,
-            disturbances: Disturbances::new(&scenario.disturbances),
+            disturbances,
             state,
             on_ground: ground && pose[2] <= 0.0,
             k: 0,
@@ -110,6 +119,8 @@ impl Plant {
                 torque: Vector3::zeros(),
                 rotor_speed: [scenario.rotors.omega_min; NUM_ROTORS],
             },
+            terms_now,
+            tilt_factor: pose[3].cos() * pose[4].cos(),
             applied_command_seq: u64::MAX,
             command_received_ns: 0,
         }
@@ -151,7 +162,7 @@ impl Plant {
         }
         let t = bus::tick_time(self.k);
         let (thrust, torque) = self.actuation(&self.state);
-        let applied = self.disturbances_at(t, &self.state, thrust);
+        let applied = self.disturbances_at(t, &self.terms_now, &self.state, self.tilt_factor, thrust);
         out.mass = applied.mass;
         out.force_disturbance = applied.force.into();
         out.ground_effect = applied.ground_effect;
@@ -189,13 +200,22 @@ impl Plant {
             self.on_ground = false;
         }
         let h = DT / f64::from(self.substeps);
+        let mass = self.vehicle.mass;
+        let mut start = self.terms_now;
         for j in 0..self.substeps {
             let t = t0 + f64::from(j) * h;
-            self.state = self.rk4(t, h);
+            // the last stage ends exactly at t_{k+1}, so its terms serve the next tick
+            let t_end = if j + 1 == self.substeps { bus::tick_time(self.k + 1) } else { t + h };
+            let mid = self.disturbances.time_terms(t + 0.5 * h, mass);
+            let end = self.disturbances.time_terms(t_end, mass);
+            self.state = self.rk4(t, h, t_end, [&start, &mid, &end]);
+            start = end;
         }
+        self.terms_now = start;
         if self.ground && !self.on_ground && self.state[POS + 2] < 0.0 {
             self.land();
         }
+        self.tilt_factor = self.state[ETA].cos() * self.state[ETA + 1].cos();
         self.k += 1;
     }
 
@@ -204,8 +224,8 @@ impl Plant {
         if !self.state.iter().all(|v| v.is_finite()) {
             return Some(Divergence::NotFinite);
         }
-        let tilt = (self.state[ETA].cos() * self.state[ETA + 1].cos()).clamp(-1.0, 1.0).acos();
-        if tilt > 80f64.to_radians() {
+        // tilt = acos(cos φ cos θ) > 80° without the acos
+        if self.tilt_factor < COS_80_DEG {
             return Some(Divergence::Tilt);
         }
         let distance = (self.state[POS].powi(2) + self.state[POS + 1].powi(2) + self.state[POS + 2].powi(2)).sqrt();
@@ -228,8 +248,8 @@ impl Plant {
     /// Net upward force on the resting vehicle [N].
     fn net_lift(&self, t: f64) -> f64 {
         let (thrust, _) = self.actuation(&self.state);
-        let tilt = self.state[ETA].cos() * self.state[ETA + 1].cos();
-        let applied = self.disturbances_at(t, &self.state, thrust);
+        let tilt = self.tilt_factor;
+        let applied = self.disturbances_at(t, &self.terms_now, &self.state, tilt, thrust);
         thrust * tilt + applied.force.z - applied.mass * GRAVITY
     }
 
@@ -249,16 +269,17 @@ impl Plant {
         }
     }
 
+    /// The disturbances at time t: the time-only `terms` evaluated there, plus the ground
+    /// effect for this state and thrust.
     #[inline]
-    fn disturbances_at(&self, t: f64, state: &State, thrust: f64) -> disturbances::Applied {
-        let tilt = state[ETA].cos() * state[ETA + 1].cos();
+    fn disturbances_at(&self, t: f64, terms: &TimeTerms, state: &State, tilt: f64, thrust: f64) -> disturbances::Applied {
         let z = if self.ground { state[POS + 2].max(0.0) } else { state[POS + 2] };
-        self.disturbances.at(t, z, tilt, thrust, self.vehicle.mass)
+        terms.with_ground_effect(self.disturbances.ground_effect(t, z, tilt, thrust))
     }
 
-    /// dx/dt at (t, state) with the held input.
+    /// dx/dt at (t, state) with the held input; `terms` are the time-only disturbances at t.
     #[inline]
-    fn derivative(&self, t: f64, state: &State) -> State {
+    fn derivative(&self, t: f64, terms: &TimeTerms, state: &State) -> State {
         let mut d = State::zeros();
         if self.fidelity == Fidelity::Rotors && self.rotors.time_constant > 0.0 {
             let speed = [state[ROTOR], state[ROTOR + 1], state[ROTOR + 2], state[ROTOR + 3]];
@@ -270,8 +291,10 @@ impl Plant {
         if self.on_ground {
             return d;
         }
+        let (sphi, cphi) = state[ETA].sin_cos();
+        let (stheta, ctheta) = state[ETA + 1].sin_cos();
         let (thrust, torque) = self.actuation(state);
-        let applied = self.disturbances_at(t, state, thrust);
+        let applied = self.disturbances_at(t, terms, state, cphi * ctheta, thrust);
         let input = BodyInput {
             thrust,
             torque,
@@ -279,8 +302,6 @@ impl Plant {
             torque_disturbance: applied.torque,
             mass: applied.mass,
         };
-        let (sphi, cphi) = state[ETA].sin_cos();
-        let (stheta, ctheta) = state[ETA + 1].sin_cos();
         let eta_dot = Vector3::new(state[ETA_DOT], state[ETA_DOT + 1], state[ETA_DOT + 2]);
         let acc = rigid_body::translational_acceleration(sphi, cphi, stheta, ctheta, &input);
         let alpha = rigid_body::angular_acceleration(sphi, cphi, stheta, ctheta, &eta_dot, &self.inertia, &input);
@@ -293,14 +314,16 @@ impl Plant {
         d
     }
 
-    /// One classical Runge–Kutta step of length h from t.
+    /// One classical Runge–Kutta step of length h from t to `t_end` (= t + h); `terms` are
+    /// the time-only disturbances at t, t + h/2 and t_end.
     #[inline]
-    fn rk4(&self, t: f64, h: f64) -> State {
+    fn rk4(&self, t: f64, h: f64, t_end: f64, terms: [&TimeTerms; 3]) -> State {
         let s = &self.state;
-        let k1 = self.derivative(t, s);
-        let k2 = self.derivative(t + 0.5 * h, &(s + k1 * (0.5 * h)));
-        let k3 = self.derivative(t + 0.5 * h, &(s + k2 * (0.5 * h)));
-        let k4 = self.derivative(t + h, &(s + k3 * h));
+        let t_mid = t + 0.5 * h;
+        let k1 = self.derivative(t, terms[0], s);
+        let k2 = self.derivative(t_mid, terms[1], &(s + k1 * (0.5 * h)));
+        let k3 = self.derivative(t_mid, terms[1], &(s + k2 * (0.5 * h)));
+        let k4 = self.derivative(t_end, terms[2], &(s + k3 * h));
         s + (k1 + k2 * 2.0 + k3 * 2.0 + k4) * (h / 6.0)
     }
 }

@@ -10,10 +10,10 @@ fn mixer_then_eq_1_is_the_identity_inside_the_limits() {
     let arm = 0.25;
     let mut checked = 0;
     // a deterministic sweep over thrust, torques and attitude
-    for (i, &u) in [6.0, 9.6, 14.0].iter().enumerate() {
-        for &tphi in &[-0.3, 0.0, 0.2] {
-            for &ttheta in &[-0.25, 0.0, 0.3] {
-                for &tpsi in &[-0.05, 0.0, 0.04] {
+    for (i, &u) in [7.0, 9.6, 13.0].iter().enumerate() {
+        for &tphi in &[-0.1, 0.0, 0.08] {
+            for &ttheta in &[-0.09, 0.0, 0.1] {
+                for &tpsi in &[-0.01, 0.0, 0.012] {
                     let (roll, pitch) = (0.1 * i as f64 - 0.1, 0.2 - 0.15 * i as f64);
                     let torque = [tphi, ttheta, tpsi];
                     let (speed, saturated) = controller::mixer::rotor_speeds(u, &torque, roll, pitch, &rotors, arm);

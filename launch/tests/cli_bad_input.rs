@@ -1,0 +1,426 @@
+//! The `quadloop` binary on bad input: exit code 2, one line on stderr that names the
+//! file, field and value, and no `report.json` in the `--out` directory. Plus the good path:
+//! a short `sim` run writes a complete run directory.
+//!
+//! Each test works in its own fresh directory under the system temp directory, named after
+//! the test and the process id.
+
+use std::fs;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+const BIN: &str = env!("CARGO_BIN_EXE_quadloop");
+
+/// The bad input CLI exit code (`EXIT_USAGE` in main.rs).
+const EXIT_USAGE: i32 = 2;
+
+/// A fresh, empty directory for one test, removed when dropped.
+struct TempDir(PathBuf);
+
+impl TempDir {
+    fn new(test: &str) -> Self {
+        let path = std::env::temp_dir().join(format!("quadloop-cli-{test}-{}", std::process::id()));
+        if path.exists() {
+            fs::remove_dir_all(&path).unwrap();
+        }
+        fs::create_dir_all(&path).unwrap();
+        Self(path)
+    }
+
+    fn path(&self) -> &Path {
+        &self.0
+    }
+
+    /// Writes `name` with `text`; returns its path.
+    fn write(&self, name: &str, text: &str) -> PathBuf {
+        let path = self.0.join(name);
+        fs::write(&path, text).unwrap();
+        path
+    }
+}
+
+impl Drop for TempDir {
+    fn drop(&mut self) {
+        #[cfg(unix)]
+        {
+            // A file without permissions must not stop the clean-up.
+            use std::os::unix::fs::PermissionsExt;
+            if let Ok(entries) = fs::read_dir(&self.0) {
+                for e in entries.flatten() {
+                    let _ = fs::set_permissions(e.path(), fs::Permissions::from_mode(0o755));
+                }
+            }
+        }
+        let _ = fs::remove_dir_all(&self.0);
+    }
+}
+
+/// A minimal valid scenario.
+const MINIMAL: &str = "name = \"cli\"\nduration = 1.0\n[reference]\nxy = { kind = \"hold\", x = 0.0, y = 0.0 }\nz = { kind = \"constant\", value = 1.0 }\n";
+
+fn quadloop(args: &[&str], cwd: &Path) -> Output {
+    Command::new(BIN)
+        .args(args)
+        .current_dir(cwd)
+        .output()
+        .unwrap_or_else(|e| panic!("cannot start {BIN}: {e}"))
+}
+
+fn text(bytes: &[u8]) -> String {
+    String::from_utf8_lossy(bytes).into_owned()
+}
+
+/// `quadloop sim <scenario> <extra..> --out <dir>/out` on bad input: exit code 2, stderr one
+/// line, no report.json. Returns that line.
+#[track_caller]
+fn sim_rejects(dir: &TempDir, scenario: &str, extra: &[&str]) -> String {
+    let out = dir.path().join("out");
+    let out_arg = out.to_str().unwrap();
+    let mut args = vec!["sim", scenario];
+    args.extend_from_slice(extra);
+    args.extend_from_slice(&["--out", out_arg]);
+    let o = quadloop(&args, dir.path());
+    let stderr = text(&o.stderr);
+    let stdout = text(&o.stdout);
+    assert_eq!(
+        o.status.code(),
+        Some(EXIT_USAGE),
+        "quadloop {args:?}: exit status {:?}\nstdout:\n{stdout}\nstderr:\n{stderr}",
+        o.status
+    );
+    assert!(
+        !out.join("report.json").exists(),
+        "quadloop {args:?} wrote {}",
+        out.join("report.json").display()
+    );
+    let line = stderr.trim();
+    assert!(!line.is_empty(), "quadloop {args:?}: nothing on stderr");
+    assert_eq!(
+        line.lines().count(),
+        1,
+        "quadloop {args:?}: stderr is not one line:\n{stderr}"
+    );
+    line.to_string()
+}
+
+#[test]
+fn sim_of_a_missing_file() {
+    let dir = TempDir::new("missing-file");
+    let line = sim_rejects(&dir, "/nonexistent/x.toml", &[]);
+    assert!(
+        line.starts_with("quadloop: error: /nonexistent/x.toml: file: cannot read: "),
+        "{line}"
+    );
+}
+
+#[test]
+fn sim_of_a_directory() {
+    let dir = TempDir::new("directory");
+    let scenario = dir.path().join("scenario.toml");
+    fs::create_dir(&scenario).unwrap();
+    let name = scenario.to_str().unwrap();
+    let line = sim_rejects(&dir, name, &[]);
+    assert!(
+        line.starts_with(&format!("quadloop: error: {name}: file: cannot read: ")),
+        "{line}"
+    );
+}
+
+#[cfg(unix)]
+#[test]
+fn sim_of_an_unreadable_file() {
+    use std::os::unix::fs::PermissionsExt;
+    let dir = TempDir::new("unreadable");
+    let path = dir.write("secret.toml", MINIMAL);
+    fs::set_permissions(&path, fs::Permissions::from_mode(0o000)).unwrap();
+    if fs::read(&path).is_ok() {
+        // Root (or CAP_DAC_OVERRIDE) reads it anyway: nothing to test.
+        eprintln!(
+            "skipped: {} is readable without permissions (running as root?)",
+            path.display()
+        );
+        return;
+    }
+    let name = path.to_str().unwrap();
+    let line = sim_rejects(&dir, name, &[]);
+    assert!(
+        line.starts_with(&format!("quadloop: error: {name}: file: cannot read: ")),
+        "{line}"
+    );
+}
+
+#[test]
+fn sim_of_malformed_toml() {
+    let dir = TempDir::new("malformed");
+    let path = dir.write("bad.toml", "name = \"cli\"\nduration = = 1.0\n");
+    let name = path.to_str().unwrap();
+    let line = sim_rejects(&dir, name, &[]);
+    assert_eq!(
+        line,
+        format!("quadloop: error: {name}: line 2, column 12: invalid string expected `\"`, `'`")
+    );
+}
+
+#[test]
+fn sim_of_an_out_of_range_value() {
+    let dir = TempDir::new("out-of-range");
+    let path = dir.write("mass.toml", &format!("{MINIMAL}[vehicle]\nmass = 0.0\n"));
+    let name = path.to_str().unwrap();
+    let line = sim_rejects(&dir, name, &[]);
+    assert_eq!(
+        line,
+        format!("quadloop: error: {name}: vehicle.mass: 0 is out of range [0.01, 100]")
+    );
+}
+
+#[test]
+fn sim_of_an_unknown_key() {
+    let dir = TempDir::new("unknown-key");
+    let path = dir.write("key.toml", &format!("{MINIMAL}[controller]\ntaylor = 1\n"));
+    let name = path.to_str().unwrap();
+    let line = sim_rejects(&dir, name, &[]);
+    assert!(
+        line.starts_with(&format!(
+            "quadloop: error: {name}: controller.taylor: unknown field `taylor`"
+        )),
+        "{line}"
+    );
+}
+
+#[test]
+fn sim_of_an_unknown_scenario_name() {
+    let dir = TempDir::new("unknown-name");
+    let line = sim_rejects(&dir, "exp9", &[]);
+    assert_eq!(
+        line,
+        "quadloop: error: exp9: scenario: no built-in scenario of that name \
+         (built-in: exp1, exp2, exp2-case1, exp3, exp4, exp5) and no such file"
+    );
+}
+
+#[test]
+fn sim_rejects_an_out_of_range_duration_flag() {
+    let dir = TempDir::new("duration-range");
+    for (value, shown) in [
+        ("0", "0"),
+        ("1e9", "1000000000"),
+        ("nan", "NaN"),
+        ("inf", "inf"),
+    ] {
+        let line = sim_rejects(&dir, "exp3", &["--duration", value]);
+        assert_eq!(
+            line,
+            format!(
+                "quadloop: error: command line: --duration: {shown} is out of range [0.001, 86400]"
+            )
+        );
+    }
+    // `--duration=-1` reaches the check (`--duration -1` does not: see below).
+    let line = sim_rejects(&dir, "exp3", &["--duration=-1"]);
+    assert_eq!(
+        line,
+        "quadloop: error: command line: --duration: -1 is out of range [0.001, 86400]"
+    );
+}
+
+/// clap's own errors already exit with 2 and write no run directory; the one-line rule is
+/// checked by the ignored tests below.
+#[test]
+fn bad_flags_exit_with_2_and_write_nothing() {
+    let dir = TempDir::new("bad-flags");
+    for extra in [
+        ["--duration", "-1"],
+        ["--duration", "abc"],
+        ["--gains", "bogus"],
+        ["--fidelity", "bogus"],
+    ] {
+        let out = dir.path().join("out");
+        let o = quadloop(
+            &[
+                "sim",
+                "exp3",
+                extra[0],
+                extra[1],
+                "--out",
+                out.to_str().unwrap(),
+            ],
+            dir.path(),
+        );
+        assert_eq!(
+            o.status.code(),
+            Some(EXIT_USAGE),
+            "{extra:?}: {}",
+            text(&o.stderr)
+        );
+        assert!(!out.exists(), "{extra:?} created {}", out.display());
+        assert!(o.stdout.is_empty(), "{extra:?}: {}", text(&o.stdout));
+    }
+}
+
+#[test]
+#[ignore = "clap reads `-1` as a flag and prints a multi-line error; main.rs needs allow_negative_numbers and one-line clap errors"]
+fn sim_rejects_a_negative_duration_flag_in_one_line() {
+    let dir = TempDir::new("duration-negative");
+    let line = sim_rejects(&dir, "exp3", &["--duration", "-1"]);
+    assert!(line.contains("--duration") && line.contains("-1"), "{line}");
+}
+
+#[test]
+#[ignore = "clap prints a multi-line error (blank line, 'For more information'); main.rs needs one-line clap errors"]
+fn sim_rejects_a_non_numeric_duration_flag_in_one_line() {
+    let dir = TempDir::new("duration-abc");
+    let line = sim_rejects(&dir, "exp3", &["--duration", "abc"]);
+    assert!(
+        line.contains("--duration") && line.contains("abc"),
+        "{line}"
+    );
+}
+
+#[test]
+#[ignore = "clap prints a multi-line error (possible values, blank line, 'For more information'); main.rs needs one-line clap errors"]
+fn sim_rejects_a_bogus_gains_flag_in_one_line() {
+    let dir = TempDir::new("gains-bogus");
+    let line = sim_rejects(&dir, "exp3", &["--gains", "bogus"]);
+    assert!(line.contains("--gains") && line.contains("bogus"), "{line}");
+}
+
+#[test]
+#[ignore = "clap prints a multi-line error (possible values, blank line, 'For more information'); main.rs needs one-line clap errors"]
+fn sim_rejects_a_bogus_fidelity_flag_in_one_line() {
+    let dir = TempDir::new("fidelity-bogus");
+    let line = sim_rejects(&dir, "exp3", &["--fidelity", "bogus"]);
+    assert!(
+        line.contains("--fidelity") && line.contains("bogus"),
+        "{line}"
+    );
+}
+
+/// A seed above i64::MAX passes clap (u64) and validation, then `Scenario::to_toml` panics
+/// (TOML integers are i64) after the run directory is created: exit 101, a backtrace.
+#[test]
+#[ignore = "bug: --seed above i64::MAX panics in Scenario::to_toml (exit 101); validate or main.rs must reject it"]
+fn sim_rejects_a_seed_toml_cannot_hold() {
+    let dir = TempDir::new("seed-too-large");
+    let line = sim_rejects(
+        &dir,
+        "exp3",
+        &["--seed", "18446744073709551615", "--duration", "0.01"],
+    );
+    assert!(
+        line.contains("seed") && line.contains("18446744073709551615"),
+        "{line}"
+    );
+}
+
+#[test]
+fn sim_of_exp3_for_one_second_writes_a_complete_run_directory() {
+    let dir = TempDir::new("exp3-ok");
+    let out = dir.path().join("ok");
+    let o = quadloop(
+        &[
+            "sim",
+            "exp3",
+            "--duration",
+            "1",
+            "--out",
+            out.to_str().unwrap(),
+        ],
+        dir.path(),
+    );
+    assert_eq!(
+        o.status.code(),
+        Some(0),
+        "stdout:\n{}\nstderr:\n{}",
+        text(&o.stdout),
+        text(&o.stderr)
+    );
+    for file in [
+        "report.json",
+        "report.md",
+        "timeseries.csv",
+        "scenario.toml",
+    ] {
+        assert!(
+            out.join(file).is_file(),
+            "{file} missing from {}",
+            out.display()
+        );
+    }
+    let json = fs::read_to_string(out.join("report.json")).unwrap();
+    let report: serde_json::Value =
+        serde_json::from_str(&json).unwrap_or_else(|e| panic!("report.json: {e}\n{json}"));
+    for key in [
+        "schema_version",
+        "quadloop_version",
+        "scenario",
+        "mode",
+        "clock",
+        "gains",
+        "fidelity",
+        "duration_s",
+        "ticks",
+        "wall_time_s",
+        "outcome",
+        "outcome_reason",
+        "metrics",
+    ] {
+        assert!(
+            report.get(key).is_some(),
+            "report.json lacks {key}:\n{json}"
+        );
+    }
+    let metrics = &report["metrics"];
+    for key in [
+        "itae",
+        "itse",
+        "rms_error",
+        "max_error",
+        "isci",
+        "overshoot_z",
+        "f_o",
+        "max_tilt",
+    ] {
+        assert!(
+            metrics.get(key).is_some(),
+            "report.json metrics lack {key}:\n{json}"
+        );
+    }
+    assert_eq!(report["ticks"], 1000);
+    assert_eq!(report["scenario"], "exp3");
+    assert_eq!(report["mode"], "sim");
+    assert_eq!(report["outcome"], "completed");
+    assert_eq!(report["duration_s"], 1.0);
+    // The run directory's scenario is the resolved one, with the override.
+    let resolved = fs::read_to_string(out.join("scenario.toml")).unwrap();
+    let scenario = bus::scenario::Scenario::parse(&resolved, "scenario.toml")
+        .unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(scenario.duration, 1.0);
+    assert_eq!(scenario.name, "exp3");
+}
+
+#[test]
+fn scenarios_lists_every_built_in_scenario() {
+    let dir = TempDir::new("scenarios");
+    let o = quadloop(&["scenarios"], dir.path());
+    assert_eq!(o.status.code(), Some(0), "{}", text(&o.stderr));
+    let stdout = text(&o.stdout);
+    let names: Vec<&str> = stdout
+        .lines()
+        .filter_map(|l| l.split_whitespace().next())
+        .collect();
+    for name in ["exp1", "exp2", "exp2-case1", "exp3", "exp4", "exp5"] {
+        assert!(names.contains(&name), "{name} not listed:\n{stdout}");
+    }
+    assert!(!stdout.contains("broken"), "{stdout}");
+}
+
+#[test]
+fn sim_help_exits_0() {
+    let dir = TempDir::new("help");
+    let o = quadloop(&["sim", "--help"], dir.path());
+    assert_eq!(o.status.code(), Some(0), "{}", text(&o.stderr));
+    let stdout = text(&o.stdout);
+    for flag in ["--out", "--duration", "--gains", "--fidelity", "--seed"] {
+        assert!(stdout.contains(flag), "{flag} missing from help:\n{stdout}");
+    }
+}
