@@ -100,7 +100,10 @@ pub struct PlantSettings {
 
 impl Default for PlantSettings {
     fn default() -> Self {
-        Self { substeps: 1, ground: true }
+        Self {
+            substeps: 1,
+            ground: true,
+        }
     }
 }
 
@@ -221,7 +224,8 @@ pub struct ControllerSpec {
 
 impl Default for ControllerSpec {
     /// Position γ = 2, height γ = 3, attitude γ = 24: the attitude loop 12 times faster than
-    /// the position loop, well past the ≈ 3× limit of PAPER-NOTES.
+    /// the position loop; with the networks' bounds [γ/2, 2γ] the slowest attitude γ (12)
+    /// is still 3 times the fastest position γ (4), the limit of PAPER-NOTES.
     fn default() -> Self {
         Self {
             taylor_order: 1,
@@ -477,7 +481,10 @@ pub struct Objective {
 impl Default for Objective {
     /// ε = 0.5, κ = 0.1 (Section 4.3).
     fn default() -> Self {
-        Self { epsilon: 0.5, kappa: 0.1 }
+        Self {
+            epsilon: 0.5,
+            kappa: 0.1,
+        }
     }
 }
 
@@ -503,19 +510,26 @@ impl Scenario {
             let message = inner.message().replace('\n', " ").trim().to_string();
             let field = if path.is_empty() || path == "." {
                 match inner.span() {
+                    _ if message.starts_with("missing field") => "(top level)".to_string(),
                     Some(span) => line_column(text, span.start),
                     None => "(top level)".to_string(),
                 }
             } else {
                 path
             };
-            ScenarioError { origin: origin.to_string(), field, message }
+            ScenarioError {
+                origin: origin.to_string(),
+                field,
+                message,
+            }
         })?;
-        scenario.validate().map_err(|(field, message)| ScenarioError {
-            origin: origin.to_string(),
-            field,
-            message,
-        })?;
+        scenario
+            .validate()
+            .map_err(|(field, message)| ScenarioError {
+                origin: origin.to_string(),
+                field,
+                message,
+            })?;
         Ok(scenario)
     }
 
@@ -533,6 +547,16 @@ impl Scenario {
     pub fn validate(&self) -> Result<(), (String, String)> {
         let mut v = Validator::default();
         v.range("duration", self.duration, 1e-3, 86_400.0);
+        if self.seed > i64::MAX as u64 {
+            v.fail(
+                "seed",
+                format!(
+                    "{} is out of range [0, {}] (a TOML integer)",
+                    self.seed,
+                    i64::MAX
+                ),
+            );
+        }
         v.nonempty("name", &self.name);
         let veh = &self.vehicle;
         v.range("vehicle.mass", veh.mass, 0.01, 100.0);
@@ -544,10 +568,23 @@ impl Scenario {
         v.range("rotors.k_thrust", rot.k_thrust, 1e-12, 1.0);
         v.range("rotors.k_drag", rot.k_drag, 1e-14, 1.0);
         v.range("rotors.omega_min", rot.omega_min, 0.0, 1e5);
-        v.range("rotors.omega_max", rot.omega_max, rot.omega_min + 1e-9, 1e5);
+        v.range("rotors.omega_max", rot.omega_max, 0.0, 1e5);
+        if !greater(rot.omega_max, rot.omega_min) {
+            v.fail(
+                "rotors.omega_max",
+                format!(
+                    "{} must be above omega_min = {}",
+                    rot.omega_max, rot.omega_min
+                ),
+            );
+        }
         v.range("rotors.time_constant", rot.time_constant, 0.0, 10.0);
         v.range_u32("plant.substeps", self.plant.substeps, 1, 64);
-        for (name, val) in [("x", self.start.x), ("y", self.start.y), ("psi", self.start.psi)] {
+        for (name, val) in [
+            ("x", self.start.x),
+            ("y", self.start.y),
+            ("psi", self.start.psi),
+        ] {
             if let Some(val) = val {
                 v.range(&format!("start.{name}"), val, -1e4, 1e4);
             }
@@ -560,7 +597,18 @@ impl Scenario {
         v.plane_reference("reference.xy", &self.reference.xy);
         v.controller(&self.controller);
         for (i, d) in self.disturbances.iter().enumerate() {
-            v.disturbance(&format!("disturbances[{i}]"), d);
+            let field = format!("disturbances[{i}]");
+            v.disturbance(&field, d);
+            if let Disturbance::MassVariation { b, d, .. } = d {
+                let lightest = veh.mass + b.min(*d);
+                if !greater(lightest, 0.1 * veh.mass) {
+                    let key = if b <= d { "b" } else { "d" };
+                    v.fail(
+                        &format!("{field}.{key}"),
+                        format!("{}: the mass would fall to {lightest} kg, below a tenth of vehicle.mass = {}", b.min(*d), veh.mass),
+                    );
+                }
+            }
         }
         v.range("objective.epsilon", self.objective.epsilon, 0.0, 1e6);
         v.range("objective.kappa", self.objective.kappa, 0.0, 1e6);
@@ -569,6 +617,11 @@ impl Scenario {
             None => Ok(()),
         }
     }
+}
+
+/// a > b, false when either is NaN (so `!greater(..)` rejects NaN).
+fn greater(a: f64, b: f64) -> bool {
+    a.partial_cmp(&b) == Some(std::cmp::Ordering::Greater)
 }
 
 fn line_column(text: &str, offset: usize) -> String {
@@ -585,7 +638,7 @@ struct Validator {
 }
 
 impl Validator {
-    fn fail(&mut self, field: &str, message: String) {
+    pub(crate) fn fail(&mut self, field: &str, message: String) {
         if self.error.is_none() {
             self.error = Some((field.to_string(), message));
         }
@@ -622,8 +675,11 @@ impl Validator {
 
     fn window(&mut self, field: &str, t1: f64, t2: f64) {
         self.range(&format!("{field}.t1"), t1, 0.0, 1e6);
-        if !(t2 > t1) || !t2.is_finite() {
-            self.fail(&format!("{field}.t2"), format!("{t2} must be after t1 = {t1}"));
+        if !greater(t2, t1) || !t2.is_finite() {
+            self.fail(
+                &format!("{field}.t2"),
+                format!("{t2} must be after t1 = {t1}"),
+            );
         }
     }
 
@@ -645,7 +701,10 @@ impl Validator {
                     if m.t1 < previous_end {
                         self.fail(
                             &format!("{f}.t1"),
-                            format!("{} starts before the previous move ends at {previous_end}", m.t1),
+                            format!(
+                                "{} starts before the previous move ends at {previous_end}",
+                                m.t1
+                            ),
                         );
                     }
                     previous_end = m.t2;
@@ -662,7 +721,10 @@ impl Validator {
             }
             PlaneReference::BezierPath { segments } => {
                 if segments.is_empty() {
-                    self.fail(&format!("{field}.segments"), "[] must hold at least one segment".into());
+                    self.fail(
+                        &format!("{field}.segments"),
+                        "[] must hold at least one segment".into(),
+                    );
                 }
                 let mut previous_end = 0.0;
                 for (i, s) in segments.iter().enumerate() {
@@ -671,7 +733,10 @@ impl Validator {
                     if s.t1 < previous_end {
                         self.fail(
                             &format!("{f}.t1"),
-                            format!("{} starts before the previous segment ends at {previous_end}", s.t1),
+                            format!(
+                                "{} starts before the previous segment ends at {previous_end}",
+                                s.t1
+                            ),
                         );
                     }
                     previous_end = s.t2;
@@ -681,7 +746,13 @@ impl Validator {
                     }
                 }
             }
-            PlaneReference::Polar { center, radius, ripple, ripple_rate, rate } => {
+            PlaneReference::Polar {
+                center,
+                radius,
+                ripple,
+                ripple_rate,
+                rate,
+            } => {
                 self.finite(&format!("{field}.center[0]"), center[0]);
                 self.finite(&format!("{field}.center[1]"), center[1]);
                 self.range(&format!("{field}.radius"), *radius, 0.0, 1e4);
@@ -703,19 +774,30 @@ impl Validator {
             if gains.polynomial == Polynomial::Pair && c.taylor_order != 1 {
                 self.fail(
                     &format!("{f}.polynomial"),
-                    format!("\"pair\" (eq. 45) is degree 5 and needs taylor_order = 1, not {}", c.taylor_order),
+                    format!(
+                        "\"pair\" (eq. 45) is degree 5 and needs taylor_order = 1, not {}",
+                        c.taylor_order
+                    ),
                 );
             }
             if gains.fixed.len() != n {
                 self.fail(
                     &format!("{f}.fixed"),
-                    format!("{:?} must hold {n} value(s) {:?}", gains.fixed, gains.polynomial.param_names()),
+                    format!(
+                        "{:?} must hold {n} value(s) {:?}",
+                        gains.fixed,
+                        gains.polynomial.param_names()
+                    ),
                 );
             }
             if gains.networks.len() != n {
                 self.fail(
                     &format!("{f}.networks"),
-                    format!("{} network(s) given, {n} needed {:?}", gains.networks.len(), gains.polynomial.param_names()),
+                    format!(
+                        "{} network(s) given, {n} needed {:?}",
+                        gains.networks.len(),
+                        gains.polynomial.param_names()
+                    ),
                 );
             }
             for (i, p) in gains.fixed.iter().enumerate() {
@@ -727,57 +809,107 @@ impl Validator {
                     self.finite(&format!("{nf}.weights[{j}]"), *w);
                 }
                 self.range(&format!("{nf}.learning_rate"), net.learning_rate, 0.0, 1.0);
-                self.range(&format!("{nf}.input_range[0]"), net.input_range[0], 1e-9, 1e6);
-                self.range(&format!("{nf}.input_range[1]"), net.input_range[1], 1e-9, 1e6);
+                self.range(
+                    &format!("{nf}.input_range[0]"),
+                    net.input_range[0],
+                    1e-9,
+                    1e6,
+                );
+                self.range(
+                    &format!("{nf}.input_range[1]"),
+                    net.input_range[1],
+                    1e-9,
+                    1e6,
+                );
                 self.range(&format!("{nf}.error_scale"), net.error_scale, 1e-9, 1e6);
                 self.range(&format!("{nf}.leak"), net.leak, 0.0, 1e3);
                 self.range(&format!("{nf}.smoothing"), net.smoothing, 0.0, 100.0);
                 self.range(&format!("{nf}.bounds[0]"), net.bounds[0], 1e-3, 1e3);
-                if !(net.bounds[1] > net.bounds[0]) || net.bounds[1] > 1e3 {
+                if !greater(net.bounds[1], net.bounds[0]) || net.bounds[1] > 1e3 {
                     self.fail(
                         &format!("{nf}.bounds[1]"),
-                        format!("{} must be above bounds[0] = {} and at most 1000", net.bounds[1], net.bounds[0]),
+                        format!(
+                            "{} must be above bounds[0] = {} and at most 1000",
+                            net.bounds[1], net.bounds[0]
+                        ),
                     );
                 }
             }
         }
         // The cascade of eq. (8): the attitude loop must be clearly faster than the
-        // position loop (PAPER-NOTES: limit near γ_attitude ≈ 3 γ_position).
-        let fastest_position = [&c.x, &c.y]
-            .iter()
-            .filter(|g| g.polynomial == Polynomial::Binomial)
-            .flat_map(|g| g.fixed.first().copied().into_iter().chain(g.networks.first().map(|n| n.bounds[1])))
-            .fold(0.0_f64, f64::max);
-        let slowest_attitude = [&c.phi, &c.theta]
-            .iter()
-            .filter(|g| g.polynomial == Polynomial::Binomial)
-            .flat_map(|g| g.fixed.first().copied().into_iter().chain(g.networks.first().map(|n| n.bounds[0])))
-            .fold(f64::INFINITY, f64::min);
-        if slowest_attitude < CASCADE_RATIO * fastest_position {
-            self.fail(
-                "controller.phi",
-                format!(
-                    "slowest attitude γ {slowest_attitude} is below {CASCADE_RATIO} × the fastest position γ {fastest_position}: the cascade of eq. (8) would not be stable"
-                ),
-            );
+        // position loop (PAPER-NOTES: limit near γ_attitude ≈ 3 γ_position). Every γ a
+        // binomial axis can take counts: its fixed value and its network's bounds.
+        let candidates = |names: [&'static str; 2], pick_upper: bool| {
+            let mut out: Vec<(String, f64)> = Vec::new();
+            for name in names {
+                let g = match name {
+                    "x" => &c.x,
+                    "y" => &c.y,
+                    "phi" => &c.phi,
+                    _ => &c.theta,
+                };
+                if g.polynomial != Polynomial::Binomial {
+                    continue;
+                }
+                if let Some(f) = g.fixed.first() {
+                    out.push((format!("controller.{name}.fixed[0]"), *f));
+                }
+                if let Some(n) = g.networks.first() {
+                    let i = usize::from(pick_upper);
+                    out.push((
+                        format!("controller.{name}.networks[0].bounds[{i}]"),
+                        n.bounds[i],
+                    ));
+                }
+            }
+            out
+        };
+        let fastest = candidates(["x", "y"], true)
+            .into_iter()
+            .max_by(|a, b| a.1.total_cmp(&b.1));
+        let slowest = candidates(["phi", "theta"], false)
+            .into_iter()
+            .min_by(|a, b| a.1.total_cmp(&b.1));
+        if let (Some((pos_field, pos)), Some((att_field, att))) = (fastest, slowest) {
+            if att < CASCADE_RATIO * pos {
+                self.fail(
+                    &att_field,
+                    format!(
+                        "attitude γ {att} is below {CASCADE_RATIO} × the fastest position γ {pos} ({pos_field}): the cascade of eq. (8) would not be stable"
+                    ),
+                );
+            }
         }
     }
 
     fn disturbance(&mut self, field: &str, d: &Disturbance) {
         let (start, end) = d.window();
         self.range(&format!("{field}.start"), start, 0.0, 1e6);
-        if end <= start {
-            self.fail(&format!("{field}.end"), format!("{end} must be after start = {start}"));
+        if !greater(end, start) {
+            self.fail(
+                &format!("{field}.end"),
+                format!("{end} must be after start = {start}"),
+            );
         }
         match d {
-            Disturbance::Vibration { amplitude, omega, phase, .. } => {
+            Disturbance::Vibration {
+                amplitude,
+                omega,
+                phase,
+                ..
+            } => {
                 for i in 0..3 {
                     self.range(&format!("{field}.amplitude[{i}]"), amplitude[i], -1e3, 1e3);
                     self.range(&format!("{field}.omega[{i}]"), omega[i], 0.0, 1e4);
                     self.finite(&format!("{field}.phase[{i}]"), phase[i]);
                 }
             }
-            Disturbance::GroundEffect { rho, rotor_radius, rotor_height, .. } => {
+            Disturbance::GroundEffect {
+                rho,
+                rotor_radius,
+                rotor_height,
+                ..
+            } => {
                 self.range(&format!("{field}.rho"), *rho, 0.0, 100.0);
                 self.range(&format!("{field}.rotor_radius"), *rotor_radius, 1e-3, 10.0);
                 self.range(&format!("{field}.rotor_height"), *rotor_height, 1e-3, 10.0);
@@ -789,7 +921,9 @@ impl Validator {
                     );
                 }
             }
-            Disturbance::WindGust { phi, theta, psi, .. } => {
+            Disturbance::WindGust {
+                phi, theta, psi, ..
+            } => {
                 for (name, g) in [("phi", phi), ("theta", theta), ("psi", psi)] {
                     let f = format!("{field}.{name}");
                     self.range(&format!("{f}.static_torque"), g.static_torque, -1e3, 1e3);
@@ -805,7 +939,10 @@ impl Validator {
                         );
                     }
                     if n > MAX_GUST_TERMS {
-                        self.fail(&format!("{f}.amplitude"), format!("{n} terms, at most {MAX_GUST_TERMS}"));
+                        self.fail(
+                            &format!("{f}.amplitude"),
+                            format!("{n} terms, at most {MAX_GUST_TERMS}"),
+                        );
                     }
                     for (i, a) in g.amplitude.iter().enumerate() {
                         self.range(&format!("{f}.amplitude[{i}]"), *a, -1e3, 1e3);
@@ -818,7 +955,15 @@ impl Validator {
                     }
                 }
             }
-            Disturbance::MassVariation { a, b, c, d, sigma, switch_time, .. } => {
+            Disturbance::MassVariation {
+                a,
+                b,
+                c,
+                d,
+                sigma,
+                switch_time,
+                ..
+            } => {
                 self.finite(&format!("{field}.a"), *a);
                 self.range(&format!("{field}.b"), *b, -10.0, 100.0);
                 self.finite(&format!("{field}.c"), *c);

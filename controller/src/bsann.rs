@@ -106,7 +106,11 @@ impl BsplineNetwork {
             leak: spec.leak,
             bounds: spec.bounds,
             map: spec.map,
-            smoothing_gain: if spec.smoothing > bus::DT { bus::DT / spec.smoothing } else { 1.0 },
+            smoothing_gain: if spec.smoothing > bus::DT {
+                bus::DT / spec.smoothing
+            } else {
+                1.0
+            },
             smoothed: f64::NAN,
         }
     }
@@ -147,7 +151,11 @@ impl BsplineNetwork {
 
     #[inline]
     fn smooth(&mut self, p: f64) -> f64 {
-        self.smoothed = if self.smoothed.is_nan() { p } else { self.smoothed + (p - self.smoothed) * self.smoothing_gain };
+        self.smoothed = if self.smoothed.is_nan() {
+            p
+        } else {
+            self.smoothed + (p - self.smoothed) * self.smoothing_gain
+        };
         self.smoothed
     }
 
@@ -187,7 +195,12 @@ pub struct Washout {
 impl Washout {
     pub fn new(stages: usize, corner: f64, dt: f64) -> Self {
         assert!((1..=6).contains(&stages));
-        Self { stages, corner_dt: corner * dt, last_input: [0.0; 6], output: [0.0; 6] }
+        Self {
+            stages,
+            corner_dt: corner * dt,
+            last_input: [0.0; 6],
+            output: [0.0; 6],
+        }
     }
 
     /// Feeds x, returns the washed-out value.
@@ -230,7 +243,10 @@ mod tests {
     fn basis_is_a_partition_of_unity_per_input() {
         for &(e, r) in &[(0.0, 0.0), (0.3, 2.0), (-0.7, -0.1), (5.0, 0.5)] {
             let a = basis(e, r, &[1.0, 1.0]);
-            assert!((a[0] + a[1] - 1.0).abs() < 1e-15 && (a[2] + a[3] - 1.0).abs() < 1e-15, "{a:?}");
+            assert!(
+                (a[0] + a[1] - 1.0).abs() < 1e-15 && (a[2] + a[3] - 1.0).abs() < 1e-15,
+                "{a:?}"
+            );
             assert!(a.iter().all(|x| *x > 0.0));
         }
         // more error, more weight on the "large" function
@@ -242,7 +258,10 @@ mod tests {
         let mut net = BsplineNetwork::new(&spec([30.0, 20.0, 3.0, 3.0]), false);
         let small = net.step(0.0, 0.0);
         let large = net.step(10.0, 10.0);
-        assert!(small > 23.0 && small < 33.0 && large > 23.0 && large < 33.0, "{small} {large}");
+        assert!(
+            small > 23.0 && small < 33.0 && large > 23.0 && large < 33.0,
+            "{small} {large}"
+        );
         assert!(small > large, "w₁ = 30 dominates at small error");
     }
 
@@ -259,7 +278,10 @@ mod tests {
         for _ in 0..20000 {
             relaxed = net.step(0.0, 0.0);
         }
-        assert!((relaxed - start).abs() < 0.05, "{start} → {raised} → {relaxed}");
+        assert!(
+            (relaxed - start).abs() < 0.05,
+            "{start} → {raised} → {relaxed}"
+        );
     }
 
     #[test]
@@ -280,7 +302,11 @@ mod tests {
         for _ in 0..100_000 {
             assert!(net.step(1.0, 0.0) <= 3.0);
         }
-        assert!(net.weights().iter().all(|w| *w < 4.0), "{:?}", net.weights());
+        assert!(
+            net.weights().iter().all(|w| *w < 4.0),
+            "{:?}",
+            net.weights()
+        );
     }
 
     #[test]

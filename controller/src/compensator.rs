@@ -45,8 +45,16 @@ pub struct Compensator {
 impl Compensator {
     /// A compensator of Taylor order r (1 ≤ r ≤ 4) at rest, stepped every `dt` seconds.
     pub fn new(order: usize, dt: f64) -> Self {
-        assert!((1..=4).contains(&order), "Taylor order {order} outside 1..=4");
-        Self { order, dt, reconstructed_rate: 0.0, delta: [0.0; MAX_DELTAS] }
+        assert!(
+            (1..=4).contains(&order),
+            "Taylor order {order} outside 1..=4"
+        );
+        Self {
+            order,
+            dt,
+            reconstructed_rate: 0.0,
+            delta: [0.0; MAX_DELTAS],
+        }
     }
 
     /// ê, the integral reconstructor of eq. (11).
@@ -101,7 +109,15 @@ mod tests {
 
     /// Runs the compensator on a double integrator ë = v + a + b t (a constant-plus-ramp
     /// disturbance) from e(0) = e0, returns (t, e) samples.
-    fn double_integrator(gamma: f64, order: usize, a: f64, b: f64, e0: f64, dt: f64, seconds: f64) -> Vec<(f64, f64)> {
+    fn double_integrator(
+        gamma: f64,
+        order: usize,
+        a: f64,
+        b: f64,
+        e0: f64,
+        dt: f64,
+        seconds: f64,
+    ) -> Vec<(f64, f64)> {
         let mut beta = [0.0; MAX_GAINS];
         binomial_gains(gamma, order, &mut beta);
         let mut c = Compensator::new(order, dt);
@@ -150,7 +166,10 @@ mod tests {
         }
         let fit_wrong = wrong.clone().svd(true, true).solve(&y, 1e-14).unwrap();
         let residual_wrong = (&wrong * &fit_wrong - &y).abs().max();
-        assert!(residual_wrong > 10.0 * residual, "{residual_wrong} vs {residual}");
+        assert!(
+            residual_wrong > 10.0 * residual,
+            "{residual_wrong} vs {residual}"
+        );
         // and the error is gone at the end, ramp or not
         assert!(samples.last().unwrap().1.abs() < 1e-4 * 0.3);
     }

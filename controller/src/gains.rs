@@ -75,7 +75,12 @@ mod tests {
             binomial_gains(2.5, order, &mut beta);
             let c = expand(&vec![2.5; order + 4]);
             for k in 0..order + 4 {
-                assert!((beta[k] - c[k]).abs() < 1e-9 * c[k], "r {order} k {k}: {} vs {}", beta[k], c[k]);
+                assert!(
+                    (beta[k] - c[k]).abs() < 1e-9 * c[k],
+                    "r {order} k {k}: {} vs {}",
+                    beta[k],
+                    c[k]
+                );
             }
         }
         // eq. (34): 5γ, 10γ², 10γ³, 5γ⁴, γ⁵
@@ -91,7 +96,12 @@ mod tests {
         pair_gains(1.0, 2.0, 3.0, &mut beta);
         let c = expand(&[2.0, 2.0, 2.0, 2.0, 3.0]);
         for k in 0..5 {
-            assert!((beta[k] - c[k]).abs() < 1e-12, "k {k}: {} vs {}", beta[k], c[k]);
+            assert!(
+                (beta[k] - c[k]).abs() < 1e-12,
+                "k {k}: {} vs {}",
+                beta[k],
+                c[k]
+            );
         }
     }
 }

@@ -25,7 +25,11 @@ pub fn thrust(v_z: f64, mass: f64, tilt_factor: f64) -> (f64, f64, bool) {
 /// Eq. (26): τ_φ = I_x v_φ, τ_θ = I_y v_θ, τ_ψ = I_z v_ψ.
 #[inline]
 pub fn torques(v_attitude: [f64; 3], inertia: &[f64; 3]) -> [f64; 3] {
-    [inertia[0] * v_attitude[0], inertia[1] * v_attitude[1], inertia[2] * v_attitude[2]]
+    [
+        inertia[0] * v_attitude[0],
+        inertia[1] * v_attitude[1],
+        inertia[2] * v_attitude[2],
+    ]
 }
 
 #[cfg(test)]

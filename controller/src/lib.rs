@@ -29,7 +29,9 @@ pub mod underactuation;
 
 use bsann::{BsplineNetwork, Washout};
 use bus::scenario::{AxisGains, GainsMode, Polynomial, Scenario};
-use bus::topics::{COMMAND_FLAG_IDLE, COMMAND_FLAG_ROTOR_SATURATED, COMMAND_FLAG_TILT_LIMITED, MAX_GAIN_PARAMS};
+use bus::topics::{
+    COMMAND_FLAG_IDLE, COMMAND_FLAG_ROTOR_SATURATED, COMMAND_FLAG_TILT_LIMITED, MAX_GAIN_PARAMS,
+};
 use bus::{Axis, CommandSample, ReferenceSample, RotorParams, SensorSample, DT, NUM_AXES};
 use compensator::Compensator;
 use gains::MAX_GAINS;
@@ -56,7 +58,10 @@ impl AxisLoop {
         let mut networks = [None; MAX_GAIN_PARAMS];
         for i in 0..n {
             fixed[i] = spec.fixed[i];
-            networks[i] = Some(BsplineNetwork::new(&spec.networks[i], mode == GainsMode::Adaptive));
+            networks[i] = Some(BsplineNetwork::new(
+                &spec.networks[i],
+                mode == GainsMode::Adaptive,
+            ));
         }
         let mut axis = Self {
             polynomial: spec.polynomial,
@@ -77,10 +82,18 @@ impl AxisLoop {
     #[inline]
     fn schedule(&mut self, error: f64, learn: bool) {
         if self.use_networks {
-            let rate = if learn { self.washout.step(self.compensator.reconstructed_rate()) } else { 0.0 };
+            let rate = if learn {
+                self.washout.step(self.compensator.reconstructed_rate())
+            } else {
+                0.0
+            };
             for (param, net) in self.params.iter_mut().zip(self.networks.iter_mut()) {
                 if let Some(net) = net {
-                    *param = if learn { net.step(error, rate) } else { net.evaluate(error, rate) };
+                    *param = if learn {
+                        net.step(error, rate)
+                    } else {
+                        net.evaluate(error, rate)
+                    };
                 }
             }
         }
@@ -99,7 +112,8 @@ impl AxisLoop {
 
     #[inline]
     fn update(&mut self, error: f64, realised: f64, saturated: bool) {
-        self.compensator.update(error, &self.beta, realised, saturated);
+        self.compensator
+            .update(error, &self.beta, realised, saturated);
     }
 
     /// Held at rest (on the ground): gains follow the networks without learning.
@@ -161,12 +175,19 @@ impl Controller {
     /// The current weights of every network, [axis][parameter]; None where an axis has
     /// fewer parameters.
     pub fn network_weights(&self) -> [[Option<[f64; 4]>; MAX_GAIN_PARAMS]; NUM_AXES] {
-        std::array::from_fn(|a| std::array::from_fn(|p| self.axes[a].networks[p].map(|n| *n.weights())))
+        std::array::from_fn(|a| {
+            std::array::from_fn(|p| self.axes[a].networks[p].map(|n| *n.weights()))
+        })
     }
 
     /// One tick: command k from sensor k and reference k. Sets every field of `out` but
     /// `stamp_ns` and `sensor_received_ns`, which belong to the caller.
-    pub fn step(&mut self, sensor: &SensorSample, reference: &ReferenceSample, out: &mut CommandSample) {
+    pub fn step(
+        &mut self,
+        sensor: &SensorSample,
+        reference: &ReferenceSample,
+        out: &mut CommandSample,
+    ) {
         let q = &sensor.measured;
         let mut error = [0.0; NUM_AXES];
         for i in 0..3 {
@@ -192,7 +213,8 @@ impl Controller {
             let z = &mut self.axes[Axis::Z.index()];
             z.schedule(error[2], true);
             v[2] = z.output(error[2]);
-            let (u, mut realised_z, mut saturated) = input_map::thrust(v[2], self.mass, cphi * ctheta);
+            let (u, mut realised_z, mut saturated) =
+                input_map::thrust(v[2], self.mass, cphi * ctheta);
             if on_ground && realised_z < 0.0 {
                 // the ground holds the vehicle up: no downward acceleration is realised
                 realised_z = 0.0;
@@ -212,7 +234,14 @@ impl Controller {
                     self.axes[i].schedule(error[i], true);
                     v[i] = self.axes[i].output(error[i]);
                 }
-                let att = underactuation::attitude_references(v[0], v[1], thrust, self.mass, ctheta, self.tilt_limit);
+                let att = underactuation::attitude_references(
+                    v[0],
+                    v[1],
+                    thrust,
+                    self.mass,
+                    ctheta,
+                    self.tilt_limit,
+                );
                 if att.limited {
                     flags |= COMMAND_FLAG_TILT_LIMITED;
                 }
@@ -232,7 +261,13 @@ impl Controller {
             }
         }
         let torque = input_map::torques([v[3], v[4], v[5]], &self.inertia);
-        let (rotor_speed, saturated) = mixer::rotor_speeds_at(thrust, &torque, [sphi, cphi, stheta, ctheta], &self.rotors, self.arm);
+        let (rotor_speed, saturated) = mixer::rotor_speeds_at(
+            thrust,
+            &torque,
+            [sphi, cphi, stheta, ctheta],
+            &self.rotors,
+            self.arm,
+        );
         if saturated {
             flags |= COMMAND_FLAG_ROTOR_SATURATED;
         }

@@ -51,7 +51,11 @@ pub fn rotor_speeds_at(
     let mut saturated = false;
     for i in 0..NUM_ROTORS {
         let wanted = (force[i].max(0.0) / rotors.k_thrust).sqrt();
-        let clipped = if wanted.is_nan() { rotors.omega_min } else { wanted.clamp(rotors.omega_min, rotors.omega_max) };
+        let clipped = if wanted.is_nan() {
+            rotors.omega_min
+        } else {
+            wanted.clamp(rotors.omega_min, rotors.omega_max)
+        };
         saturated |= clipped != wanted || force[i] < 0.0;
         speed[i] = clipped;
     }

@@ -21,22 +21,45 @@ pub struct AttitudeReferences {
 /// Eq. (8): θ* = asin(−m v_x / u), φ* = asin(m v_y / (u cos θ)), each sine clipped to
 /// ±sin(tilt_limit). With no thrust (u ≤ 0) there is no direction to choose: both are 0.
 #[inline]
-pub fn attitude_references(v_x: f64, v_y: f64, thrust: f64, mass: f64, cos_theta: f64, tilt_limit: f64) -> AttitudeReferences {
+pub fn attitude_references(
+    v_x: f64,
+    v_y: f64,
+    thrust: f64,
+    mass: f64,
+    cos_theta: f64,
+    tilt_limit: f64,
+) -> AttitudeReferences {
     if thrust <= 1e-9 || !thrust.is_finite() {
-        return AttitudeReferences { pitch: 0.0, roll: 0.0, realised: [0.0, 0.0], limited: v_x != 0.0 || v_y != 0.0 };
+        return AttitudeReferences {
+            pitch: 0.0,
+            roll: 0.0,
+            realised: [0.0, 0.0],
+            limited: v_x != 0.0 || v_y != 0.0,
+        };
     }
     let limit = tilt_limit.sin();
     let sin_pitch = -mass * v_x / thrust;
     let sin_roll = mass * v_y / (thrust * cos_theta.max(1e-3));
     let clipped_pitch = sin_pitch.clamp(-limit, limit);
     let clipped_roll = sin_roll.clamp(-limit, limit);
-    let realise = |asked: f64, sine: f64, clipped: f64, gain: f64| if sine == clipped { asked } else { gain * clipped };
+    let realise = |asked: f64, sine: f64, clipped: f64, gain: f64| {
+        if sine == clipped {
+            asked
+        } else {
+            gain * clipped
+        }
+    };
     AttitudeReferences {
         pitch: clipped_pitch.asin(),
         roll: clipped_roll.asin(),
         realised: [
             realise(v_x, sin_pitch, clipped_pitch, -thrust / mass),
-            realise(v_y, sin_roll, clipped_roll, thrust * cos_theta.max(1e-3) / mass),
+            realise(
+                v_y,
+                sin_roll,
+                clipped_roll,
+                thrust * cos_theta.max(1e-3) / mass,
+            ),
         ],
         limited: clipped_pitch != sin_pitch || clipped_roll != sin_roll,
     }

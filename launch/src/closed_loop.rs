@@ -55,7 +55,14 @@ pub struct LoopResult {
 pub fn start_pose(scenario: &Scenario, reference: &ReferenceGenerator) -> [f64; 6] {
     let (p, yaw) = reference.at(0.0);
     let s = &scenario.start;
-    [s.x.unwrap_or(p[0]), s.y.unwrap_or(p[1]), s.z.unwrap_or(0.0), 0.0, 0.0, s.psi.unwrap_or(yaw)]
+    [
+        s.x.unwrap_or(p[0]),
+        s.y.unwrap_or(p[1]),
+        s.z.unwrap_or(0.0),
+        0.0,
+        0.0,
+        s.psi.unwrap_or(yaw),
+    ]
 }
 
 /// The four samples of one tick, owned by the caller and reused every tick.
@@ -81,7 +88,12 @@ impl ClosedLoop {
         let reference = ReferenceGenerator::new(&scenario.reference);
         let plant = Plant::new(scenario, start_pose(scenario, &reference));
         let controller = Controller::new(scenario, mode);
-        Self { reference, plant, controller, ticks: scenario.ticks() }
+        Self {
+            reference,
+            plant,
+            controller,
+            ticks: scenario.ticks(),
+        }
     }
 
     /// First half of tick k (the plant's current tick): reference_k, sensor_k, truth_k and
@@ -92,7 +104,8 @@ impl ClosedLoop {
         self.reference.fill(k, &mut samples.reference);
         self.plant.sense(&mut samples.sensor);
         self.plant.truth(&mut samples.truth);
-        self.controller.step(&samples.sensor, &samples.reference, &mut samples.command);
+        self.controller
+            .step(&samples.sensor, &samples.reference, &mut samples.command);
     }
 
     /// Second half of tick k: the plant integrates [t_k, t_k+1] with command_k.
@@ -109,7 +122,10 @@ impl ClosedLoop {
         while self.plant.tick() < self.ticks {
             let k = self.plant.tick();
             if let Some(d) = self.plant.divergence() {
-                outcome = Some((Outcome::Diverged, format!("{} at t = {:.3} s", d.sentence(), bus::tick_time(k))));
+                outcome = Some((
+                    Outcome::Diverged,
+                    format!("{} at t = {:.3} s", d.sentence(), bus::tick_time(k)),
+                ));
                 break;
             }
             self.sense_and_control(&mut samples);
@@ -123,18 +139,37 @@ impl ClosedLoop {
             let keep_going = observer.record(&tick);
             let c = &samples.command;
             if !(c.thrust.is_finite() && c.torque.iter().all(|t| t.is_finite())) {
-                outcome = Some((Outcome::Diverged, format!("the controller commanded a non-finite input at t = {:.3} s", bus::tick_time(k))));
+                outcome = Some((
+                    Outcome::Diverged,
+                    format!(
+                        "the controller commanded a non-finite input at t = {:.3} s",
+                        bus::tick_time(k)
+                    ),
+                ));
             } else if !keep_going {
-                outcome = Some((Outcome::Aborted, format!("stopped at t = {:.3} s", bus::tick_time(k))));
+                outcome = Some((
+                    Outcome::Aborted,
+                    format!("stopped at t = {:.3} s", bus::tick_time(k)),
+                ));
             }
             self.actuate(&samples);
             if outcome.is_some() {
                 break;
             }
         }
-        let (outcome, reason) = outcome.unwrap_or_else(|| (Outcome::Completed, Outcome::Completed.sentence().to_string()));
+        let (outcome, reason) = outcome.unwrap_or_else(|| {
+            (
+                Outcome::Completed,
+                Outcome::Completed.sentence().to_string(),
+            )
+        });
         // every tick the observer saw was also integrated, so the plant's tick counts them
-        LoopResult { outcome, reason, ticks: self.plant.tick(), wall_time_s: started.elapsed().as_secs_f64() }
+        LoopResult {
+            outcome,
+            reason,
+            ticks: self.plant.tick(),
+            wall_time_s: started.elapsed().as_secs_f64(),
+        }
     }
 }
 

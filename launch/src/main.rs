@@ -33,7 +33,7 @@ struct SharedArgs {
     #[arg(long)]
     out: Option<PathBuf>,
     /// Simulated seconds, overriding the scenario's duration.
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     duration: Option<f64>,
     /// Where the gains come from.
     #[arg(long, value_enum)]
@@ -90,7 +90,10 @@ impl SharedArgs {
 const EXIT_USAGE: u8 = 2;
 
 fn main() -> ExitCode {
-    let cli = Cli::parse();
+    let cli = match Cli::try_parse() {
+        Ok(cli) => cli,
+        Err(e) => return argument_error(e),
+    };
     match cli.command {
         Command::Scenarios => {
             for (name, _) in scenarios::BUILT_IN {
@@ -106,15 +109,59 @@ fn main() -> ExitCode {
     }
 }
 
+/// `--help` and `--version` print as clap has them; a bad argument gets one line and exit 2.
+fn argument_error(e: clap::Error) -> ExitCode {
+    use clap::error::ErrorKind;
+    match e.kind() {
+        ErrorKind::DisplayHelp
+        | ErrorKind::DisplayVersion
+        | ErrorKind::DisplayHelpOnMissingArgumentOrSubcommand => {
+            let _ = e.print();
+            if e.kind() == ErrorKind::DisplayHelpOnMissingArgumentOrSubcommand {
+                ExitCode::from(EXIT_USAGE)
+            } else {
+                ExitCode::SUCCESS
+            }
+        }
+        _ => {
+            let rendered = e.render().to_string();
+            let first = rendered
+                .lines()
+                .next()
+                .unwrap_or("bad arguments")
+                .trim_start_matches("error: ");
+            let possible = rendered
+                .lines()
+                .find_map(|l| l.trim().strip_prefix("[possible values: "))
+                .map(|v| v.trim_end_matches(']'));
+            match possible {
+                Some(values) => eprintln!("quadloop: error: {first} (possible values: {values})"),
+                None => eprintln!("quadloop: error: {first}"),
+            }
+            ExitCode::from(EXIT_USAGE)
+        }
+    }
+}
+
 fn sim(args: &SharedArgs) -> ExitCode {
-    let scenario = match scenarios::load(&args.scenario).map_err(|e| e.to_string()).and_then(|s| args.overrides().apply(s)) {
+    let scenario = match scenarios::load(&args.scenario)
+        .map_err(|e| e.to_string())
+        .and_then(|s| args.overrides().apply(s))
+    {
         Ok(s) => s,
         Err(e) => {
             eprintln!("quadloop: error: {e}");
             return ExitCode::from(EXIT_USAGE);
         }
     };
-    let out = args.out.clone().unwrap_or_else(|| launch::run_dir::default_path(&scenario.name));
+    let out = args
+        .out
+        .clone()
+        .unwrap_or_else(|| launch::run_dir::default_path(&scenario.name));
+    if let Err(e) = launch::run_dir::check_available(&out) {
+        eprintln!("quadloop: error: {e}");
+        return ExitCode::from(EXIT_USAGE);
+    }
     match launch::sim::simulate_to_dir(&scenario, out) {
         Ok((report, dir)) => {
             let m = &report.metrics;
@@ -134,7 +181,11 @@ fn sim(args: &SharedArgs) -> ExitCode {
             if report.outcome == logger::report::Outcome::Completed {
                 ExitCode::SUCCESS
             } else {
-                eprintln!("quadloop: {}: {}", report.outcome.name(), report.outcome_reason);
+                eprintln!(
+                    "quadloop: {}: {}",
+                    report.outcome.name(),
+                    report.outcome_reason
+                );
                 ExitCode::FAILURE
             }
         }

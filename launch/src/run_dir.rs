@@ -22,21 +22,43 @@ pub fn default_path(scenario: &str) -> PathBuf {
     PathBuf::from("runs").join(format!("{scenario}-{stamp}"))
 }
 
-impl RunDir {
-    /// Creates the directory; refuses one that exists and is not empty, so that no run
-    /// mixes its files with another's.
-    pub fn create(path: &Path) -> Result<Self, String> {
-        if path.exists() {
-            let empty = fs::read_dir(path)
-                .map_err(|e| format!("{}: cannot read the output directory: {e}", path.display()))?
-                .next()
-                .is_none();
-            if !empty {
-                return Err(format!("{}: the output directory exists and is not empty", path.display()));
-            }
+/// Checks that `path` can become a run directory: absent, or an empty directory, so that no
+/// run mixes its files with another's.
+pub fn check_available(path: &Path) -> Result<(), String> {
+    if path.exists() {
+        if !path.is_dir() {
+            return Err(format!(
+                "{}: --out: exists and is not a directory",
+                path.display()
+            ));
         }
-        fs::create_dir_all(path).map_err(|e| format!("{}: cannot create the output directory: {e}", path.display()))?;
-        Ok(Self { path: path.to_path_buf() })
+        let empty = fs::read_dir(path)
+            .map_err(|e| format!("{}: --out: cannot read the directory: {e}", path.display()))?
+            .next()
+            .is_none();
+        if !empty {
+            return Err(format!(
+                "{}: --out: the directory exists and is not empty",
+                path.display()
+            ));
+        }
+    }
+    Ok(())
+}
+
+impl RunDir {
+    /// Creates the directory; refuses one that [`check_available`] refuses.
+    pub fn create(path: &Path) -> Result<Self, String> {
+        check_available(path)?;
+        fs::create_dir_all(path).map_err(|e| {
+            format!(
+                "{}: cannot create the output directory: {e}",
+                path.display()
+            )
+        })?;
+        Ok(Self {
+            path: path.to_path_buf(),
+        })
     }
 
     pub fn path(&self) -> &Path {

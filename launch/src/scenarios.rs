@@ -8,7 +8,10 @@ use std::path::Path;
 pub const BUILT_IN: &[(&str, &str)] = &[
     ("exp1", include_str!("../../scenarios/exp1.toml")),
     ("exp2", include_str!("../../scenarios/exp2.toml")),
-    ("exp2-case1", include_str!("../../scenarios/exp2-case1.toml")),
+    (
+        "exp2-case1",
+        include_str!("../../scenarios/exp2-case1.toml"),
+    ),
     ("exp3", include_str!("../../scenarios/exp3.toml")),
     ("exp4", include_str!("../../scenarios/exp4.toml")),
     ("exp5", include_str!("../../scenarios/exp5.toml")),
@@ -31,13 +34,17 @@ pub fn load(name_or_path: &str) -> Result<Scenario, ScenarioError> {
         return s;
     }
     let path = Path::new(name_or_path);
-    let looks_like_file = name_or_path.ends_with(".toml") || name_or_path.contains('/') || path.exists();
+    let looks_like_file =
+        name_or_path.ends_with(".toml") || name_or_path.contains('/') || path.exists();
     if !looks_like_file {
         let names: Vec<&str> = BUILT_IN.iter().map(|(n, _)| *n).collect();
         return Err(ScenarioError {
             origin: name_or_path.to_string(),
             field: "scenario".to_string(),
-            message: format!("no built-in scenario of that name (built-in: {}) and no such file", names.join(", ")),
+            message: format!(
+                "no built-in scenario of that name (built-in: {}) and no such file",
+                names.join(", ")
+            ),
         });
     }
     let text = std::fs::read_to_string(path).map_err(|e| ScenarioError {

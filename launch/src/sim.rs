@@ -2,7 +2,10 @@
 
 use crate::closed_loop::{ClosedLoop, Tick, TickObserver};
 use bus::scenario::{Fidelity, GainsMode, Scenario};
-use bus::topics::{COMMAND_FLAG_IDLE, COMMAND_FLAG_ROTOR_SATURATED, COMMAND_FLAG_TILT_LIMITED, TRUTH_FLAG_ON_GROUND};
+use bus::topics::{
+    COMMAND_FLAG_IDLE, COMMAND_FLAG_ROTOR_SATURATED, COMMAND_FLAG_TILT_LIMITED,
+    TRUTH_FLAG_ON_GROUND,
+};
 use logger::report::{Counters, Report, SCHEMA_VERSION};
 use logger::timeseries::TimeseriesWriter;
 use logger::Metrics;
@@ -37,9 +40,13 @@ impl Overrides {
         if let Some(s) = self.seed {
             scenario.seed = s;
         }
+        // the overridable keys are named after their flags
         scenario
             .validate()
-            .map_err(|(field, message)| format!("command line: --{}: {message}", if field == "duration" { "duration" } else { field.as_str() }))?;
+            .map_err(|(field, message)| match field.as_str() {
+                "duration" | "seed" => format!("command line: --{field}: {message}"),
+                _ => format!("command line: {field}: {message}"),
+            })?;
         Ok(scenario)
     }
 }
@@ -54,7 +61,12 @@ pub struct Recorder<W: std::io::Write> {
 
 impl<W: std::io::Write> Recorder<W> {
     pub fn new(scenario: &Scenario, timeseries: Option<TimeseriesWriter<W>>) -> Self {
-        Self { metrics: Metrics::new(scenario.objective), counters: Counters::default(), timeseries, io_error: None }
+        Self {
+            metrics: Metrics::new(scenario.objective),
+            counters: Counters::default(),
+            timeseries,
+            io_error: None,
+        }
     }
 }
 
@@ -68,7 +80,13 @@ impl<W: std::io::Write> TickObserver for Recorder<W> {
         c.idle_ticks += u64::from(t.command.flags & COMMAND_FLAG_IDLE != 0);
         c.on_ground_ticks += u64::from(t.truth.flags & TRUTH_FLAG_ON_GROUND != 0);
         if let Some(ts) = &mut self.timeseries {
-            if let Err(e) = ts.write(bus::tick_time(t.k), t.sensor, t.truth, t.reference, t.command) {
+            if let Err(e) = ts.write(
+                bus::tick_time(t.k),
+                t.sensor,
+                t.truth,
+                t.reference,
+                t.command,
+            ) {
                 self.io_error = Some(format!("timeseries.csv: {e}"));
                 return false;
             }
@@ -84,7 +102,11 @@ pub fn evaluate(scenario: &Scenario) -> Report {
     build_report(scenario, &recorder, &result)
 }
 
-fn build_report<W: std::io::Write>(scenario: &Scenario, recorder: &Recorder<W>, result: &crate::closed_loop::LoopResult) -> Report {
+fn build_report<W: std::io::Write>(
+    scenario: &Scenario,
+    recorder: &Recorder<W>,
+    result: &crate::closed_loop::LoopResult,
+) -> Report {
     Report {
         schema_version: SCHEMA_VERSION,
         quadloop_version: VERSION.to_string(),
@@ -107,9 +129,11 @@ fn build_report<W: std::io::Write>(scenario: &Scenario, recorder: &Recorder<W>, 
 pub fn simulate_to_dir(scenario: &Scenario, out: PathBuf) -> Result<(Report, PathBuf), String> {
     let dir = crate::run_dir::RunDir::create(&out)?;
     let io = |e: std::io::Error| format!("{}: {e}", dir.path().display());
-    dir.write("scenario.toml", &scenario.to_toml()).map_err(io)?;
+    dir.write("scenario.toml", &scenario.to_toml())
+        .map_err(io)?;
     let file = File::create(dir.file("timeseries.csv")).map_err(io)?;
-    let ts = TimeseriesWriter::new(BufWriter::with_capacity(1 << 20, file), scenario).map_err(|e| format!("timeseries.csv: {e}"))?;
+    let ts = TimeseriesWriter::new(BufWriter::with_capacity(1 << 20, file), scenario)
+        .map_err(|e| format!("timeseries.csv: {e}"))?;
     let mut recorder = Recorder::new(scenario, Some(ts));
     let result = ClosedLoop::new(scenario, scenario.gains).run(&mut recorder);
     if let Some(e) = recorder.io_error.take() {

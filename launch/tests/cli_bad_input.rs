@@ -258,7 +258,6 @@ fn bad_flags_exit_with_2_and_write_nothing() {
 }
 
 #[test]
-#[ignore = "clap reads `-1` as a flag and prints a multi-line error; main.rs needs allow_negative_numbers and one-line clap errors"]
 fn sim_rejects_a_negative_duration_flag_in_one_line() {
     let dir = TempDir::new("duration-negative");
     let line = sim_rejects(&dir, "exp3", &["--duration", "-1"]);
@@ -266,7 +265,6 @@ fn sim_rejects_a_negative_duration_flag_in_one_line() {
 }
 
 #[test]
-#[ignore = "clap prints a multi-line error (blank line, 'For more information'); main.rs needs one-line clap errors"]
 fn sim_rejects_a_non_numeric_duration_flag_in_one_line() {
     let dir = TempDir::new("duration-abc");
     let line = sim_rejects(&dir, "exp3", &["--duration", "abc"]);
@@ -277,7 +275,6 @@ fn sim_rejects_a_non_numeric_duration_flag_in_one_line() {
 }
 
 #[test]
-#[ignore = "clap prints a multi-line error (possible values, blank line, 'For more information'); main.rs needs one-line clap errors"]
 fn sim_rejects_a_bogus_gains_flag_in_one_line() {
     let dir = TempDir::new("gains-bogus");
     let line = sim_rejects(&dir, "exp3", &["--gains", "bogus"]);
@@ -285,7 +282,6 @@ fn sim_rejects_a_bogus_gains_flag_in_one_line() {
 }
 
 #[test]
-#[ignore = "clap prints a multi-line error (possible values, blank line, 'For more information'); main.rs needs one-line clap errors"]
 fn sim_rejects_a_bogus_fidelity_flag_in_one_line() {
     let dir = TempDir::new("fidelity-bogus");
     let line = sim_rejects(&dir, "exp3", &["--fidelity", "bogus"]);
@@ -298,7 +294,6 @@ fn sim_rejects_a_bogus_fidelity_flag_in_one_line() {
 /// A seed above i64::MAX passes clap (u64) and validation, then `Scenario::to_toml` panics
 /// (TOML integers are i64) after the run directory is created: exit 101, a backtrace.
 #[test]
-#[ignore = "bug: --seed above i64::MAX panics in Scenario::to_toml (exit 101); validate or main.rs must reject it"]
 fn sim_rejects_a_seed_toml_cannot_hold() {
     let dir = TempDir::new("seed-too-large");
     let line = sim_rejects(

@@ -531,8 +531,19 @@ mod tests {
     fn step_at_time_zero_counts_from_where_the_vehicle_stood() {
         let mut metrics = Metrics::new(PAPER_OBJECTIVE);
         for k in 0..3000_u64 {
-            let z = if k < 1000 { 1.5 * k as f64 / 1000.0 } else { 1.5 - 0.5 * (k - 1000) as f64 / 2000.0 };
-            let (truth, reference, command) = samples([0.0, 0.0, z, 0.0, 0.0, 0.0], [0.0, 0.0, 1.0], 0.0, [0.0; 2], 9.0, [0.0; 3]);
+            let z = if k < 1000 {
+                1.5 * k as f64 / 1000.0
+            } else {
+                1.5 - 0.5 * (k - 1000) as f64 / 2000.0
+            };
+            let (truth, reference, command) = samples(
+                [0.0, 0.0, z, 0.0, 0.0, 0.0],
+                [0.0, 0.0, 1.0],
+                0.0,
+                [0.0; 2],
+                9.0,
+                [0.0; 3],
+            );
             metrics.record(k, &truth, &reference, &command);
         }
         let overshoot = metrics.summary().overshoot_z;

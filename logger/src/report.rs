@@ -90,9 +90,15 @@ impl Report {
             ("clock", self.clock.clone()),
             ("gains", self.gains.clone()),
             ("fidelity", self.fidelity.clone()),
-            ("simulated", format!("{:.3} s ({} ticks)", self.duration_s, self.ticks)),
+            (
+                "simulated",
+                format!("{:.3} s ({} ticks)", self.duration_s, self.ticks),
+            ),
             ("wall time", format!("{:.3} s", self.wall_time_s)),
-            ("outcome", format!("{}: {}", self.outcome.name(), self.outcome_reason)),
+            (
+                "outcome",
+                format!("{}: {}", self.outcome.name(), self.outcome_reason),
+            ),
             ("version", self.quadloop_version.clone()),
         ] {
             let _ = writeln!(md, "| {k} | {v} |");
@@ -113,17 +119,35 @@ impl Report {
         }
         let _ = writeln!(md, "\n## Control effort (ISCI, eq. 43)\n");
         let _ = writeln!(md, "| input | ISCI |\n| --- | ---: |");
-        for (name, v) in [("u [N² s]", m.isci.u), ("τ_φ [N² m² s]", m.isci.tau_phi), ("τ_θ [N² m² s]", m.isci.tau_theta), ("τ_ψ [N² m² s]", m.isci.tau_psi)] {
+        for (name, v) in [
+            ("u [N² s]", m.isci.u),
+            ("τ_φ [N² m² s]", m.isci.tau_phi),
+            ("τ_θ [N² m² s]", m.isci.tau_theta),
+            ("τ_ψ [N² m² s]", m.isci.tau_psi),
+        ] {
             let _ = writeln!(md, "| {name} | {v:.6} |");
         }
         let _ = writeln!(md, "\n## Indexes\n");
         let _ = writeln!(md, "| index | value |\n| --- | ---: |");
         let _ = writeln!(md, "| overshoot M_p of z | {:.3} % |", m.overshoot_z);
         let _ = writeln!(md, "| f_o (eq. 41) | {:.6} |", m.f_o);
-        let _ = writeln!(md, "| max tilt | {:.4} rad ({:.2}°) |", m.max_tilt, m.max_tilt.to_degrees());
+        let _ = writeln!(
+            md,
+            "| max tilt | {:.4} rad ({:.2}°) |",
+            m.max_tilt,
+            m.max_tilt.to_degrees()
+        );
         let c = &self.counters;
-        let _ = writeln!(md, "| ticks tilt-limited by eq. (8) | {} |", c.tilt_limited_ticks);
-        let _ = writeln!(md, "| ticks with a rotor saturated | {} |", c.rotor_saturated_ticks);
+        let _ = writeln!(
+            md,
+            "| ticks tilt-limited by eq. (8) | {} |",
+            c.tilt_limited_ticks
+        );
+        let _ = writeln!(
+            md,
+            "| ticks with a rotor saturated | {} |",
+            c.rotor_saturated_ticks
+        );
         let _ = writeln!(md, "| ticks on the ground | {} |", c.on_ground_ticks);
         md
     }

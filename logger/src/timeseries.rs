@@ -6,7 +6,10 @@
 //! applied; flags. Numbers are written in their shortest round-trip form.
 
 use bus::scenario::Scenario;
-use bus::topics::{COMMAND_FLAG_IDLE, COMMAND_FLAG_ROTOR_SATURATED, COMMAND_FLAG_TILT_LIMITED, TRUTH_FLAG_ON_GROUND};
+use bus::topics::{
+    COMMAND_FLAG_IDLE, COMMAND_FLAG_ROTOR_SATURATED, COMMAND_FLAG_TILT_LIMITED,
+    TRUTH_FLAG_ON_GROUND,
+};
 use bus::{CommandSample, ReferenceSample, SensorSample, TruthSample, AXES, NUM_ROTORS};
 use std::io::Write;
 
@@ -59,14 +62,26 @@ impl<W: Write> TimeseriesWriter<W> {
         for axis in AXES {
             header.push(format!("lead_gain_{}", axis.name()));
         }
-        for name in ["dist_fx", "dist_fy", "dist_fz", "ground_effect", "dist_tau_phi", "dist_tau_theta", "dist_tau_psi"] {
+        for name in [
+            "dist_fx",
+            "dist_fy",
+            "dist_fz",
+            "ground_effect",
+            "dist_tau_phi",
+            "dist_tau_theta",
+            "dist_tau_psi",
+        ] {
             header.push(name.into());
         }
         for name in ["on_ground", "idle", "tilt_limited", "rotor_saturated"] {
             header.push(name.into());
         }
         csv.write_record(&header)?;
-        Ok(Self { csv, params_per_axis, number: ryu::Buffer::new() })
+        Ok(Self {
+            csv,
+            params_per_axis,
+            number: ryu::Buffer::new(),
+        })
     }
 
     #[inline]
@@ -88,7 +103,14 @@ impl<W: Write> TimeseriesWriter<W> {
     }
 
     /// One row for tick k.
-    pub fn write(&mut self, t: f64, sensor: &SensorSample, truth: &TruthSample, reference: &ReferenceSample, command: &CommandSample) -> csv::Result<()> {
+    pub fn write(
+        &mut self,
+        t: f64,
+        sensor: &SensorSample,
+        truth: &TruthSample,
+        reference: &ReferenceSample,
+        command: &CommandSample,
+    ) -> csv::Result<()> {
         self.num(t)?;
         for v in reference.position {
             self.num(v)?;

@@ -12,7 +12,11 @@ use nalgebra::Vector3;
 /// Eq. (1): u = Σ F_i, τ_ψ = Σ τ_Mi, τ_θ = (F₃ − F₁) l, τ_φ = (F₂ − F₄) l.
 /// Returns u [N] and the body torques (τ_φ, τ_θ, τ_ψ) [N m].
 #[inline]
-pub fn thrust_and_torques(speed: &[f64; NUM_ROTORS], rotors: &RotorParams, arm: f64) -> (f64, Vector3<f64>) {
+pub fn thrust_and_torques(
+    speed: &[f64; NUM_ROTORS],
+    rotors: &RotorParams,
+    arm: f64,
+) -> (f64, Vector3<f64>) {
     let mut force = [0.0; NUM_ROTORS];
     let mut yaw = 0.0;
     for i in 0..NUM_ROTORS {
@@ -21,14 +25,22 @@ pub fn thrust_and_torques(speed: &[f64; NUM_ROTORS], rotors: &RotorParams, arm: 
         yaw += RotorParams::SPIN[i] * rotors.k_drag * w2;
     }
     let thrust = force.iter().sum();
-    let torque = Vector3::new((force[1] - force[3]) * arm, (force[2] - force[0]) * arm, yaw);
+    let torque = Vector3::new(
+        (force[1] - force[3]) * arm,
+        (force[2] - force[0]) * arm,
+        yaw,
+    );
     (thrust, torque)
 }
 
 /// Motor lag: dω/dt = (ω_cmd − ω) / τ_m for each rotor, the command clipped to the limits.
 /// A zero time constant makes the rotors follow at once (handled by the caller).
 #[inline]
-pub fn speed_rate(speed: &[f64; NUM_ROTORS], command: &[f64; NUM_ROTORS], rotors: &RotorParams) -> [f64; NUM_ROTORS] {
+pub fn speed_rate(
+    speed: &[f64; NUM_ROTORS],
+    command: &[f64; NUM_ROTORS],
+    rotors: &RotorParams,
+) -> [f64; NUM_ROTORS] {
     let mut rate = [0.0; NUM_ROTORS];
     for i in 0..NUM_ROTORS {
         let target = clip_speed(command[i], rotors);
@@ -66,7 +78,8 @@ mod tests {
         let f = |w: f64| rotors.k_thrust * w * w;
         assert!((tau.x - (f(710.0) - f(690.0)) * 0.25).abs() < 1e-12);
         assert!((tau.y - (f(720.0) - f(700.0)) * 0.25).abs() < 1e-12);
-        let yaw = rotors.k_drag * (700.0f64.powi(2) - 710.0f64.powi(2) + 720.0f64.powi(2) - 690.0f64.powi(2));
+        let yaw = rotors.k_drag
+            * (700.0f64.powi(2) - 710.0f64.powi(2) + 720.0f64.powi(2) - 690.0f64.powi(2));
         assert!((tau.z - yaw).abs() < 1e-12);
     }
 }

@@ -62,15 +62,31 @@ impl GustTerms {
     }
 }
 
-#[derive(Debug, Clone, Copy)]
+#[derive(Debug, Clone)]
 enum Kind {
-    Vibration { amplitude: [f64; 3], omega: [f64; 3], phase: [f64; 3] },
-    GroundEffect { rho: f64, rotor_radius: f64, rotor_height: f64 },
-    WindGust { axes: [GustTerms; 3] },
-    MassVariation { a: f64, b: f64, c: f64, d: f64, sigma: f64, switch_time: f64 },
+    Vibration {
+        amplitude: [f64; 3],
+        omega: [f64; 3],
+        phase: [f64; 3],
+    },
+    GroundEffect {
+        rho: f64,
+        rotor_radius: f64,
+        rotor_height: f64,
+    },
+    /// Boxed: three axes of fixed-size terms are large beside the other kinds.
+    WindGust { axes: Box<[GustTerms; 3]> },
+    MassVariation {
+        a: f64,
+        b: f64,
+        c: f64,
+        d: f64,
+        sigma: f64,
+        switch_time: f64,
+    },
 }
 
-#[derive(Debug, Clone, Copy)]
+#[derive(Debug, Clone)]
 struct Active {
     start: f64,
     end: f64,
@@ -114,20 +130,44 @@ impl Disturbances {
             .map(|d| {
                 let (start, end) = d.window();
                 let kind = match d {
-                    Disturbance::Vibration { amplitude, omega, phase, .. } => Kind::Vibration {
+                    Disturbance::Vibration {
+                        amplitude,
+                        omega,
+                        phase,
+                        ..
+                    } => Kind::Vibration {
                         amplitude: *amplitude,
                         omega: *omega,
                         phase: *phase,
                     },
-                    Disturbance::GroundEffect { rho, rotor_radius, rotor_height, .. } => Kind::GroundEffect {
+                    Disturbance::GroundEffect {
+                        rho,
+                        rotor_radius,
+                        rotor_height,
+                        ..
+                    } => Kind::GroundEffect {
                         rho: *rho,
                         rotor_radius: *rotor_radius,
                         rotor_height: *rotor_height,
                     },
-                    Disturbance::WindGust { phi, theta, psi, .. } => Kind::WindGust {
-                        axes: [GustTerms::new(phi), GustTerms::new(theta), GustTerms::new(psi)],
+                    Disturbance::WindGust {
+                        phi, theta, psi, ..
+                    } => Kind::WindGust {
+                        axes: Box::new([
+                            GustTerms::new(phi),
+                            GustTerms::new(theta),
+                            GustTerms::new(psi),
+                        ]),
                     },
-                    Disturbance::MassVariation { a, b, c, d, sigma, switch_time, .. } => Kind::MassVariation {
+                    Disturbance::MassVariation {
+                        a,
+                        b,
+                        c,
+                        d,
+                        sigma,
+                        switch_time,
+                        ..
+                    } => Kind::MassVariation {
                         a: *a,
                         b: *b,
                         c: *c,
@@ -145,19 +185,28 @@ impl Disturbances {
     /// Everything applied at time t for height z, tilt factor cos θ cos φ and commanded
     /// thrust u, on a vehicle of nominal mass `nominal_mass`.
     pub fn at(&self, t: f64, z: f64, tilt_factor: f64, thrust: f64, nominal_mass: f64) -> Applied {
-        self.time_terms(t, nominal_mass).with_ground_effect(self.ground_effect(t, z, tilt_factor, thrust))
+        self.time_terms(t, nominal_mass)
+            .with_ground_effect(self.ground_effect(t, z, tilt_factor, thrust))
     }
 
     /// The disturbances that depend on time only (vibration, gusts, mass), which the
     /// integrator evaluates once per distinct stage time.
     pub fn time_terms(&self, t: f64, nominal_mass: f64) -> TimeTerms {
-        let mut terms = TimeTerms { force: Vector3::zeros(), torque: Vector3::zeros(), mass: nominal_mass };
+        let mut terms = TimeTerms {
+            force: Vector3::zeros(),
+            torque: Vector3::zeros(),
+            mass: nominal_mass,
+        };
         for d in &self.active {
             if t < d.start || t >= d.end {
                 continue;
             }
             match &d.kind {
-                Kind::Vibration { amplitude, omega, phase } => {
+                Kind::Vibration {
+                    amplitude,
+                    omega,
+                    phase,
+                } => {
                     for j in 0..3 {
                         terms.force[j] += vibration(amplitude[j], omega[j], phase[j], t);
                     }
@@ -167,7 +216,14 @@ impl Disturbances {
                         terms.torque[j] += axis.at(t);
                     }
                 }
-                Kind::MassVariation { a, b, c, d, sigma, switch_time } => {
+                Kind::MassVariation {
+                    a,
+                    b,
+                    c,
+                    d,
+                    sigma,
+                    switch_time,
+                } => {
                     terms.mass += mass_variation(*a, *b, *c, *d, *sigma, *switch_time, t);
                 }
                 Kind::GroundEffect { .. } => {}
@@ -181,7 +237,12 @@ impl Disturbances {
     pub fn ground_effect(&self, t: f64, z: f64, tilt_factor: f64, thrust: f64) -> f64 {
         let mut xi = 0.0;
         for d in &self.active {
-            if let Kind::GroundEffect { rho, rotor_radius, rotor_height } = &d.kind {
+            if let Kind::GroundEffect {
+                rho,
+                rotor_radius,
+                rotor_height,
+            } = &d.kind
+            {
                 if t >= d.start && t < d.end {
                     xi += ground_effect(*rho, *rotor_radius, z + rotor_height, thrust, tilt_factor);
                 }
@@ -205,7 +266,13 @@ pub fn vibration(amplitude: f64, omega: f64, phase: f64, t: f64) -> f64 {
 /// scenario check keeps ρ (r / 4 z_r)² below 0.9 at z = 0; z_r is not allowed below the
 /// standing height, so the ratio never grows past that.
 #[inline]
-pub fn ground_effect(rho: f64, rotor_radius: f64, rotor_z: f64, thrust: f64, tilt_factor: f64) -> f64 {
+pub fn ground_effect(
+    rho: f64,
+    rotor_radius: f64,
+    rotor_z: f64,
+    thrust: f64,
+    tilt_factor: f64,
+) -> f64 {
     let ratio = rotor_radius / (4.0 * rotor_z);
     let k = rho * ratio * ratio;
     let real_thrust = thrust / (1.0 - k);

@@ -24,7 +24,9 @@ pub mod rigid_body;
 use bus::kinematics::euler_rate_matrix;
 use bus::scenario::{Fidelity, Scenario};
 use bus::topics::TRUTH_FLAG_ON_GROUND;
-use bus::{CommandSample, RotorParams, SensorSample, TruthSample, VehicleParams, DT, GRAVITY, NUM_ROTORS};
+use bus::{
+    CommandSample, RotorParams, SensorSample, TruthSample, VehicleParams, DT, GRAVITY, NUM_ROTORS,
+};
 use disturbances::{Disturbances, TimeTerms};
 use nalgebra::{SVector, Vector3};
 use rigid_body::BodyInput;
@@ -155,14 +157,19 @@ impl Plant {
         out.seq = self.k;
         out.applied_command_seq = self.applied_command_seq;
         out.command_received_ns = self.command_received_ns;
-        out.flags = if self.on_ground { TRUTH_FLAG_ON_GROUND } else { 0 };
+        out.flags = if self.on_ground {
+            TRUTH_FLAG_ON_GROUND
+        } else {
+            0
+        };
         for i in 0..6 {
             out.position[i] = self.state[POS + i];
             out.velocity[i] = self.state[VEL + i];
         }
         let t = bus::tick_time(self.k);
         let (thrust, torque) = self.actuation(&self.state);
-        let applied = self.disturbances_at(t, &self.terms_now, &self.state, self.tilt_factor, thrust);
+        let applied =
+            self.disturbances_at(t, &self.terms_now, &self.state, self.tilt_factor, thrust);
         out.mass = applied.mass;
         out.force_disturbance = applied.force.into();
         out.ground_effect = applied.ground_effect;
@@ -192,7 +199,8 @@ impl Plant {
         }
         if self.fidelity == Fidelity::Rotors && self.rotors.time_constant == 0.0 {
             for i in 0..NUM_ROTORS {
-                self.state[ROTOR + i] = actuators::clip_speed(self.held.rotor_speed[i], &self.rotors);
+                self.state[ROTOR + i] =
+                    actuators::clip_speed(self.held.rotor_speed[i], &self.rotors);
             }
         }
         let t0 = bus::tick_time(self.k);
@@ -205,7 +213,11 @@ impl Plant {
         for j in 0..self.substeps {
             let t = t0 + f64::from(j) * h;
             // the last stage ends exactly at t_{k+1}, so its terms serve the next tick
-            let t_end = if j + 1 == self.substeps { bus::tick_time(self.k + 1) } else { t + h };
+            let t_end = if j + 1 == self.substeps {
+                bus::tick_time(self.k + 1)
+            } else {
+                t + h
+            };
             let mid = self.disturbances.time_terms(t + 0.5 * h, mass);
             let end = self.disturbances.time_terms(t_end, mass);
             self.state = self.rk4(t, h, t_end, [&start, &mid, &end]);
@@ -228,7 +240,9 @@ impl Plant {
         if self.tilt_factor < COS_80_DEG {
             return Some(Divergence::Tilt);
         }
-        let distance = (self.state[POS].powi(2) + self.state[POS + 1].powi(2) + self.state[POS + 2].powi(2)).sqrt();
+        let distance =
+            (self.state[POS].powi(2) + self.state[POS + 1].powi(2) + self.state[POS + 2].powi(2))
+                .sqrt();
         if distance > 1000.0 {
             return Some(Divergence::Distance);
         }
@@ -259,8 +273,14 @@ impl Plant {
         match self.fidelity {
             Fidelity::Ideal => (self.held.thrust, self.held.torque),
             Fidelity::Rotors => {
-                let speed = [state[ROTOR], state[ROTOR + 1], state[ROTOR + 2], state[ROTOR + 3]];
-                let (thrust, body_torque) = actuators::thrust_and_torques(&speed, &self.rotors, self.vehicle.arm);
+                let speed = [
+                    state[ROTOR],
+                    state[ROTOR + 1],
+                    state[ROTOR + 2],
+                    state[ROTOR + 3],
+                ];
+                let (thrust, body_torque) =
+                    actuators::thrust_and_torques(&speed, &self.rotors, self.vehicle.arm);
                 let (sphi, cphi) = state[ETA].sin_cos();
                 let (stheta, ctheta) = state[ETA + 1].sin_cos();
                 let w = euler_rate_matrix(sphi, cphi, stheta, ctheta);
@@ -272,8 +292,19 @@ impl Plant {
     /// The disturbances at time t: the time-only `terms` evaluated there, plus the ground
     /// effect for this state and thrust.
     #[inline]
-    fn disturbances_at(&self, t: f64, terms: &TimeTerms, state: &State, tilt: f64, thrust: f64) -> disturbances::Applied {
-        let z = if self.ground { state[POS + 2].max(0.0) } else { state[POS + 2] };
+    fn disturbances_at(
+        &self,
+        t: f64,
+        terms: &TimeTerms,
+        state: &State,
+        tilt: f64,
+        thrust: f64,
+    ) -> disturbances::Applied {
+        let z = if self.ground {
+            state[POS + 2].max(0.0)
+        } else {
+            state[POS + 2]
+        };
         terms.with_ground_effect(self.disturbances.ground_effect(t, z, tilt, thrust))
     }
 
@@ -282,7 +313,12 @@ impl Plant {
     fn derivative(&self, t: f64, terms: &TimeTerms, state: &State) -> State {
         let mut d = State::zeros();
         if self.fidelity == Fidelity::Rotors && self.rotors.time_constant > 0.0 {
-            let speed = [state[ROTOR], state[ROTOR + 1], state[ROTOR + 2], state[ROTOR + 3]];
+            let speed = [
+                state[ROTOR],
+                state[ROTOR + 1],
+                state[ROTOR + 2],
+                state[ROTOR + 3],
+            ];
             let rate = actuators::speed_rate(&speed, &self.held.rotor_speed, &self.rotors);
             for i in 0..NUM_ROTORS {
                 d[ROTOR + i] = rate[i];
@@ -304,7 +340,15 @@ impl Plant {
         };
         let eta_dot = Vector3::new(state[ETA_DOT], state[ETA_DOT + 1], state[ETA_DOT + 2]);
         let acc = rigid_body::translational_acceleration(sphi, cphi, stheta, ctheta, &input);
-        let alpha = rigid_body::angular_acceleration(sphi, cphi, stheta, ctheta, &eta_dot, &self.inertia, &input);
+        let alpha = rigid_body::angular_acceleration(
+            sphi,
+            cphi,
+            stheta,
+            ctheta,
+            &eta_dot,
+            &self.inertia,
+            &input,
+        );
         for i in 0..3 {
             d[POS + i] = state[VEL + i];
             d[ETA + i] = state[ETA_DOT + i];
@@ -377,14 +421,21 @@ mod tests {
         }
         assert!(plant.on_ground());
         assert_eq!(plant.state[POS + 2], 0.0);
-        let lift = CommandSample { thrust: 1.2 * 0.98 * GRAVITY, ..Default::default() };
+        let lift = CommandSample {
+            thrust: 1.2 * 0.98 * GRAVITY,
+            ..Default::default()
+        };
         plant.step(Some((&lift, 0)));
         for _ in 0..100 {
             plant.step(None);
         }
         assert!(!plant.on_ground());
         let expected = 0.5 * 0.2 * GRAVITY * 0.101_f64.powi(2);
-        assert!((plant.state[POS + 2] - expected).abs() < 1e-3 * expected, "{}", plant.state[POS + 2]);
+        assert!(
+            (plant.state[POS + 2] - expected).abs() < 1e-3 * expected,
+            "{}",
+            plant.state[POS + 2]
+        );
     }
 
     #[test]

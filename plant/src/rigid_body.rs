@@ -53,7 +53,11 @@ pub fn inertia_matrix(eta: &Vector3<f64>, inertia: &Vector3<f64>) -> Matrix3<f64
 }
 
 /// Rotational kinetic energy ½ η̇ᵀ J(η) η̇ = ½ ωᵀ I ω, ω = W η̇ [J].
-pub fn rotational_energy(eta: &Vector3<f64>, eta_dot: &Vector3<f64>, inertia: &Vector3<f64>) -> f64 {
+pub fn rotational_energy(
+    eta: &Vector3<f64>,
+    eta_dot: &Vector3<f64>,
+    inertia: &Vector3<f64>,
+) -> f64 {
     let (sphi, cphi) = eta.x.sin_cos();
     let (stheta, ctheta) = eta.y.sin_cos();
     let omega = euler_rate_matrix(sphi, cphi, stheta, ctheta) * eta_dot;
@@ -103,8 +107,13 @@ pub fn angular_acceleration(
     let i_omega = inertia.component_mul(&omega);
     let w_dot = w_phi * eta_dot.x + w_theta * eta_dot.y;
     let w_dot_eta_dot = w_dot * eta_dot;
-    let j_dot_eta_dot = w_dot.transpose() * i_omega + w.transpose() * inertia.component_mul(&w_dot_eta_dot);
-    let half_gradient = Vector3::new((w_phi * eta_dot).dot(&i_omega), (w_theta * eta_dot).dot(&i_omega), 0.0);
+    let j_dot_eta_dot =
+        w_dot.transpose() * i_omega + w.transpose() * inertia.component_mul(&w_dot_eta_dot);
+    let half_gradient = Vector3::new(
+        (w_phi * eta_dot).dot(&i_omega),
+        (w_theta * eta_dot).dot(&i_omega),
+        0.0,
+    );
     let coriolis = j_dot_eta_dot - half_gradient;
     let rhs = input.torque - coriolis + input.torque_disturbance;
     let w_inv = euler_rate_matrix_inverse(sphi, cphi, stheta, ctheta);
@@ -154,7 +163,8 @@ mod tests {
         for k in 0..3 {
             for i in 0..3 {
                 for j in 0..3 {
-                    c_eta_dot[k] += (partials[j][(k, i)] - 0.5 * partials[k][(i, j)]) * eta_dot[i] * eta_dot[j];
+                    c_eta_dot[k] +=
+                        (partials[j][(k, i)] - 0.5 * partials[k][(i, j)]) * eta_dot[i] * eta_dot[j];
                 }
             }
         }
@@ -163,6 +173,10 @@ mod tests {
         let acc = angular_acceleration(sp, cp, st, ct, &eta_dot, &inertia, &free(1.0));
         let lhs = inertia_matrix(&eta, &inertia) * acc;
         let err = (lhs + c_eta_dot).abs().max();
-        assert!(err < 1e-7, "J η̈ + C η̇ = {} (should vanish)", lhs + c_eta_dot);
+        assert!(
+            err < 1e-7,
+            "J η̈ + C η̇ = {} (should vanish)",
+            lhs + c_eta_dot
+        );
     }
 }

@@ -324,20 +324,20 @@ fn missing_required_keys_are_rejected() {
         case(
             "no duration",
             format!("name = \"bad\"\n{REFERENCE}"),
-            "line 1, column 1",
-            Line("bad.toml: line 1, column 1: missing field `duration`"),
+            "(top level)",
+            Line("bad.toml: (top level): missing field `duration`"),
         ),
         case(
             "no reference",
             NAME_AND_DURATION.to_string(),
-            "line 1, column 1",
-            Line("bad.toml: line 1, column 1: missing field `reference`"),
+            "(top level)",
+            Line("bad.toml: (top level): missing field `reference`"),
         ),
         case(
             "no name",
             format!("duration = 5.0\n{REFERENCE}"),
-            "line 1, column 1",
-            Line("bad.toml: line 1, column 1: missing field `name`"),
+            "(top level)",
+            Line("bad.toml: (top level): missing field `name`"),
         ),
         case(
             "no reference.z",
@@ -445,7 +445,7 @@ fn out_of_range_values_are_rejected_with_the_value() {
             "rotors.omega_max below omega_min",
             with_tail("[rotors]\nomega_min = 500.0\nomega_max = 400.0"),
             "rotors.omega_max",
-            Line("bad.toml: rotors.omega_max: 400 is out of range [500.000000001, 100000]"),
+            Line("bad.toml: rotors.omega_max: 400 must be above omega_min = 500"),
         ),
         case(
             "rotors.time_constant negative",
@@ -706,32 +706,32 @@ fn cascade_violations_are_rejected() {
         case(
             "attitude fixed γ 5 and bounds [4, 8]",
             with_tail("[controller.phi]\nfixed = [5.0]\nnetworks = [{ bounds = [4.0, 8.0] }]"),
-            "controller.phi",
-            Line("bad.toml: controller.phi: slowest attitude γ 4 is below 3 × the fastest position γ 4: the cascade of eq. (8) would not be stable"),
+            "controller.phi.networks[0].bounds[0]",
+            Line("bad.toml: controller.phi.networks[0].bounds[0]: attitude γ 4 is below 3 × the fastest position γ 4 (controller.y.networks[0].bounds[1]): the cascade of eq. (8) would not be stable"),
         ),
         case(
             "position network upper bound 10 counts",
             with_tail("[controller.x]\nfixed = [3.0]\nnetworks = [{ bounds = [1.0, 10.0] }]"),
-            "controller.phi",
-            Line("bad.toml: controller.phi: slowest attitude γ 12 is below 3 × the fastest position γ 10: the cascade of eq. (8) would not be stable"),
+            "controller.phi.networks[0].bounds[0]",
+            Line("bad.toml: controller.phi.networks[0].bounds[0]: attitude γ 12 is below 3 × the fastest position γ 10 (controller.x.networks[0].bounds[1]): the cascade of eq. (8) would not be stable"),
         ),
         case(
             "position fixed γ 5 counts",
             with_tail("[controller.y]\nfixed = [5.0]\nnetworks = [{ bounds = [1.0, 4.0] }]"),
-            "controller.phi",
-            Line("bad.toml: controller.phi: slowest attitude γ 12 is below 3 × the fastest position γ 5: the cascade of eq. (8) would not be stable"),
+            "controller.phi.networks[0].bounds[0]",
+            Line("bad.toml: controller.phi.networks[0].bounds[0]: attitude γ 12 is below 3 × the fastest position γ 5 (controller.y.fixed[0]): the cascade of eq. (8) would not be stable"),
         ),
         case(
-            "theta network lower bound 5 counts (reported at controller.phi)",
+            "theta network lower bound 5 counts",
             with_tail("[controller.theta]\nfixed = [24.0]\nnetworks = [{ bounds = [5.0, 40.0] }]"),
-            "controller.phi",
-            Line("bad.toml: controller.phi: slowest attitude γ 5 is below 3 × the fastest position γ 4: the cascade of eq. (8) would not be stable"),
+            "controller.theta.networks[0].bounds[0]",
+            Line("bad.toml: controller.theta.networks[0].bounds[0]: attitude γ 5 is below 3 × the fastest position γ 4 (controller.y.networks[0].bounds[1]): the cascade of eq. (8) would not be stable"),
         ),
         case(
             "theta fixed γ 11 counts",
             with_tail("[controller.theta]\nfixed = [11.0]\nnetworks = [{ bounds = [16.0, 40.0] }]"),
-            "controller.phi",
-            Line("bad.toml: controller.phi: slowest attitude γ 11 is below 3 × the fastest position γ 4: the cascade of eq. (8) would not be stable"),
+            "controller.theta.fixed[0]",
+            Line("bad.toml: controller.theta.fixed[0]: attitude γ 11 is below 3 × the fastest position γ 4 (controller.y.networks[0].bounds[1]): the cascade of eq. (8) would not be stable"),
         ),
     ]);
     // Just on the limit passes: 3 × 4 = 12 ≤ 12 (the defaults), and so does a slow yaw or
@@ -764,7 +764,7 @@ fn nan_and_inf_are_rejected_wherever_a_float_is_checked() {
             "rotors.omega_max inf",
             with_tail("[rotors]\nomega_max = inf"),
             "rotors.omega_max",
-            Line("bad.toml: rotors.omega_max: inf is out of range [0.000000001, 100000]"),
+            Line("bad.toml: rotors.omega_max: inf is out of range [0, 100000]"),
         ),
         case("start.x nan", with_tail("[start]\nx = nan"), "start.x", Line("bad.toml: start.x: NaN is out of range [-10000, 10000]")),
         case(
@@ -857,7 +857,6 @@ fn nan_and_inf_are_rejected_wherever_a_float_is_checked() {
 /// `end = nan` passes the window check (`end <= start` is false for NaN) and the
 /// disturbance is then active for ever (`t >= NaN` is false in the plant).
 #[test]
-#[ignore = "bug in bus/src/scenario.rs Validator::disturbance: a NaN `end` is accepted"]
 fn nan_end_of_a_disturbance_is_rejected() {
     check_all(&[case(
         "disturbance end nan",

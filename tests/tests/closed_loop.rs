@@ -29,8 +29,15 @@ fn hover_for_ten_seconds_costs_m_g_squared_times_ten() {
     let report = evaluate(&s);
     let expected = (0.98 * bus::GRAVITY).powi(2) * 10.0;
     let isci = report.metrics.isci.u;
-    assert!((isci - expected).abs() < 1e-9 * expected, "ISCI {isci}, (m g)² · 10 = {expected}");
-    assert!(report.metrics.max_error.z < 1e-9, "drifted {}", report.metrics.max_error.z);
+    assert!(
+        (isci - expected).abs() < 1e-9 * expected,
+        "ISCI {isci}, (m g)² · 10 = {expected}"
+    );
+    assert!(
+        report.metrics.max_error.z < 1e-9,
+        "drifted {}",
+        report.metrics.max_error.z
+    );
     assert_eq!(report.ticks, 10_000);
 }
 
@@ -46,14 +53,38 @@ fn every_built_in_scenario_runs_stable_in_every_gain_mode() {
             s.gains = mode;
             let r = evaluate(&s);
             let what = format!("{name} with {} gains", mode.name());
-            assert_eq!(r.outcome, logger::report::Outcome::Completed, "{what}: {}", r.outcome_reason);
+            assert_eq!(
+                r.outcome,
+                logger::report::Outcome::Completed,
+                "{what}: {}",
+                r.outcome_reason
+            );
             assert_eq!(r.ticks, s.ticks(), "{what}");
-            assert!(r.metrics.max_tilt < 1.0, "{what}: max tilt {}", r.metrics.max_tilt);
+            assert!(
+                r.metrics.max_tilt < 1.0,
+                "{what}: max tilt {}",
+                r.metrics.max_tilt
+            );
             let m = &r.metrics.max_error;
-            assert!(m.x < 2.5 && m.y < 2.5 && m.z < 2.5, "{what}: max errors {m:?}");
+            assert!(
+                m.x < 2.5 && m.y < 2.5 && m.z < 2.5,
+                "{what}: max errors {m:?}"
+            );
             let rms = &r.metrics.rms_error;
-            assert!(rms.x < 0.3 && rms.y < 0.3 && rms.z < 0.3, "{what}: RMS errors {rms:?}");
-            for v in [m.x, m.y, m.z, m.phi, m.theta, m.psi, r.metrics.isci.u, r.metrics.f_o] {
+            assert!(
+                rms.x < 0.3 && rms.y < 0.3 && rms.z < 0.3,
+                "{what}: RMS errors {rms:?}"
+            );
+            for v in [
+                m.x,
+                m.y,
+                m.z,
+                m.phi,
+                m.theta,
+                m.psi,
+                r.metrics.isci.u,
+                r.metrics.f_o,
+            ] {
                 assert!(v.is_finite(), "{what}: {:?}", r.metrics);
             }
         }
@@ -145,7 +176,11 @@ fn adaptive_gains_move_and_frozen_ones_stay() {
     let mut s = scenario("exp1");
     let mut adaptive = GammaRange([f64::INFINITY, f64::NEG_INFINITY]);
     ClosedLoop::new(&s, GainsMode::Adaptive).run(&mut adaptive);
-    assert!(adaptive.0[1] - adaptive.0[0] > 0.2, "γ_x stayed in {:?}", adaptive.0);
+    assert!(
+        adaptive.0[1] - adaptive.0[0] > 0.2,
+        "γ_x stayed in {:?}",
+        adaptive.0
+    );
     s.gains = GainsMode::Frozen;
     let mut frozen = GammaRange([f64::INFINITY, f64::NEG_INFINITY]);
     ClosedLoop::new(&s, GainsMode::Frozen).run(&mut frozen);

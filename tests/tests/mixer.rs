@@ -16,7 +16,8 @@ fn mixer_then_eq_1_is_the_identity_inside_the_limits() {
                 for &tpsi in &[-0.01, 0.0, 0.012] {
                     let (roll, pitch) = (0.1 * i as f64 - 0.1, 0.2 - 0.15 * i as f64);
                     let torque = [tphi, ttheta, tpsi];
-                    let (speed, saturated) = controller::mixer::rotor_speeds(u, &torque, roll, pitch, &rotors, arm);
+                    let (speed, saturated) =
+                        controller::mixer::rotor_speeds(u, &torque, roll, pitch, &rotors, arm);
                     assert!(!saturated, "u {u} τ {torque:?} saturated: {speed:?}");
                     let (thrust, body) = plant::actuators::thrust_and_torques(&speed, &rotors, arm);
                     let (sp, cp) = f64::sin_cos(roll);
@@ -36,9 +37,11 @@ fn mixer_then_eq_1_is_the_identity_inside_the_limits() {
 #[test]
 fn mixer_reports_saturation_beyond_the_limits() {
     let rotors = RotorParams::default();
-    let (speed, saturated) = controller::mixer::rotor_speeds(30.0, &[0.0; 3], 0.0, 0.0, &rotors, 0.25);
+    let (speed, saturated) =
+        controller::mixer::rotor_speeds(30.0, &[0.0; 3], 0.0, 0.0, &rotors, 0.25);
     assert!(saturated);
     assert!(speed.iter().all(|w| *w == rotors.omega_max));
-    let (_, saturated) = controller::mixer::rotor_speeds(9.6, &[0.0, 0.0, 2.0], 0.0, 0.0, &rotors, 0.25);
+    let (_, saturated) =
+        controller::mixer::rotor_speeds(9.6, &[0.0, 0.0, 2.0], 0.0, 0.0, &rotors, 0.25);
     assert!(saturated, "Exp. 4's 2 N m of yaw is beyond four rotors");
 }

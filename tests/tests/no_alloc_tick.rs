@@ -34,7 +34,12 @@ fn ten_thousand_ticks_allocate_nothing() {
             lp.actuate(&samples);
         }
         let after = ALLOCATIONS.load(Ordering::Relaxed);
-        assert_eq!(after - before, 0, "{name}: {} allocations in 10 000 ticks", after - before);
+        assert_eq!(
+            after - before,
+            0,
+            "{name}: {} allocations in 10 000 ticks",
+            after - before
+        );
         assert_eq!(lp.plant.tick(), 10_000);
     }
 }

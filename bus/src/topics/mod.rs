@@ -9,7 +9,9 @@ mod reference;
 mod sensor;
 mod truth;
 
-pub use command::{CommandSample, COMMAND_FLAG_IDLE, COMMAND_FLAG_ROTOR_SATURATED, COMMAND_FLAG_TILT_LIMITED};
+pub use command::{
+    CommandSample, COMMAND_FLAG_IDLE, COMMAND_FLAG_ROTOR_SATURATED, COMMAND_FLAG_TILT_LIMITED,
+};
 pub use reference::ReferenceSample;
 pub use sensor::SensorSample;
 pub use truth::{TruthSample, TRUTH_FLAG_ON_GROUND};
@@ -25,9 +27,21 @@ mod tests {
     /// The layouts are an interface between processes: pin them.
     #[test]
     fn sample_layouts_are_pinned() {
-        assert_eq!((size_of::<SensorSample>(), align_of::<SensorSample>()), (64, 8));
-        assert_eq!((size_of::<ReferenceSample>(), align_of::<ReferenceSample>()), (48, 8));
-        assert_eq!((size_of::<CommandSample>(), align_of::<CommandSample>()), (456, 8));
-        assert_eq!((size_of::<TruthSample>(), align_of::<TruthSample>()), (272, 8));
+        assert_eq!(
+            (size_of::<SensorSample>(), align_of::<SensorSample>()),
+            (64, 8)
+        );
+        assert_eq!(
+            (size_of::<ReferenceSample>(), align_of::<ReferenceSample>()),
+            (48, 8)
+        );
+        assert_eq!(
+            (size_of::<CommandSample>(), align_of::<CommandSample>()),
+            (456, 8)
+        );
+        assert_eq!(
+            (size_of::<TruthSample>(), align_of::<TruthSample>()),
+            (272, 8)
+        );
     }
 }
