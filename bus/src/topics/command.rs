@@ -1,3 +1,4 @@
+use iceoryx2::prelude::ZeroCopySend;
 use super::MAX_GAIN_PARAMS;
 use crate::{NUM_AXES, NUM_ROTORS};
 
@@ -12,7 +13,8 @@ pub const COMMAND_FLAG_ROTOR_SATURATED: u64 = 1 << 2;
 ///
 /// Publisher: controller. Subscribers: plant, logger.
 #[repr(C)]
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
+#[derive(Debug, Clone, Copy, PartialEq, Default, ZeroCopySend)]
+#[type_name("quadloop::CommandSample")]
 pub struct CommandSample {
     /// [-] the sensor seq k this command answers.
     pub seq: u64,

@@ -1,9 +1,11 @@
+use iceoryx2::prelude::ZeroCopySend;
 /// Topic `reference`: the planned trajectory at tick k, without derivatives (the paper's
 /// controller does without them).
 ///
 /// Publisher: reference. Subscribers: controller, logger.
 #[repr(C)]
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
+#[derive(Debug, Clone, Copy, PartialEq, Default, ZeroCopySend)]
+#[type_name("quadloop::ReferenceSample")]
 pub struct ReferenceSample {
     /// [-] tick k.
     pub seq: u64,

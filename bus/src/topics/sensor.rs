@@ -1,9 +1,11 @@
+use iceoryx2::prelude::ZeroCopySend;
 /// Topic `sensor`: what the vehicle measures at tick k, positions and angles only (the
 /// paper's contribution 1: no velocities).
 ///
 /// Publisher: plant. Subscribers: controller, logger.
 #[repr(C)]
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
+#[derive(Debug, Clone, Copy, PartialEq, Default, ZeroCopySend)]
+#[type_name("quadloop::SensorSample")]
 pub struct SensorSample {
     /// [-] tick k.
     pub seq: u64,

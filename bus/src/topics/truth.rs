@@ -1,3 +1,4 @@
+use iceoryx2::prelude::ZeroCopySend;
 use crate::NUM_ROTORS;
 
 /// `flags` bit: the vehicle rests on the ground.
@@ -8,7 +9,8 @@ pub const TRUTH_FLAG_ON_GROUND: u64 = 1 << 0;
 ///
 /// Publisher: plant. Subscriber: logger.
 #[repr(C)]
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
+#[derive(Debug, Clone, Copy, PartialEq, Default, ZeroCopySend)]
+#[type_name("quadloop::TruthSample")]
 pub struct TruthSample {
     /// [-] tick k.
     pub seq: u64,
