@@ -4,13 +4,21 @@
 //! - [`params`]: Table 1's vehicle and the rotor constants the paper leaves open;
 //! - [`kinematics`]: the Euler-rate map W(η) that plant and controller share;
 //! - [`topics`]: the fixed-size samples the processes exchange, one file per topic;
-//! - [`scenario`]: the TOML schema of an experiment, with its validation.
+//! - [`scenario`]: the TOML schema of an experiment, with its validation;
+//! - [`names`], [`ports`]: service names under a run namespace, and publisher/subscriber
+//!   ports over iceoryx2 with their wait strategies;
+//! - [`clock`]: CLOCK_MONOTONIC, absolute sleeps, the tick schedule;
+//! - [`rt`]: affinity, SCHED_FIFO, mlockall, timer slack.
 //!
 //! Every other crate depends on this one and on nothing beside it (DESIGN.md).
 
 pub mod axis;
+pub mod clock;
 pub mod kinematics;
+pub mod names;
 pub mod params;
+pub mod ports;
+pub mod rt;
 pub mod scenario;
 pub mod topics;
 

@@ -2,13 +2,9 @@
 
 use crate::closed_loop::{ClosedLoop, Tick, TickObserver};
 use bus::scenario::{Fidelity, GainsMode, Scenario};
-use bus::topics::{
-    COMMAND_FLAG_IDLE, COMMAND_FLAG_ROTOR_SATURATED, COMMAND_FLAG_TILT_LIMITED,
-    TRUTH_FLAG_ON_GROUND,
-};
-use logger::report::{Counters, Report, SCHEMA_VERSION};
+use logger::recorder::TickRecorder;
+use logger::report::{Report, SCHEMA_VERSION};
 use logger::timeseries::TimeseriesWriter;
-use logger::Metrics;
 use std::fs::File;
 use std::io::BufWriter;
 use std::path::PathBuf;
@@ -51,47 +47,28 @@ impl Overrides {
     }
 }
 
-/// Metrics and counters of a run, plus an optional time series.
+/// A [`TickRecorder`] as the loop's observer; the first write error stops the run.
 pub struct Recorder<W: std::io::Write> {
-    pub metrics: Metrics,
-    pub counters: Counters,
-    pub timeseries: Option<TimeseriesWriter<W>>,
+    pub ticks: TickRecorder<W>,
     pub io_error: Option<String>,
 }
 
 impl<W: std::io::Write> Recorder<W> {
     pub fn new(scenario: &Scenario, timeseries: Option<TimeseriesWriter<W>>) -> Self {
-        Self {
-            metrics: Metrics::new(scenario.objective),
-            counters: Counters::default(),
-            timeseries,
-            io_error: None,
-        }
+        Self { ticks: TickRecorder::new(scenario, timeseries), io_error: None }
     }
 }
 
 impl<W: std::io::Write> TickObserver for Recorder<W> {
     #[inline]
     fn record(&mut self, t: &Tick<'_>) -> bool {
-        self.metrics.record(t.k, t.truth, t.reference, t.command);
-        let c = &mut self.counters;
-        c.tilt_limited_ticks += u64::from(t.command.flags & COMMAND_FLAG_TILT_LIMITED != 0);
-        c.rotor_saturated_ticks += u64::from(t.command.flags & COMMAND_FLAG_ROTOR_SATURATED != 0);
-        c.idle_ticks += u64::from(t.command.flags & COMMAND_FLAG_IDLE != 0);
-        c.on_ground_ticks += u64::from(t.truth.flags & TRUTH_FLAG_ON_GROUND != 0);
-        if let Some(ts) = &mut self.timeseries {
-            if let Err(e) = ts.write(
-                bus::tick_time(t.k),
-                t.sensor,
-                t.truth,
-                t.reference,
-                t.command,
-            ) {
+        match self.ticks.record(t.k, t.sensor, t.truth, t.reference, t.command) {
+            Ok(()) => true,
+            Err(e) => {
                 self.io_error = Some(format!("timeseries.csv: {e}"));
-                return false;
+                false
             }
         }
-        true
     }
 }
 
@@ -120,8 +97,8 @@ fn build_report<W: std::io::Write>(
         wall_time_s: result.wall_time_s,
         outcome: result.outcome,
         outcome_reason: result.reason.clone(),
-        metrics: recorder.metrics.summary(),
-        counters: recorder.counters,
+        metrics: recorder.ticks.metrics.summary(),
+        counters: recorder.ticks.counters,
     }
 }
 
@@ -139,7 +116,7 @@ pub fn simulate_to_dir(scenario: &Scenario, out: PathBuf) -> Result<(Report, Pat
     if let Some(e) = recorder.io_error.take() {
         return Err(e);
     }
-    if let Some(ts) = recorder.timeseries.take() {
+    if let Some(ts) = recorder.ticks.timeseries.take() {
         ts.finish().map_err(io)?;
     }
     let report = build_report(scenario, &recorder, &result);

@@ -3,6 +3,9 @@
 //! - [`metrics`]: the performance indexes of Section 4.3 (eqs. 41–43) and the error and
 //!   effort figures of `report.json`'s `metrics` object (DESIGN.md), accumulated tick by
 //!   tick without allocating;
+//! - [`latency`]: HdrHistogram latency and jitter figures, `.hgrm` files;
+//! - [`recorder`]: metrics, counters and time series of every tick, shared by `sim` and
+//!   the logger process;
 //! - [`report`]: `report.json` (DESIGN.md's contract) and `report.md`;
 //! - [`timeseries`]: `timeseries.csv`, one row a tick.
 //!
@@ -12,7 +15,9 @@
 //! Artificial Neural Networks and Particle Swarm Optimization", Mathematics 2021, 9(19),
 //! 2367, Section 4.3.
 
+pub mod latency;
 pub mod metrics;
+pub mod recorder;
 pub mod report;
 pub mod timeseries;
 

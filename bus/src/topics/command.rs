@@ -24,6 +24,12 @@ pub struct CommandSample {
     pub sensor_stamp_ns: u64,
     /// [ns] when the controller received that sensor sample.
     pub sensor_received_ns: u64,
+    /// [-] seq of the reference sample used (k unless the reference was late).
+    pub reference_seq: u64,
+    /// [ns] `stamp_ns` of that reference sample.
+    pub reference_stamp_ns: u64,
+    /// [ns] when the controller received it.
+    pub reference_received_ns: u64,
     /// [-] `COMMAND_FLAG_*` bits.
     pub flags: u64,
     /// [N] main thrust u, eq. (26).

@@ -7,6 +7,7 @@
 mod command;
 mod reference;
 mod sensor;
+mod status;
 mod truth;
 
 pub use command::{
@@ -14,7 +15,8 @@ pub use command::{
 };
 pub use reference::ReferenceSample;
 pub use sensor::SensorSample;
-pub use truth::{TruthSample, TRUTH_FLAG_ON_GROUND};
+pub use status::StatusSample;
+pub use truth::{TruthSample, TRUTH_FLAG_MISS, TRUTH_FLAG_ON_GROUND, TRUTH_FLAG_OVERRUN};
 
 /// Number of gain-map parameters an axis can carry (γ of eq. 34, or ζ_c, ω_c, P_c of eq. 45).
 pub const MAX_GAIN_PARAMS: usize = 3;
@@ -37,11 +39,11 @@ mod tests {
         );
         assert_eq!(
             (size_of::<CommandSample>(), align_of::<CommandSample>()),
-            (456, 8)
+            (480, 8)
         );
         assert_eq!(
             (size_of::<TruthSample>(), align_of::<TruthSample>()),
-            (272, 8)
+            (288, 8)
         );
     }
 }

@@ -3,6 +3,12 @@ use crate::NUM_ROTORS;
 
 /// `flags` bit: the vehicle rests on the ground.
 pub const TRUTH_FLAG_ON_GROUND: u64 = 1 << 0;
+/// `flags` bit: command_{k−1} had not arrived when tick k started; the plant held the last
+/// applied command over [t_{k−1}, t_k] (a deadline miss).
+pub const TRUTH_FLAG_MISS: u64 = 1 << 1;
+/// `flags` bit: the real-time plant itself started tick k late by more than a tick (an
+/// overrun: a stall or a host pause), and integrated the elapsed ticks with the held command.
+pub const TRUTH_FLAG_OVERRUN: u64 = 1 << 2;
 
 /// Topic `truth`: the simulated world at tick k, for the logger only (the controller never
 /// subscribes, so it cannot see velocities).
@@ -24,6 +30,10 @@ pub struct TruthSample {
     pub command_received_ns: u64,
     /// [-] `TRUTH_FLAG_*` bits.
     pub flags: u64,
+    /// [ns] when the plant started tick k (woke up); 0 in lockstep.
+    pub tick_start_ns: u64,
+    /// [ns] when tick k was due, t0 + k · dt; 0 in lockstep.
+    pub tick_deadline_ns: u64,
     /// [m, rad] true q = (x, y, z, φ, θ, ψ).
     pub position: [f64; 6],
     /// [m/s, rad/s] true q̇.

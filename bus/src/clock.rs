@@ -1,0 +1,90 @@
+//! The tick clock: CLOCK_MONOTONIC nanoseconds, comparable across the processes of one host,
+//! and absolute sleeps to the deadlines t0 + k · dt (DESIGN.md, "Time").
+
+/// [ns] The tick period, 1 ms.
+pub const DT_NS: u64 = 1_000_000;
+
+/// [ns] CLOCK_MONOTONIC now.
+#[inline]
+pub fn monotonic_ns() -> u64 {
+    let mut ts = libc::timespec { tv_sec: 0, tv_nsec: 0 };
+    // SAFETY: clock_gettime writes the timespec it is given; CLOCK_MONOTONIC always exists.
+    unsafe { libc::clock_gettime(libc::CLOCK_MONOTONIC, &mut ts) };
+    ts.tv_sec as u64 * 1_000_000_000 + ts.tv_nsec as u64
+}
+
+/// Sleeps until CLOCK_MONOTONIC reaches `deadline_ns` (clock_nanosleep, TIMER_ABSTIME), so
+/// that lateness does not accumulate from tick to tick. Returns at once if it has passed.
+#[inline]
+pub fn sleep_until(deadline_ns: u64) {
+    let ts = libc::timespec {
+        tv_sec: (deadline_ns / 1_000_000_000) as libc::time_t,
+        tv_nsec: (deadline_ns % 1_000_000_000) as libc::c_long,
+    };
+    loop {
+        // SAFETY: a valid absolute timespec; a null remainder is allowed with TIMER_ABSTIME.
+        let rc = unsafe { libc::clock_nanosleep(libc::CLOCK_MONOTONIC, libc::TIMER_ABSTIME, &ts, std::ptr::null_mut()) };
+        if rc != libc::EINTR {
+            return;
+        }
+    }
+}
+
+/// The schedule of a real-time run: tick k is due at t0 + k · dt.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct TickClock {
+    /// [ns] CLOCK_MONOTONIC of tick 0, the same for every process of a run.
+    pub t0_ns: u64,
+}
+
+impl TickClock {
+    /// [ns] When tick k is due.
+    #[inline]
+    pub fn deadline(&self, k: u64) -> u64 {
+        self.t0_ns + k * DT_NS
+    }
+}
+
+/// How the processes keep time (DESIGN.md, "Clocks").
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum ClockMode {
+    /// Absolute deadlines t0 + k · dt.
+    #[default]
+    Realtime,
+    /// The plant waits for command_k; as fast as the machine allows, deterministic.
+    Lockstep,
+}
+
+impl ClockMode {
+    pub const fn name(self) -> &'static str {
+        match self {
+            ClockMode::Realtime => "realtime",
+            ClockMode::Lockstep => "lockstep",
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn sleeps_to_an_absolute_deadline() {
+        let start = monotonic_ns();
+        let deadline = start + 2_000_000;
+        sleep_until(deadline);
+        let woke = monotonic_ns();
+        assert!(woke >= deadline, "woke {} ns early", deadline - woke);
+        // a passed deadline returns at once
+        let before = monotonic_ns();
+        sleep_until(start);
+        assert!(monotonic_ns() - before < 50_000_000);
+    }
+
+    #[test]
+    fn deadlines_are_t0_plus_k_dt() {
+        let c = TickClock { t0_ns: 5 };
+        assert_eq!(c.deadline(0), 5);
+        assert_eq!(c.deadline(3), 5 + 3 * DT_NS);
+    }
+}

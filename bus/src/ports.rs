@@ -1,0 +1,280 @@
+//! Ports over iceoryx2: each topic is a publish-subscribe service paired with an event
+//! service, and a publisher's send always notifies (STYLE habit 4). Subscribers copy the
+//! fixed-size sample out of shared memory.
+//!
+//! Quality of service is the same for every opener ([`Qos`]): a subscriber buffer of up to
+//! [`LOGGER_BUFFER`] samples, safe overflow (a slow subscriber loses its oldest samples,
+//! which it detects by sequence number, and never blocks the publisher: invariant I2), up to
+//! two publishers (a restarted process publishes again) and four subscribers.
+
+use crate::clock::{monotonic_ns, sleep_until};
+use crate::names::ServiceNames;
+use iceoryx2::node::NodeState;
+use iceoryx2::port::listener::Listener;
+use iceoryx2::port::notifier::Notifier;
+use iceoryx2::port::publisher::Publisher;
+use iceoryx2::port::subscriber::Subscriber;
+use iceoryx2::prelude::*;
+use std::fmt::Debug;
+use std::time::Duration;
+
+/// The iceoryx2 service flavour: shared memory between processes.
+pub type Ipc = ipc::Service;
+
+/// Samples the logger may hold unread before it loses the oldest.
+pub const LOGGER_BUFFER: usize = 4096;
+
+/// A sample type with its topic name.
+pub trait Topic: ZeroCopySend + Copy + Debug + Default + 'static {
+    /// The topic (DESIGN.md, "Topics").
+    const NAME: &'static str;
+    /// Its sequence number (the tick).
+    fn seq(&self) -> u64;
+}
+
+macro_rules! topic {
+    ($t:ty, $name:literal) => {
+        impl Topic for $t {
+            const NAME: &'static str = $name;
+            #[inline]
+            fn seq(&self) -> u64 {
+                self.seq
+            }
+        }
+    };
+}
+topic!(crate::SensorSample, "sensor");
+topic!(crate::TruthSample, "truth");
+topic!(crate::ReferenceSample, "reference");
+topic!(crate::CommandSample, "command");
+topic!(crate::topics::StatusSample, "status");
+
+/// A failure of the transport, as one sentence.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("iceoryx2: {0}")]
+pub struct BusError(pub String);
+
+fn err<E: Debug>(what: &str) -> impl FnOnce(E) -> BusError + '_ {
+    move |e| BusError(format!("{what}: {e:?}"))
+}
+
+/// One process's connection to a run's services.
+pub struct Bus {
+    node: Node<Ipc>,
+    names: ServiceNames,
+    /// Stale nodes of dead processes removed when this bus opened.
+    pub cleaned_dead_nodes: usize,
+}
+
+impl Bus {
+    /// Opens a node for `role` in run `names`, with signal handling left to the process, and
+    /// first removes the resources of dead nodes (a run killed with SIGKILL: invariant I3).
+    pub fn open(names: ServiceNames, role: &str) -> Result<Self, BusError> {
+        let cleaned_dead_nodes = remove_dead_nodes();
+        let node_name = NodeName::new(&format!("{}-{role}", names.run())).map_err(err("node name"))?;
+        let node = NodeBuilder::new()
+            .name(&node_name)
+            .signal_handling_mode(SignalHandlingMode::Disabled)
+            .create::<Ipc>()
+            .map_err(err("creating the node"))?;
+        Ok(Self { node, names, cleaned_dead_nodes })
+    }
+
+    /// The run's service names.
+    pub fn names(&self) -> &ServiceNames {
+        &self.names
+    }
+
+    fn pubsub<T: Topic>(&self) -> Result<iceoryx2::service::port_factory::publish_subscribe::PortFactory<Ipc, T, ()>, BusError> {
+        let name: ServiceName = self.names.topic(T::NAME).as_str().try_into().map_err(err("service name"))?;
+        self.node
+            .service_builder(&name)
+            .publish_subscribe::<T>()
+            .enable_safe_overflow(true)
+            .subscriber_max_buffer_size(LOGGER_BUFFER)
+            .subscriber_max_borrowed_samples(2)
+            .history_size(0)
+            .max_publishers(2)
+            .max_subscribers(4)
+            .max_nodes(8)
+            .open_or_create()
+            .map_err(err(T::NAME))
+    }
+
+    fn event<T: Topic>(&self) -> Result<iceoryx2::service::port_factory::event::PortFactory<Ipc>, BusError> {
+        let name: ServiceName = self.names.wake(T::NAME).as_str().try_into().map_err(err("service name"))?;
+        self.node
+            .service_builder(&name)
+            .event()
+            .max_notifiers(4)
+            .max_listeners(4)
+            .max_nodes(8)
+            .open_or_create()
+            .map_err(err(T::NAME))
+    }
+
+    /// A publisher of topic T whose every send wakes the topic's listeners.
+    pub fn publisher<T: Topic>(&self) -> Result<TopicPublisher<T>, BusError> {
+        let publisher = self.pubsub::<T>()?.publisher_builder().max_loaned_samples(2).create().map_err(err(T::NAME))?;
+        let notifier = self.event::<T>()?.notifier_builder().create().map_err(err(T::NAME))?;
+        Ok(TopicPublisher { publisher, notifier })
+    }
+
+    /// A subscriber of topic T holding up to `buffer` unread samples; with `wake` it also
+    /// listens to the topic's event, for event and hybrid waits.
+    pub fn subscriber<T: Topic>(&self, buffer: usize, wake: bool) -> Result<TopicSubscriber<T>, BusError> {
+        let subscriber = self.pubsub::<T>()?.subscriber_builder().buffer_size(buffer).create().map_err(err(T::NAME))?;
+        let listener = if wake {
+            Some(self.event::<T>()?.listener_builder().create().map_err(err(T::NAME))?)
+        } else {
+            None
+        };
+        Ok(TopicSubscriber { subscriber, listener })
+    }
+}
+
+/// Removes the resources of every dead quadloop node on this host; returns how many.
+pub fn remove_dead_nodes() -> usize {
+    let mut cleaned = 0;
+    let _ = Node::<Ipc>::list(Config::global_config(), |state| {
+        if let NodeState::Dead(view) = state {
+            if view.try_remove_stale_resources().is_ok() {
+                cleaned += 1;
+            }
+        }
+        CallbackProgression::Continue
+    });
+    cleaned
+}
+
+/// Publishes a topic and notifies its listeners.
+pub struct TopicPublisher<T: Topic> {
+    publisher: Publisher<Ipc, T, ()>,
+    notifier: Notifier<Ipc>,
+}
+
+impl<T: Topic> TopicPublisher<T> {
+    /// Writes `value` into a loaned shared-memory slot, sends it, then wakes the listeners.
+    #[inline]
+    pub fn send(&self, value: &T) -> Result<(), BusError> {
+        let sample = self.publisher.loan_uninit().map_err(err(T::NAME))?;
+        sample.write_payload(*value).send().map_err(err(T::NAME))?;
+        self.notifier.notify().map_err(err(T::NAME))?;
+        Ok(())
+    }
+}
+
+/// How a process waits for a sample (`--wait`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum WaitStrategy {
+    /// Block on the topic's event (iceoryx2 listener): no spinning.
+    Event,
+    /// Busy-poll the subscriber, bounded by the wait's deadline.
+    Spin,
+    /// Sleep to `margin_ns` before the sample is due, poll for at most 2 × margin, then
+    /// fall back to the event.
+    Hybrid { margin_ns: u64 },
+}
+
+impl WaitStrategy {
+    /// The default hybrid margin: 100 µs.
+    pub const DEFAULT_MARGIN_NS: u64 = 100_000;
+
+    pub fn name(self) -> &'static str {
+        match self {
+            WaitStrategy::Event => "event",
+            WaitStrategy::Spin => "spin",
+            WaitStrategy::Hybrid { .. } => "hybrid",
+        }
+    }
+
+    /// True if the strategy needs the topic's event.
+    pub fn wakes(self) -> bool {
+        !matches!(self, WaitStrategy::Spin)
+    }
+}
+
+/// Receives a topic, copying each sample out of shared memory.
+pub struct TopicSubscriber<T: Topic> {
+    subscriber: Subscriber<Ipc, T, ()>,
+    listener: Option<Listener<Ipc>>,
+}
+
+impl<T: Topic> TopicSubscriber<T> {
+    /// The next unread sample, if any.
+    #[inline]
+    pub fn try_recv(&self) -> Result<Option<T>, BusError> {
+        Ok(self.subscriber.receive().map_err(err(T::NAME))?.map(|s| *s))
+    }
+
+    /// Empties the event queue without blocking (after a sample was had by polling).
+    #[inline]
+    pub fn drain_wake_ups(&self) {
+        if let Some(l) = &self.listener {
+            let _ = l.try_wait(|_| {});
+        }
+    }
+
+    /// Waits until `poll` returns Some, or CLOCK_MONOTONIC passes `give_up_ns`. `due_ns` is
+    /// when the sample is expected (for the hybrid sleep), if known. `poll` reads the
+    /// subscriber (and may keep what it reads).
+    pub fn wait<R>(
+        &self,
+        strategy: WaitStrategy,
+        due_ns: Option<u64>,
+        give_up_ns: u64,
+        mut poll: impl FnMut(&Self) -> Option<R>,
+    ) -> Option<R> {
+        if let Some(r) = poll(self) {
+            self.drain_wake_ups();
+            return Some(r);
+        }
+        match strategy {
+            WaitStrategy::Spin => self.spin(give_up_ns, &mut poll),
+            WaitStrategy::Event => self.block(give_up_ns, &mut poll),
+            WaitStrategy::Hybrid { margin_ns } => {
+                if let Some(due) = due_ns {
+                    sleep_until(due.saturating_sub(margin_ns).min(give_up_ns));
+                }
+                let spin_until = monotonic_ns().max(due_ns.unwrap_or(0)).saturating_add(margin_ns).min(give_up_ns);
+                if let Some(r) = self.spin(spin_until, &mut poll) {
+                    self.drain_wake_ups();
+                    return Some(r);
+                }
+                self.block(give_up_ns, &mut poll)
+            }
+        }
+    }
+
+    fn spin<R>(&self, until_ns: u64, poll: &mut impl FnMut(&Self) -> Option<R>) -> Option<R> {
+        loop {
+            if let Some(r) = poll(self) {
+                return Some(r);
+            }
+            if monotonic_ns() >= until_ns {
+                return None;
+            }
+            std::hint::spin_loop();
+        }
+    }
+
+    fn block<R>(&self, give_up_ns: u64, poll: &mut impl FnMut(&Self) -> Option<R>) -> Option<R> {
+        loop {
+            if let Some(r) = poll(self) {
+                return Some(r);
+            }
+            let now = monotonic_ns();
+            if now >= give_up_ns {
+                return None;
+            }
+            match &self.listener {
+                Some(l) => {
+                    let _ = l.timed_wait(|_| {}, Duration::from_nanos(give_up_ns - now));
+                    // drain what else queued, so the next wait blocks again (level-triggered)
+                    let _ = l.try_wait(|_| {});
+                }
+                None => sleep_until(now + 50_000),
+            }
+        }
+    }
+}

@@ -1,0 +1,104 @@
+//! The real-time set-up every process does for itself (a child inherits its parent's policy
+//! and CPU mask, not mlockall: IPC-NOTES): CPU affinity, SCHED_FIFO with a priority when
+//! permitted, mlockall, timer slack 1 ns. Nothing here fails a run: what could not be had is
+//! reported as a warning, and the policy obtained is what the report states.
+
+/// Scheduling policy asked for (`--rt`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum RtPolicy {
+    /// SCHED_OTHER, the default time-sharing policy.
+    #[default]
+    Other,
+    /// SCHED_FIFO at [`FIFO_PRIORITY`].
+    Fifo,
+}
+
+impl RtPolicy {
+    pub const fn name(self) -> &'static str {
+        match self {
+            RtPolicy::Other => "other",
+            RtPolicy::Fifo => "fifo",
+        }
+    }
+}
+
+/// SCHED_FIFO priority of the loop processes (the logger runs one lower).
+pub const FIFO_PRIORITY: i32 = 80;
+
+/// What the set-up obtained.
+#[derive(Debug, Clone, PartialEq, Eq, Default)]
+pub struct RtOutcome {
+    /// The policy in force afterwards.
+    pub policy: RtPolicy,
+    /// The core the process is pinned to, if any.
+    pub core: Option<usize>,
+    /// True if mlockall succeeded.
+    pub memory_locked: bool,
+    /// What could not be had, one sentence each.
+    pub warnings: Vec<String>,
+}
+
+/// Pins to `core` (if given), asks for `policy` at `priority`, locks memory and sets the
+/// timer slack to 1 ns.
+pub fn setup(policy: RtPolicy, priority: i32, core: Option<usize>) -> RtOutcome {
+    let mut out = RtOutcome::default();
+    if let Some(core) = core {
+        let available = core_affinity::get_core_ids().unwrap_or_default();
+        match available.iter().find(|c| c.id == core) {
+            Some(id) if core_affinity::set_for_current(*id) => out.core = Some(core),
+            Some(_) => out.warnings.push(format!("could not pin to core {core}")),
+            None => out.warnings.push(format!("core {core} does not exist here ({} cores)", available.len())),
+        }
+    }
+    // SAFETY: prctl(PR_SET_TIMERSLACK) takes a plain integer argument.
+    if unsafe { libc::prctl(libc::PR_SET_TIMERSLACK, 1 as libc::c_ulong) } != 0 {
+        out.warnings.push("could not set the timer slack to 1 ns".into());
+    }
+    // SAFETY: mlockall takes flags only.
+    out.memory_locked = unsafe { libc::mlockall(libc::MCL_CURRENT | libc::MCL_FUTURE) } == 0;
+    if !out.memory_locked {
+        out.warnings.push(format!("mlockall failed: {}", std::io::Error::last_os_error()));
+    }
+    if policy == RtPolicy::Fifo {
+        let param = libc::sched_param { sched_priority: priority };
+        // SAFETY: pid 0 is this process; param is a valid sched_param.
+        if unsafe { libc::sched_setscheduler(0, libc::SCHED_FIFO, &param) } == 0 {
+            out.policy = RtPolicy::Fifo;
+        } else {
+            out.warnings.push(format!(
+                "SCHED_FIFO {priority} refused ({}); running SCHED_OTHER",
+                std::io::Error::last_os_error()
+            ));
+        }
+    }
+    out
+}
+
+/// Makes this process receive SIGKILL when its parent dies (PR_SET_PDEATHSIG), so that no
+/// child of a dead launcher keeps spinning. Async-signal-safe: usable between fork and exec.
+pub fn die_with_parent() -> std::io::Result<()> {
+    // SAFETY: prctl(PR_SET_PDEATHSIG) takes a signal number.
+    if unsafe { libc::prctl(libc::PR_SET_PDEATHSIG, libc::SIGKILL as libc::c_ulong) } == 0 {
+        Ok(())
+    } else {
+        Err(std::io::Error::last_os_error())
+    }
+}
+
+/// [s] CPU time (user + system) this process has used.
+pub fn cpu_time_s() -> f64 {
+    // SAFETY: getrusage fills the struct it is given.
+    let mut usage: libc::rusage = unsafe { std::mem::zeroed() };
+    unsafe { libc::getrusage(libc::RUSAGE_SELF, &mut usage) };
+    let tv = |t: libc::timeval| t.tv_sec as f64 + t.tv_usec as f64 * 1e-6;
+    tv(usage.ru_utime) + tv(usage.ru_stime)
+}
+
+/// [ticks of USER_HZ] The steal time of all CPUs from /proc/stat, if readable: time the
+/// hypervisor ran something else while this guest wanted to run.
+pub fn steal_ticks() -> Option<u64> {
+    let stat = std::fs::read_to_string("/proc/stat").ok()?;
+    let cpu = stat.lines().find(|l| l.starts_with("cpu "))?;
+    // cpu user nice system idle iowait irq softirq steal ...
+    cpu.split_whitespace().nth(8)?.parse().ok()
+}

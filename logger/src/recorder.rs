@@ -1,0 +1,38 @@
+//! What every run records tick by tick, in process or in the logger process: the metrics,
+//! the counters of notable ticks, and the time series.
+
+use crate::metrics::Metrics;
+use crate::report::Counters;
+use crate::timeseries::TimeseriesWriter;
+use bus::scenario::Scenario;
+use bus::topics::{COMMAND_FLAG_IDLE, COMMAND_FLAG_ROTOR_SATURATED, COMMAND_FLAG_TILT_LIMITED, TRUTH_FLAG_ON_GROUND};
+use bus::{CommandSample, ReferenceSample, SensorSample, TruthSample};
+use std::io::Write;
+
+/// Metrics, counters and an optional `timeseries.csv`.
+pub struct TickRecorder<W: Write> {
+    pub metrics: Metrics,
+    pub counters: Counters,
+    pub timeseries: Option<TimeseriesWriter<W>>,
+}
+
+impl<W: Write> TickRecorder<W> {
+    pub fn new(scenario: &Scenario, timeseries: Option<TimeseriesWriter<W>>) -> Self {
+        Self { metrics: Metrics::new(scenario.objective), counters: Counters::default(), timeseries }
+    }
+
+    /// Records tick k; fails only if the time series cannot be written.
+    #[inline]
+    pub fn record(&mut self, k: u64, sensor: &SensorSample, truth: &TruthSample, reference: &ReferenceSample, command: &CommandSample) -> csv::Result<()> {
+        self.metrics.record(k, truth, reference, command);
+        let c = &mut self.counters;
+        c.tilt_limited_ticks += u64::from(command.flags & COMMAND_FLAG_TILT_LIMITED != 0);
+        c.rotor_saturated_ticks += u64::from(command.flags & COMMAND_FLAG_ROTOR_SATURATED != 0);
+        c.idle_ticks += u64::from(command.flags & COMMAND_FLAG_IDLE != 0);
+        c.on_ground_ticks += u64::from(truth.flags & TRUTH_FLAG_ON_GROUND != 0);
+        match &mut self.timeseries {
+            Some(ts) => ts.write(bus::tick_time(k), sensor, truth, reference, command),
+            None => Ok(()),
+        }
+    }
+}
