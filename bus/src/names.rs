@@ -15,10 +15,18 @@ pub struct ServiceNames {
 impl ServiceNames {
     /// Names under run id `run` (letters, digits, '-', '_' and '.').
     pub fn new(run: &str) -> Result<Self, String> {
-        if run.is_empty() || !run.chars().all(|c| c.is_ascii_alphanumeric() || "-_.".contains(c)) {
-            return Err(format!("{run:?}: a run namespace is non-empty ASCII letters, digits, '-', '_' or '.'"));
+        if run.is_empty()
+            || !run
+                .chars()
+                .all(|c| c.is_ascii_alphanumeric() || "-_.".contains(c))
+        {
+            return Err(format!(
+                "{run:?}: a run namespace is non-empty ASCII letters, digits, '-', '_' or '.'"
+            ));
         }
-        Ok(Self { run: run.to_string() })
+        Ok(Self {
+            run: run.to_string(),
+        })
     }
 
     /// The run id.
@@ -46,7 +54,10 @@ mod tests {
         let n = ServiceNames::new("exp1-42").unwrap();
         assert_eq!(n.topic("sensor"), "quadloop/exp1-42/sensor");
         assert_eq!(n.wake("sensor"), "quadloop/exp1-42/sensor/wake");
-        assert_ne!(ServiceNames::new("a").unwrap().topic("sensor"), ServiceNames::new("b").unwrap().topic("sensor"));
+        assert_ne!(
+            ServiceNames::new("a").unwrap().topic("sensor"),
+            ServiceNames::new("b").unwrap().topic("sensor")
+        );
         assert!(ServiceNames::new("a/b").is_err());
         assert!(ServiceNames::new("").is_err());
     }

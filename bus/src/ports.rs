@@ -70,14 +70,20 @@ impl Bus {
     /// Opens a node for `role` in run `names`, with signal handling left to the process, and
     /// first removes the resources of dead nodes (a run killed with SIGKILL: invariant I3).
     pub fn open(names: ServiceNames, role: &str) -> Result<Self, BusError> {
+        quiet();
         let cleaned_dead_nodes = remove_dead_nodes();
-        let node_name = NodeName::new(&format!("{}-{role}", names.run())).map_err(err("node name"))?;
+        let node_name =
+            NodeName::new(&format!("{}-{role}", names.run())).map_err(err("node name"))?;
         let node = NodeBuilder::new()
             .name(&node_name)
             .signal_handling_mode(SignalHandlingMode::Disabled)
             .create::<Ipc>()
             .map_err(err("creating the node"))?;
-        Ok(Self { node, names, cleaned_dead_nodes })
+        Ok(Self {
+            node,
+            names,
+            cleaned_dead_nodes,
+        })
     }
 
     /// The run's service names.
@@ -85,8 +91,16 @@ impl Bus {
         &self.names
     }
 
-    fn pubsub<T: Topic>(&self) -> Result<iceoryx2::service::port_factory::publish_subscribe::PortFactory<Ipc, T, ()>, BusError> {
-        let name: ServiceName = self.names.topic(T::NAME).as_str().try_into().map_err(err("service name"))?;
+    fn pubsub<T: Topic>(
+        &self,
+    ) -> Result<iceoryx2::service::port_factory::publish_subscribe::PortFactory<Ipc, T, ()>, BusError>
+    {
+        let name: ServiceName = self
+            .names
+            .topic(T::NAME)
+            .as_str()
+            .try_into()
+            .map_err(err("service name"))?;
         self.node
             .service_builder(&name)
             .publish_subscribe::<T>()
@@ -101,8 +115,15 @@ impl Bus {
             .map_err(err(T::NAME))
     }
 
-    fn event<T: Topic>(&self) -> Result<iceoryx2::service::port_factory::event::PortFactory<Ipc>, BusError> {
-        let name: ServiceName = self.names.wake(T::NAME).as_str().try_into().map_err(err("service name"))?;
+    fn event<T: Topic>(
+        &self,
+    ) -> Result<iceoryx2::service::port_factory::event::PortFactory<Ipc>, BusError> {
+        let name: ServiceName = self
+            .names
+            .wake(T::NAME)
+            .as_str()
+            .try_into()
+            .map_err(err("service name"))?;
         self.node
             .service_builder(&name)
             .event()
@@ -115,26 +136,62 @@ impl Bus {
 
     /// A publisher of topic T whose every send wakes the topic's listeners.
     pub fn publisher<T: Topic>(&self) -> Result<TopicPublisher<T>, BusError> {
-        let publisher = self.pubsub::<T>()?.publisher_builder().max_loaned_samples(2).create().map_err(err(T::NAME))?;
-        let notifier = self.event::<T>()?.notifier_builder().create().map_err(err(T::NAME))?;
-        Ok(TopicPublisher { publisher, notifier })
+        let publisher = self
+            .pubsub::<T>()?
+            .publisher_builder()
+            .max_loaned_samples(2)
+            .create()
+            .map_err(err(T::NAME))?;
+        let notifier = self
+            .event::<T>()?
+            .notifier_builder()
+            .create()
+            .map_err(err(T::NAME))?;
+        Ok(TopicPublisher {
+            publisher,
+            notifier,
+        })
     }
 
     /// A subscriber of topic T holding up to `buffer` unread samples; with `wake` it also
     /// listens to the topic's event, for event and hybrid waits.
-    pub fn subscriber<T: Topic>(&self, buffer: usize, wake: bool) -> Result<TopicSubscriber<T>, BusError> {
-        let subscriber = self.pubsub::<T>()?.subscriber_builder().buffer_size(buffer).create().map_err(err(T::NAME))?;
+    pub fn subscriber<T: Topic>(
+        &self,
+        buffer: usize,
+        wake: bool,
+    ) -> Result<TopicSubscriber<T>, BusError> {
+        let subscriber = self
+            .pubsub::<T>()?
+            .subscriber_builder()
+            .buffer_size(buffer)
+            .create()
+            .map_err(err(T::NAME))?;
         let listener = if wake {
-            Some(self.event::<T>()?.listener_builder().create().map_err(err(T::NAME))?)
+            Some(
+                self.event::<T>()?
+                    .listener_builder()
+                    .create()
+                    .map_err(err(T::NAME))?,
+            )
         } else {
             None
         };
-        Ok(TopicSubscriber { subscriber, listener })
+        Ok(TopicSubscriber {
+            subscriber,
+            listener,
+        })
     }
+}
+
+/// iceoryx2 logs warnings (such as "no config file was loaded") to stderr; a process of a
+/// run keeps stderr for its own one-line errors.
+fn quiet() {
+    set_log_level(LogLevel::Error);
 }
 
 /// Removes the resources of every dead quadloop node on this host; returns how many.
 pub fn remove_dead_nodes() -> usize {
+    quiet();
     let mut cleaned = 0;
     let _ = Node::<Ipc>::list(Config::global_config(), |state| {
         if let NodeState::Dead(view) = state {
@@ -157,8 +214,27 @@ impl<T: Topic> TopicPublisher<T> {
     /// Writes `value` into a loaned shared-memory slot, sends it, then wakes the listeners.
     #[inline]
     pub fn send(&self, value: &T) -> Result<(), BusError> {
+        self.send_silently(value)?;
+        self.wake()
+    }
+
+    /// Sends without waking anyone: the sample is visible to a polling subscriber at once.
+    /// The caller must [`wake`](Self::wake) later if a subscriber may be asleep.
+    ///
+    /// An iceoryx2 wake-up is a datagram to each listener; waking a listener asleep on the
+    /// other vCPU costs the sender 14–20 µs here. On a hybrid wait the subscriber is
+    /// polling when the sample is due, so the loop sends first, polls for the answer, and
+    /// wakes only if none came within the margin.
+    #[inline]
+    pub fn send_silently(&self, value: &T) -> Result<(), BusError> {
         let sample = self.publisher.loan_uninit().map_err(err(T::NAME))?;
         sample.write_payload(*value).send().map_err(err(T::NAME))?;
+        Ok(())
+    }
+
+    /// Wakes the topic's listeners.
+    #[inline]
+    pub fn wake(&self) -> Result<(), BusError> {
         self.notifier.notify().map_err(err(T::NAME))?;
         Ok(())
     }
@@ -171,7 +247,8 @@ pub enum WaitStrategy {
     Event,
     /// Busy-poll the subscriber, bounded by the wait's deadline.
     Spin,
-    /// Sleep to `margin_ns` before the sample is due, poll for at most 2 × margin, then
+    /// Sleep to `margin_ns` before the sample is due, poll until 2 × margin after it is due
+    /// (a sleep to a deadline already passed costs about 20 µs here, so it is skipped), then
     /// fall back to the event.
     Hybrid { margin_ns: u64 },
 }
@@ -223,7 +300,21 @@ impl<T: Topic> TopicSubscriber<T> {
         strategy: WaitStrategy,
         due_ns: Option<u64>,
         give_up_ns: u64,
+        poll: impl FnMut(&Self) -> Option<R>,
+    ) -> Option<R> {
+        self.wait_then(strategy, due_ns, give_up_ns, poll, || {})
+    }
+
+    /// [`wait`](Self::wait), calling `before_blocking` once if the wait is about to block on
+    /// the event (after the hybrid poll window, or at once for `event`): the moment to wake
+    /// the peer whose sample was sent silently.
+    pub fn wait_then<R>(
+        &self,
+        strategy: WaitStrategy,
+        due_ns: Option<u64>,
+        give_up_ns: u64,
         mut poll: impl FnMut(&Self) -> Option<R>,
+        before_blocking: impl FnOnce(),
     ) -> Option<R> {
         if let Some(r) = poll(self) {
             self.drain_wake_ups();
@@ -231,16 +322,26 @@ impl<T: Topic> TopicSubscriber<T> {
         }
         match strategy {
             WaitStrategy::Spin => self.spin(give_up_ns, &mut poll),
-            WaitStrategy::Event => self.block(give_up_ns, &mut poll),
+            WaitStrategy::Event => {
+                before_blocking();
+                self.block(give_up_ns, &mut poll)
+            }
             WaitStrategy::Hybrid { margin_ns } => {
                 if let Some(due) = due_ns {
-                    sleep_until(due.saturating_sub(margin_ns).min(give_up_ns));
+                    let wake_at = due.saturating_sub(margin_ns).min(give_up_ns);
+                    if wake_at > monotonic_ns() {
+                        sleep_until(wake_at);
+                    }
                 }
-                let spin_until = monotonic_ns().max(due_ns.unwrap_or(0)).saturating_add(margin_ns).min(give_up_ns);
+                let spin_until = monotonic_ns()
+                    .max(due_ns.unwrap_or(0))
+                    .saturating_add(2 * margin_ns)
+                    .min(give_up_ns);
                 if let Some(r) = self.spin(spin_until, &mut poll) {
                     self.drain_wake_ups();
                     return Some(r);
                 }
+                before_blocking();
                 self.block(give_up_ns, &mut poll)
             }
         }

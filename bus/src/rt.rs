@@ -47,20 +47,29 @@ pub fn setup(policy: RtPolicy, priority: i32, core: Option<usize>) -> RtOutcome 
         match available.iter().find(|c| c.id == core) {
             Some(id) if core_affinity::set_for_current(*id) => out.core = Some(core),
             Some(_) => out.warnings.push(format!("could not pin to core {core}")),
-            None => out.warnings.push(format!("core {core} does not exist here ({} cores)", available.len())),
+            None => out.warnings.push(format!(
+                "core {core} does not exist here ({} cores)",
+                available.len()
+            )),
         }
     }
     // SAFETY: prctl(PR_SET_TIMERSLACK) takes a plain integer argument.
     if unsafe { libc::prctl(libc::PR_SET_TIMERSLACK, 1 as libc::c_ulong) } != 0 {
-        out.warnings.push("could not set the timer slack to 1 ns".into());
+        out.warnings
+            .push("could not set the timer slack to 1 ns".into());
     }
     // SAFETY: mlockall takes flags only.
     out.memory_locked = unsafe { libc::mlockall(libc::MCL_CURRENT | libc::MCL_FUTURE) } == 0;
     if !out.memory_locked {
-        out.warnings.push(format!("mlockall failed: {}", std::io::Error::last_os_error()));
+        out.warnings.push(format!(
+            "mlockall failed: {}",
+            std::io::Error::last_os_error()
+        ));
     }
     if policy == RtPolicy::Fifo {
-        let param = libc::sched_param { sched_priority: priority };
+        let param = libc::sched_param {
+            sched_priority: priority,
+        };
         // SAFETY: pid 0 is this process; param is a valid sched_param.
         if unsafe { libc::sched_setscheduler(0, libc::SCHED_FIFO, &param) } == 0 {
             out.policy = RtPolicy::Fifo;

@@ -5,9 +5,13 @@
 //!   `quadloop sim`, the tuner and the tests;
 //! - [`sim`]: `quadloop sim`, writing a run directory;
 //! - [`run_dir`]: the run directory and its atomic `report.json`;
-//! - [`scenarios`]: the embedded `scenarios/*.toml`.
+//! - [`scenarios`]: the embedded `scenarios/*.toml`;
+//! - [`roles`]: the four processes (`quadloop plant|controller|reference|logger`);
+//! - [`run`]: `quadloop run`, the launcher that starts, supervises and stops them.
 
 pub mod closed_loop;
+pub mod roles;
+pub mod run;
 pub mod run_dir;
 pub mod scenarios;
 pub mod sim;

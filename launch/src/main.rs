@@ -2,6 +2,8 @@
 
 use bus::scenario::{Fidelity, GainsMode};
 use clap::{Args, Parser, Subcommand, ValueEnum};
+use launch::roles::logger::LoggerArgs;
+use launch::roles::{ClockArg, RoleArgs, RtArg, WaitArg};
 use launch::scenarios;
 use launch::sim::Overrides;
 use std::path::PathBuf;
@@ -17,10 +19,51 @@ struct Cli {
 
 #[derive(Subcommand)]
 enum Command {
+    /// Run a scenario as four processes over iceoryx2 shared memory at 1 kHz (plant,
+    /// controller, reference, logger) and write a run directory with latency figures.
+    Run(RunArgs),
     /// Run a scenario in one process (the libraries without IPC) and write a run directory.
     Sim(SimArgs),
     /// List the built-in scenarios.
     Scenarios,
+    /// The plant process of a run (started by `quadloop run`).
+    #[command(hide = true)]
+    Plant(RoleArgs),
+    /// The controller process of a run (started by `quadloop run`).
+    #[command(hide = true)]
+    Controller(RoleArgs),
+    /// The reference process of a run (started by `quadloop run`).
+    #[command(hide = true)]
+    Reference(RoleArgs),
+    /// The logger process of a run (started by `quadloop run`).
+    #[command(hide = true)]
+    Logger(LoggerArgs),
+}
+
+#[derive(Args, Debug)]
+struct RunArgs {
+    #[command(flatten)]
+    shared: SharedArgs,
+    /// realtime: absolute deadlines t0 + k·dt; lockstep: the plant waits for each command,
+    /// as fast as the machine allows.
+    #[arg(long, value_enum, default_value = "realtime")]
+    clock: ClockArg,
+    /// How a process waits for a sample.
+    #[arg(long, value_enum, default_value = "hybrid")]
+    wait: WaitArg,
+    /// The hybrid wait's margin before a sample is due [µs].
+    #[arg(long, default_value_t = 100)]
+    margin_us: u64,
+    /// Scheduling policy: SCHED_OTHER, or SCHED_FIFO when permitted (falls back with a warning).
+    #[arg(long, value_enum, default_value = "other")]
+    rt: RtArg,
+    /// Cores of plant, controller, reference, logger, comma-separated; a shorter list repeats
+    /// [default: 0,1 on a machine with two or more cores].
+    #[arg(long, value_delimiter = ',')]
+    cores: Option<Vec<usize>>,
+    /// Restart a process that dies (fault injection comes with the fault plan).
+    #[arg(long)]
+    restart: bool,
 }
 
 /// Flags shared by `sim` and `run`.
@@ -106,6 +149,112 @@ fn main() -> ExitCode {
             ExitCode::SUCCESS
         }
         Command::Sim(args) => sim(&args.shared),
+        Command::Run(args) => run(&args),
+        Command::Plant(args) => role("plant", || launch::roles::plant::run(&args)),
+        Command::Controller(args) => role("controller", || launch::roles::controller::run(&args)),
+        Command::Reference(args) => role("reference", || launch::roles::reference::run(&args)),
+        Command::Logger(args) => role("logger", || launch::roles::logger::run(&args)),
+    }
+}
+
+/// Runs a role; an error is one line and exit code 1.
+fn role(name: &str, body: impl FnOnce() -> Result<(), String>) -> ExitCode {
+    launch::roles::install_stop_handler();
+    match body() {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("quadloop {name}: error: {e}");
+            ExitCode::FAILURE
+        }
+    }
+}
+
+fn run(args: &RunArgs) -> ExitCode {
+    let shared = &args.shared;
+    let scenario = match scenarios::load(&shared.scenario)
+        .map_err(|e| e.to_string())
+        .and_then(|s| shared.overrides().apply(s))
+    {
+        Ok(s) => s,
+        Err(e) => {
+            eprintln!("quadloop: error: {e}");
+            return ExitCode::from(EXIT_USAGE);
+        }
+    };
+    let cores = args
+        .cores
+        .clone()
+        .unwrap_or_else(launch::run::RunOptions::default_cores);
+    let available = std::thread::available_parallelism().map_or(1, |n| n.get());
+    if let Some(bad) = cores.iter().find(|c| **c >= available) {
+        eprintln!("quadloop: error: command line: --cores: core {bad} does not exist (this machine has {available})");
+        return ExitCode::from(EXIT_USAGE);
+    }
+    let out = shared
+        .out
+        .clone()
+        .unwrap_or_else(|| launch::run_dir::default_path(&scenario.name));
+    if let Err(e) = launch::run_dir::check_available(&out) {
+        eprintln!("quadloop: error: {e}");
+        return ExitCode::from(EXIT_USAGE);
+    }
+    let opts = launch::run::RunOptions {
+        clock: args.clock,
+        wait: args.wait,
+        margin_us: args.margin_us,
+        rt: args.rt,
+        cores,
+        live: true,
+    };
+    match launch::run::run(&scenario, &opts, &out) {
+        Ok((report, dir)) => {
+            let m = &report.metrics;
+            println!(
+                "{}: {} after {:.3} s simulated in {:.3} s wall ({} clock, {} wait)",
+                report.scenario,
+                report.outcome.name(),
+                report.duration_s,
+                report.wall_time_s,
+                report.clock,
+                args.wait_name()
+            );
+            if let Some(lat) = &report.latency {
+                let s = &lat.sense_to_actuate;
+                println!(
+                    "  sense-to-actuate p50 {:.1} / p99 {:.1} / max {:.1} µs | misses {} | lost {}",
+                    s.p50_ns as f64 / 1000.0,
+                    s.p99_ns as f64 / 1000.0,
+                    s.max_ns as f64 / 1000.0,
+                    report.deadline_misses.unwrap_or(0),
+                    report.lost_samples.map_or(0, |l| l.total())
+                );
+            }
+            println!(
+                "  ITAE x {:.4} y {:.4} z {:.4} | ISCI u {:.1} | max tilt {:.3} rad",
+                m.itae.x, m.itae.y, m.itae.z, m.isci.u, m.max_tilt
+            );
+            println!("  {}", dir.display());
+            if report.outcome == logger::report::Outcome::Completed {
+                ExitCode::SUCCESS
+            } else {
+                eprintln!(
+                    "quadloop: {}: {}",
+                    report.outcome.name(),
+                    report.outcome_reason
+                );
+                ExitCode::FAILURE
+            }
+        }
+        Err(e) => {
+            eprintln!("quadloop: error: {e}");
+            ExitCode::FAILURE
+        }
+    }
+}
+
+impl RunArgs {
+    fn wait_name(&self) -> &'static str {
+        launch::run::wait_name(self.wait)
     }
 }
 

@@ -55,14 +55,20 @@ pub struct Recorder<W: std::io::Write> {
 
 impl<W: std::io::Write> Recorder<W> {
     pub fn new(scenario: &Scenario, timeseries: Option<TimeseriesWriter<W>>) -> Self {
-        Self { ticks: TickRecorder::new(scenario, timeseries), io_error: None }
+        Self {
+            ticks: TickRecorder::new(scenario, timeseries),
+            io_error: None,
+        }
     }
 }
 
 impl<W: std::io::Write> TickObserver for Recorder<W> {
     #[inline]
     fn record(&mut self, t: &Tick<'_>) -> bool {
-        match self.ticks.record(t.k, t.sensor, t.truth, t.reference, t.command) {
+        match self
+            .ticks
+            .record(t.k, t.sensor, t.truth, t.reference, t.command)
+        {
             Ok(()) => true,
             Err(e) => {
                 self.io_error = Some(format!("timeseries.csv: {e}"));
@@ -99,6 +105,13 @@ fn build_report<W: std::io::Write>(
         outcome_reason: result.reason.clone(),
         metrics: recorder.ticks.metrics.summary(),
         counters: recorder.ticks.counters,
+        settings: None,
+        latency: None,
+        deadline_misses: None,
+        host_stall_ticks: None,
+        overruns: None,
+        lost_samples: None,
+        processes: None,
     }
 }
 

@@ -23,7 +23,8 @@ pub struct Figure {
 impl Default for Figure {
     fn default() -> Self {
         Self {
-            histogram: Histogram::new_with_bounds(1, MAX_TRACKED_NS, 3).expect("valid HdrHistogram bounds"),
+            histogram: Histogram::new_with_bounds(1, MAX_TRACKED_NS, 3)
+                .expect("valid HdrHistogram bounds"),
             clamped: 0,
         }
     }
@@ -88,15 +89,28 @@ impl Figure {
     pub fn percentile_distribution(&self) -> String {
         let h = &self.histogram;
         let mut out = String::new();
-        let _ = writeln!(out, "{:>12} {:>14} {:>10} {:>14}\n", "Value", "Percentile", "TotalCount", "1/(1-Percentile)");
+        let _ = writeln!(
+            out,
+            "{:>12} {:>14} {:>10} {:>14}\n",
+            "Value", "Percentile", "TotalCount", "1/(1-Percentile)"
+        );
         if !h.is_empty() {
             for v in h.iter_quantiles(5) {
                 let q = v.quantile_iterated_to();
                 let value_us = v.value_iterated_to() as f64 / 1000.0;
                 if q < 1.0 {
-                    let _ = writeln!(out, "{value_us:>12.3} {q:>14.12} {:>10} {:>14.2}", v.count_since_last_iteration(), 1.0 / (1.0 - q));
+                    let _ = writeln!(
+                        out,
+                        "{value_us:>12.3} {q:>14.12} {:>10} {:>14.2}",
+                        v.count_since_last_iteration(),
+                        1.0 / (1.0 - q)
+                    );
                 } else {
-                    let _ = writeln!(out, "{value_us:>12.3} {q:>14.12} {:>10}", v.count_since_last_iteration());
+                    let _ = writeln!(
+                        out,
+                        "{value_us:>12.3} {q:>14.12} {:>10}",
+                        v.count_since_last_iteration()
+                    );
                 }
             }
         }
@@ -104,10 +118,24 @@ impl Figure {
             out,
             "#[Mean    = {:>12.3}, StdDeviation   = {:>12.3}]",
             if h.is_empty() { 0.0 } else { h.mean() / 1000.0 },
-            if h.is_empty() { 0.0 } else { h.stdev() / 1000.0 }
+            if h.is_empty() {
+                0.0
+            } else {
+                h.stdev() / 1000.0
+            }
         );
-        let _ = writeln!(out, "#[Max     = {:>12.3}, Total count    = {:>12}]", h.max() as f64 / 1000.0, h.len());
-        let _ = writeln!(out, "#[Buckets = {:>12}, SubBuckets     = {:>12}]", h.buckets(), h.distinct_values());
+        let _ = writeln!(
+            out,
+            "#[Max     = {:>12.3}, Total count    = {:>12}]",
+            h.max() as f64 / 1000.0,
+            h.len()
+        );
+        let _ = writeln!(
+            out,
+            "#[Buckets = {:>12}, SubBuckets     = {:>12}]",
+            h.buckets(),
+            h.distinct_values()
+        );
         out
     }
 }
@@ -198,11 +226,17 @@ mod tests {
             f.record(v);
         }
         let text = f.percentile_distribution();
-        assert!(text.starts_with("       Value     Percentile TotalCount 1/(1-Percentile)\n\n"), "{text}");
+        assert!(
+            text.starts_with("       Value     Percentile TotalCount 1/(1-Percentile)\n\n"),
+            "{text}"
+        );
         assert!(text.contains("Total count    =            4]"), "{text}");
         // every data line parses as value, percentile, count
         for line in text.lines().skip(2).take_while(|l| !l.starts_with('#')) {
-            let cols: Vec<f64> = line.split_whitespace().map(|c| c.parse().unwrap()).collect();
+            let cols: Vec<f64> = line
+                .split_whitespace()
+                .map(|c| c.parse().unwrap())
+                .collect();
             assert!(cols.len() >= 3, "{line}");
         }
     }

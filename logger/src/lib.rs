@@ -3,6 +3,7 @@
 //! - [`metrics`]: the performance indexes of Section 4.3 (eqs. 41–43) and the error and
 //!   effort figures of `report.json`'s `metrics` object (DESIGN.md), accumulated tick by
 //!   tick without allocating;
+//! - [`assembler`]: joins the four topics back into ticks, counting every lost sample;
 //! - [`latency`]: HdrHistogram latency and jitter figures, `.hgrm` files;
 //! - [`recorder`]: metrics, counters and time series of every tick, shared by `sim` and
 //!   the logger process;
@@ -15,6 +16,7 @@
 //! Artificial Neural Networks and Particle Swarm Optimization", Mathematics 2021, 9(19),
 //! 2367, Section 4.3.
 
+pub mod assembler;
 pub mod latency;
 pub mod metrics;
 pub mod recorder;

@@ -5,7 +5,10 @@ use crate::metrics::Metrics;
 use crate::report::Counters;
 use crate::timeseries::TimeseriesWriter;
 use bus::scenario::Scenario;
-use bus::topics::{COMMAND_FLAG_IDLE, COMMAND_FLAG_ROTOR_SATURATED, COMMAND_FLAG_TILT_LIMITED, TRUTH_FLAG_ON_GROUND};
+use bus::topics::{
+    COMMAND_FLAG_IDLE, COMMAND_FLAG_ROTOR_SATURATED, COMMAND_FLAG_TILT_LIMITED,
+    TRUTH_FLAG_ON_GROUND,
+};
 use bus::{CommandSample, ReferenceSample, SensorSample, TruthSample};
 use std::io::Write;
 
@@ -18,12 +21,23 @@ pub struct TickRecorder<W: Write> {
 
 impl<W: Write> TickRecorder<W> {
     pub fn new(scenario: &Scenario, timeseries: Option<TimeseriesWriter<W>>) -> Self {
-        Self { metrics: Metrics::new(scenario.objective), counters: Counters::default(), timeseries }
+        Self {
+            metrics: Metrics::new(scenario.objective),
+            counters: Counters::default(),
+            timeseries,
+        }
     }
 
     /// Records tick k; fails only if the time series cannot be written.
     #[inline]
-    pub fn record(&mut self, k: u64, sensor: &SensorSample, truth: &TruthSample, reference: &ReferenceSample, command: &CommandSample) -> csv::Result<()> {
+    pub fn record(
+        &mut self,
+        k: u64,
+        sensor: &SensorSample,
+        truth: &TruthSample,
+        reference: &ReferenceSample,
+        command: &CommandSample,
+    ) -> csv::Result<()> {
         self.metrics.record(k, truth, reference, command);
         let c = &mut self.counters;
         c.tilt_limited_ticks += u64::from(command.flags & COMMAND_FLAG_TILT_LIMITED != 0);

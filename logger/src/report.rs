@@ -1,5 +1,7 @@
 //! The run's report: `report.json` (the stable contract of DESIGN.md) and `report.md`.
 
+use crate::assembler::LostSamples;
+use crate::latency::{LatencySummary, Summary};
 use crate::metrics::MetricsSummary;
 use serde::{Deserialize, Serialize};
 use std::fmt::Write as _;
@@ -76,6 +78,95 @@ pub struct Report {
     pub outcome_reason: String,
     pub metrics: MetricsSummary,
     pub counters: Counters,
+    /// Runs only: how the processes ran.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub settings: Option<Settings>,
+    /// Runs only: HdrHistogram summaries of the loop's latency figures.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub latency: Option<LatencySummary>,
+    /// Runs only: ticks whose command arrived after the next tick started.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub deadline_misses: Option<u64>,
+    /// Runs only: the deadline misses that fell inside host stalls (counted in
+    /// `deadline_misses` too).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub host_stall_ticks: Option<u64>,
+    /// Runs only: ticks the plant itself was late for.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub overruns: Option<u64>,
+    /// Runs only: samples lost per topic (sequence gaps at the logger).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub lost_samples: Option<LostSamples>,
+    /// Runs only: CPU, steal time and other figures of the processes.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub processes: Option<ProcessFigures>,
+}
+
+/// What the logger process measured over a run: written to `measurements.json` in the run
+/// directory, from which the launcher composes `report.json`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Measurements {
+    /// Ticks handed out by the assembler (complete or not).
+    pub ticks_seen: u64,
+    /// Ticks recorded into the metrics and the time series (all four samples present).
+    pub ticks_recorded: u64,
+    pub metrics: MetricsSummary,
+    pub counters: Counters,
+    pub latency: LatencySummary,
+    pub deadline_misses: u64,
+    pub host_stall_ticks: u64,
+    pub overruns: u64,
+    pub lost_samples: LostSamples,
+    pub late_or_duplicate_samples: u64,
+    pub host_stall_threshold_ns: u64,
+    /// [s] steal time over the logger's life, if /proc/stat was readable.
+    pub steal_s: Option<f64>,
+}
+
+/// `report.json`'s `settings`: how a multi-process run ran.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Settings {
+    /// "event", "spin" or "hybrid".
+    pub wait: String,
+    /// [ns] the hybrid wait's margin.
+    pub hybrid_margin_ns: u64,
+    /// The scheduling policy every loop process obtained: "other" or "fifo" ("mixed" if
+    /// they differ).
+    pub rt: String,
+    /// The policy asked for.
+    pub rt_requested: String,
+    /// The core of each process, in the order plant, controller, reference, logger (-1:
+    /// not pinned).
+    pub cores: Vec<i64>,
+    pub host: String,
+    pub kernel: String,
+    /// Warnings of the real-time set-up, one sentence each.
+    pub rt_warnings: Vec<String>,
+}
+
+/// CPU use and host figures of a run's processes.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct ProcessFigures {
+    /// [% of one core] CPU time over wall time, per role.
+    pub cpu_percent: CpuPercent,
+    /// [s] steal time of the host over the run (all CPUs), if /proc/stat could be read.
+    pub steal_s: Option<f64>,
+    /// [ns] the tick-jitter threshold above which a late tick counts as a host stall.
+    pub host_stall_threshold_ns: u64,
+    /// Samples the logger got for ticks already handed out, or twice.
+    pub late_or_duplicate_samples: u64,
+    /// Each role's own counters (the plant's misses, the controller's skipped sensor
+    /// samples and held references, ...).
+    pub role_counters: std::collections::BTreeMap<String, std::collections::BTreeMap<String, u64>>,
+}
+
+/// CPU per role [% of one core].
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
+pub struct CpuPercent {
+    pub plant: f64,
+    pub controller: f64,
+    pub reference: f64,
+    pub logger: f64,
 }
 
 impl Report {
@@ -149,6 +240,85 @@ impl Report {
             c.rotor_saturated_ticks
         );
         let _ = writeln!(md, "| ticks on the ground | {} |", c.on_ground_ticks);
+        if let Some(settings) = &self.settings {
+            let _ = writeln!(md, "\n## Run\n");
+            let _ = writeln!(md, "| setting | value |\n| --- | --- |");
+            let _ = writeln!(
+                md,
+                "| wait | {} (hybrid margin {} µs) |",
+                settings.wait,
+                settings.hybrid_margin_ns / 1000
+            );
+            let _ = writeln!(
+                md,
+                "| RT policy | {} (asked: {}) |",
+                settings.rt, settings.rt_requested
+            );
+            let _ = writeln!(
+                md,
+                "| cores (plant, controller, reference, logger) | {:?} |",
+                settings.cores
+            );
+            let _ = writeln!(
+                md,
+                "| host, kernel | {}, {} |",
+                settings.host, settings.kernel
+            );
+            for w in &settings.rt_warnings {
+                let _ = writeln!(md, "| warning | {w} |");
+            }
+        }
+        if let Some(lat) = &self.latency {
+            let _ = writeln!(md, "\n## Latency (HdrHistogram, µs)\n");
+            let _ = writeln!(md, "| figure | count | p50 | p90 | p99 | p99.9 | p99.99 | max |\n| --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: |");
+            let row = |md: &mut String, name: &str, s: &Summary| {
+                let us = |v: u64| v as f64 / 1000.0;
+                let _ = writeln!(
+                    md,
+                    "| {name} | {} | {:.1} | {:.1} | {:.1} | {:.1} | {:.1} | {:.1} |",
+                    s.count,
+                    us(s.p50_ns),
+                    us(s.p90_ns),
+                    us(s.p99_ns),
+                    us(s.p999_ns),
+                    us(s.p9999_ns),
+                    us(s.max_ns)
+                );
+            };
+            row(&mut md, "sense-to-actuate", &lat.sense_to_actuate);
+            row(&mut md, "controller compute", &lat.controller_compute);
+            row(&mut md, "tick jitter", &lat.tick_jitter);
+            row(&mut md, "hop sensor", &lat.hop.sensor);
+            row(&mut md, "hop reference", &lat.hop.reference);
+            row(&mut md, "hop command", &lat.hop.command);
+        }
+        if let (Some(misses), Some(lost)) = (self.deadline_misses, &self.lost_samples) {
+            let _ = writeln!(md, "\n## Misses and losses\n");
+            let _ = writeln!(md, "| figure | value |\n| --- | ---: |");
+            let _ = writeln!(md, "| deadline misses | {misses} |");
+            let _ = writeln!(
+                md,
+                "| of which in host stalls | {} |",
+                self.host_stall_ticks.unwrap_or(0)
+            );
+            let _ = writeln!(md, "| plant overruns | {} |", self.overruns.unwrap_or(0));
+            let _ = writeln!(
+                md,
+                "| lost sensor / truth / reference / command | {} / {} / {} / {} |",
+                lost.sensor, lost.truth, lost.reference, lost.command
+            );
+        }
+        if let Some(p) = &self.processes {
+            let c = &p.cpu_percent;
+            let _ = writeln!(
+                md,
+                "| CPU plant / controller / reference / logger | {:.1} / {:.1} / {:.1} / {:.1} % |",
+                c.plant, c.controller, c.reference, c.logger
+            );
+            if let Some(steal) = p.steal_s {
+                let _ = writeln!(md, "| host steal time | {steal:.3} s |");
+            }
+        }
         md
     }
 }

@@ -1,6 +1,6 @@
-use iceoryx2::prelude::ZeroCopySend;
 use super::MAX_GAIN_PARAMS;
 use crate::{NUM_AXES, NUM_ROTORS};
+use iceoryx2::prelude::ZeroCopySend;
 
 /// `flags` bit: the vehicle sits on the ground with nothing asked of it; motors idle.
 pub const COMMAND_FLAG_IDLE: u64 = 1 << 0;

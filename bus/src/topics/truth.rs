@@ -1,5 +1,5 @@
-use iceoryx2::prelude::ZeroCopySend;
 use crate::NUM_ROTORS;
+use iceoryx2::prelude::ZeroCopySend;
 
 /// `flags` bit: the vehicle rests on the ground.
 pub const TRUTH_FLAG_ON_GROUND: u64 = 1 << 0;

@@ -1,0 +1,124 @@
+//! `quadloop controller`: command_k from sensor_k and reference_k only (it never subscribes
+//! to `truth`, so it cannot see velocities).
+//!
+//! It answers the newest sensor sample; skipped ones are counted. The reference is published
+//! ahead; if reference_k has not come, the last one is held and counted.
+
+use super::{linger, print_stats, stop_requested, RoleArgs, LOCKSTEP_TIMEOUT_NS};
+use bus::clock::{monotonic_ns, ClockMode, DT_NS};
+use bus::ports::Bus;
+use bus::{CommandSample, ReferenceSample, SensorSample};
+use controller::Controller;
+
+pub fn run(args: &RoleArgs) -> Result<(), String> {
+    let setup = args.setup(bus::rt::FIFO_PRIORITY)?;
+    let s = &setup.scenario;
+    let mut controller = Controller::new(s, s.gains);
+    let bus = Bus::open(setup.names.clone(), "controller").map_err(|e| e.to_string())?;
+    let sensor_sub = bus
+        .subscriber::<SensorSample>(8, setup.wait.wakes())
+        .map_err(|e| e.to_string())?;
+    let reference_sub = bus
+        .subscriber::<ReferenceSample>(256, false)
+        .map_err(|e| e.to_string())?;
+    let command_pub = bus
+        .publisher::<CommandSample>()
+        .map_err(|e| e.to_string())?;
+    let clock = args.ready_then_t0()?;
+    let (cpu0, wall0) = (bus::rt::cpu_time_s(), monotonic_ns());
+    let realtime = setup.clock == ClockMode::Realtime;
+    let end = s.ticks();
+
+    let mut command = CommandSample::default();
+    let mut reference = ReferenceSample::default();
+    let mut reference_received = 0;
+    let mut pending: Option<(ReferenceSample, u64)> = None;
+    let mut expected = 0u64;
+    let (mut skipped, mut references_held) = (0u64, 0u64);
+
+    while expected < end && !stop_requested() {
+        let (due, give_up) = if realtime {
+            let due = clock.deadline(expected);
+            (Some(due), due + 3 * DT_NS)
+        } else {
+            (None, monotonic_ns() + LOCKSTEP_TIMEOUT_NS)
+        };
+        let Some((sensor, received)) = sensor_sub.wait(setup.wait, due, give_up, |sub| {
+            let mut newest = None;
+            while let Ok(Some(s)) = sub.try_recv() {
+                newest = Some((s, monotonic_ns()));
+            }
+            newest
+        }) else {
+            continue;
+        };
+        let k = sensor.seq;
+        if k < expected {
+            continue; // an old sample of a restarted plant
+        }
+        skipped += k - expected;
+        expected = k + 1;
+
+        // reference_k: what came before, then what is queued
+        let mut found = matches!(pending, Some((r, _)) if r.seq == k);
+        if !found {
+            // real time: the reference is two ticks ahead, so a short wait; lockstep: it
+            // must come (determinism), bounded like every lockstep wait
+            let wait_until = monotonic_ns()
+                + if realtime {
+                    200_000
+                } else {
+                    LOCKSTEP_TIMEOUT_NS
+                };
+            loop {
+                while let Ok(Some(r)) = reference_sub.try_recv() {
+                    if r.seq >= k {
+                        pending = Some((r, monotonic_ns()));
+                        break;
+                    }
+                }
+                found = matches!(pending, Some((r, _)) if r.seq == k);
+                if found
+                    || matches!(pending, Some((r, _)) if r.seq > k)
+                    || monotonic_ns() > wait_until
+                {
+                    break;
+                }
+                std::hint::spin_loop();
+            }
+        }
+        if found {
+            let (r, at) = pending.take().expect("found implies pending");
+            reference = r;
+            reference_received = at;
+        } else {
+            references_held += 1;
+        }
+
+        controller.step(&sensor, &reference, &mut command);
+        command.sensor_received_ns = received;
+        command.reference_seq = reference.seq;
+        command.reference_stamp_ns = reference.stamp_ns;
+        command.reference_received_ns = reference_received;
+        command.stamp_ns = monotonic_ns();
+        // the plant polls for the command on spin and hybrid waits: send first, wake after
+        command_pub
+            .send_silently(&command)
+            .map_err(|e| e.to_string())?;
+        if setup.wait.wakes() {
+            command_pub.wake().map_err(|e| e.to_string())?;
+        }
+    }
+
+    let mut stats = setup.stats("controller", cpu0, wall0);
+    stats
+        .counters
+        .insert("sensor_samples_skipped".into(), skipped);
+    stats
+        .counters
+        .insert("references_held".into(), references_held);
+    stats.counters.insert("ticks".into(), expected);
+    print_stats(&stats);
+    linger();
+    Ok(())
+}

@@ -1,0 +1,254 @@
+//! `quadloop logger`: subscribes to every topic, never blocks the loop (its subscribers
+//! lose their oldest samples if it falls a buffer behind, and every loss is counted by
+//! sequence number), and measures: metrics, time series, latency histograms, misses.
+//!
+//! It streams `timeseries.csv` as the run goes, and at its end writes
+//! `latency/<figure>.hgrm` and `measurements.json`, from which the launcher composes
+//! `report.json`.
+
+use super::{print_stats, stop_requested, RoleArgs};
+use bus::clock::{monotonic_ns, ClockMode};
+use bus::ports::{Bus, LOGGER_BUFFER};
+use bus::topics::{StatusSample, TRUTH_FLAG_MISS, TRUTH_FLAG_OVERRUN};
+use bus::{CommandSample, ReferenceSample, SensorSample, TruthSample};
+use logger::assembler::{AssembledTick, Assembler};
+use logger::latency::LatencyFigures;
+use logger::recorder::TickRecorder;
+use logger::report::Measurements;
+use logger::timeseries::TimeseriesWriter;
+use std::fs::File;
+use std::io::BufWriter;
+use std::path::PathBuf;
+
+/// [ns] A tick that starts this late counts as a host stall: far beyond any wake-up
+/// latency of the loop (IPC-NOTES: timer wake-ups are late by ≤ 0.4 ms at p99; the host
+/// stalls the guest for about 20 ms now and then).
+pub const HOST_STALL_THRESHOLD_NS: u64 = 2_000_000;
+
+/// The logger's arguments: the role's plus the run directory.
+#[derive(clap::Args, Debug, Clone)]
+pub struct LoggerArgs {
+    #[command(flatten)]
+    pub role: RoleArgs,
+    /// The run directory to write.
+    #[arg(long)]
+    pub out: PathBuf,
+}
+
+/// Latency, misses and stalls from the ticks as they come.
+struct LoopFigures {
+    latency: LatencyFigures,
+    deadline_misses: u64,
+    host_stall_ticks: u64,
+    overruns: u64,
+    /// (seq, sensor stamp, command stamp, tick jitter) of the previous tick.
+    previous: Option<(u64, u64, u64, u64)>,
+}
+
+impl LoopFigures {
+    fn record(&mut self, tick: &AssembledTick) {
+        let mut jitter = 0;
+        if let Some(truth) = &tick.truth {
+            if truth.tick_deadline_ns > 0 {
+                jitter = truth.tick_start_ns.saturating_sub(truth.tick_deadline_ns);
+                self.latency.tick_jitter.record(jitter);
+            }
+            if truth.flags & TRUTH_FLAG_OVERRUN != 0 {
+                self.overruns += 1;
+            }
+            if truth.flags & TRUTH_FLAG_MISS != 0 {
+                self.deadline_misses += 1;
+                let previous_jitter = self.previous.map_or(0, |p| p.3);
+                if jitter.max(previous_jitter) > HOST_STALL_THRESHOLD_NS {
+                    self.host_stall_ticks += 1;
+                }
+            } else if let Some((seq, sensor_stamp, command_stamp, _)) = self.previous {
+                // truth_k carries the receive stamp of command_{k-1}
+                if truth.applied_command_seq == seq
+                    && seq + 1 == tick.k
+                    && truth.command_received_ns > 0
+                {
+                    if sensor_stamp > 0 {
+                        self.latency
+                            .sense_to_actuate
+                            .record(truth.command_received_ns.saturating_sub(sensor_stamp));
+                    }
+                    if command_stamp > 0 {
+                        self.latency
+                            .hop_command
+                            .record(truth.command_received_ns.saturating_sub(command_stamp));
+                    }
+                }
+            }
+        }
+        if let (Some(sensor), Some(command)) = (&tick.sensor, &tick.command) {
+            self.latency
+                .hop_sensor
+                .record(command.sensor_received_ns.saturating_sub(sensor.stamp_ns));
+            self.latency
+                .controller_compute
+                .record(command.stamp_ns.saturating_sub(command.sensor_received_ns));
+            if command.reference_received_ns > 0 {
+                self.latency.hop_reference.record(
+                    command
+                        .reference_received_ns
+                        .saturating_sub(command.reference_stamp_ns),
+                );
+            }
+        }
+        self.previous = Some((
+            tick.k,
+            tick.truth.map_or(0, |t| t.sensor_stamp_ns),
+            tick.command.map_or(0, |c| c.stamp_ns),
+            jitter,
+        ));
+    }
+}
+
+pub fn run(args: &LoggerArgs) -> Result<(), String> {
+    let setup = args.role.setup(bus::rt::FIFO_PRIORITY - 20)?;
+    let s = &setup.scenario;
+    let bus = Bus::open(setup.names.clone(), "logger").map_err(|e| e.to_string())?;
+    let sensor_sub = bus
+        .subscriber::<SensorSample>(LOGGER_BUFFER, false)
+        .map_err(|e| e.to_string())?;
+    let truth_sub = bus
+        .subscriber::<TruthSample>(LOGGER_BUFFER, false)
+        .map_err(|e| e.to_string())?;
+    let reference_sub = bus
+        .subscriber::<ReferenceSample>(LOGGER_BUFFER, false)
+        .map_err(|e| e.to_string())?;
+    let command_sub = bus
+        .subscriber::<CommandSample>(LOGGER_BUFFER, false)
+        .map_err(|e| e.to_string())?;
+    let status_pub = bus.publisher::<StatusSample>().map_err(|e| e.to_string())?;
+    let io = |e: std::io::Error| format!("{}: {e}", args.out.display());
+    let file = File::create(args.out.join("timeseries.csv")).map_err(io)?;
+    let ts = TimeseriesWriter::new(BufWriter::with_capacity(1 << 20, file), s)
+        .map_err(|e| format!("timeseries.csv: {e}"))?;
+    let mut recorder = TickRecorder::new(s, Some(ts));
+    let mut figures = LoopFigures {
+        latency: LatencyFigures::default(),
+        deadline_misses: 0,
+        host_stall_ticks: 0,
+        overruns: 0,
+        previous: None,
+    };
+    let end = s.ticks();
+    let mut assembler = Assembler::new(0, end);
+    let steal_start = bus::rt::steal_ticks();
+    let _clock = args.role.ready_then_t0()?;
+    let (cpu0, wall0) = (bus::rt::cpu_time_s(), monotonic_ns());
+    let idle = std::time::Duration::from_micros(if setup.clock == ClockMode::Realtime {
+        500
+    } else {
+        100
+    });
+
+    let mut ticks_recorded = 0u64;
+    let mut status = StatusSample::default();
+    let mut last_status = 0u64;
+    let mut stopping = false;
+    let mut closed_at: Option<u64> = None;
+    loop {
+        let mut got = 0usize;
+        while let Ok(Some(v)) = sensor_sub.try_recv() {
+            assembler.push_sensor(v);
+            got += 1;
+        }
+        while let Ok(Some(v)) = reference_sub.try_recv() {
+            assembler.push_reference(v);
+            got += 1;
+        }
+        while let Ok(Some(v)) = command_sub.try_recv() {
+            assembler.push_command(v);
+            got += 1;
+        }
+        while let Ok(Some(v)) = truth_sub.try_recv() {
+            assembler.push_truth(v);
+            got += 1;
+        }
+        let mut position_error = status.position_error;
+        // once the plant's closing truth has come, a short grace for the queues, then
+        // what is still missing is lost
+        if assembler.closed && closed_at.is_none() {
+            closed_at = Some(monotonic_ns());
+        }
+        let give_up_rest = stopping || closed_at.is_some_and(|t| monotonic_ns() - t > 20_000_000);
+        while let Some(tick) = assembler.pop(give_up_rest) {
+            figures.record(&tick);
+            if let Some((sensor, truth, reference, command)) = tick.complete() {
+                recorder
+                    .record(tick.k, sensor, truth, reference, command)
+                    .map_err(|e| format!("timeseries.csv: {e}"))?;
+                ticks_recorded += 1;
+                position_error = (0..3)
+                    .map(|i| command.error[i] * command.error[i])
+                    .sum::<f64>()
+                    .sqrt();
+            }
+        }
+        let now = monotonic_ns();
+        let done = assembler.next_tick() >= end;
+        if done || now - last_status > 100_000_000 || ticks_recorded >= status.ticks_recorded + 512
+        {
+            status.seq += 1;
+            status.stamp_ns = now;
+            status.ticks_recorded = assembler.next_tick();
+            status.sense_to_actuate_p99_ns = figures.latency.sense_to_actuate.quantile(0.99);
+            status.deadline_misses = figures.deadline_misses;
+            status.lost_samples = assembler.lost.total();
+            status.position_error = position_error;
+            let _ = status_pub.send(&status);
+            last_status = now;
+        }
+        if done || stopping {
+            break;
+        }
+        if stop_requested() {
+            stopping = true; // one more drain, then give up the rest as lost
+            continue;
+        }
+        if got == 0 {
+            std::thread::sleep(idle);
+        }
+    }
+
+    if let Some(ts) = recorder.timeseries.take() {
+        ts.finish().map_err(io)?;
+    }
+    let latency_dir = args.out.join("latency");
+    std::fs::create_dir_all(&latency_dir).map_err(io)?;
+    for (name, figure) in figures.latency.named() {
+        std::fs::write(
+            latency_dir.join(format!("{name}.hgrm")),
+            figure.percentile_distribution(),
+        )
+        .map_err(io)?;
+    }
+    let user_hz = 100.0; // USER_HZ of /proc/stat
+    let measurements = Measurements {
+        ticks_seen: assembler.next_tick(),
+        ticks_recorded,
+        metrics: recorder.metrics.summary(),
+        counters: recorder.counters,
+        latency: figures.latency.summary(),
+        deadline_misses: figures.deadline_misses,
+        host_stall_ticks: figures.host_stall_ticks,
+        overruns: figures.overruns,
+        lost_samples: assembler.lost,
+        late_or_duplicate_samples: assembler.late_or_duplicate,
+        host_stall_threshold_ns: HOST_STALL_THRESHOLD_NS,
+        steal_s: steal_start
+            .zip(bus::rt::steal_ticks())
+            .map(|(a, b)| (b.saturating_sub(a)) as f64 / user_hz),
+    };
+    let json = serde_json::to_string_pretty(&measurements).map_err(|e| e.to_string())?;
+    std::fs::write(args.out.join("measurements.json"), json + "\n").map_err(io)?;
+    let mut stats = setup.stats("logger", cpu0, wall0);
+    stats
+        .counters
+        .insert("ticks_recorded".into(), ticks_recorded);
+    print_stats(&stats);
+    Ok(())
+}

@@ -1,0 +1,224 @@
+//! The four processes of a run, each a hidden subcommand of the one `quadloop` executable
+//! (`quadloop plant|controller|reference|logger`), thin over its crate's lib: parse
+//! arguments, set up real time, open ports, loop over ticks.
+//!
+//! Start-up protocol with the launcher: a role opens its ports, prints `ready` on stdout,
+//! then (with `--t0-stdin`) reads `t0 <ns>` from stdin, the CLOCK_MONOTONIC of tick 0 shared
+//! by every process. At the end it prints one `stats <json>` line ([`RoleStats`]) and, once
+//! its part is done, lingers until SIGTERM/SIGINT so that its last samples stay readable.
+
+pub mod controller;
+pub mod logger;
+pub mod plant;
+pub mod reference;
+
+use bus::clock::{monotonic_ns, ClockMode, TickClock};
+use bus::names::ServiceNames;
+use bus::ports::WaitStrategy;
+use bus::rt::{RtOutcome, RtPolicy};
+use bus::scenario::Scenario;
+use serde::{Deserialize, Serialize};
+use std::io::{BufRead, Write};
+use std::path::PathBuf;
+use std::sync::atomic::{AtomicBool, Ordering};
+
+/// [ns] Lockstep waits give up after this much wall time (a missing sample is a miss, not a
+/// deadlock).
+pub const LOCKSTEP_TIMEOUT_NS: u64 = 200_000_000;
+
+/// Set by SIGINT or SIGTERM.
+static STOP: AtomicBool = AtomicBool::new(false);
+
+extern "C" fn on_stop_signal(_: libc::c_int) {
+    STOP.store(true, Ordering::Relaxed);
+}
+
+/// Installs the handler that turns SIGINT and SIGTERM into [`stop_requested`].
+pub fn install_stop_handler() {
+    for sig in [libc::SIGINT, libc::SIGTERM] {
+        // SAFETY: a plain handler that only stores to an atomic is async-signal-safe.
+        unsafe {
+            let mut action: libc::sigaction = std::mem::zeroed();
+            action.sa_sigaction = on_stop_signal as *const () as usize;
+            libc::sigemptyset(&mut action.sa_mask);
+            libc::sigaction(sig, &action, std::ptr::null_mut());
+        }
+    }
+}
+
+/// True once SIGINT or SIGTERM arrived.
+#[inline]
+pub fn stop_requested() -> bool {
+    STOP.load(Ordering::Relaxed)
+}
+
+/// Sleeps until a stop is requested: a role whose part is done keeps its ports open.
+pub fn linger() {
+    while !stop_requested() {
+        std::thread::sleep(std::time::Duration::from_millis(5));
+    }
+}
+
+/// What a role reports at its end (one `stats <json>` line on stdout).
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct RoleStats {
+    pub role: String,
+    /// [s] CPU time used while looping.
+    pub cpu_s: f64,
+    /// [s] wall time of the loop.
+    pub wall_s: f64,
+    /// "other" or "fifo", as obtained.
+    pub rt: String,
+    /// Pinned core, or -1.
+    pub core: i64,
+    pub warnings: Vec<String>,
+    /// Role-specific counters (misses seen by the plant, sensors skipped by the controller…).
+    pub counters: std::collections::BTreeMap<String, u64>,
+}
+
+/// `--clock`.
+#[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ClockArg {
+    Realtime,
+    Lockstep,
+}
+
+/// `--wait`.
+#[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
+pub enum WaitArg {
+    Event,
+    Spin,
+    Hybrid,
+}
+
+/// `--rt`.
+#[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
+pub enum RtArg {
+    Other,
+    Fifo,
+}
+
+/// The arguments every role takes.
+#[derive(clap::Args, Debug, Clone)]
+pub struct RoleArgs {
+    /// The resolved scenario file of the run (the run directory's `scenario.toml`).
+    #[arg(long)]
+    pub scenario: PathBuf,
+    /// The run's namespace: every service is named under it.
+    #[arg(long)]
+    pub namespace: String,
+    #[arg(long, value_enum, default_value = "realtime")]
+    pub clock: ClockArg,
+    #[arg(long, value_enum, default_value = "hybrid")]
+    pub wait: WaitArg,
+    /// The hybrid wait's margin before a sample is due [µs].
+    #[arg(long, default_value_t = 100)]
+    pub margin_us: u64,
+    #[arg(long, value_enum, default_value = "other")]
+    pub rt: RtArg,
+    /// Pin to this core.
+    #[arg(long)]
+    pub core: Option<usize>,
+    /// CLOCK_MONOTONIC of tick 0 [ns]; without it and without --t0-stdin, tick 0 is 100 ms
+    /// after start-up.
+    #[arg(long)]
+    pub t0_ns: Option<u64>,
+    /// Read `t0 <ns>` from stdin after printing `ready` (how the launcher starts a run).
+    #[arg(long)]
+    pub t0_stdin: bool,
+}
+
+/// A role's settings, parsed.
+pub struct RoleSetup {
+    pub scenario: Scenario,
+    pub names: ServiceNames,
+    pub clock: ClockMode,
+    pub wait: WaitStrategy,
+    pub rt: RtOutcome,
+}
+
+impl RoleArgs {
+    /// Loads the scenario and the namespace, and does the real-time set-up at `priority`.
+    pub fn setup(&self, priority: i32) -> Result<RoleSetup, String> {
+        let text = std::fs::read_to_string(&self.scenario)
+            .map_err(|e| format!("{}: file: cannot read: {e}", self.scenario.display()))?;
+        let scenario = Scenario::parse(&text, &self.scenario.display().to_string())
+            .map_err(|e| e.to_string())?;
+        let names = ServiceNames::new(&self.namespace).map_err(|e| format!("--namespace: {e}"))?;
+        let clock = match self.clock {
+            ClockArg::Realtime => ClockMode::Realtime,
+            ClockArg::Lockstep => ClockMode::Lockstep,
+        };
+        let wait = match self.wait {
+            WaitArg::Event => WaitStrategy::Event,
+            WaitArg::Spin => WaitStrategy::Spin,
+            WaitArg::Hybrid => WaitStrategy::Hybrid {
+                margin_ns: self.margin_us * 1000,
+            },
+        };
+        let policy = match self.rt {
+            RtArg::Other => RtPolicy::Other,
+            RtArg::Fifo => RtPolicy::Fifo,
+        };
+        let rt = bus::rt::setup(policy, priority, self.core);
+        Ok(RoleSetup {
+            scenario,
+            names,
+            clock,
+            wait,
+            rt,
+        })
+    }
+
+    /// Says `ready`, then learns t0.
+    pub fn ready_then_t0(&self) -> Result<TickClock, String> {
+        let mut out = std::io::stdout().lock();
+        let _ = writeln!(out, "ready");
+        let _ = out.flush();
+        drop(out);
+        if let Some(t0) = self.t0_ns {
+            return Ok(TickClock { t0_ns: t0 });
+        }
+        if !self.t0_stdin {
+            return Ok(TickClock {
+                t0_ns: monotonic_ns() + 100_000_000,
+            });
+        }
+        let mut line = String::new();
+        std::io::stdin()
+            .lock()
+            .read_line(&mut line)
+            .map_err(|e| format!("stdin: {e}"))?;
+        line.trim()
+            .strip_prefix("t0 ")
+            .and_then(|v| v.parse().ok())
+            .map(|t0_ns| TickClock { t0_ns })
+            .ok_or_else(|| format!("stdin: expected `t0 <ns>`, got {:?}", line.trim()))
+    }
+}
+
+impl RoleSetup {
+    /// The stats line of this role.
+    pub fn stats(&self, role: &str, cpu_start_s: f64, wall_start_ns: u64) -> RoleStats {
+        RoleStats {
+            role: role.to_string(),
+            cpu_s: bus::rt::cpu_time_s() - cpu_start_s,
+            wall_s: (monotonic_ns() - wall_start_ns) as f64 * 1e-9,
+            rt: self.rt.policy.name().to_string(),
+            core: self.rt.core.map_or(-1, |c| c as i64),
+            warnings: self.rt.warnings.clone(),
+            counters: Default::default(),
+        }
+    }
+}
+
+/// Prints the stats line.
+pub fn print_stats(stats: &RoleStats) {
+    let mut out = std::io::stdout().lock();
+    let _ = writeln!(
+        out,
+        "stats {}",
+        serde_json::to_string(stats).unwrap_or_default()
+    );
+    let _ = out.flush();
+}

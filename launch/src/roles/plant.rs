@@ -1,0 +1,186 @@
+//! `quadloop plant`: the simulated world, and the owner of time.
+//!
+//! Real time: tick k starts at t0 + k · dt (absolute sleep); the plant publishes sensor_k and
+//! truth_k, waits for command_k until shortly before tick k+1 is due, integrates
+//! [t_k, t_k+1] with it, or holds the last command and counts a deadline miss. When the
+//! plant itself wakes more than a tick late (a stall, a host pause), it integrates the
+//! elapsed ticks with the held command so that physics keeps to wall time, publishing their
+//! truth flagged as overruns. Lockstep: the plant waits for command_k with a wall-clock
+//! timeout, and keeps within half the logger's buffer of the logger's progress.
+
+use super::{linger, print_stats, stop_requested, RoleArgs, LOCKSTEP_TIMEOUT_NS};
+use crate::closed_loop::start_pose;
+use bus::clock::{monotonic_ns, sleep_until, ClockMode, DT_NS};
+use bus::ports::{Bus, WaitStrategy, LOGGER_BUFFER};
+use bus::topics::{StatusSample, TRUTH_FLAG_MISS, TRUTH_FLAG_OVERRUN};
+use bus::{CommandSample, SensorSample, TruthSample};
+use plant::Plant;
+use reference::ReferenceGenerator;
+
+/// [ns] The plant stops waiting for command_k this long before tick k+1 is due, to
+/// integrate and publish on time.
+pub const COMMAND_GUARD_NS: u64 = 20_000;
+
+pub fn run(args: &RoleArgs) -> Result<(), String> {
+    let setup = args.setup(bus::rt::FIFO_PRIORITY)?;
+    let s = &setup.scenario;
+    let mut plant = Plant::new(s, start_pose(s, &ReferenceGenerator::new(&s.reference)));
+    let bus = Bus::open(setup.names.clone(), "plant").map_err(|e| e.to_string())?;
+    let sensor_pub = bus.publisher::<SensorSample>().map_err(|e| e.to_string())?;
+    let truth_pub = bus.publisher::<TruthSample>().map_err(|e| e.to_string())?;
+    let command_sub = bus
+        .subscriber::<CommandSample>(16, setup.wait.wakes())
+        .map_err(|e| e.to_string())?;
+    let status_sub = bus
+        .subscriber::<StatusSample>(8, false)
+        .map_err(|e| e.to_string())?;
+    let clock = args.ready_then_t0()?;
+    let (cpu0, wall0) = (bus::rt::cpu_time_s(), monotonic_ns());
+    let realtime = setup.clock == ClockMode::Realtime;
+    let end = s.ticks();
+
+    let mut sensor = SensorSample::default();
+    let mut truth = TruthSample::default();
+    let mut flags = 0;
+    let (mut misses, mut overruns, mut throttled) = (0u64, 0u64, 0u64);
+    let mut logger_progress: Option<u64> = None;
+    let mut diverged = None;
+    let send_err = |e: bus::ports::BusError| e.to_string();
+
+    while plant.tick() <= end && !stop_requested() {
+        let k = plant.tick();
+        if let Some(d) = plant.divergence() {
+            diverged = Some(format!(
+                "{} at t = {:.3} s",
+                d.sentence(),
+                bus::tick_time(k)
+            ));
+            break;
+        }
+        let (tick_start, deadline) = if realtime {
+            let deadline = clock.deadline(k);
+            sleep_until(deadline);
+            (monotonic_ns(), deadline)
+        } else {
+            while let Ok(Some(st)) = status_sub.try_recv() {
+                logger_progress = Some(st.ticks_recorded);
+            }
+            if let Some(progress) = logger_progress {
+                let give_up = monotonic_ns() + 2_000_000_000;
+                while k >= progress + (LOGGER_BUFFER as u64) / 2
+                    && monotonic_ns() < give_up
+                    && !stop_requested()
+                {
+                    throttled += 1;
+                    std::thread::sleep(std::time::Duration::from_micros(100));
+                    if let Ok(Some(st)) = status_sub.try_recv() {
+                        logger_progress = Some(st.ticks_recorded);
+                        if k < st.ticks_recorded + (LOGGER_BUFFER as u64) / 2 {
+                            break;
+                        }
+                    }
+                }
+            }
+            (0, 0)
+        };
+        plant.sense(&mut sensor);
+        sensor.stamp_ns = monotonic_ns();
+        plant.truth(&mut truth);
+        truth.sensor_stamp_ns = sensor.stamp_ns;
+        truth.flags |= flags;
+        truth.tick_start_ns = tick_start;
+        truth.tick_deadline_ns = deadline;
+        truth.stamp_ns = sensor.stamp_ns;
+        if k == end {
+            truth_pub.send(&truth).map_err(send_err)?;
+            break; // truth_N closes the run: the state after the last tick
+        }
+        // the critical path: sensor out (the controller's wake-up deferred while it is
+        // expected to poll), command in; truth, for the logger only, after
+        let mut woke = false;
+        // a tick that started later than the hybrid margin finds the controller past its
+        // poll window, blocked on the event: wake it at once
+        let late = match setup.wait {
+            WaitStrategy::Hybrid { margin_ns } => realtime && tick_start > deadline + margin_ns,
+            _ => false,
+        };
+        if setup.wait == WaitStrategy::Event || late {
+            sensor_pub.send(&sensor).map_err(send_err)?;
+            woke = true;
+        } else {
+            sensor_pub.send_silently(&sensor).map_err(send_err)?;
+        }
+        let give_up = if realtime {
+            clock.deadline(k + 1).saturating_sub(COMMAND_GUARD_NS)
+        } else {
+            monotonic_ns() + LOCKSTEP_TIMEOUT_NS
+        };
+        let command = command_sub.wait_then(
+            setup.wait,
+            Some(monotonic_ns()),
+            give_up,
+            |sub| {
+                while let Ok(Some(c)) = sub.try_recv() {
+                    if c.seq == k {
+                        return Some((c, monotonic_ns()));
+                    }
+                }
+                None
+            },
+            || {
+                if !woke {
+                    let _ = sensor_pub.wake();
+                    woke = true;
+                }
+            },
+        );
+        if !woke && command.is_none() {
+            sensor_pub.wake().map_err(send_err)?;
+        }
+        truth_pub.send_silently(&truth).map_err(send_err)?;
+        flags = 0;
+        match &command {
+            Some((c, received)) => plant.step(Some((c, *received))),
+            None => {
+                misses += 1;
+                flags |= TRUTH_FLAG_MISS;
+                plant.step(None);
+            }
+        }
+        if realtime {
+            // more than a tick behind: integrate the elapsed ticks with the held command
+            while plant.tick() < end
+                && monotonic_ns() > clock.deadline(plant.tick()) + DT_NS
+                && !stop_requested()
+            {
+                let j = plant.tick();
+                plant.truth(&mut truth);
+                truth.flags |= TRUTH_FLAG_OVERRUN | flags;
+                truth.tick_start_ns = monotonic_ns();
+                truth.tick_deadline_ns = clock.deadline(j);
+                truth.sensor_stamp_ns = 0;
+                truth.stamp_ns = truth.tick_start_ns;
+                truth_pub.send_silently(&truth).map_err(send_err)?;
+                plant.step(None);
+                overruns += 1;
+                flags = 0;
+            }
+        }
+    }
+
+    let mut stats = setup.stats("plant", cpu0, wall0);
+    stats.counters.insert("deadline_misses".into(), misses);
+    stats.counters.insert("overruns".into(), overruns);
+    stats
+        .counters
+        .insert("lockstep_throttle_waits".into(), throttled);
+    stats.counters.insert("ticks".into(), plant.tick());
+    print_stats(&stats);
+    if let Some(reason) = diverged {
+        eprintln!("quadloop plant: diverged: {reason}");
+        linger();
+        std::process::exit(crate::run::EXIT_DIVERGED);
+    }
+    linger();
+    Ok(())
+}

@@ -1,0 +1,58 @@
+//! `quadloop reference`: publishes reference_k ahead of the plant's tick. It polls the
+//! `sensor` topic for the plant's progress (no wake-up needed: it is `lead` ticks ahead)
+//! and keeps reference_{k+lead} published once sensor_k is out: 3 ticks in real time (it
+//! polls every 0.5 ms), 64 in lockstep, where that lead is the back-pressure that throttles
+//! it.
+
+use super::{linger, print_stats, stop_requested, RoleArgs};
+use bus::clock::{monotonic_ns, ClockMode};
+use bus::ports::Bus;
+use bus::{ReferenceSample, SensorSample};
+use reference::ReferenceGenerator;
+
+pub fn run(args: &RoleArgs) -> Result<(), String> {
+    let setup = args.setup(bus::rt::FIFO_PRIORITY - 10)?;
+    let s = &setup.scenario;
+    let generator = ReferenceGenerator::new(&s.reference);
+    let bus = Bus::open(setup.names.clone(), "reference").map_err(|e| e.to_string())?;
+    let reference_pub = bus
+        .publisher::<ReferenceSample>()
+        .map_err(|e| e.to_string())?;
+    let sensor_sub = bus
+        .subscriber::<SensorSample>(8, false)
+        .map_err(|e| e.to_string())?;
+    let _clock = args.ready_then_t0()?;
+    let (cpu0, wall0) = (bus::rt::cpu_time_s(), monotonic_ns());
+    let lead = if setup.clock == ClockMode::Realtime {
+        3
+    } else {
+        64
+    };
+    let end = s.ticks();
+    let poll = std::time::Duration::from_micros(if setup.clock == ClockMode::Realtime {
+        500
+    } else {
+        50
+    });
+
+    let mut sample = ReferenceSample::default();
+    let mut next = 0u64;
+    let mut publish_to = lead.min(end);
+    while next < end && !stop_requested() {
+        while next < publish_to {
+            generator.fill(next, &mut sample);
+            sample.stamp_ns = monotonic_ns();
+            reference_pub.send(&sample).map_err(|e| e.to_string())?;
+            next += 1;
+        }
+        std::thread::sleep(poll);
+        while let Ok(Some(sensor)) = sensor_sub.try_recv() {
+            publish_to = (sensor.seq + 1 + lead).min(end).max(publish_to);
+        }
+    }
+    let mut stats = setup.stats("reference", cpu0, wall0);
+    stats.counters.insert("ticks".into(), next);
+    print_stats(&stats);
+    linger();
+    Ok(())
+}

@@ -1,0 +1,497 @@
+//! `quadloop run`: starts the four processes of a run from this one executable, hands them
+//! t0 and the namespace, shows a live status line, stops them at the end or on Ctrl-C, and
+//! composes `report.json` from the logger's measurements, the processes' own figures and
+//! its events.
+//!
+//! Children die with the launcher (PR_SET_PDEATHSIG); stale shared memory of dead runs is
+//! removed at start (invariant I3); every run has its own namespace (I4).
+
+use crate::roles::{install_stop_handler, stop_requested, ClockArg, RoleStats, RtArg, WaitArg};
+use crate::run_dir::RunDir;
+use bus::clock::monotonic_ns;
+use bus::names::ServiceNames;
+use bus::ports::Bus;
+use bus::scenario::Scenario;
+use bus::topics::StatusSample;
+use logger::report::{
+    CpuPercent, Measurements, Outcome, ProcessFigures, Report, Settings, SCHEMA_VERSION,
+};
+use std::io::{BufRead, BufReader, Write};
+use std::os::unix::process::{CommandExt, ExitStatusExt};
+use std::path::{Path, PathBuf};
+use std::process::{Child, ChildStdin, Command, Stdio};
+use std::sync::mpsc;
+use std::time::Duration;
+
+/// The four roles, in the order of `--cores` and of `settings.cores`.
+pub const ROLES: [&str; 4] = ["plant", "controller", "reference", "logger"];
+
+/// Exit code of a plant whose closed loop diverged.
+pub const EXIT_DIVERGED: i32 = 3;
+
+/// How to run the processes.
+#[derive(Debug, Clone)]
+pub struct RunOptions {
+    pub clock: ClockArg,
+    pub wait: WaitArg,
+    pub margin_us: u64,
+    pub rt: RtArg,
+    /// Cores for plant, controller, reference, logger; a shorter list repeats.
+    pub cores: Vec<usize>,
+    /// Show the live status line (on a terminal).
+    pub live: bool,
+}
+
+impl RunOptions {
+    /// The default cores: plant and controller apart when there are two or more.
+    pub fn default_cores() -> Vec<usize> {
+        let n = core_count();
+        if n >= 2 {
+            vec![0, 1]
+        } else {
+            vec![0]
+        }
+    }
+}
+
+fn core_count() -> usize {
+    std::thread::available_parallelism().map_or(1, |n| n.get())
+}
+
+/// A started role.
+struct Process {
+    role: &'static str,
+    child: Child,
+    stdin: Option<ChildStdin>,
+    exit: Option<std::process::ExitStatus>,
+    stats: Option<RoleStats>,
+}
+
+/// The run's event log, `events.log`: one line an event, seconds since the launch.
+struct Events {
+    start_ns: u64,
+    lines: Vec<String>,
+}
+
+impl Events {
+    fn add(&mut self, what: impl AsRef<str>) {
+        let t = (monotonic_ns() - self.start_ns) as f64 * 1e-9;
+        self.lines.push(format!("{t:10.6} {}", what.as_ref()));
+    }
+}
+
+fn describe(status: &std::process::ExitStatus) -> String {
+    match (status.code(), status.signal()) {
+        (Some(c), _) => format!("exit code {c}"),
+        (None, Some(s)) => format!("signal {s}"),
+        _ => "unknown status".into(),
+    }
+}
+
+fn signal(child: &Child, sig: libc::c_int) {
+    // SAFETY: kill with a child's pid and a signal number.
+    unsafe { libc::kill(child.id() as libc::pid_t, sig) };
+}
+
+/// Runs `scenario` (already resolved) as four processes into `out`.
+pub fn run(
+    scenario: &Scenario,
+    opts: &RunOptions,
+    out: &Path,
+) -> Result<(Report, PathBuf), String> {
+    let dir = RunDir::create(out)?;
+    let io = |e: std::io::Error| format!("{}: {e}", dir.path().display());
+    let scenario_path = dir.file("scenario.toml");
+    dir.write("scenario.toml", &scenario.to_toml())
+        .map_err(io)?;
+    let names = ServiceNames::new(&format!(
+        "{}-{}-{}",
+        scenario.name,
+        std::process::id(),
+        monotonic_ns() % 1_000_000_000
+    ))?;
+    let mut events = Events {
+        start_ns: monotonic_ns(),
+        lines: Vec::new(),
+    };
+    let cleaned = bus::ports::remove_dead_nodes();
+    events.add(format!(
+        "start: namespace {}, removed {cleaned} stale node(s) of dead processes",
+        names.run()
+    ));
+    install_stop_handler();
+
+    let exe =
+        std::env::current_exe().map_err(|e| format!("cannot find the quadloop executable: {e}"))?;
+    let (tx, rx) = mpsc::channel::<(usize, String)>();
+    let mut processes = Vec::new();
+    for (i, role) in ROLES.iter().enumerate() {
+        let mut cmd = Command::new(&exe);
+        cmd.arg(role)
+            .arg("--scenario")
+            .arg(&scenario_path)
+            .arg("--namespace")
+            .arg(names.run())
+            .arg("--clock")
+            .arg(clock_name(opts.clock))
+            .arg("--wait")
+            .arg(wait_name(opts.wait))
+            .arg("--margin-us")
+            .arg(opts.margin_us.to_string())
+            .arg("--rt")
+            .arg(if opts.rt == RtArg::Fifo {
+                "fifo"
+            } else {
+                "other"
+            })
+            .arg("--t0-stdin");
+        if !opts.cores.is_empty() {
+            cmd.arg("--core")
+                .arg(opts.cores[i % opts.cores.len()].to_string());
+        }
+        if *role == "logger" {
+            cmd.arg("--out").arg(dir.path());
+        }
+        cmd.stdin(Stdio::piped())
+            .stdout(Stdio::piped())
+            .stderr(Stdio::inherit());
+        // SAFETY: prctl is async-signal-safe, as pre_exec requires.
+        unsafe {
+            cmd.pre_exec(bus::rt::die_with_parent);
+        }
+        let mut child = cmd
+            .spawn()
+            .map_err(|e| format!("cannot start the {role} process: {e}"))?;
+        let stdout = child.stdout.take().expect("piped stdout");
+        let tx = tx.clone();
+        std::thread::spawn(move || {
+            for line in BufReader::new(stdout).lines().map_while(Result::ok) {
+                if tx.send((i, line)).is_err() {
+                    break;
+                }
+            }
+        });
+        let stdin = child.stdin.take();
+        events.add(format!("{role}: started, pid {}", child.id()));
+        processes.push(Process {
+            role,
+            child,
+            stdin,
+            exit: None,
+            stats: None,
+        });
+    }
+    drop(tx);
+
+    // every process says ready, then all get the same t0
+    let mut ready = [false; 4];
+    let deadline = monotonic_ns() + 30_000_000_000;
+    let mut failure: Option<String> = None;
+    while !ready.iter().all(|r| *r) && failure.is_none() {
+        match rx.recv_timeout(Duration::from_millis(20)) {
+            Ok((i, line)) if line == "ready" => {
+                ready[i] = true;
+                events.add(format!("{}: ready", ROLES[i]));
+            }
+            Ok(_) => {}
+            Err(mpsc::RecvTimeoutError::Timeout) => {}
+            Err(mpsc::RecvTimeoutError::Disconnected) => {
+                failure = Some("every process stopped before the run began".into())
+            }
+        }
+        for p in processes.iter_mut() {
+            if let Ok(Some(status)) = p.child.try_wait() {
+                p.exit = Some(status);
+                failure.get_or_insert(format!(
+                    "the {} process ended before the run began ({})",
+                    p.role,
+                    describe(&status)
+                ));
+            }
+        }
+        if monotonic_ns() > deadline {
+            failure = Some("the processes were not ready within 30 s".into());
+        }
+        if stop_requested() {
+            failure = Some("stopped before the run began".into());
+        }
+    }
+    let live_status = Bus::open(names.clone(), "launcher")
+        .and_then(|b| b.subscriber::<StatusSample>(8, false).map(|s| (b, s)));
+    let realtime = opts.clock == ClockArg::Realtime;
+    let t0 = monotonic_ns() + if realtime { 50_000_000 } else { 0 };
+    if failure.is_none() {
+        for p in processes.iter_mut() {
+            if let Some(stdin) = p.stdin.as_mut() {
+                let _ = writeln!(stdin, "t0 {t0}");
+                let _ = stdin.flush();
+            }
+        }
+        events.add(format!(
+            "t0 = {t0} ns (CLOCK_MONOTONIC), clock {}",
+            clock_name(opts.clock)
+        ));
+    }
+    let loop_start = monotonic_ns();
+
+    // supervise
+    let end_ticks = scenario.ticks();
+    let limit_ns = if realtime {
+        (scenario.duration * 1e9) as u64 + 60_000_000_000
+    } else {
+        (scenario.duration * 20e9) as u64 + 300_000_000_000
+    };
+    let mut stopping_since: Option<u64> = None;
+    let mut aborted_by_user = false;
+    let mut diverged = false;
+    let mut last_live = 0u64;
+    let mut live = StatusSample::default();
+    let tty = opts.live && unsafe { libc::isatty(2) } == 1;
+    loop {
+        while let Ok((i, line)) = rx.try_recv() {
+            if let Some(json) = line.strip_prefix("stats ") {
+                processes[i].stats = serde_json::from_str(json).ok();
+            }
+        }
+        if let Ok((_, sub)) = &live_status {
+            while let Ok(Some(s)) = sub.try_recv() {
+                live = s;
+            }
+        }
+        let now = monotonic_ns();
+        if tty && now - last_live > 200_000_000 {
+            eprint!(
+                "\r  t {:8.3} s | sense-to-actuate p99 {:7.1} µs | misses {} | lost {} | |e| {:.3} m   ",
+                bus::tick_time(live.ticks_recorded),
+                live.sense_to_actuate_p99_ns as f64 / 1000.0,
+                live.deadline_misses,
+                live.lost_samples,
+                live.position_error
+            );
+            last_live = now;
+        }
+        for p in processes.iter_mut().filter(|p| p.exit.is_none()) {
+            if let Ok(Some(status)) = p.child.try_wait() {
+                p.exit = Some(status);
+                events.add(format!("{}: ended, {}", p.role, describe(&status)));
+                let expected = stopping_since.is_some() || (p.role == "logger" && status.success());
+                if p.role == "plant" && status.code() == Some(EXIT_DIVERGED) {
+                    diverged = true;
+                } else if !expected && failure.is_none() {
+                    failure = Some(format!(
+                        "the {} process ended during the run ({})",
+                        p.role,
+                        describe(&status)
+                    ));
+                }
+            }
+        }
+        let logger_done = processes[3].exit.is_some();
+        if stopping_since.is_none()
+            && (logger_done
+                || failure.is_some()
+                || diverged
+                || stop_requested()
+                || now - loop_start > limit_ns)
+        {
+            if stop_requested() {
+                aborted_by_user = true;
+                events.add("stop requested (SIGINT/SIGTERM): stopping every process");
+            } else if now - loop_start > limit_ns && failure.is_none() && !logger_done {
+                failure = Some(format!(
+                    "the run did not finish within {:.0} s",
+                    limit_ns as f64 * 1e-9
+                ));
+            }
+            // the loop first, the logger last so it can record what came
+            for p in processes
+                .iter()
+                .filter(|p| p.exit.is_none() && p.role != "logger")
+            {
+                signal(&p.child, libc::SIGTERM);
+            }
+            stopping_since = Some(now);
+        }
+        if let Some(since) = stopping_since {
+            let loop_gone = processes[..3].iter().all(|p| p.exit.is_some());
+            if loop_gone || now - since > 500_000_000 {
+                if let Some(logger) = processes
+                    .iter()
+                    .find(|p| p.role == "logger" && p.exit.is_none())
+                {
+                    if now - since > 300_000_000 || loop_gone {
+                        signal(&logger.child, libc::SIGTERM);
+                    }
+                }
+            }
+            if processes.iter().all(|p| p.exit.is_some()) {
+                break;
+            }
+            if now - since > 5_000_000_000 {
+                for p in processes.iter().filter(|p| p.exit.is_none()) {
+                    signal(&p.child, libc::SIGKILL);
+                }
+            }
+        }
+        std::thread::sleep(Duration::from_millis(5));
+    }
+    if tty {
+        eprintln!();
+    }
+    // the last stats lines
+    while let Ok((i, line)) = rx.recv_timeout(Duration::from_millis(50)) {
+        if let Some(json) = line.strip_prefix("stats ") {
+            processes[i].stats = serde_json::from_str(json).ok();
+        }
+    }
+    let wall_time_s = (monotonic_ns() - loop_start) as f64 * 1e-9;
+    drop(live_status);
+
+    let measurements: Option<Measurements> = std::fs::read_to_string(dir.file("measurements.json"))
+        .ok()
+        .and_then(|t| serde_json::from_str(&t).ok());
+    let ticks_seen = measurements.as_ref().map_or(0, |m| m.ticks_seen);
+    let (outcome, reason) = if diverged {
+        (
+            Outcome::Diverged,
+            "the plant stopped the run: the closed loop diverged".to_string(),
+        )
+    } else if let Some(f) = failure {
+        (Outcome::Aborted, f)
+    } else if aborted_by_user {
+        (
+            Outcome::Aborted,
+            format!(
+                "stopped by SIGINT/SIGTERM at t = {:.3} s",
+                bus::tick_time(ticks_seen)
+            ),
+        )
+    } else if measurements.is_none() {
+        (
+            Outcome::Aborted,
+            "the logger wrote no measurements".to_string(),
+        )
+    } else if ticks_seen < end_ticks {
+        (
+            Outcome::Aborted,
+            format!("the logger saw {ticks_seen} of {end_ticks} ticks"),
+        )
+    } else {
+        (
+            Outcome::Completed,
+            Outcome::Completed.sentence().to_string(),
+        )
+    };
+    events.add(format!("outcome: {}: {reason}", outcome.name()));
+    dir.write("events.log", &(events.lines.join("\n") + "\n"))
+        .map_err(io)?;
+
+    let stats: Vec<Option<&RoleStats>> = processes.iter().map(|p| p.stats.as_ref()).collect();
+    let cpu = |i: usize| {
+        stats[i].map_or(0.0, |s| {
+            if s.wall_s > 0.0 {
+                100.0 * s.cpu_s / s.wall_s
+            } else {
+                0.0
+            }
+        })
+    };
+    let policies: Vec<&str> = stats
+        .iter()
+        .take(3)
+        .map(|s| s.map_or("unknown", |s| s.rt.as_str()))
+        .collect();
+    let rt = if policies.iter().all(|p| *p == policies[0]) {
+        policies[0].to_string()
+    } else {
+        "mixed".to_string()
+    };
+    let settings = Settings {
+        wait: wait_name(opts.wait).into(),
+        hybrid_margin_ns: opts.margin_us * 1000,
+        rt,
+        rt_requested: if opts.rt == RtArg::Fifo {
+            "fifo".into()
+        } else {
+            "other".into()
+        },
+        cores: stats.iter().map(|s| s.map_or(-1, |s| s.core)).collect(),
+        host: host_name(),
+        kernel: kernel_release(),
+        rt_warnings: stats
+            .iter()
+            .flatten()
+            .flat_map(|s| s.warnings.iter().map(move |w| format!("{}: {w}", s.role)))
+            .collect(),
+    };
+    let m = measurements.as_ref();
+    let report = Report {
+        schema_version: SCHEMA_VERSION,
+        quadloop_version: crate::sim::VERSION.to_string(),
+        scenario: scenario.name.clone(),
+        mode: "run".into(),
+        clock: clock_name(opts.clock).into(),
+        gains: scenario.gains.name().into(),
+        fidelity: scenario.fidelity.name().into(),
+        duration_s: bus::tick_time(ticks_seen),
+        ticks: ticks_seen,
+        wall_time_s,
+        outcome,
+        outcome_reason: reason,
+        metrics: m
+            .map(|m| m.metrics)
+            .unwrap_or_else(|| logger::Metrics::new(scenario.objective).summary()),
+        counters: m.map(|m| m.counters).unwrap_or_default(),
+        settings: Some(settings),
+        latency: m.map(|m| m.latency),
+        deadline_misses: Some(m.map_or(0, |m| m.deadline_misses)),
+        host_stall_ticks: Some(m.map_or(0, |m| m.host_stall_ticks)),
+        overruns: Some(m.map_or(0, |m| m.overruns)),
+        lost_samples: m.map(|m| m.lost_samples),
+        processes: Some(ProcessFigures {
+            cpu_percent: CpuPercent {
+                plant: cpu(0),
+                controller: cpu(1),
+                reference: cpu(2),
+                logger: cpu(3),
+            },
+            steal_s: m.and_then(|m| m.steal_s),
+            host_stall_threshold_ns: m.map_or(0, |m| m.host_stall_threshold_ns),
+            late_or_duplicate_samples: m.map_or(0, |m| m.late_or_duplicate_samples),
+            role_counters: stats
+                .iter()
+                .flatten()
+                .map(|s| (s.role.clone(), s.counters.clone()))
+                .collect(),
+        }),
+    };
+    dir.complete(&report).map_err(io)?;
+    Ok((report, dir.path().to_path_buf()))
+}
+
+pub fn clock_name(c: ClockArg) -> &'static str {
+    match c {
+        ClockArg::Realtime => "realtime",
+        ClockArg::Lockstep => "lockstep",
+    }
+}
+
+pub fn wait_name(w: WaitArg) -> &'static str {
+    match w {
+        WaitArg::Event => "event",
+        WaitArg::Spin => "spin",
+        WaitArg::Hybrid => "hybrid",
+    }
+}
+
+fn host_name() -> String {
+    std::fs::read_to_string("/proc/sys/kernel/hostname")
+        .map(|s| s.trim().to_string())
+        .unwrap_or_else(|_| "unknown".into())
+}
+
+fn kernel_release() -> String {
+    std::fs::read_to_string("/proc/sys/kernel/osrelease")
+        .map(|s| s.trim().to_string())
+        .unwrap_or_else(|_| "unknown".into())
+}

@@ -1,0 +1,300 @@
+//! Joins the four topics of a run back into ticks. Samples of one tick arrive on four topics
+//! at different times (the reference ahead, the command after the sensor); the assembler
+//! keeps them in a ring by sequence number and hands out ticks in order. A tick whose
+//! samples have not all come once later ticks are [`MAX_LAG`] ahead is handed out incomplete,
+//! and each missing sample is counted as lost on its topic: nothing is lost silently (I2).
+
+use bus::topics::{TRUTH_FLAG_MISS, TRUTH_FLAG_OVERRUN};
+use bus::{CommandSample, ReferenceSample, SensorSample, TruthSample};
+use serde::{Deserialize, Serialize};
+
+/// Ticks the ring holds.
+pub const RING: usize = 8192;
+
+/// How far the newest truth may run ahead of an incomplete tick before it is given up.
+pub const MAX_LAG: u64 = 1024;
+
+/// Samples lost per topic (sequence gaps at the logger), `report.json`'s `lost_samples`.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub struct LostSamples {
+    pub sensor: u64,
+    pub truth: u64,
+    pub reference: u64,
+    pub command: u64,
+}
+
+impl LostSamples {
+    pub fn total(&self) -> u64 {
+        self.sensor + self.truth + self.reference + self.command
+    }
+}
+
+/// One tick's samples; a missing one is None.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct AssembledTick {
+    pub k: u64,
+    pub sensor: Option<SensorSample>,
+    pub truth: Option<TruthSample>,
+    pub reference: Option<ReferenceSample>,
+    pub command: Option<CommandSample>,
+}
+
+impl AssembledTick {
+    /// All four samples, if all came.
+    pub fn complete(
+        &self,
+    ) -> Option<(
+        &SensorSample,
+        &TruthSample,
+        &ReferenceSample,
+        &CommandSample,
+    )> {
+        Some((
+            self.sensor.as_ref()?,
+            self.truth.as_ref()?,
+            self.reference.as_ref()?,
+            self.command.as_ref()?,
+        ))
+    }
+}
+
+/// The ring of ticks being assembled.
+pub struct Assembler {
+    slots: Box<[AssembledTick]>,
+    next: u64,
+    end: u64,
+    newest_truth: Option<u64>,
+    /// The plant's closing truth_N (the state after the last tick) has come: nothing of the
+    /// loop is still on its way once the queues are drained.
+    pub closed: bool,
+    /// Lost samples so far.
+    pub lost: LostSamples,
+    /// Samples that came for a tick already handed out, or twice.
+    pub late_or_duplicate: u64,
+}
+
+impl Assembler {
+    /// Assembles ticks `first` .. `end`.
+    pub fn new(first: u64, end: u64) -> Self {
+        let mut slots = vec![AssembledTick::default(); RING].into_boxed_slice();
+        for (i, s) in slots.iter_mut().enumerate() {
+            s.k = u64::MAX - i as u64;
+        }
+        Self {
+            slots,
+            next: first,
+            end,
+            newest_truth: None,
+            closed: false,
+            lost: LostSamples::default(),
+            late_or_duplicate: 0,
+        }
+    }
+
+    /// The next tick to hand out.
+    pub fn next_tick(&self) -> u64 {
+        self.next
+    }
+
+    /// The slot for tick k, or None if k is not in the window [next, next + RING).
+    fn slot(&mut self, k: u64) -> Option<&mut AssembledTick> {
+        if k < self.next || k >= self.next + RING as u64 || k >= self.end {
+            self.late_or_duplicate += 1;
+            return None;
+        }
+        let slot = &mut self.slots[(k % RING as u64) as usize];
+        if slot.k != k {
+            *slot = AssembledTick {
+                k,
+                ..AssembledTick::default()
+            };
+        }
+        Some(slot)
+    }
+
+    pub fn push_sensor(&mut self, s: SensorSample) {
+        if let Some(slot) = self.slot(s.seq) {
+            slot.sensor = Some(s);
+        }
+    }
+
+    pub fn push_truth(&mut self, s: TruthSample) {
+        if s.seq == self.end {
+            self.closed = true;
+            return;
+        }
+        self.newest_truth = Some(self.newest_truth.map_or(s.seq, |n| n.max(s.seq)));
+        if let Some(slot) = self.slot(s.seq) {
+            slot.truth = Some(s);
+        }
+    }
+
+    pub fn push_reference(&mut self, s: ReferenceSample) {
+        if let Some(slot) = self.slot(s.seq) {
+            slot.reference = Some(s);
+        }
+    }
+
+    pub fn push_command(&mut self, s: CommandSample) {
+        if let Some(slot) = self.slot(s.seq) {
+            slot.command = Some(s);
+        }
+    }
+
+    /// The next tick, if complete, or if it is given up: later truths are `MAX_LAG` ahead,
+    /// or `flush` says nothing more will come.
+    pub fn pop(&mut self, flush: bool) -> Option<AssembledTick> {
+        if self.next >= self.end {
+            return None;
+        }
+        let k = self.next;
+        let idx = (k % RING as u64) as usize;
+        let present = self.slots[idx].k == k;
+        let tick = if present {
+            self.slots[idx]
+        } else {
+            AssembledTick {
+                k,
+                ..AssembledTick::default()
+            }
+        };
+        let complete = tick.complete().is_some();
+        let overtaken = self.newest_truth.is_some_and(|n| n >= k + MAX_LAG);
+        if !(complete || overtaken || flush) {
+            return None;
+        }
+        if !complete {
+            // an overrun tick has no sensor or command by design (DESIGN.md, "Clocks")
+            let overrun = tick
+                .truth
+                .is_some_and(|t| t.flags & TRUTH_FLAG_OVERRUN != 0);
+            if tick.truth.is_none() {
+                self.lost.truth += 1;
+            }
+            if tick.reference.is_none() {
+                self.lost.reference += 1;
+            }
+            // a command the controller never sent (it skipped a late sensor sample) is a
+            // deadline miss, flagged on the next truth, not a lost sample
+            let next = &self.slots[((k + 1) % RING as u64) as usize];
+            let missed =
+                next.k == k + 1 && next.truth.is_some_and(|t| t.flags & TRUTH_FLAG_MISS != 0);
+            if !overrun {
+                self.lost.sensor += u64::from(tick.sensor.is_none());
+                self.lost.command += u64::from(tick.command.is_none() && !missed);
+            }
+        }
+        self.slots[idx].k = u64::MAX;
+        self.next += 1;
+        Some(tick)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn push_all(a: &mut Assembler, k: u64, skip: &str) {
+        if skip != "sensor" {
+            a.push_sensor(SensorSample {
+                seq: k,
+                ..Default::default()
+            });
+        }
+        if skip != "truth" {
+            a.push_truth(TruthSample {
+                seq: k,
+                ..Default::default()
+            });
+        }
+        if skip != "reference" {
+            a.push_reference(ReferenceSample {
+                seq: k,
+                ..Default::default()
+            });
+        }
+        if skip != "command" {
+            a.push_command(CommandSample {
+                seq: k,
+                ..Default::default()
+            });
+        }
+    }
+
+    #[test]
+    fn hands_out_complete_ticks_in_order_whatever_the_arrival_order() {
+        let mut a = Assembler::new(0, 100);
+        for k in (0..10).rev() {
+            push_all(&mut a, k, "");
+        }
+        for k in 0..10 {
+            let t = a.pop(false).unwrap();
+            assert_eq!(t.k, k);
+            assert!(t.complete().is_some());
+        }
+        assert!(a.pop(false).is_none());
+        assert_eq!(a.lost, LostSamples::default());
+    }
+
+    #[test]
+    fn waits_for_a_missing_sample_then_counts_it_lost() {
+        let mut a = Assembler::new(0, 10_000);
+        push_all(&mut a, 0, "command");
+        assert!(a.pop(false).is_none(), "tick 0 waits for its command");
+        for k in 1..MAX_LAG {
+            push_all(&mut a, k, "");
+        }
+        assert!(a.pop(false).is_none());
+        push_all(&mut a, MAX_LAG, "");
+        let t = a.pop(false).unwrap();
+        assert_eq!((t.k, t.command.is_none()), (0, true));
+        assert_eq!(
+            a.lost,
+            LostSamples {
+                command: 1,
+                ..Default::default()
+            }
+        );
+        // the rest is complete
+        for k in 1..=MAX_LAG {
+            assert_eq!(a.pop(false).unwrap().k, k);
+        }
+    }
+
+    #[test]
+    fn flush_gives_up_the_tail_and_counts_it() {
+        let mut a = Assembler::new(0, 5);
+        push_all(&mut a, 0, "");
+        push_all(&mut a, 1, "reference");
+        let mut n = 0;
+        while let Some(_) = a.pop(true) {
+            n += 1;
+        }
+        assert_eq!(n, 5);
+        assert_eq!(
+            a.lost,
+            LostSamples {
+                sensor: 3,
+                truth: 3,
+                reference: 4,
+                command: 3
+            }
+        );
+    }
+
+    #[test]
+    fn late_and_duplicate_samples_are_counted_not_stored() {
+        let mut a = Assembler::new(0, 100);
+        push_all(&mut a, 0, "");
+        a.pop(false).unwrap();
+        a.push_truth(TruthSample {
+            seq: 0,
+            ..Default::default()
+        });
+        a.push_truth(TruthSample {
+            seq: 100,
+            ..Default::default()
+        });
+        assert_eq!(a.late_or_duplicate, 2);
+    }
+}
