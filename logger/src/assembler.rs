@@ -267,7 +267,7 @@ mod tests {
         push_all(&mut a, 0, "");
         push_all(&mut a, 1, "reference");
         let mut n = 0;
-        while let Some(_) = a.pop(true) {
+        while a.pop(true).is_some() {
             n += 1;
         }
         assert_eq!(n, 5);

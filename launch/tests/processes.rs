@@ -1,0 +1,266 @@
+//! `quadloop run` with real processes: lockstep reproduces `sim` bit for bit (invariant I1),
+//! a real-time smoke run completes with nothing lost, and Ctrl-C stops every process and
+//! leaves a complete, honest run directory behind.
+//!
+//! Real-time tests share the machine's two cores with the rest of the suite, so every test
+//! here takes a host-wide file lock: one at a time, whether run by `cargo test` threads or by
+//! nextest processes.
+
+use std::fs;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output, Stdio};
+use std::time::{Duration, Instant};
+
+const BIN: &str = env!("CARGO_BIN_EXE_quadloop");
+
+/// Holds the host-wide lock of the process tests (flock, released on drop).
+struct Serial {
+    _lock: fs::File,
+}
+
+fn serial() -> Serial {
+    use std::os::unix::io::AsRawFd;
+    let file = fs::OpenOptions::new()
+        .create(true)
+        .truncate(false)
+        .write(true)
+        .open(std::env::temp_dir().join("quadloop-process-tests.lock"))
+        .unwrap();
+    // SAFETY: flock on an open file descriptor.
+    assert_eq!(unsafe { libc::flock(file.as_raw_fd(), libc::LOCK_EX) }, 0);
+    Serial { _lock: file }
+}
+
+/// A fresh directory for one test, removed when dropped.
+struct TempDir(PathBuf);
+
+impl TempDir {
+    fn new(test: &str) -> Self {
+        let path =
+            std::env::temp_dir().join(format!("quadloop-proc-{test}-{}", std::process::id()));
+        let _ = fs::remove_dir_all(&path);
+        fs::create_dir_all(&path).unwrap();
+        Self(path)
+    }
+    fn join(&self, name: &str) -> PathBuf {
+        self.0.join(name)
+    }
+}
+
+impl Drop for TempDir {
+    fn drop(&mut self) {
+        let _ = fs::remove_dir_all(&self.0);
+    }
+}
+
+fn quadloop(args: &[&str]) -> Output {
+    Command::new(BIN)
+        .args(args)
+        .stdin(Stdio::null())
+        .output()
+        .unwrap()
+}
+
+fn report(dir: &Path) -> serde_json::Value {
+    let text = fs::read_to_string(dir.join("report.json"))
+        .unwrap_or_else(|e| panic!("{}: {e}", dir.display()));
+    serde_json::from_str(&text).unwrap()
+}
+
+fn text(b: &[u8]) -> String {
+    String::from_utf8_lossy(b).into_owned()
+}
+
+/// Every number under `metrics`, with its path, as f64 bits.
+fn metric_bits(r: &serde_json::Value) -> Vec<(String, u64)> {
+    fn walk(prefix: String, v: &serde_json::Value, out: &mut Vec<(String, u64)>) {
+        match v {
+            serde_json::Value::Object(m) => m
+                .iter()
+                .for_each(|(k, v)| walk(format!("{prefix}.{k}"), v, out)),
+            serde_json::Value::Number(n) => out.push((prefix, n.as_f64().unwrap().to_bits())),
+            _ => {}
+        }
+    }
+    let mut out = Vec::new();
+    walk("metrics".into(), &r["metrics"], &mut out);
+    out
+}
+
+/// Invariant I1: `quadloop run exp1 --clock lockstep` and `quadloop sim exp1` give the same
+/// trajectory (the whole time series, byte for byte) and the same metrics, bit for bit.
+#[test]
+fn lockstep_run_reproduces_sim_bit_for_bit() {
+    let _serial = serial();
+    let dir = TempDir::new("lockstep-i1");
+    let (sim, run) = (dir.join("sim"), dir.join("run"));
+    let o = quadloop(&["sim", "exp1", "--out", sim.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    let started = Instant::now();
+    let o = quadloop(&[
+        "run",
+        "exp1",
+        "--clock",
+        "lockstep",
+        "--out",
+        run.to_str().unwrap(),
+    ]);
+    let wall = started.elapsed();
+    assert!(o.status.success(), "{}{}", text(&o.stdout), text(&o.stderr));
+    let (rs, rr) = (report(&sim), report(&run));
+    assert_eq!(rr["outcome"], "completed", "{}", rr["outcome_reason"]);
+    assert_eq!(rr["clock"], "lockstep");
+    assert_eq!(rr["ticks"], 45_000);
+    assert_eq!(metric_bits(&rs), metric_bits(&rr));
+    let (ts, tr) = (
+        fs::read(sim.join("timeseries.csv")).unwrap(),
+        fs::read(run.join("timeseries.csv")).unwrap(),
+    );
+    assert!(ts == tr, "the lockstep time series differs from sim's");
+    for topic in ["sensor", "truth", "reference", "command"] {
+        assert_eq!(
+            rr["lost_samples"][topic], 0,
+            "{topic}: {}",
+            rr["lost_samples"]
+        );
+    }
+    assert_eq!(rr["deadline_misses"], 0);
+    for figure in [
+        "sense_to_actuate",
+        "controller_compute",
+        "tick_jitter",
+        "hop_sensor",
+        "hop_reference",
+        "hop_command",
+    ] {
+        assert!(
+            run.join("latency").join(format!("{figure}.hgrm")).is_file(),
+            "{figure}.hgrm"
+        );
+    }
+    eprintln!(
+        "lockstep exp1: 45 s simulated in {:.2} s wall ({:.0}x real time)",
+        wall.as_secs_f64(),
+        45.0 / wall.as_secs_f64()
+    );
+}
+
+/// A few seconds of real time: completes, every tick recorded, nothing lost, the report's
+/// latency and settings present; lenient bounds only (a shared, noisy machine). With zero
+/// misses and overruns the trajectory is sim's too (I1).
+#[test]
+fn realtime_smoke_run_completes_with_nothing_lost() {
+    let _serial = serial();
+    let dir = TempDir::new("realtime-smoke");
+    let (sim, run) = (dir.join("sim"), dir.join("run"));
+    let o = quadloop(&[
+        "sim",
+        "exp3",
+        "--duration",
+        "3",
+        "--out",
+        sim.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    let started = Instant::now();
+    let o = quadloop(&[
+        "run",
+        "exp3",
+        "--duration",
+        "3",
+        "--out",
+        run.to_str().unwrap(),
+    ]);
+    let wall = started.elapsed();
+    assert!(o.status.success(), "{}{}", text(&o.stdout), text(&o.stderr));
+    let r = report(&run);
+    assert_eq!(r["outcome"], "completed", "{}", r["outcome_reason"]);
+    assert_eq!(
+        (r["clock"].as_str(), r["ticks"].as_u64()),
+        (Some("realtime"), Some(3000))
+    );
+    assert!(
+        wall >= Duration::from_secs(3) && wall < Duration::from_secs(30),
+        "{wall:?}"
+    );
+    let lost = &r["lost_samples"];
+    let total: u64 = ["sensor", "truth", "reference", "command"]
+        .iter()
+        .map(|t| lost[t].as_u64().unwrap())
+        .sum();
+    assert_eq!(total, 0, "lost samples: {lost}");
+    let misses = r["deadline_misses"].as_u64().unwrap();
+    assert!(misses < 300, "{misses} deadline misses in 3000 ticks");
+    let s2a = &r["latency"]["sense_to_actuate"];
+    assert!(s2a["count"].as_u64().unwrap() > 2500, "{s2a}");
+    assert!(s2a["p50_ns"].as_u64().unwrap() < 1_000_000, "{s2a}");
+    assert!(
+        r["settings"]["wait"] == "hybrid" && r["settings"]["kernel"].is_string(),
+        "{}",
+        r["settings"]
+    );
+    let clean = misses == 0 && r["overruns"] == 0;
+    if clean {
+        assert_eq!(
+            metric_bits(&report(&sim)),
+            metric_bits(&r),
+            "a clean real-time run must equal sim (I1)"
+        );
+    }
+    eprintln!(
+        "real-time smoke: {misses} misses, p50 {} ns, I1 compared: {clean}",
+        s2a["p50_ns"]
+    );
+}
+
+/// Ctrl-C (SIGINT to the launcher) stops every process within a second or two; the run
+/// directory is complete, says `aborted`, and no process of the run is left.
+#[test]
+fn sigint_stops_every_process_and_writes_an_aborted_report() {
+    let _serial = serial();
+    let dir = TempDir::new("sigint");
+    let run = dir.join("run");
+    let mut child = Command::new(BIN)
+        .args(["run", "exp1", "--out", run.to_str().unwrap()])
+        .stdin(Stdio::null())
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    std::thread::sleep(Duration::from_millis(1500));
+    // SAFETY: kill with our child's pid.
+    unsafe { libc::kill(child.id() as libc::pid_t, libc::SIGINT) };
+    let started = Instant::now();
+    let status = loop {
+        if let Some(s) = child.try_wait().unwrap() {
+            break s;
+        }
+        assert!(
+            started.elapsed() < Duration::from_secs(15),
+            "the launcher did not stop"
+        );
+        std::thread::sleep(Duration::from_millis(20));
+    };
+    assert!(!status.success());
+    let r = report(&run);
+    assert_eq!(r["outcome"], "aborted");
+    assert!(
+        r["outcome_reason"].as_str().unwrap().contains("SIGINT"),
+        "{}",
+        r["outcome_reason"]
+    );
+    // every child pid of events.log is gone
+    let events = fs::read_to_string(run.join("events.log")).unwrap();
+    let pids: Vec<i32> = events
+        .lines()
+        .filter_map(|l| l.split(", pid ").nth(1))
+        .map(|p| p.trim().parse().unwrap())
+        .collect();
+    assert_eq!(pids.len(), 4, "{events}");
+    for pid in pids {
+        // SAFETY: signal 0 only checks whether the process exists.
+        let alive = unsafe { libc::kill(pid, 0) } == 0;
+        assert!(!alive, "process {pid} is still running");
+    }
+    assert!(r["ticks"].as_u64().unwrap() > 0);
+}
