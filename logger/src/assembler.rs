@@ -292,9 +292,17 @@ mod tests {
             ..Default::default()
         });
         a.push_truth(TruthSample {
+            seq: 101,
+            ..Default::default()
+        });
+        assert_eq!(a.late_or_duplicate, 2);
+        // truth_N, the state after the last tick, closes the run instead
+        assert!(!a.closed);
+        a.push_truth(TruthSample {
             seq: 100,
             ..Default::default()
         });
+        assert!(a.closed);
         assert_eq!(a.late_or_duplicate, 2);
     }
 }
