@@ -57,7 +57,8 @@ struct RunArgs {
     /// Scheduling policy: SCHED_OTHER, or SCHED_FIFO when permitted (falls back with a warning).
     #[arg(long, value_enum, default_value = "other")]
     rt: RtArg,
-    /// Cores of plant, controller, reference, logger, comma-separated; a shorter list repeats
+    /// Cores, comma-separated: four for plant, controller, reference, logger; or a shorter
+    /// list whose second entry is the controller's alone and first everyone else's
     /// [default: 0,1 on a machine with two or more cores].
     #[arg(long, value_delimiter = ',')]
     cores: Option<Vec<usize>>,

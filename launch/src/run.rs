@@ -36,13 +36,28 @@ pub struct RunOptions {
     pub wait: WaitArg,
     pub margin_us: u64,
     pub rt: RtArg,
-    /// Cores for plant, controller, reference, logger; a shorter list repeats.
+    /// Cores for plant, controller, reference, logger; see [`RunOptions::core_of`].
     pub cores: Vec<usize>,
     /// Show the live status line (on a terminal).
     pub live: bool,
 }
 
 impl RunOptions {
+    /// The core of role i (in [`ROLES`] order): a list of four is taken as it is; a
+    /// shorter one gives the controller (the process that polls longest) its second entry
+    /// and puts the others on the first, so nothing shares the poller's core.
+    pub fn core_of(&self, i: usize) -> Option<usize> {
+        match self.cores.len() {
+            0 => None,
+            4 => Some(self.cores[i]),
+            n => Some(if i == 1 {
+                self.cores[1 % n]
+            } else {
+                self.cores[0]
+            }),
+        }
+    }
+
     /// The default cores: plant and controller apart when there are two or more.
     pub fn default_cores() -> Vec<usize> {
         let n = core_count();
@@ -145,9 +160,8 @@ pub fn run(
                 "other"
             })
             .arg("--t0-stdin");
-        if !opts.cores.is_empty() {
-            cmd.arg("--core")
-                .arg(opts.cores[i % opts.cores.len()].to_string());
+        if let Some(core) = opts.core_of(i) {
+            cmd.arg("--core").arg(core.to_string());
         }
         if *role == "logger" {
             cmd.arg("--out").arg(dir.path());

@@ -5,8 +5,10 @@
 //! ahead; if reference_k has not come, the last one is held and counted.
 
 use super::{linger, print_stats, stop_requested, RoleArgs, LOCKSTEP_TIMEOUT_NS};
-use bus::clock::{monotonic_ns, ClockMode, DT_NS};
+use bus::clock::{monotonic_ns, sleep_until, ClockMode, DT_NS};
 use bus::ports::Bus;
+use bus::ports::WaitStrategy;
+use bus::rt::RtPolicy;
 use bus::{CommandSample, ReferenceSample, SensorSample};
 use controller::Controller;
 
@@ -28,6 +30,7 @@ pub fn run(args: &RoleArgs) -> Result<(), String> {
     let (cpu0, wall0) = (bus::rt::cpu_time_s(), monotonic_ns());
     let realtime = setup.clock == ClockMode::Realtime;
     let end = s.ticks();
+    let spin_duty_bound = setup.wait == WaitStrategy::Spin && setup.rt.policy == RtPolicy::Fifo;
 
     let mut command = CommandSample::default();
     let mut reference = ReferenceSample::default();
@@ -107,6 +110,11 @@ pub fn run(args: &RoleArgs) -> Result<(), String> {
             .map_err(|e| e.to_string())?;
         if setup.wait.wakes() {
             command_pub.wake().map_err(|e| e.to_string())?;
+        }
+        if spin_duty_bound {
+            // SCHED_FIFO that never sleeps is throttled for 50 ms a second
+            // (sched_rt_runtime_us = 950000): give 50 µs back every tick
+            sleep_until(monotonic_ns() + 50_000);
         }
     }
 

@@ -1,0 +1,39 @@
+"""Tables from the run directories of bench/latency.sh (report.json files)."""
+import json, pathlib, sys
+
+out = pathlib.Path(sys.argv[1])
+us = lambda ns: f"{ns / 1000:.1f}"
+
+def load(name):
+    p = out / name / "report.json"
+    return json.loads(p.read_text()) if p.exists() else None
+
+print("| wait | rt (obtained) | sense-to-actuate p50 / p99 / p99.9 / max µs | tick jitter p50 / p99 / p99.9 / max µs | misses (host stall) | overruns | lost | CPU plant / controller % | steal s |")
+print("| --- | --- | --- | --- | --- | --- | --- | --- | --- |")
+for rt in ["other", "fifo"]:
+    for wait in ["event", "spin", "hybrid"]:
+        r = load(f"exp1-{wait}-{rt}")
+        if not r:
+            print(f"| {wait} | {rt} | (no report) |"); continue
+        s, j = r["latency"]["sense_to_actuate"], r["latency"]["tick_jitter"]
+        c = r["processes"]["cpu_percent"]
+        lost = sum(r["lost_samples"].values())
+        print(f"| {wait} | {rt} ({r['settings']['rt']}) | {us(s['p50_ns'])} / {us(s['p99_ns'])} / {us(s['p999_ns'])} / {us(s['max_ns'])} "
+              f"| {us(j['p50_ns'])} / {us(j['p99_ns'])} / {us(j['p999_ns'])} / {us(j['max_ns'])} "
+              f"| {r['deadline_misses']} ({r['host_stall_ticks']}) | {r['overruns']} | {lost} | {c['plant']:.1f} / {c['controller']:.1f} | {r['processes']['steal_s']} |")
+print()
+print("| hybrid margin µs | sense-to-actuate p50 / p90 / p99 µs | CPU plant / controller % | misses |")
+print("| --- | --- | --- | --- |")
+for m in [50, 100, 200, 400]:
+    r = load(f"margin-{m}")
+    if not r:
+        continue
+    s, c = r["latency"]["sense_to_actuate"], r["processes"]["cpu_percent"]
+    print(f"| {m} | {us(s['p50_ns'])} / {us(s['p90_ns'])} / {us(s['p99_ns'])} | {c['plant']:.1f} / {c['controller']:.1f} | {r['deadline_misses']} |")
+r = load("exp1-lockstep")
+if r:
+    print(f"\nlockstep exp1: {r['duration_s']} s simulated in {r['wall_time_s']:.2f} s wall = {r['duration_s'] / r['wall_time_s']:.1f}x real time")
+rt = out / "roundtrip.txt"
+if rt.exists():
+    print("\nraw iceoryx2 round trip (bus/examples/iceoryx2_roundtrip.rs):\n")
+    print(rt.read_text())
