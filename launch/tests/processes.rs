@@ -264,3 +264,52 @@ fn sigint_stops_every_process_and_writes_an_aborted_report() {
     }
     assert!(r["ticks"].as_u64().unwrap() > 0);
 }
+
+/// A run killed with SIGKILL, launcher and children at once (they die with it through
+/// PR_SET_PDEATHSIG), leaves nothing that stops the next run: the next launcher removes the
+/// dead nodes' stale resources at start (invariant I3) and completes.
+#[test]
+fn a_run_killed_with_sigkill_does_not_stop_the_next_one() {
+    let _serial = serial();
+    let dir = TempDir::new("sigkill");
+    let (first, second) = (dir.join("first"), dir.join("second"));
+    let mut child = Command::new(BIN)
+        .args(["run", "exp1", "--out", first.to_str().unwrap()])
+        .stdin(Stdio::null())
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .spawn()
+        .unwrap();
+    std::thread::sleep(Duration::from_millis(1500));
+    child.kill().unwrap();
+    child.wait().unwrap();
+    assert!(
+        !first.join("report.json").exists(),
+        "a killed run must not look complete"
+    );
+    std::thread::sleep(Duration::from_millis(200));
+    let o = quadloop(&[
+        "run",
+        "exp3",
+        "--clock",
+        "lockstep",
+        "--duration",
+        "2",
+        "--out",
+        second.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}{}", text(&o.stdout), text(&o.stderr));
+    let r = report(&second);
+    assert_eq!(r["outcome"], "completed", "{}", r["outcome_reason"]);
+    let events = fs::read_to_string(second.join("events.log")).unwrap();
+    let removed: u64 = events
+        .lines()
+        .find_map(|l| l.split("removed ").nth(1))
+        .and_then(|rest| rest.split(' ').next())
+        .and_then(|n| n.parse().ok())
+        .unwrap_or_else(|| panic!("{events}"));
+    assert!(
+        removed >= 4,
+        "the killed run's four nodes were not cleaned up: {events}"
+    );
+}

@@ -20,10 +20,12 @@ use std::fs::File;
 use std::io::BufWriter;
 use std::path::PathBuf;
 
-/// [ns] A tick that starts this late counts as a host stall: far beyond any wake-up
-/// latency of the loop (IPC-NOTES: timer wake-ups are late by ≤ 0.4 ms at p99; the host
-/// stalls the guest for about 20 ms now and then).
-pub const HOST_STALL_THRESHOLD_NS: u64 = 2_000_000;
+/// [ns] A delay this long counts as a host stall: the plant waking this late for its tick,
+/// or the controller receiving the sensor sample or computing this late. A tick (1 ms) is far
+/// beyond any wake-up latency of the loop on a quiet guest (IPC-NOTES: timer wake-ups are late
+/// by ≤ 0.4 ms at p99), while the host stalls a vCPU for about 20 ms now and then. A deadline
+/// miss with such a delay on either side is counted in `host_stall_ticks` too.
+pub const HOST_STALL_THRESHOLD_NS: u64 = 1_000_000;
 
 /// The logger's arguments: the role's plus the run directory.
 #[derive(clap::Args, Debug, Clone)]
@@ -41,8 +43,9 @@ struct LoopFigures {
     deadline_misses: u64,
     host_stall_ticks: u64,
     overruns: u64,
-    /// (seq, sensor stamp, command stamp, tick jitter) of the previous tick.
-    previous: Option<(u64, u64, u64, u64)>,
+    /// (seq, sensor stamp, command stamp, tick jitter, controller stalled) of the previous
+    /// tick.
+    previous: Option<(u64, u64, u64, u64, bool)>,
 }
 
 impl LoopFigures {
@@ -58,11 +61,12 @@ impl LoopFigures {
             }
             if truth.flags & TRUTH_FLAG_MISS != 0 {
                 self.deadline_misses += 1;
-                let previous_jitter = self.previous.map_or(0, |p| p.3);
-                if jitter.max(previous_jitter) > HOST_STALL_THRESHOLD_NS {
+                let (previous_jitter, controller_stalled) =
+                    self.previous.map_or((0, false), |p| (p.3, p.4));
+                if jitter.max(previous_jitter) > HOST_STALL_THRESHOLD_NS || controller_stalled {
                     self.host_stall_ticks += 1;
                 }
-            } else if let Some((seq, sensor_stamp, command_stamp, _)) = self.previous {
+            } else if let Some((seq, sensor_stamp, command_stamp, _, _)) = self.previous {
                 // truth_k carries the receive stamp of command_{k-1}
                 if truth.applied_command_seq == seq
                     && seq + 1 == tick.k
@@ -96,11 +100,20 @@ impl LoopFigures {
                 );
             }
         }
+        let controller_stalled = match (&tick.sensor, &tick.command) {
+            (Some(sensor), Some(command)) => {
+                command.sensor_received_ns.saturating_sub(sensor.stamp_ns) > HOST_STALL_THRESHOLD_NS
+                    || command.stamp_ns.saturating_sub(command.sensor_received_ns)
+                        > HOST_STALL_THRESHOLD_NS
+            }
+            _ => false,
+        };
         self.previous = Some((
             tick.k,
             tick.truth.map_or(0, |t| t.sensor_stamp_ns),
             tick.command.map_or(0, |c| c.stamp_ns),
             jitter,
+            controller_stalled,
         ));
     }
 }
