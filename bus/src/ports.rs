@@ -308,6 +308,10 @@ impl<T: Topic> TopicSubscriber<T> {
     /// [`wait`](Self::wait), calling `before_blocking` once if the wait is about to block on
     /// the event (after the hybrid poll window, or at once for `event`): the moment to wake
     /// the peer whose sample was sent silently.
+    ///
+    /// A sample had by polling leaves its wake-up queued: call
+    /// [`drain_wake_ups`](Self::drain_wake_ups) once the answer is out (a syscall of a few
+    /// µs, kept off the critical path), or the next blocking wait returns at once.
     pub fn wait_then<R>(
         &self,
         strategy: WaitStrategy,
@@ -317,7 +321,6 @@ impl<T: Topic> TopicSubscriber<T> {
         before_blocking: impl FnOnce(),
     ) -> Option<R> {
         if let Some(r) = poll(self) {
-            self.drain_wake_ups();
             return Some(r);
         }
         match strategy {
@@ -338,7 +341,6 @@ impl<T: Topic> TopicSubscriber<T> {
                     .saturating_add(2 * margin_ns)
                     .min(give_up_ns);
                 if let Some(r) = self.spin(spin_until, &mut poll) {
-                    self.drain_wake_ups();
                     return Some(r);
                 }
                 before_blocking();

@@ -6,6 +6,7 @@ use launch::roles::logger::LoggerArgs;
 use launch::roles::{ClockArg, RoleArgs, RtArg, WaitArg};
 use launch::scenarios;
 use launch::sim::Overrides;
+use logger::report::{Outcome, Report};
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -170,72 +171,42 @@ fn role(name: &str, body: impl FnOnce() -> Result<(), String>) -> ExitCode {
     }
 }
 
-fn run(args: &RunArgs) -> ExitCode {
-    let shared = &args.shared;
-    let scenario = match scenarios::load(&shared.scenario)
+/// The scenario with the command line's overrides, and a run directory that may be written;
+/// bad input is one line on stderr and exit code 2.
+fn prepare(shared: &SharedArgs) -> Result<(bus::scenario::Scenario, PathBuf), ExitCode> {
+    let usage = |e: String| {
+        eprintln!("quadloop: error: {e}");
+        ExitCode::from(EXIT_USAGE)
+    };
+    let scenario = scenarios::load(&shared.scenario)
         .map_err(|e| e.to_string())
         .and_then(|s| shared.overrides().apply(s))
-    {
-        Ok(s) => s,
-        Err(e) => {
-            eprintln!("quadloop: error: {e}");
-            return ExitCode::from(EXIT_USAGE);
-        }
-    };
-    let cores = args
-        .cores
-        .clone()
-        .unwrap_or_else(launch::run::RunOptions::default_cores);
-    let available = std::thread::available_parallelism().map_or(1, |n| n.get());
-    if let Some(bad) = cores.iter().find(|c| **c >= available) {
-        eprintln!("quadloop: error: command line: --cores: core {bad} does not exist (this machine has {available})");
-        return ExitCode::from(EXIT_USAGE);
-    }
+        .map_err(usage)?;
     let out = shared
         .out
         .clone()
         .unwrap_or_else(|| launch::run_dir::default_path(&scenario.name));
-    if let Err(e) = launch::run_dir::check_available(&out) {
-        eprintln!("quadloop: error: {e}");
-        return ExitCode::from(EXIT_USAGE);
-    }
-    let opts = launch::run::RunOptions {
-        clock: args.clock,
-        wait: args.wait,
-        margin_us: args.margin_us,
-        rt: args.rt,
-        cores,
-        live: true,
-    };
-    match launch::run::run(&scenario, &opts, &out) {
+    launch::run_dir::check_available(&out).map_err(usage)?;
+    Ok((scenario, out))
+}
+
+/// Prints a finished run's summary; exit code 0 only for a completed run.
+fn finish(
+    result: Result<(Report, PathBuf), String>,
+    lines: impl FnOnce(&Report) -> Vec<String>,
+) -> ExitCode {
+    match result {
         Ok((report, dir)) => {
+            for line in lines(&report) {
+                println!("{line}");
+            }
             let m = &report.metrics;
             println!(
-                "{}: {} after {:.3} s simulated in {:.3} s wall ({} clock, {} wait)",
-                report.scenario,
-                report.outcome.name(),
-                report.duration_s,
-                report.wall_time_s,
-                report.clock,
-                args.wait_name()
-            );
-            if let Some(lat) = &report.latency {
-                let s = &lat.sense_to_actuate;
-                println!(
-                    "  sense-to-actuate p50 {:.1} / p99 {:.1} / max {:.1} µs | misses {} | lost {}",
-                    s.p50_ns as f64 / 1000.0,
-                    s.p99_ns as f64 / 1000.0,
-                    s.max_ns as f64 / 1000.0,
-                    report.deadline_misses.unwrap_or(0),
-                    report.lost_samples.map_or(0, |l| l.total())
-                );
-            }
-            println!(
-                "  ITAE x {:.4} y {:.4} z {:.4} | ISCI u {:.1} | max tilt {:.3} rad",
-                m.itae.x, m.itae.y, m.itae.z, m.isci.u, m.max_tilt
+                "  ITAE x {:.4} y {:.4} z {:.4} | ISCI u {:.1} | max tilt {:.3} rad | f_o {:.3}",
+                m.itae.x, m.itae.y, m.itae.z, m.isci.u, m.max_tilt, m.f_o
             );
             println!("  {}", dir.display());
-            if report.outcome == logger::report::Outcome::Completed {
+            if report.outcome == Outcome::Completed {
                 ExitCode::SUCCESS
             } else {
                 eprintln!(
@@ -253,10 +224,51 @@ fn run(args: &RunArgs) -> ExitCode {
     }
 }
 
-impl RunArgs {
-    fn wait_name(&self) -> &'static str {
-        launch::run::wait_name(self.wait)
+fn run(args: &RunArgs) -> ExitCode {
+    let (scenario, out) = match prepare(&args.shared) {
+        Ok(v) => v,
+        Err(code) => return code,
+    };
+    let cores = args
+        .cores
+        .clone()
+        .unwrap_or_else(launch::run::RunOptions::default_cores);
+    let available = std::thread::available_parallelism().map_or(1, |n| n.get());
+    if let Some(bad) = cores.iter().find(|c| **c >= available) {
+        eprintln!("quadloop: error: command line: --cores: core {bad} does not exist (this machine has {available})");
+        return ExitCode::from(EXIT_USAGE);
     }
+    let opts = launch::run::RunOptions {
+        clock: args.clock,
+        wait: args.wait,
+        margin_us: args.margin_us,
+        rt: args.rt,
+        cores,
+        live: true,
+    };
+    let wait = launch::run::wait_name(args.wait);
+    finish(launch::run::run(&scenario, &opts, &out), |report| {
+        let mut lines = vec![format!(
+            "{}: {} after {:.3} s simulated in {:.3} s wall ({} clock, {wait} wait)",
+            report.scenario,
+            report.outcome.name(),
+            report.duration_s,
+            report.wall_time_s,
+            report.clock
+        )];
+        if let Some(lat) = &report.latency {
+            let s = &lat.sense_to_actuate;
+            lines.push(format!(
+                "  sense-to-actuate p50 {:.1} / p99 {:.1} / max {:.1} µs | misses {} | lost {}",
+                s.p50_ns as f64 / 1000.0,
+                s.p99_ns as f64 / 1000.0,
+                s.max_ns as f64 / 1000.0,
+                report.deadline_misses.unwrap_or(0),
+                report.lost_samples.map_or(0, |l| l.total())
+            ));
+        }
+        lines
+    })
 }
 
 /// `--help` and `--version` print as clap has them; a bad argument gets one line and exit 2.
@@ -294,54 +306,18 @@ fn argument_error(e: clap::Error) -> ExitCode {
 }
 
 fn sim(args: &SharedArgs) -> ExitCode {
-    let scenario = match scenarios::load(&args.scenario)
-        .map_err(|e| e.to_string())
-        .and_then(|s| args.overrides().apply(s))
-    {
-        Ok(s) => s,
-        Err(e) => {
-            eprintln!("quadloop: error: {e}");
-            return ExitCode::from(EXIT_USAGE);
-        }
+    let (scenario, out) = match prepare(args) {
+        Ok(v) => v,
+        Err(code) => return code,
     };
-    let out = args
-        .out
-        .clone()
-        .unwrap_or_else(|| launch::run_dir::default_path(&scenario.name));
-    if let Err(e) = launch::run_dir::check_available(&out) {
-        eprintln!("quadloop: error: {e}");
-        return ExitCode::from(EXIT_USAGE);
-    }
-    match launch::sim::simulate_to_dir(&scenario, out) {
-        Ok((report, dir)) => {
-            let m = &report.metrics;
-            println!(
-                "{}: {} after {:.3} s simulated in {:.3} s wall ({:.0}x real time)",
-                report.scenario,
-                report.outcome.name(),
-                report.duration_s,
-                report.wall_time_s,
-                report.duration_s / report.wall_time_s.max(1e-9)
-            );
-            println!(
-                "  ITAE x {:.4} y {:.4} z {:.4} | ISCI u {:.1} | max tilt {:.3} rad | f_o {:.3}",
-                m.itae.x, m.itae.y, m.itae.z, m.isci.u, m.max_tilt, m.f_o
-            );
-            println!("  {}", dir.display());
-            if report.outcome == logger::report::Outcome::Completed {
-                ExitCode::SUCCESS
-            } else {
-                eprintln!(
-                    "quadloop: {}: {}",
-                    report.outcome.name(),
-                    report.outcome_reason
-                );
-                ExitCode::FAILURE
-            }
-        }
-        Err(e) => {
-            eprintln!("quadloop: error: {e}");
-            ExitCode::FAILURE
-        }
-    }
+    finish(launch::sim::simulate_to_dir(&scenario, out), |report| {
+        vec![format!(
+            "{}: {} after {:.3} s simulated in {:.3} s wall ({:.0}x real time)",
+            report.scenario,
+            report.outcome.name(),
+            report.duration_s,
+            report.wall_time_s,
+            report.duration_s / report.wall_time_s.max(1e-9)
+        )]
+    })
 }

@@ -40,6 +40,16 @@ pub fn run(args: &RoleArgs) -> Result<(), String> {
     let (mut skipped, mut references_held) = (0u64, 0u64);
 
     while expected < end && !stop_requested() {
+        // the reference is published ahead: take reference_k off the queue before sensor_k
+        // is due, so that the critical path only reads the sensor
+        if !matches!(pending, Some((r, _)) if r.seq >= expected) {
+            while let Ok(Some(r)) = reference_sub.try_recv() {
+                if r.seq >= expected {
+                    pending = Some((r, monotonic_ns()));
+                    break;
+                }
+            }
+        }
         let (due, give_up) = if realtime {
             let due = clock.deadline(expected);
             (Some(due), due + 3 * DT_NS)
@@ -110,6 +120,7 @@ pub fn run(args: &RoleArgs) -> Result<(), String> {
             .map_err(|e| e.to_string())?;
         if setup.wait.wakes() {
             command_pub.wake().map_err(|e| e.to_string())?;
+            sensor_sub.drain_wake_ups();
         }
         if spin_duty_bound {
             // SCHED_FIFO that never sleeps is throttled for 50 ms a second

@@ -138,6 +138,9 @@ pub fn run(args: &RoleArgs) -> Result<(), String> {
             sensor_pub.wake().map_err(send_err)?;
         }
         truth_pub.send_silently(&truth).map_err(send_err)?;
+        if setup.wait.wakes() {
+            command_sub.drain_wake_ups();
+        }
         flags = 0;
         match &command {
             Some((c, received)) => plant.step(Some((c, *received))),
