@@ -83,15 +83,17 @@ struct Process {
 }
 
 /// The run's event log, `events.log`: one line an event, seconds since the launch.
+/// Written line by line as things happen, so a supervisor (or a test) can follow a run.
 struct Events {
     start_ns: u64,
-    lines: Vec<String>,
+    file: std::fs::File,
 }
 
 impl Events {
     fn add(&mut self, what: impl AsRef<str>) {
         let t = (monotonic_ns() - self.start_ns) as f64 * 1e-9;
-        self.lines.push(format!("{t:10.6} {}", what.as_ref()));
+        let _ = writeln!(self.file, "{t:10.6} {}", what.as_ref());
+        let _ = self.file.flush();
     }
 }
 
@@ -127,7 +129,7 @@ pub fn run(
     ))?;
     let mut events = Events {
         start_ns: monotonic_ns(),
-        lines: Vec::new(),
+        file: std::fs::File::create(dir.file("events.log")).map_err(io)?,
     };
     let cleaned = bus::ports::remove_dead_nodes();
     events.add(format!(
@@ -258,6 +260,7 @@ pub fn run(
     let mut stopping_since: Option<u64> = None;
     let mut aborted_by_user = false;
     let mut diverged = false;
+    let mut plant_lost: Option<String> = None;
     let mut last_live = 0u64;
     let mut live = StatusSample::default();
     let tty = opts.live && unsafe { libc::isatty(2) } == 1;
@@ -291,6 +294,8 @@ pub fn run(
                 let expected = stopping_since.is_some() || (p.role == "logger" && status.success());
                 if p.role == "plant" && status.code() == Some(EXIT_DIVERGED) {
                     diverged = true;
+                } else if p.role == "plant" && !expected {
+                    plant_lost = Some(describe(&status));
                 } else if !expected && failure.is_none() {
                     failure = Some(format!(
                         "the {} process ended during the run ({})",
@@ -305,6 +310,7 @@ pub fn run(
             && (logger_done
                 || failure.is_some()
                 || diverged
+                || plant_lost.is_some()
                 || stop_requested()
                 || now - loop_start > limit_ns)
         {
@@ -370,6 +376,14 @@ pub fn run(
             Outcome::Diverged,
             "the plant stopped the run: the closed loop diverged".to_string(),
         )
+    } else if let Some(how) = plant_lost {
+        (
+            Outcome::PlantLost,
+            format!(
+                "the plant process died ({how}) at t = {:.3} s: the simulated world ended",
+                bus::tick_time(ticks_seen)
+            ),
+        )
     } else if let Some(f) = failure {
         (Outcome::Aborted, f)
     } else if aborted_by_user {
@@ -397,8 +411,6 @@ pub fn run(
         )
     };
     events.add(format!("outcome: {}: {reason}", outcome.name()));
-    dir.write("events.log", &(events.lines.join("\n") + "\n"))
-        .map_err(io)?;
 
     let stats: Vec<Option<&RoleStats>> = processes.iter().map(|p| p.stats.as_ref()).collect();
     let cpu = |i: usize| {

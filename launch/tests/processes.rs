@@ -313,3 +313,129 @@ fn a_run_killed_with_sigkill_does_not_stop_the_next_one() {
         "the killed run's four nodes were not cleaned up: {events}"
     );
 }
+
+/// Waits until `events.log` in `run` has a line containing `needle`; returns the log.
+fn wait_for_event(run: &Path, needle: &str) -> String {
+    let started = Instant::now();
+    loop {
+        if let Ok(log) = fs::read_to_string(run.join("events.log")) {
+            if log.contains(needle) {
+                return log;
+            }
+        }
+        assert!(
+            started.elapsed() < Duration::from_secs(20),
+            "no {needle:?} in events.log"
+        );
+        std::thread::sleep(Duration::from_millis(20));
+    }
+}
+
+/// Killing the plant (the simulated world) ends the run: the other processes stop and the
+/// run directory is complete with outcome `plant_lost`.
+#[test]
+fn killing_the_plant_ends_the_run_as_plant_lost() {
+    let _serial = serial();
+    let dir = TempDir::new("kill-plant");
+    let run = dir.join("run");
+    let mut launcher = Command::new(BIN)
+        .args(["run", "exp1", "--out", run.to_str().unwrap()])
+        .stdin(Stdio::null())
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .spawn()
+        .unwrap();
+    let log = wait_for_event(&run, "t0 = ");
+    let pid_of = |role: &str| -> i32 {
+        log.lines()
+            .find(|l| l.contains(&format!("{role}: started, pid ")))
+            .and_then(|l| l.split(", pid ").nth(1))
+            .and_then(|p| p.trim().parse().ok())
+            .unwrap_or_else(|| panic!("no {role} pid in {log}"))
+    };
+    let pids: Vec<i32> = ["plant", "controller", "reference", "logger"]
+        .iter()
+        .map(|r| pid_of(r))
+        .collect();
+    std::thread::sleep(Duration::from_millis(1000));
+    // SAFETY: kill with the plant's pid, a child of our child.
+    unsafe { libc::kill(pids[0], libc::SIGKILL) };
+    let started = Instant::now();
+    while launcher.try_wait().unwrap().is_none() {
+        assert!(
+            started.elapsed() < Duration::from_secs(15),
+            "the run did not end after the plant died"
+        );
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    let r = report(&run);
+    assert_eq!(r["outcome"], "plant_lost", "{}", r["outcome_reason"]);
+    let ticks = r["ticks"].as_u64().unwrap();
+    assert!(ticks > 100 && ticks < 45_000, "{ticks}");
+    assert!(
+        run.join("timeseries.csv").is_file()
+            && run.join("latency").join("sense_to_actuate.hgrm").is_file()
+    );
+    for pid in pids {
+        // SAFETY: signal 0 only checks whether the process exists.
+        assert!(
+            unsafe { libc::kill(pid, 0) } != 0,
+            "process {pid} is still running"
+        );
+    }
+}
+
+/// Invariant I4: two runs at once on one host do not see each other's samples: each equals
+/// its own `sim` bit for bit, and neither logger got a sample it did not expect.
+#[test]
+fn two_runs_at_once_do_not_see_each_others_samples() {
+    let _serial = serial();
+    let dir = TempDir::new("two-runs");
+    let cases = [("exp3", "3"), ("exp2", "3")];
+    let mut children = Vec::new();
+    for (name, duration) in cases {
+        let out = dir.join(&format!("run-{name}"));
+        let child = Command::new(BIN)
+            .args([
+                "run",
+                name,
+                "--clock",
+                "lockstep",
+                "--duration",
+                duration,
+                "--out",
+                out.to_str().unwrap(),
+            ])
+            .stdin(Stdio::null())
+            .stdout(Stdio::null())
+            .stderr(Stdio::piped())
+            .spawn()
+            .unwrap();
+        children.push((name, duration, out, child));
+    }
+    for (name, duration, out, child) in children {
+        let o = child.wait_with_output().unwrap();
+        assert!(o.status.success(), "{name}: {}", text(&o.stderr));
+        let sim = dir.join(&format!("sim-{name}"));
+        let so = quadloop(&[
+            "sim",
+            name,
+            "--duration",
+            duration,
+            "--out",
+            sim.to_str().unwrap(),
+        ]);
+        assert!(so.status.success());
+        let r = report(&out);
+        assert_eq!(r["outcome"], "completed", "{name}: {}", r["outcome_reason"]);
+        assert_eq!(
+            r["processes"]["late_or_duplicate_samples"], 0,
+            "{name} saw foreign samples"
+        );
+        assert_eq!(
+            metric_bits(&report(&sim)),
+            metric_bits(&r),
+            "{name} differs from its sim"
+        );
+    }
+}

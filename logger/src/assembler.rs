@@ -142,7 +142,8 @@ impl Assembler {
     }
 
     /// The next tick, if complete, or if it is given up: later truths are `MAX_LAG` ahead,
-    /// or `flush` says nothing more will come.
+    /// or `flush` says nothing more will come (then only up to the newest truth: the ticks
+    /// the plant produced).
     pub fn pop(&mut self, flush: bool) -> Option<AssembledTick> {
         if self.next >= self.end {
             return None;
@@ -160,7 +161,10 @@ impl Assembler {
         };
         let complete = tick.complete().is_some();
         let overtaken = self.newest_truth.is_some_and(|n| n >= k + MAX_LAG);
-        if !(complete || overtaken || flush) {
+        // a flush gives up what the plant produced and never came; ticks the plant never
+        // reached (it died, the run stopped) are not handed out at all
+        let produced = self.newest_truth.is_some_and(|n| n >= k);
+        if !(complete || overtaken || (flush && produced)) {
             return None;
         }
         if !complete {
@@ -262,22 +266,27 @@ mod tests {
     }
 
     #[test]
-    fn flush_gives_up_the_tail_and_counts_it() {
+    fn flush_gives_up_what_the_plant_produced_and_counts_it() {
         let mut a = Assembler::new(0, 5);
         push_all(&mut a, 0, "");
         push_all(&mut a, 1, "reference");
+        a.push_truth(TruthSample {
+            seq: 3,
+            ..Default::default()
+        });
         let mut n = 0;
         while a.pop(true).is_some() {
             n += 1;
         }
-        assert_eq!(n, 5);
+        // ticks 0..=3 were produced (truth_3 came); tick 4 never was, so it is not lost
+        assert_eq!((n, a.next_tick()), (4, 4));
         assert_eq!(
             a.lost,
             LostSamples {
-                sensor: 3,
-                truth: 3,
-                reference: 4,
-                command: 3
+                sensor: 2,
+                truth: 1,
+                reference: 3,
+                command: 2
             }
         );
     }
