@@ -472,6 +472,7 @@ pub fn run(
         latency: m.map(|m| m.latency),
         deadline_misses: Some(m.map_or(0, |m| m.deadline_misses)),
         host_stall_ticks: Some(m.map_or(0, |m| m.host_stall_ticks)),
+        miss_causes: m.map(|m| m.miss_causes),
         overruns: Some(m.map_or(0, |m| m.overruns)),
         lost_samples: m.map(|m| m.lost_samples),
         processes: Some(ProcessFigures {

@@ -109,6 +109,7 @@ fn build_report<W: std::io::Write>(
         latency: None,
         deadline_misses: None,
         host_stall_ticks: None,
+        miss_causes: None,
         overruns: None,
         lost_samples: None,
         processes: None,

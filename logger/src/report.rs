@@ -91,6 +91,9 @@ pub struct Report {
     /// `deadline_misses` too).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub host_stall_ticks: Option<u64>,
+    /// Runs only: where the time went for each deadline miss.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub miss_causes: Option<MissCauses>,
     /// Runs only: ticks the plant itself was late for.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub overruns: Option<u64>,
@@ -115,12 +118,29 @@ pub struct Measurements {
     pub latency: LatencySummary,
     pub deadline_misses: u64,
     pub host_stall_ticks: u64,
+    pub miss_causes: MissCauses,
     pub overruns: u64,
     pub lost_samples: LostSamples,
     pub late_or_duplicate_samples: u64,
     pub host_stall_threshold_ns: u64,
     /// [s] steal time over the logger's life, if /proc/stat was readable.
     pub steal_s: Option<f64>,
+}
+
+/// Where the time went for each deadline miss; the first three are host stalls
+/// (`host_stall_ticks`).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub struct MissCauses {
+    /// The plant woke more than a tick late for this tick or the one before.
+    pub plant_late: u64,
+    /// The controller received the sensor sample, or computed, more than a tick late.
+    pub controller_late: u64,
+    /// The tick after an overrun (the plant caught up with wall time; the deadline was close).
+    pub after_overrun: u64,
+    /// The controller never answered that sensor sample (it was behind and took a newer one).
+    pub command_skipped: u64,
+    /// The command came late for none of the reasons above: the pipeline's own misses.
+    pub command_late: u64,
 }
 
 /// `report.json`'s `settings`: how a multi-process run ran.
@@ -301,6 +321,13 @@ impl Report {
                 "| of which in host stalls | {} |",
                 self.host_stall_ticks.unwrap_or(0)
             );
+            if let Some(c) = &self.miss_causes {
+                let _ = writeln!(
+                    md,
+                    "| misses by cause: plant late / controller late / after overrun / skipped / late | {} / {} / {} / {} / {} |",
+                    c.plant_late, c.controller_late, c.after_overrun, c.command_skipped, c.command_late
+                );
+            }
             let _ = writeln!(md, "| plant overruns | {} |", self.overruns.unwrap_or(0));
             let _ = writeln!(
                 md,

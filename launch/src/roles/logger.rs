@@ -14,7 +14,7 @@ use bus::{CommandSample, ReferenceSample, SensorSample, TruthSample};
 use logger::assembler::{AssembledTick, Assembler};
 use logger::latency::LatencyFigures;
 use logger::recorder::TickRecorder;
-use logger::report::Measurements;
+use logger::report::{Measurements, MissCauses};
 use logger::timeseries::TimeseriesWriter;
 use std::fs::File;
 use std::io::BufWriter;
@@ -37,50 +37,62 @@ pub struct LoggerArgs {
     pub out: PathBuf,
 }
 
+/// What the logger keeps of the previous tick.
+#[derive(Debug, Clone, Copy)]
+struct PreviousTick {
+    seq: u64,
+    sensor_stamp: u64,
+    command_stamp: u64,
+    jitter: u64,
+    /// The controller received the sensor sample or computed a tick late.
+    controller_stalled: bool,
+    /// The plant integrated this tick as an overrun.
+    overrun: bool,
+    /// No command for this tick reached the logger (the controller skipped it).
+    command_missing: bool,
+}
+
 /// Latency, misses and stalls from the ticks as they come.
 struct LoopFigures {
     latency: LatencyFigures,
     deadline_misses: u64,
     host_stall_ticks: u64,
     overruns: u64,
-    /// (seq, sensor stamp, command stamp, tick jitter, controller stalled) of the previous
-    /// tick.
-    previous: Option<(u64, u64, u64, u64, bool)>,
+    causes: MissCauses,
+    previous: Option<PreviousTick>,
 }
 
 impl LoopFigures {
     fn record(&mut self, tick: &AssembledTick) {
         let mut jitter = 0;
+        let mut overrun = false;
         if let Some(truth) = &tick.truth {
             if truth.tick_deadline_ns > 0 {
                 jitter = truth.tick_start_ns.saturating_sub(truth.tick_deadline_ns);
                 self.latency.tick_jitter.record(jitter);
             }
-            if truth.flags & TRUTH_FLAG_OVERRUN != 0 {
+            overrun = truth.flags & TRUTH_FLAG_OVERRUN != 0;
+            if overrun {
                 self.overruns += 1;
             }
             if truth.flags & TRUTH_FLAG_MISS != 0 {
                 self.deadline_misses += 1;
-                let (previous_jitter, controller_stalled) =
-                    self.previous.map_or((0, false), |p| (p.3, p.4));
-                if jitter.max(previous_jitter) > HOST_STALL_THRESHOLD_NS || controller_stalled {
-                    self.host_stall_ticks += 1;
-                }
-            } else if let Some((seq, sensor_stamp, command_stamp, _, _)) = self.previous {
+                self.classify_miss(jitter);
+            } else if let Some(p) = self.previous {
                 // truth_k carries the receive stamp of command_{k-1}
-                if truth.applied_command_seq == seq
-                    && seq + 1 == tick.k
+                if truth.applied_command_seq == p.seq
+                    && p.seq + 1 == tick.k
                     && truth.command_received_ns > 0
                 {
-                    if sensor_stamp > 0 {
+                    if p.sensor_stamp > 0 {
                         self.latency
                             .sense_to_actuate
-                            .record(truth.command_received_ns.saturating_sub(sensor_stamp));
+                            .record(truth.command_received_ns.saturating_sub(p.sensor_stamp));
                     }
-                    if command_stamp > 0 {
+                    if p.command_stamp > 0 {
                         self.latency
                             .hop_command
-                            .record(truth.command_received_ns.saturating_sub(command_stamp));
+                            .record(truth.command_received_ns.saturating_sub(p.command_stamp));
                     }
                 }
             }
@@ -108,13 +120,36 @@ impl LoopFigures {
             }
             _ => false,
         };
-        self.previous = Some((
-            tick.k,
-            tick.truth.map_or(0, |t| t.sensor_stamp_ns),
-            tick.command.map_or(0, |c| c.stamp_ns),
+        self.previous = Some(PreviousTick {
+            seq: tick.k,
+            sensor_stamp: tick.truth.map_or(0, |t| t.sensor_stamp_ns),
+            command_stamp: tick.command.map_or(0, |c| c.stamp_ns),
             jitter,
             controller_stalled,
-        ));
+            overrun,
+            command_missing: tick.command.is_none(),
+        });
+    }
+
+    /// A miss flagged on tick k (command_{k-1} late): where the time went. The first three
+    /// causes are host stalls (either side a tick late, or the aftermath of an overrun).
+    fn classify_miss(&mut self, jitter: u64) {
+        let p = self.previous;
+        let c = &mut self.causes;
+        if jitter.max(p.map_or(0, |p| p.jitter)) > HOST_STALL_THRESHOLD_NS {
+            c.plant_late += 1;
+        } else if p.is_some_and(|p| p.controller_stalled) {
+            c.controller_late += 1;
+        } else if p.is_some_and(|p| p.overrun) {
+            c.after_overrun += 1;
+        } else if p.is_some_and(|p| p.command_missing) {
+            c.command_skipped += 1;
+            return;
+        } else {
+            c.command_late += 1;
+            return;
+        }
+        self.host_stall_ticks += 1;
     }
 }
 
@@ -145,6 +180,7 @@ pub fn run(args: &LoggerArgs) -> Result<(), String> {
         deadline_misses: 0,
         host_stall_ticks: 0,
         overruns: 0,
+        causes: MissCauses::default(),
         previous: None,
     };
     let end = s.ticks();
@@ -248,6 +284,7 @@ pub fn run(args: &LoggerArgs) -> Result<(), String> {
         latency: figures.latency.summary(),
         deadline_misses: figures.deadline_misses,
         host_stall_ticks: figures.host_stall_ticks,
+        miss_causes: figures.causes,
         overruns: figures.overruns,
         lost_samples: assembler.lost,
         late_or_duplicate_samples: assembler.late_or_duplicate,
