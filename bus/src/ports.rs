@@ -62,8 +62,6 @@ fn err<E: Debug>(what: &str) -> impl FnOnce(E) -> BusError + '_ {
 pub struct Bus {
     node: Node<Ipc>,
     names: ServiceNames,
-    /// Stale nodes of dead processes removed when this bus opened.
-    pub cleaned_dead_nodes: usize,
 }
 
 impl Bus {
@@ -71,7 +69,7 @@ impl Bus {
     /// first removes the resources of dead nodes (a run killed with SIGKILL: invariant I3).
     pub fn open(names: ServiceNames, role: &str) -> Result<Self, BusError> {
         quiet();
-        let cleaned_dead_nodes = remove_dead_nodes();
+        remove_dead_nodes();
         let node_name =
             NodeName::new(&format!("{}-{role}", names.run())).map_err(err("node name"))?;
         let node = NodeBuilder::new()
@@ -79,11 +77,7 @@ impl Bus {
             .signal_handling_mode(SignalHandlingMode::Disabled)
             .create::<Ipc>()
             .map_err(err("creating the node"))?;
-        Ok(Self {
-            node,
-            names,
-            cleaned_dead_nodes,
-        })
+        Ok(Self { node, names })
     }
 
     /// The run's service names.

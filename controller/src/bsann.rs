@@ -120,11 +120,6 @@ impl BsplineNetwork {
         &self.weights
     }
 
-    /// Replaces the weights (checkpoint restore).
-    pub fn set_weights(&mut self, weights: [f64; NUM_WEIGHTS]) {
-        self.weights = weights;
-    }
-
     /// Eq. (27): y = a w.
     #[inline]
     fn raw_output(weights: &[f64; NUM_WEIGHTS], a: &[f64; NUM_WEIGHTS]) -> f64 {

@@ -95,11 +95,6 @@ impl Compensator {
         self.reconstructed_rate = 0.0;
         self.delta = [0.0; MAX_DELTAS];
     }
-
-    /// The states, for checkpoints and tests: (ê, δ₀ … δ_{r+1}).
-    pub fn states(&self) -> (f64, &[f64]) {
-        (self.reconstructed_rate, &self.delta[..self.order + 2])
-    }
 }
 
 #[cfg(test)]

@@ -172,14 +172,6 @@ impl Controller {
         }
     }
 
-    /// The current weights of every network, [axis][parameter]; None where an axis has
-    /// fewer parameters.
-    pub fn network_weights(&self) -> [[Option<[f64; 4]>; MAX_GAIN_PARAMS]; NUM_AXES] {
-        std::array::from_fn(|a| {
-            std::array::from_fn(|p| self.axes[a].networks[p].map(|n| *n.weights()))
-        })
-    }
-
     /// One tick: command k from sensor k and reference k. Sets every field of `out` but
     /// `stamp_ns` and `sensor_received_ns`, which belong to the caller.
     pub fn step(

@@ -5,7 +5,7 @@
 //! truth_k for state x_k; the controller computes command_k from sensor_k and reference_k;
 //! an observer records the tick; the plant integrates [t_k, t_k+1] with command_k.
 
-use bus::scenario::{GainsMode, PlaneReference, Scenario};
+use bus::scenario::{GainsMode, Scenario};
 use bus::{CommandSample, ReferenceSample, SensorSample, TruthSample};
 use controller::Controller;
 use logger::report::Outcome;
@@ -26,15 +26,6 @@ pub struct Tick<'a> {
 /// Receives every tick; returns false to stop the run early (an aborted run).
 pub trait TickObserver {
     fn record(&mut self, tick: &Tick<'_>) -> bool;
-}
-
-/// An observer that keeps nothing.
-pub struct Discard;
-
-impl TickObserver for Discard {
-    fn record(&mut self, _: &Tick<'_>) -> bool {
-        true
-    }
 }
 
 /// How a closed-loop run ended.
@@ -171,9 +162,4 @@ impl ClosedLoop {
             wall_time_s: started.elapsed().as_secs_f64(),
         }
     }
-}
-
-/// True for references that hold a point on the plane (used by tests and reports).
-pub fn holds_position(scenario: &Scenario) -> bool {
-    matches!(scenario.reference.xy, PlaneReference::Hold { .. })
 }

@@ -63,9 +63,6 @@ struct RunArgs {
     /// [default: 0,1 on a machine with two or more cores].
     #[arg(long, value_delimiter = ',')]
     cores: Option<Vec<usize>>,
-    /// Restart a process that dies (fault injection comes with the fault plan).
-    #[arg(long)]
-    restart: bool,
 }
 
 /// Flags shared by `sim` and `run`.
