@@ -40,6 +40,14 @@ pub fn sleep_until(deadline_ns: u64) {
     }
 }
 
+/// Polls the clock until `t_ns`.
+#[inline]
+pub fn spin_until(t_ns: u64) {
+    while monotonic_ns() < t_ns {
+        std::hint::spin_loop();
+    }
+}
+
 /// The schedule of a real-time run: tick k is due at t0 + k · dt.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct TickClock {
