@@ -5,6 +5,7 @@
 //! - [`kinematics`]: the Euler-rate map W(η) that plant and controller share;
 //! - [`topics`]: the fixed-size samples the processes exchange, one file per topic;
 //! - [`scenario`]: the TOML schema of an experiment, with its validation;
+//! - [`faults`]: the scenario's fault plan;
 //! - [`names`], [`ports`]: service names under a run namespace, and publisher/subscriber
 //!   ports over iceoryx2 with their wait strategies;
 //! - [`clock`]: CLOCK_MONOTONIC, absolute sleeps, the tick schedule;
@@ -14,6 +15,7 @@
 
 pub mod axis;
 pub mod clock;
+pub mod faults;
 pub mod kinematics;
 pub mod names;
 pub mod params;

@@ -3,6 +3,7 @@
 //! Parsing rejects unknown keys and wrong types, [`Scenario::validate`] rejects values out
 //! of range; both answer with one line that names the file, the field and the value.
 
+use crate::faults::Fault;
 use crate::params::{RotorParams, VehicleParams};
 use serde::{Deserialize, Serialize};
 use std::fmt;
@@ -43,6 +44,9 @@ pub struct Scenario {
     pub disturbances: Vec<Disturbance>,
     #[serde(default)]
     pub objective: Objective,
+    /// The fault plan (`[[faults]]`), empty by default.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub faults: Vec<Fault>,
 }
 
 /// How the controller's u and τ reach the rigid body.
@@ -96,6 +100,8 @@ pub struct PlantSettings {
     pub substeps: u32,
     /// Ground contact at z = 0 (the vehicle rests on it before take-off and after landing).
     pub ground: bool,
+    /// What the motors do without a valid command.
+    pub failsafe: FailsafeSpec,
 }
 
 impl Default for PlantSettings {
@@ -103,6 +109,28 @@ impl Default for PlantSettings {
         Self {
             substeps: 1,
             ground: true,
+            failsafe: FailsafeSpec::default(),
+        }
+    }
+}
+
+/// The actuator failsafe, as an ESC's: without a valid command the plant holds the last
+/// valid one for `hold` seconds, then ramps it down to zero (thrust, torques, rotor speed
+/// commands) over `ramp_down` seconds; a valid command ends the failsafe at once.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct FailsafeSpec {
+    /// [s] how long the last valid command is held
+    pub hold: f64,
+    /// [s] how long the ramp to zero takes after the hold
+    pub ramp_down: f64,
+}
+
+impl Default for FailsafeSpec {
+    fn default() -> Self {
+        Self {
+            hold: 0.1,
+            ramp_down: 2.0,
         }
     }
 }
@@ -608,6 +636,18 @@ impl Scenario {
                         format!("{}: the mass would fall to {lightest} kg, below a tenth of vehicle.mass = {}", b.min(*d), veh.mass),
                     );
                 }
+            }
+        }
+        v.range("plant.failsafe.hold", self.plant.failsafe.hold, 0.0, 60.0);
+        v.range(
+            "plant.failsafe.ramp_down",
+            self.plant.failsafe.ramp_down,
+            1e-3,
+            600.0,
+        );
+        for (i, f) in self.faults.iter().enumerate() {
+            if let Err((field, message)) = f.check(self.fidelity == Fidelity::Rotors) {
+                v.fail(&format!("faults[{i}].{field}"), message);
             }
         }
         v.range("objective.epsilon", self.objective.epsilon, 0.0, 1e6);
