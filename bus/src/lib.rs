@@ -5,7 +5,8 @@
 //! - [`kinematics`]: the Euler-rate map W(η) that plant and controller share;
 //! - [`topics`]: the fixed-size samples the processes exchange, one file per topic;
 //! - [`scenario`]: the TOML schema of an experiment, with its validation;
-//! - [`faults`]: the scenario's fault plan;
+//! - [`faults`]: the scenario's fault plan; [`shim`]: its sample faults, applied in the
+//!   publishing port (invariant I5);
 //! - [`names`], [`ports`]: service names under a run namespace, and publisher/subscriber
 //!   ports over iceoryx2 with their wait strategies;
 //! - [`clock`]: CLOCK_MONOTONIC, absolute sleeps, the tick schedule;
@@ -22,6 +23,7 @@ pub mod params;
 pub mod ports;
 pub mod rt;
 pub mod scenario;
+pub mod shim;
 pub mod topics;
 
 pub use axis::{Axis, AXES, NUM_AXES};

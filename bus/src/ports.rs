@@ -8,13 +8,16 @@
 //! two publishers (a restarted process publishes again) and four subscribers.
 
 use crate::clock::{monotonic_ns, sleep_until};
+use crate::faults::{Fault, FaultTopic};
 use crate::names::ServiceNames;
+use crate::shim::SampleShim;
 use iceoryx2::node::NodeState;
 use iceoryx2::port::listener::Listener;
 use iceoryx2::port::notifier::Notifier;
 use iceoryx2::port::publisher::Publisher;
 use iceoryx2::port::subscriber::Subscriber;
 use iceoryx2::prelude::*;
+use std::cell::RefCell;
 use std::fmt::Debug;
 use std::time::Duration;
 
@@ -28,26 +31,63 @@ pub const LOGGER_BUFFER: usize = 4096;
 pub trait Topic: ZeroCopySend + Copy + Debug + Default + 'static {
     /// The topic (DESIGN.md, "Topics").
     const NAME: &'static str;
+    /// The topic as sample faults name it; `None` for a topic faults never hit.
+    const FAULT_TOPIC: Option<FaultTopic>;
     /// Its sequence number (the tick).
     fn seq(&self) -> u64;
+    /// The field a `corrupt` fault overwrites: `index` into [`FaultTopic::fields`] of
+    /// [`Self::FAULT_TOPIC`].
+    ///
+    /// # Panics
+    /// If `index` is out of that list, or the topic has none.
+    fn field_mut(&mut self, index: usize) -> &mut f64;
 }
 
+/// `topic! { Type, "name", FaultTopic variant, |sample, index| field }`: a topic whose
+/// fields faults may hit, `index` in [`FaultTopic::fields`] order; `topic! { Type, "name" }`:
+/// one they never hit.
 macro_rules! topic {
-    ($t:ty, $name:literal) => {
+    ($t:ty, $name:literal, $fault:ident, |$s:ident, $i:ident| $field:expr) => {
         impl Topic for $t {
             const NAME: &'static str = $name;
+            const FAULT_TOPIC: Option<FaultTopic> = Some(FaultTopic::$fault);
             #[inline]
             fn seq(&self) -> u64 {
                 self.seq
             }
+            #[inline]
+            fn field_mut(&mut self, $i: usize) -> &mut f64 {
+                let $s = self;
+                $field
+            }
+        }
+    };
+    ($t:ty, $name:literal) => {
+        impl Topic for $t {
+            const NAME: &'static str = $name;
+            const FAULT_TOPIC: Option<FaultTopic> = None;
+            #[inline]
+            fn seq(&self) -> u64 {
+                self.seq
+            }
+            fn field_mut(&mut self, index: usize) -> &mut f64 {
+                panic!("topic {} has no fault fields (asked for {index})", $name)
+            }
         }
     };
 }
-topic!(crate::SensorSample, "sensor");
-topic!(crate::TruthSample, "truth");
-topic!(crate::ReferenceSample, "reference");
-topic!(crate::CommandSample, "command");
-topic!(crate::topics::StatusSample, "status");
+topic! { crate::SensorSample, "sensor", Sensor, |s, i| &mut s.measured[i] }
+topic! { crate::TruthSample, "truth", Truth, |s, i| &mut s.position[i] }
+topic! { crate::ReferenceSample, "reference", Reference, |s, i| match i {
+    3 => &mut s.yaw,
+    _ => &mut s.position[i],
+} }
+topic! { crate::CommandSample, "command", Command, |s, i| match i {
+    0 => &mut s.thrust,
+    1..=3 => &mut s.torque[i - 1],
+    _ => &mut s.rotor_speed[i - 4],
+} }
+topic! { crate::topics::StatusSample, "status" }
 
 /// A failure of the transport, as one sentence.
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
@@ -128,7 +168,8 @@ impl Bus {
             .map_err(err(T::NAME))
     }
 
-    /// A publisher of topic T whose every send wakes the topic's listeners.
+    /// A publisher of topic T whose every send wakes the topic's listeners; give it the
+    /// run's sample faults with [`TopicPublisher::with_faults`].
     pub fn publisher<T: Topic>(&self) -> Result<TopicPublisher<T>, BusError> {
         let publisher = self
             .pubsub::<T>()?
@@ -144,6 +185,7 @@ impl Bus {
         Ok(TopicPublisher {
             publisher,
             notifier,
+            shim: None,
         })
     }
 
@@ -198,18 +240,41 @@ pub fn remove_dead_nodes() -> usize {
     cleaned
 }
 
-/// Publishes a topic and notifies its listeners.
+/// Publishes a topic and notifies its listeners, through the topic's sample faults if the
+/// plan has any (invariant I5: [`crate::shim`]).
 pub struct TopicPublisher<T: Topic> {
     publisher: Publisher<Ipc, T, ()>,
     notifier: Notifier<Ipc>,
+    /// In a `RefCell` so that sending stays `&self`; only the sending thread touches it.
+    shim: Option<RefCell<SampleShim<T>>>,
 }
 
 impl<T: Topic> TopicPublisher<T> {
+    /// Routes every send through the plan's faults on this topic ([`SampleShim::new`]);
+    /// with none, the port stays as it was.
+    pub fn with_faults(mut self, faults: &[Fault], seed: u64) -> Self {
+        self.shim = SampleShim::new(faults, seed).map(RefCell::new);
+        self
+    }
+
+    /// What each fault on this topic did: (`topic.kind`, samples hit), in plan order; empty
+    /// without faults. For the role's exit stats.
+    pub fn fault_counters(&self) -> Vec<(String, u64)> {
+        self.shim.as_ref().map_or_else(Vec::new, |shim| {
+            let shim = shim.borrow();
+            shim.counters().map(|(l, n)| (l.to_string(), n)).collect()
+        })
+    }
+
     /// Writes `value` into a loaned shared-memory slot, sends it, then wakes the listeners.
+    /// Under a sample fault it may publish nothing (then wakes no one), or several samples
+    /// (then wakes once, after the last).
     #[inline]
     pub fn send(&self, value: &T) -> Result<(), BusError> {
-        self.send_silently(value)?;
-        self.wake()
+        if self.publish(value)? {
+            self.wake()?;
+        }
+        Ok(())
     }
 
     /// Sends without waking anyone: the sample is visible to a polling subscriber at once.
@@ -221,15 +286,43 @@ impl<T: Topic> TopicPublisher<T> {
     /// wakes only if none came within the margin.
     #[inline]
     pub fn send_silently(&self, value: &T) -> Result<(), BusError> {
-        let sample = self.publisher.loan_uninit().map_err(err(T::NAME))?;
-        sample.write_payload(*value).send().map_err(err(T::NAME))?;
-        Ok(())
+        self.publish(value).map(|_| ())
     }
 
     /// Wakes the topic's listeners.
     #[inline]
     pub fn wake(&self) -> Result<(), BusError> {
         self.notifier.notify().map_err(err(T::NAME))?;
+        Ok(())
+    }
+
+    /// Publishes `value`, or what the shim makes of it; true if anything went out. After a
+    /// failed publish the shim's other samples are still tried; the first error is returned.
+    #[inline]
+    fn publish(&self, value: &T) -> Result<bool, BusError> {
+        let Some(shim) = &self.shim else {
+            self.write(value)?;
+            return Ok(true);
+        };
+        let mut published = false;
+        let mut result = Ok(());
+        shim.borrow_mut()
+            .apply(value, |sample| match self.write(sample) {
+                Ok(()) => published = true,
+                Err(e) => {
+                    if result.is_ok() {
+                        result = Err(e);
+                    }
+                }
+            });
+        result.map(|()| published)
+    }
+
+    /// One sample into a loaned slot, sent.
+    #[inline]
+    fn write(&self, value: &T) -> Result<(), BusError> {
+        let sample = self.publisher.loan_uninit().map_err(err(T::NAME))?;
+        sample.write_payload(*value).send().map_err(err(T::NAME))?;
         Ok(())
     }
 }
