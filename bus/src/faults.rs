@@ -656,9 +656,8 @@ mod tests {
 
     #[test]
     fn unknown_keys_and_kinds_are_rejected() {
-        let unknown_key = parse(
-            "[[faults]]\nkind = \"freeze\"\ntopic = \"sensor\"\nat = 1.0\nsigma = 2.0\n",
-        );
+        let unknown_key =
+            parse("[[faults]]\nkind = \"freeze\"\ntopic = \"sensor\"\nat = 1.0\nsigma = 2.0\n");
         assert!(unknown_key.unwrap_err().contains("sigma"));
         let unknown_kind = parse("[[faults]]\nkind = \"explode\"\nat = 1.0\n");
         assert!(unknown_kind.unwrap_err().contains("explode"));
@@ -667,8 +666,10 @@ mod tests {
     #[test]
     fn values_out_of_range_name_their_field() {
         let check = |text: &str, rotors| parse(text).unwrap()[0].check(rotors).unwrap_err();
-        let (field, message) =
-            check("[[faults]]\nkind = \"delay\"\ntopic = \"command\"\nat = 1.0\nticks = 0\n", true);
+        let (field, message) = check(
+            "[[faults]]\nkind = \"delay\"\ntopic = \"command\"\nat = 1.0\nticks = 0\n",
+            true,
+        );
         assert_eq!(field, "ticks");
         assert!(message.contains('0'));
         let (field, _) = check(

@@ -5,6 +5,7 @@
 //! - [`gains`]: eqs. (16)–(17), (34), (45);
 //! - [`bsann`]: eqs. (27)–(28), with the decisions the paper leaves open;
 //! - [`underactuation`]: eq. (8); [`input_map`]: eq. (26); [`mixer`]: inverse of eq. (1);
+//! - [`input_guard`]: what is let into the compensators (invalid values are held);
 //! - [`Controller`]: one tick, from a sensor and a reference sample to a command.
 //!
 //! The controller sees only the measured positions and angles of the `sensor` topic and the
@@ -23,6 +24,7 @@
 pub mod bsann;
 pub mod compensator;
 pub mod gains;
+pub mod input_guard;
 pub mod input_map;
 pub mod mixer;
 pub mod underactuation;
@@ -30,11 +32,13 @@ pub mod underactuation;
 use bsann::{BsplineNetwork, Washout};
 use bus::scenario::{AxisGains, GainsMode, Polynomial, Scenario};
 use bus::topics::{
-    COMMAND_FLAG_IDLE, COMMAND_FLAG_ROTOR_SATURATED, COMMAND_FLAG_TILT_LIMITED, MAX_GAIN_PARAMS,
+    COMMAND_FLAG_IDLE, COMMAND_FLAG_REFERENCE_HELD, COMMAND_FLAG_ROTOR_SATURATED,
+    COMMAND_FLAG_SENSOR_HELD, COMMAND_FLAG_TILT_LIMITED, MAX_GAIN_PARAMS,
 };
 use bus::{Axis, CommandSample, ReferenceSample, RotorParams, SensorSample, DT, NUM_AXES};
 use compensator::Compensator;
 use gains::MAX_GAINS;
+use input_guard::{GuardCounters, InputGuard};
 
 /// One axis: its compensator and where its gains come from.
 #[derive(Debug, Clone)]
@@ -139,6 +143,7 @@ pub struct Controller {
     rotors: RotorParams,
     tilt_limit: f64,
     ground_height: f64,
+    guard: InputGuard,
 }
 
 /// Wraps an angle difference into (−π, π].
@@ -154,6 +159,11 @@ fn wrap_angle(a: f64) -> f64 {
 }
 
 impl Controller {
+    /// What the input guard held so far.
+    pub fn guard_counters(&self) -> GuardCounters {
+        self.guard.counters()
+    }
+
     /// The controller of `scenario` with gains from `mode`. It knows only the nominal mass
     /// `vehicle.mass` (eq. 48's m_n), the inertia and the rotor constants.
     pub fn new(scenario: &Scenario, mode: GainsMode) -> Self {
@@ -169,6 +179,7 @@ impl Controller {
             rotors: scenario.rotors,
             tilt_limit: c.tilt_limit,
             ground_height: c.ground_height,
+            guard: InputGuard::default(),
         }
     }
 
@@ -180,18 +191,26 @@ impl Controller {
         reference: &ReferenceSample,
         out: &mut CommandSample,
     ) {
-        let q = &sensor.measured;
+        let mut q = [0.0; 6];
+        let held_channels = self.guard.sensor(sensor, &mut q);
+        let ((reference_position, reference_yaw), reference_held) = self.guard.reference(reference);
         let mut error = [0.0; NUM_AXES];
         for i in 0..3 {
-            error[i] = q[i] - reference.position[i];
+            error[i] = q[i] - reference_position[i];
         }
-        error[Axis::Psi.index()] = wrap_angle(q[5] - reference.yaw);
+        error[Axis::Psi.index()] = wrap_angle(q[5] - reference_yaw);
         let on_ground = q[2] < self.ground_height;
-        let idle = on_ground && reference.position[2] < self.ground_height;
+        let idle = on_ground && reference_position[2] < self.ground_height;
         let (sphi, cphi) = q[3].sin_cos();
         let (stheta, ctheta) = q[4].sin_cos();
         let mut v = [0.0; NUM_AXES];
         let mut flags = 0;
+        if held_channels != 0 {
+            flags |= COMMAND_FLAG_SENSOR_HELD;
+        }
+        if reference_held {
+            flags |= COMMAND_FLAG_REFERENCE_HELD;
+        }
         let mut thrust = 0.0;
         let mut attitude_ref = [0.0; 2];
 

@@ -307,6 +307,18 @@ fn sim(args: &SharedArgs) -> ExitCode {
         Ok(v) => v,
         Err(code) => return code,
     };
+    let skipped: Vec<String> = scenario
+        .faults
+        .iter()
+        .filter(|f| !f.in_plant())
+        .map(|f| f.describe())
+        .collect();
+    if !skipped.is_empty() {
+        eprintln!(
+            "quadloop sim: warning: process and sample faults need `quadloop run`; not applied: {}",
+            skipped.join("; ")
+        );
+    }
     finish(launch::sim::simulate_to_dir(&scenario, out), |report| {
         vec![format!(
             "{}: {} after {:.3} s simulated in {:.3} s wall ({:.0}x real time)",

@@ -4,6 +4,8 @@
 //! - [`rigid_body`]: eqs. (4)–(6), corrected by PAPER-NOTES 2–3;
 //! - [`actuators`]: eq. (1) and the motor lag of the `rotors` fidelity;
 //! - [`disturbances`]: eqs. (32), (35)–(40), (46), (48)–(49);
+//! - [`faults`]: the scenario's sensor and actuator faults;
+//! - [`failsafe`]: command validation and the actuator failsafe;
 //! - [`Plant`]: state, RK4 integration, ground contact, sensor and truth samples.
 //!
 //! Fidelities: `ideal` applies the commanded u and τ_η as they are (the paper);
@@ -19,15 +21,19 @@
 
 pub mod actuators;
 pub mod disturbances;
+pub mod failsafe;
+pub mod faults;
 pub mod rigid_body;
 
 use bus::kinematics::euler_rate_matrix;
 use bus::scenario::{Fidelity, Scenario};
-use bus::topics::TRUTH_FLAG_ON_GROUND;
+use bus::topics::{TRUTH_FLAG_FAILSAFE, TRUTH_FLAG_ON_GROUND, TRUTH_FLAG_REJECTED};
 use bus::{
     CommandSample, RotorParams, SensorSample, TruthSample, VehicleParams, DT, GRAVITY, NUM_ROTORS,
 };
 use disturbances::{Disturbances, TimeTerms};
+use failsafe::{check_command, CommandLimits, Failsafe, Mode, Rejection};
+use faults::{PlantFaults, RotorCondition};
 use nalgebra::{SVector, Vector3};
 use rigid_body::BodyInput;
 
@@ -93,6 +99,22 @@ pub struct Plant {
     tilt_factor: f64,
     applied_command_seq: u64,
     command_received_ns: u64,
+    faults: PlantFaults,
+    /// The rotors under their faults over the current tick.
+    rotor_condition: RotorCondition,
+    limits: CommandLimits,
+    failsafe: Failsafe,
+    /// What the last step did with its command.
+    last_step: StepOutcome,
+}
+
+/// What one [`Plant::step`] did with its command.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct StepOutcome {
+    /// The failsafe's mode over the tick.
+    pub mode: Mode,
+    /// Why the command was not applied, if one came and was invalid.
+    pub rejected: Option<Rejection>,
 }
 
 impl Plant {
@@ -125,6 +147,14 @@ impl Plant {
             tilt_factor: pose[3].cos() * pose[4].cos(),
             applied_command_seq: u64::MAX,
             command_received_ns: 0,
+            faults: PlantFaults::new(&scenario.faults, scenario.seed),
+            rotor_condition: RotorCondition::HEALTHY,
+            limits: CommandLimits::new(scenario),
+            failsafe: Failsafe::new(&scenario.plant.failsafe),
+            last_step: StepOutcome {
+                mode: Mode::Commanded,
+                rejected: None,
+            },
         }
     }
 
@@ -143,12 +173,15 @@ impl Plant {
         self.on_ground
     }
 
-    /// Writes sensor sample k: positions and angles only. Leaves `stamp_ns` to the caller.
-    pub fn sense(&self, out: &mut SensorSample) {
+    /// Writes sensor sample k: positions and angles only, with the sensor faults active at
+    /// t_k. Leaves `stamp_ns` to the caller.
+    pub fn sense(&mut self, out: &mut SensorSample) {
         out.seq = self.k;
         for i in 0..6 {
             out.measured[i] = self.state[i];
         }
+        self.faults
+            .apply_to_sensor(bus::tick_time(self.k), &mut out.measured);
     }
 
     /// Writes truth sample k: full state and what was applied at t_k. Leaves the stamps to
@@ -157,11 +190,16 @@ impl Plant {
         out.seq = self.k;
         out.applied_command_seq = self.applied_command_seq;
         out.command_received_ns = self.command_received_ns;
-        out.flags = if self.on_ground {
-            TRUTH_FLAG_ON_GROUND
-        } else {
-            0
-        };
+        out.flags = 0;
+        if self.on_ground {
+            out.flags |= TRUTH_FLAG_ON_GROUND;
+        }
+        if matches!(self.last_step.mode, Mode::RampDown { .. }) {
+            out.flags |= TRUTH_FLAG_FAILSAFE;
+        }
+        if self.last_step.rejected.is_some() {
+            out.flags |= TRUTH_FLAG_REJECTED;
+        }
         for i in 0..6 {
             out.position[i] = self.state[POS + i];
             out.velocity[i] = self.state[VEL + i];
@@ -178,32 +216,50 @@ impl Plant {
         out.applied_torque = torque.into();
         for i in 0..NUM_ROTORS {
             out.rotor_speed[i] = match self.fidelity {
-                Fidelity::Ideal => self.held.rotor_speed[i],
+                Fidelity::Ideal => self.input().rotor_speed[i],
                 Fidelity::Rotors => self.state[ROTOR + i],
             };
         }
     }
 
-    /// Integrates [t_k, t_k+1]. With `Some(command)` the command becomes the held input
-    /// (stamped as received at `received_ns`); with `None` the last one is held, as an ESC
-    /// holds its last set-point.
-    pub fn step(&mut self, command: Option<(&CommandSample, u64)>) {
+    /// Integrates [t_k, t_k+1]. A valid `Some(command)` (checked by
+    /// [`failsafe::check_command`]) becomes the held input, stamped as received at
+    /// `received_ns`; an invalid one is rejected; without a valid one the last is held and,
+    /// after the failsafe's hold time, ramped down ([`failsafe`]).
+    pub fn step(&mut self, command: Option<(&CommandSample, u64)>) -> StepOutcome {
+        let mut rejected = None;
         if let Some((c, received_ns)) = command {
-            self.held = HeldInput {
-                thrust: c.thrust,
-                torque: Vector3::from(c.torque),
-                rotor_speed: c.rotor_speed,
-            };
-            self.applied_command_seq = c.seq;
-            self.command_received_ns = received_ns;
-        }
-        if self.fidelity == Fidelity::Rotors && self.rotors.time_constant == 0.0 {
-            for i in 0..NUM_ROTORS {
-                self.state[ROTOR + i] =
-                    actuators::clip_speed(self.held.rotor_speed[i], &self.rotors);
+            match check_command(c, self.k, &self.limits) {
+                Ok(()) => {
+                    self.held = HeldInput {
+                        thrust: c.thrust,
+                        torque: Vector3::from(c.torque),
+                        rotor_speed: c.rotor_speed,
+                    };
+                    self.applied_command_seq = c.seq;
+                    self.command_received_ns = received_ns;
+                }
+                Err(why) => rejected = Some(why),
             }
         }
+        let valid = command.is_some() && rejected.is_none();
+        let mode = self.failsafe.tick(valid);
+        self.last_step = StepOutcome { mode, rejected };
         let t0 = bus::tick_time(self.k);
+        if !self.faults.no_rotor_faults() {
+            self.rotor_condition = self.faults.rotors_at(t0);
+        }
+        if self.fidelity == Fidelity::Rotors {
+            let input = self.input();
+            for i in 0..NUM_ROTORS {
+                if let Some(speed) = self.rotor_condition.stuck[i] {
+                    self.state[ROTOR + i] = speed;
+                } else if self.rotors.time_constant == 0.0 {
+                    self.state[ROTOR + i] =
+                        actuators::clip_speed(input.rotor_speed[i], &self.rotors);
+                }
+            }
+        }
         if self.on_ground && self.net_lift(t0) > 0.0 {
             self.on_ground = false;
         }
@@ -229,6 +285,20 @@ impl Plant {
         }
         self.tilt_factor = self.state[ETA].cos() * self.state[ETA + 1].cos();
         self.k += 1;
+        self.last_step
+    }
+
+    /// The input over this tick: the held command, scaled down while the failsafe ramps.
+    #[inline]
+    fn input(&self) -> HeldInput {
+        match self.last_step.mode {
+            Mode::RampDown { scale } => HeldInput {
+                thrust: self.held.thrust * scale,
+                torque: self.held.torque * scale,
+                rotor_speed: self.held.rotor_speed.map(|w| w * scale),
+            },
+            Mode::Commanded | Mode::Holding => self.held,
+        }
     }
 
     /// First sign of divergence, if any.
@@ -271,14 +341,23 @@ impl Plant {
     #[inline]
     fn actuation(&self, state: &State) -> (f64, Vector3<f64>) {
         match self.fidelity {
-            Fidelity::Ideal => (self.held.thrust, self.held.torque),
+            Fidelity::Ideal => {
+                let input = self.input();
+                (input.thrust, input.torque)
+            }
             Fidelity::Rotors => {
-                let speed = [
+                let mut speed = [
                     state[ROTOR],
                     state[ROTOR + 1],
                     state[ROTOR + 2],
                     state[ROTOR + 3],
                 ];
+                // a rotor at efficiency e gives e F_i and e τ_Mi: the speed ω √e in eq. (1)
+                for (w, e) in speed.iter_mut().zip(self.rotor_condition.efficiency) {
+                    if e != 1.0 {
+                        *w *= e.sqrt();
+                    }
+                }
                 let (thrust, body_torque) =
                     actuators::thrust_and_torques(&speed, &self.rotors, self.vehicle.arm);
                 let (sphi, cphi) = state[ETA].sin_cos();
@@ -319,9 +398,12 @@ impl Plant {
                 state[ROTOR + 2],
                 state[ROTOR + 3],
             ];
-            let rate = actuators::speed_rate(&speed, &self.held.rotor_speed, &self.rotors);
+            let rate = actuators::speed_rate(&speed, &self.input().rotor_speed, &self.rotors);
             for i in 0..NUM_ROTORS {
-                d[ROTOR + i] = rate[i];
+                // a stuck rotor keeps its speed
+                if self.rotor_condition.stuck[i].is_none() {
+                    d[ROTOR + i] = rate[i];
+                }
             }
         }
         if self.on_ground {
@@ -422,10 +504,12 @@ mod tests {
         assert!(plant.on_ground());
         assert_eq!(plant.state[POS + 2], 0.0);
         let lift = CommandSample {
+            seq: plant.tick(),
             thrust: 1.2 * 0.98 * GRAVITY,
             ..Default::default()
         };
         plant.step(Some((&lift, 0)));
+        // held for the failsafe's hold time (0.1 s), the whole check
         for _ in 0..100 {
             plant.step(None);
         }

@@ -8,6 +8,11 @@ pub const COMMAND_FLAG_IDLE: u64 = 1 << 0;
 pub const COMMAND_FLAG_TILT_LIMITED: u64 = 1 << 1;
 /// `flags` bit: at least one rotor speed command was clipped to its limits.
 pub const COMMAND_FLAG_ROTOR_SATURATED: u64 = 1 << 2;
+/// A measured channel was invalid and its last valid value was used
+/// (`controller::input_guard`).
+pub const COMMAND_FLAG_SENSOR_HELD: u64 = 1 << 3;
+/// The reference was invalid and the last valid one was used.
+pub const COMMAND_FLAG_REFERENCE_HELD: u64 = 1 << 4;
 
 /// Topic `command`: the controller's answer to sensor sample k.
 ///

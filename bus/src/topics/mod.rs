@@ -11,12 +11,16 @@ mod status;
 mod truth;
 
 pub use command::{
-    CommandSample, COMMAND_FLAG_IDLE, COMMAND_FLAG_ROTOR_SATURATED, COMMAND_FLAG_TILT_LIMITED,
+    CommandSample, COMMAND_FLAG_IDLE, COMMAND_FLAG_REFERENCE_HELD, COMMAND_FLAG_ROTOR_SATURATED,
+    COMMAND_FLAG_SENSOR_HELD, COMMAND_FLAG_TILT_LIMITED,
 };
 pub use reference::ReferenceSample;
 pub use sensor::SensorSample;
 pub use status::StatusSample;
-pub use truth::{TruthSample, TRUTH_FLAG_MISS, TRUTH_FLAG_ON_GROUND, TRUTH_FLAG_OVERRUN};
+pub use truth::{
+    TruthSample, TRUTH_FLAG_FAILSAFE, TRUTH_FLAG_MISS, TRUTH_FLAG_ON_GROUND, TRUTH_FLAG_OVERRUN,
+    TRUTH_FLAG_REJECTED,
+};
 
 /// Number of gain-map parameters an axis can carry (γ of eq. 34, or ζ_c, ω_c, P_c of eq. 45).
 pub const MAX_GAIN_PARAMS: usize = 3;

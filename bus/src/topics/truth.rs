@@ -9,6 +9,11 @@ pub const TRUTH_FLAG_MISS: u64 = 1 << 1;
 /// `flags` bit: the real-time plant itself started tick k late by more than a tick (an
 /// overrun: a stall or a host pause), and integrated the elapsed ticks with the held command.
 pub const TRUTH_FLAG_OVERRUN: u64 = 1 << 2;
+/// The actuator failsafe ramped the held command down over the previous tick
+/// (`plant::failsafe`).
+pub const TRUTH_FLAG_FAILSAFE: u64 = 1 << 3;
+/// The command for the previous tick came but was rejected as invalid.
+pub const TRUTH_FLAG_REJECTED: u64 = 1 << 4;
 
 /// Topic `truth`: the simulated world at tick k, for the logger only (the controller never
 /// subscribes, so it cannot see velocities).

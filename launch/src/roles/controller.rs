@@ -137,6 +137,16 @@ pub fn run(args: &RoleArgs) -> Result<(), String> {
         .counters
         .insert("references_held".into(), references_held);
     stats.counters.insert("ticks".into(), expected);
+    let guard = controller.guard_counters();
+    stats
+        .counters
+        .insert("sensor_channels_held".into(), guard.sensor_channels_held);
+    stats
+        .counters
+        .insert("sensor_samples_held".into(), guard.sensor_samples_held);
+    stats
+        .counters
+        .insert("references_invalid".into(), guard.references_invalid);
     print_stats(&stats);
     linger();
     Ok(())

@@ -14,7 +14,8 @@ use bus::clock::{monotonic_ns, sleep_until, ClockMode, DT_NS};
 use bus::ports::{Bus, WaitStrategy, LOGGER_BUFFER};
 use bus::topics::{StatusSample, TRUTH_FLAG_MISS, TRUTH_FLAG_OVERRUN};
 use bus::{CommandSample, SensorSample, TruthSample};
-use plant::Plant;
+use plant::failsafe::{Mode, Rejection};
+use plant::{Plant, StepOutcome};
 use reference::ReferenceGenerator;
 
 /// [ns] The plant stops waiting for command_k this long before tick k+1 is due, to
@@ -45,6 +46,8 @@ pub fn run(args: &RoleArgs) -> Result<(), String> {
     let (mut misses, mut overruns, mut throttled) = (0u64, 0u64, 0u64);
     let mut logger_progress: Option<u64> = None;
     let mut diverged = None;
+    let mut counters = CommandCounters::default();
+    let mut out_of_sequence = 0u64;
     let send_err = |e: bus::ports::BusError| e.to_string();
 
     while plant.tick() <= end && !stop_requested() {
@@ -124,6 +127,7 @@ pub fn run(args: &RoleArgs) -> Result<(), String> {
                     if c.seq == k {
                         return Some((c, monotonic_ns()));
                     }
+                    out_of_sequence += 1;
                 }
                 None
             },
@@ -142,14 +146,15 @@ pub fn run(args: &RoleArgs) -> Result<(), String> {
             command_sub.drain_wake_ups();
         }
         flags = 0;
-        match &command {
+        let outcome = match &command {
             Some((c, received)) => plant.step(Some((c, *received))),
             None => {
                 misses += 1;
                 flags |= TRUTH_FLAG_MISS;
-                plant.step(None);
+                plant.step(None)
             }
-        }
+        };
+        counters.count(&outcome);
         if realtime {
             // more than a tick behind: integrate the elapsed ticks with the held command
             while plant.tick() < end
@@ -164,7 +169,7 @@ pub fn run(args: &RoleArgs) -> Result<(), String> {
                 truth.sensor_stamp_ns = 0;
                 truth.stamp_ns = truth.tick_start_ns;
                 truth_pub.send_silently(&truth).map_err(send_err)?;
-                plant.step(None);
+                counters.count(&plant.step(None));
                 overruns += 1;
                 flags = 0;
             }
@@ -178,6 +183,21 @@ pub fn run(args: &RoleArgs) -> Result<(), String> {
         .counters
         .insert("lockstep_throttle_waits".into(), throttled);
     stats.counters.insert("ticks".into(), plant.tick());
+    stats
+        .counters
+        .insert(Rejection::WrongSequence.name().into(), out_of_sequence);
+    for (why, n) in [Rejection::NotFinite, Rejection::OutOfRange]
+        .iter()
+        .zip(counters.rejected)
+    {
+        stats.counters.insert(why.name().into(), n);
+    }
+    stats
+        .counters
+        .insert("failsafe_engaged".into(), counters.failsafe_engaged);
+    stats
+        .counters
+        .insert("failsafe_ticks".into(), counters.failsafe_ticks);
     print_stats(&stats);
     if let Some(reason) = diverged {
         eprintln!("quadloop plant: diverged: {reason}");
@@ -186,4 +206,35 @@ pub fn run(args: &RoleArgs) -> Result<(), String> {
     }
     linger();
     Ok(())
+}
+
+/// What the plant did with its commands, for its exit stats.
+#[derive(Debug, Default)]
+struct CommandCounters {
+    /// Rejected as not finite, out of range.
+    rejected: [u64; 2],
+    /// Times the failsafe started ramping down.
+    failsafe_engaged: u64,
+    /// Ticks ramped down.
+    failsafe_ticks: u64,
+    ramping: bool,
+}
+
+impl CommandCounters {
+    fn count(&mut self, outcome: &StepOutcome) {
+        match outcome.rejected {
+            Some(Rejection::NotFinite) => self.rejected[0] += 1,
+            Some(Rejection::OutOfRange) => self.rejected[1] += 1,
+            // the role only steps with a command of this tick
+            Some(Rejection::WrongSequence) | None => {}
+        }
+        let ramping = matches!(outcome.mode, Mode::RampDown { .. });
+        if ramping {
+            self.failsafe_ticks += 1;
+            if !self.ramping {
+                self.failsafe_engaged += 1;
+            }
+        }
+        self.ramping = ramping;
+    }
 }
