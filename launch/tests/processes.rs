@@ -7,69 +7,12 @@
 //! nextest processes.
 
 use std::fs;
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output, Stdio};
+
+use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
-const BIN: &str = env!("CARGO_BIN_EXE_quadloop");
-
-/// Holds the host-wide lock of the process tests (flock, released on drop).
-struct Serial {
-    _lock: fs::File,
-}
-
-fn serial() -> Serial {
-    use std::os::unix::io::AsRawFd;
-    let file = fs::OpenOptions::new()
-        .create(true)
-        .truncate(false)
-        .write(true)
-        .open(std::env::temp_dir().join("quadloop-process-tests.lock"))
-        .unwrap();
-    // SAFETY: flock on an open file descriptor.
-    assert_eq!(unsafe { libc::flock(file.as_raw_fd(), libc::LOCK_EX) }, 0);
-    Serial { _lock: file }
-}
-
-/// A fresh directory for one test, removed when dropped.
-struct TempDir(PathBuf);
-
-impl TempDir {
-    fn new(test: &str) -> Self {
-        let path =
-            std::env::temp_dir().join(format!("quadloop-proc-{test}-{}", std::process::id()));
-        let _ = fs::remove_dir_all(&path);
-        fs::create_dir_all(&path).unwrap();
-        Self(path)
-    }
-    fn join(&self, name: &str) -> PathBuf {
-        self.0.join(name)
-    }
-}
-
-impl Drop for TempDir {
-    fn drop(&mut self) {
-        let _ = fs::remove_dir_all(&self.0);
-    }
-}
-
-fn quadloop(args: &[&str]) -> Output {
-    Command::new(BIN)
-        .args(args)
-        .stdin(Stdio::null())
-        .output()
-        .unwrap()
-}
-
-fn report(dir: &Path) -> serde_json::Value {
-    let text = fs::read_to_string(dir.join("report.json"))
-        .unwrap_or_else(|e| panic!("{}: {e}", dir.display()));
-    serde_json::from_str(&text).unwrap()
-}
-
-fn text(b: &[u8]) -> String {
-    String::from_utf8_lossy(b).into_owned()
-}
+mod common;
+use common::{quadloop, report, serial, text, wait_for_event, TempDir, BIN};
 
 /// Every number under `metrics`, with its path, as f64 bits.
 fn metric_bits(r: &serde_json::Value) -> Vec<(String, u64)> {
@@ -312,23 +255,6 @@ fn a_run_killed_with_sigkill_does_not_stop_the_next_one() {
         removed >= 4,
         "the killed run's four nodes were not cleaned up: {events}"
     );
-}
-
-/// Waits until `events.log` in `run` has a line containing `needle`; returns the log.
-fn wait_for_event(run: &Path, needle: &str) -> String {
-    let started = Instant::now();
-    loop {
-        if let Ok(log) = fs::read_to_string(run.join("events.log")) {
-            if log.contains(needle) {
-                return log;
-            }
-        }
-        assert!(
-            started.elapsed() < Duration::from_secs(20),
-            "no {needle:?} in events.log"
-        );
-        std::thread::sleep(Duration::from_millis(20));
-    }
 }
 
 /// Killing the plant (the simulated world) ends the run: the other processes stop and the

@@ -113,9 +113,15 @@ impl Assembler {
     }
 
     pub fn push_sensor(&mut self, s: SensorSample) {
-        if let Some(slot) = self.slot(s.seq) {
-            slot.sensor = Some(s);
-        }
+        let duplicate = match self.slot(s.seq) {
+            Some(slot) if slot.sensor.is_some() => true,
+            Some(slot) => {
+                slot.sensor = Some(s);
+                false
+            }
+            None => false,
+        };
+        self.late_or_duplicate += u64::from(duplicate);
     }
 
     pub fn push_truth(&mut self, s: TruthSample) {
@@ -124,21 +130,39 @@ impl Assembler {
             return;
         }
         self.newest_truth = Some(self.newest_truth.map_or(s.seq, |n| n.max(s.seq)));
-        if let Some(slot) = self.slot(s.seq) {
-            slot.truth = Some(s);
-        }
+        let duplicate = match self.slot(s.seq) {
+            Some(slot) if slot.truth.is_some() => true,
+            Some(slot) => {
+                slot.truth = Some(s);
+                false
+            }
+            None => false,
+        };
+        self.late_or_duplicate += u64::from(duplicate);
     }
 
     pub fn push_reference(&mut self, s: ReferenceSample) {
-        if let Some(slot) = self.slot(s.seq) {
-            slot.reference = Some(s);
-        }
+        let duplicate = match self.slot(s.seq) {
+            Some(slot) if slot.reference.is_some() => true,
+            Some(slot) => {
+                slot.reference = Some(s);
+                false
+            }
+            None => false,
+        };
+        self.late_or_duplicate += u64::from(duplicate);
     }
 
     pub fn push_command(&mut self, s: CommandSample) {
-        if let Some(slot) = self.slot(s.seq) {
-            slot.command = Some(s);
-        }
+        let duplicate = match self.slot(s.seq) {
+            Some(slot) if slot.command.is_some() => true,
+            Some(slot) => {
+                slot.command = Some(s);
+                false
+            }
+            None => false,
+        };
+        self.late_or_duplicate += u64::from(duplicate);
     }
 
     /// The next tick, if complete, or if it is given up: later truths are `MAX_LAG` ahead,
@@ -305,6 +329,18 @@ mod tests {
             ..Default::default()
         });
         assert_eq!(a.late_or_duplicate, 2);
+        // a second sample for a tick still being assembled is a duplicate: the first stays
+        let first = SensorSample {
+            seq: 5,
+            stamp_ns: 1,
+            ..Default::default()
+        };
+        a.push_sensor(first);
+        a.push_sensor(SensorSample {
+            stamp_ns: 2,
+            ..first
+        });
+        assert_eq!(a.late_or_duplicate, 3);
         // truth_N, the state after the last tick, closes the run instead
         assert!(!a.closed);
         a.push_truth(TruthSample {

@@ -248,8 +248,12 @@ impl Metrics {
             command.torque[1],
             command.torque[2],
         ];
+        // a value corrupted in transit (a fault) is not the controller's effort: the plant
+        // rejected it; the recorder counts such ticks (`nonfinite_command_ticks`)
         for (sum, input) in self.isci.iter_mut().zip(inputs) {
-            sum.add(input * input * bus::DT);
+            if input.is_finite() {
+                sum.add(input * input * bus::DT);
+            }
         }
 
         let z = truth.position[Axis::Z.index()];

@@ -44,6 +44,8 @@ impl<W: Write> TickRecorder<W> {
         c.rotor_saturated_ticks += u64::from(command.flags & COMMAND_FLAG_ROTOR_SATURATED != 0);
         c.idle_ticks += u64::from(command.flags & COMMAND_FLAG_IDLE != 0);
         c.on_ground_ticks += u64::from(truth.flags & TRUTH_FLAG_ON_GROUND != 0);
+        let finite = command.thrust.is_finite() && command.torque.iter().all(|t| t.is_finite());
+        c.nonfinite_command_ticks += u64::from(!finite);
         match &mut self.timeseries {
             Some(ts) => ts.write(bus::tick_time(k), sensor, truth, reference, command),
             None => Ok(()),

@@ -55,6 +55,10 @@ pub struct Counters {
     pub idle_ticks: u64,
     /// Ticks the vehicle rested on the ground.
     pub on_ground_ticks: u64,
+    /// Ticks whose command carried a NaN or infinite u or τ (a corrupt sample: left out of
+    /// ISCI).
+    #[serde(default)]
+    pub nonfinite_command_ticks: u64,
 }
 
 /// `report.json`. Keys are a contract (DESIGN.md): add, never rename.

@@ -909,3 +909,60 @@ fn the_minimal_scenario_round_trips_with_every_default_written_out() {
     }
     assert_eq!(Scenario::parse(&text, "x").unwrap(), s);
 }
+
+/// A bad fault plan names the fault, its key and the value; a good one round-trips through
+/// the run directory's `scenario.toml` (the processes read it back).
+#[test]
+fn bad_fault_plans_are_rejected_and_good_ones_round_trip() {
+    check_all(&[
+        case(
+            "unknown fault kind",
+            with_tail("[[faults]]\nkind = \"explode\"\nat = 1.0"),
+            "faults[0].kind",
+            Has("explode"),
+        ),
+        case(
+            "unknown fault key",
+            with_tail("[[faults]]\nkind = \"freeze\"\ntopic = \"sensor\"\nat = 1.0\nsigma = 1.0"),
+            "faults[0]",
+            Has("sigma"),
+        ),
+        case(
+            "delay beyond the shim",
+            with_tail("[[faults]]\nkind = \"delay\"\ntopic = \"command\"\nat = 1.0\nticks = 65"),
+            "faults[0].ticks",
+            Line("bad.toml: faults[0].ticks: 65 is out of range [1, 64]"),
+        ),
+        case(
+            "corrupt field not of the topic",
+            with_tail("[[faults]]\nkind = \"corrupt\"\ntopic = \"reference\"\nat = 1.0\nfield = \"phi\"\nvalue = 1.0"),
+            "faults[0].field",
+            Has("\"phi\" is not a field of reference"),
+        ),
+        case(
+            "rotor fault in ideal fidelity",
+            with_tail("[[faults]]\nkind = \"rotor-stuck\"\nrotor = 1\nat = 1.0\nspeed = 0.0"),
+            "faults[0].kind",
+            Has("fidelity = \"rotors\""),
+        ),
+        case(
+            "restarting the plant",
+            with_tail("[[faults]]\nkind = \"kill\"\nprocess = \"plant\"\nat = 1.0\nrestart_after = 0.1"),
+            "faults[0].restart_after",
+            Has("simulated world"),
+        ),
+        case(
+            "negative failsafe hold",
+            with_tail("[plant.failsafe]\nhold = -1.0"),
+            "plant.failsafe.hold",
+            Line("bad.toml: plant.failsafe.hold: -1 is out of range [0, 60]"),
+        ),
+    ]);
+    let good = with_tail(
+        "[[faults]]\nkind = \"corrupt\"\ntopic = \"command\"\nat = 5.0\ncount = 2\nfield = \"thrust\"\nvalue = \"nan\"\n\
+         [[faults]]\nkind = \"kill\"\nprocess = \"controller\"\nat = 2.0\nrestart_after = 0.1",
+    );
+    let s = Scenario::parse(&good, ORIGIN).unwrap();
+    assert_eq!(s.faults.len(), 2);
+    assert_eq!(Scenario::parse(&s.to_toml(), "x").unwrap(), s);
+}

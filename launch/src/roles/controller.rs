@@ -25,7 +25,8 @@ pub fn run(args: &RoleArgs) -> Result<(), String> {
         .map_err(|e| e.to_string())?;
     let command_pub = bus
         .publisher::<CommandSample>()
-        .map_err(|e| e.to_string())?;
+        .map_err(|e| e.to_string())?
+        .with_faults(&s.faults, s.seed);
     let clock = args.ready_then_t0()?;
     let (cpu0, wall0) = (bus::rt::cpu_time_s(), monotonic_ns());
     let realtime = setup.clock == ClockMode::Realtime;
@@ -147,6 +148,7 @@ pub fn run(args: &RoleArgs) -> Result<(), String> {
     stats
         .counters
         .insert("references_invalid".into(), guard.references_invalid);
+    stats.add_fault_counters(&command_pub.fault_counters());
     print_stats(&stats);
     linger();
     Ok(())

@@ -76,6 +76,15 @@ pub struct RoleStats {
     pub counters: std::collections::BTreeMap<String, u64>,
 }
 
+impl RoleStats {
+    /// Adds a publisher's sample-fault counters as `fault.<topic>.<kind>`.
+    pub fn add_fault_counters(&mut self, counters: &[(String, u64)]) {
+        for (label, n) in counters {
+            self.counters.insert(format!("fault.{label}"), *n);
+        }
+    }
+}
+
 /// `--clock`.
 #[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
 pub enum ClockArg {

@@ -27,8 +27,14 @@ pub fn run(args: &RoleArgs) -> Result<(), String> {
     let s = &setup.scenario;
     let mut plant = Plant::new(s, start_pose(s, &ReferenceGenerator::new(&s.reference)));
     let bus = Bus::open(setup.names.clone(), "plant").map_err(|e| e.to_string())?;
-    let sensor_pub = bus.publisher::<SensorSample>().map_err(|e| e.to_string())?;
-    let truth_pub = bus.publisher::<TruthSample>().map_err(|e| e.to_string())?;
+    let sensor_pub = bus
+        .publisher::<SensorSample>()
+        .map_err(|e| e.to_string())?
+        .with_faults(&s.faults, s.seed);
+    let truth_pub = bus
+        .publisher::<TruthSample>()
+        .map_err(|e| e.to_string())?
+        .with_faults(&s.faults, s.seed);
     let command_sub = bus
         .subscriber::<CommandSample>(16, setup.wait.wakes())
         .map_err(|e| e.to_string())?;
@@ -198,6 +204,8 @@ pub fn run(args: &RoleArgs) -> Result<(), String> {
     stats
         .counters
         .insert("failsafe_ticks".into(), counters.failsafe_ticks);
+    stats.add_fault_counters(&sensor_pub.fault_counters());
+    stats.add_fault_counters(&truth_pub.fault_counters());
     print_stats(&stats);
     if let Some(reason) = diverged {
         eprintln!("quadloop plant: diverged: {reason}");

@@ -17,7 +17,8 @@ pub fn run(args: &RoleArgs) -> Result<(), String> {
     let bus = Bus::open(setup.names.clone(), "reference").map_err(|e| e.to_string())?;
     let reference_pub = bus
         .publisher::<ReferenceSample>()
-        .map_err(|e| e.to_string())?;
+        .map_err(|e| e.to_string())?
+        .with_faults(&s.faults, s.seed);
     let sensor_sub = bus
         .subscriber::<SensorSample>(8, false)
         .map_err(|e| e.to_string())?;
@@ -52,6 +53,7 @@ pub fn run(args: &RoleArgs) -> Result<(), String> {
     }
     let mut stats = setup.stats("reference", cpu0, wall0);
     stats.counters.insert("ticks".into(), next);
+    stats.add_fault_counters(&reference_pub.fault_counters());
     print_stats(&stats);
     linger();
     Ok(())

@@ -1,0 +1,85 @@
+//! Helpers of the tests that start `quadloop` processes: the host-wide lock that runs them
+//! one at a time, temporary run directories, and reading what a run wrote.
+#![allow(dead_code)] // each test file uses its own share
+
+use std::fs;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output, Stdio};
+use std::time::{Duration, Instant};
+
+pub const BIN: &str = env!("CARGO_BIN_EXE_quadloop");
+
+/// Holds the host-wide lock of the process tests (flock, released on drop).
+pub struct Serial {
+    _lock: fs::File,
+}
+
+pub fn serial() -> Serial {
+    use std::os::unix::io::AsRawFd;
+    let file = fs::OpenOptions::new()
+        .create(true)
+        .truncate(false)
+        .write(true)
+        .open(std::env::temp_dir().join("quadloop-process-tests.lock"))
+        .unwrap();
+    // SAFETY: flock on an open file descriptor.
+    assert_eq!(unsafe { libc::flock(file.as_raw_fd(), libc::LOCK_EX) }, 0);
+    Serial { _lock: file }
+}
+
+/// A fresh directory for one test, removed when dropped.
+pub struct TempDir(pub PathBuf);
+
+impl TempDir {
+    pub fn new(test: &str) -> Self {
+        let path =
+            std::env::temp_dir().join(format!("quadloop-proc-{test}-{}", std::process::id()));
+        let _ = fs::remove_dir_all(&path);
+        fs::create_dir_all(&path).unwrap();
+        Self(path)
+    }
+    pub fn join(&self, name: &str) -> PathBuf {
+        self.0.join(name)
+    }
+}
+
+impl Drop for TempDir {
+    fn drop(&mut self) {
+        let _ = fs::remove_dir_all(&self.0);
+    }
+}
+
+pub fn quadloop(args: &[&str]) -> Output {
+    Command::new(BIN)
+        .args(args)
+        .stdin(Stdio::null())
+        .output()
+        .unwrap()
+}
+
+pub fn report(dir: &Path) -> serde_json::Value {
+    let text = fs::read_to_string(dir.join("report.json"))
+        .unwrap_or_else(|e| panic!("{}: {e}", dir.display()));
+    serde_json::from_str(&text).unwrap()
+}
+
+pub fn text(b: &[u8]) -> String {
+    String::from_utf8_lossy(b).into_owned()
+}
+
+/// Waits until `events.log` in `run` has a line containing `needle`; returns the log.
+pub fn wait_for_event(run: &Path, needle: &str) -> String {
+    let started = Instant::now();
+    loop {
+        if let Ok(log) = fs::read_to_string(run.join("events.log")) {
+            if log.contains(needle) {
+                return log;
+            }
+        }
+        assert!(
+            started.elapsed() < Duration::from_secs(20),
+            "no {needle:?} in events.log"
+        );
+        std::thread::sleep(Duration::from_millis(20));
+    }
+}

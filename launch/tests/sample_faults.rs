@@ -1,0 +1,206 @@
+//! Sample faults (DESIGN.md I5) injected into real processes by the shim in the publishing
+//! port: each kind, with the counters that must account for it and the behaviour the
+//! processes must show (plant rejects and holds, controller holds, failsafe engages, the
+//! logger counts every gap). Lockstep where timing does not matter (each missing command
+//! costs the plant its 200 ms lockstep timeout, so counts stay small), real time where it
+//! does.
+
+mod common;
+use common::{quadloop, report, serial, text, TempDir};
+use serde_json::Value;
+use std::path::{Path, PathBuf};
+
+/// Exp. 1 with `faults` appended, written into `dir`.
+fn exp1_with(dir: &TempDir, faults: &str) -> PathBuf {
+    let base = Path::new(env!("CARGO_MANIFEST_DIR")).join("../scenarios/exp1.toml");
+    let text = std::fs::read_to_string(base).unwrap();
+    let path = dir.join("scenario.toml");
+    std::fs::write(&path, format!("{text}\n{faults}\n")).unwrap();
+    path
+}
+
+/// Runs `scenario` for `duration` s with `clock` into `dir/name`; returns the report.
+fn run(dir: &TempDir, name: &str, scenario: &Path, clock: &str, duration: &str) -> Value {
+    let out = dir.join(name);
+    let o = quadloop(&[
+        "run",
+        scenario.to_str().unwrap(),
+        "--clock",
+        clock,
+        "--duration",
+        duration,
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    let r = report(&out);
+    assert!(
+        o.status.success(),
+        "{}{}\n{}",
+        text(&o.stdout),
+        text(&o.stderr),
+        r["outcome_reason"]
+    );
+    assert_eq!(r["outcome"], "completed", "{}", r["outcome_reason"]);
+    r
+}
+
+fn counter(r: &Value, role: &str, name: &str) -> u64 {
+    r["processes"]["role_counters"][role][name]
+        .as_u64()
+        .unwrap_or_else(|| panic!("no {role}.{name} in {}", r["processes"]["role_counters"]))
+}
+
+/// Every tick of the run is accounted for: seen by the logger, and recorded complete but
+/// for the `incomplete` ones a fault took a sample of.
+fn assert_every_tick(r: &Value, ticks: u64, incomplete: u64) {
+    assert_eq!(r["ticks"], ticks, "{}", r["lost_samples"]);
+    assert_eq!(counter(r, "logger", "ticks_recorded"), ticks - incomplete);
+}
+
+#[test]
+fn dropped_commands_are_deadline_misses_and_counted_gaps() {
+    let _serial = serial();
+    let dir = TempDir::new("fault-drop");
+    let s = exp1_with(
+        &dir,
+        "[[faults]]\nkind = \"drop\"\ntopic = \"command\"\nat = 5.0\nevery = 2\ncount = 3\n",
+    );
+    let r = run(&dir, "run", &s, "lockstep", "7");
+    assert_eq!(counter(&r, "controller", "fault.command.drop"), 3);
+    assert_eq!(counter(&r, "plant", "deadline_misses"), 3);
+    assert_eq!(r["deadline_misses"], 3);
+    // the logger cannot tell a dropped command from one never computed: it is the
+    // plant's miss (miss_causes), and the shim's counter above says it was dropped
+    assert_eq!(
+        r["miss_causes"]["command_skipped"], 3,
+        "{}",
+        r["miss_causes"]
+    );
+    assert_eq!(counter(&r, "plant", "failsafe_engaged"), 0);
+    assert_every_tick(&r, 7000, 3);
+}
+
+#[test]
+fn corrupt_commands_are_rejected_and_the_last_valid_one_held() {
+    let _serial = serial();
+    let dir = TempDir::new("fault-corrupt-command");
+    let s = exp1_with(
+        &dir,
+        "[[faults]]\nkind = \"corrupt\"\ntopic = \"command\"\nat = 5.0\ncount = 2\nfield = \"thrust\"\nvalue = \"nan\"\n\
+         [[faults]]\nkind = \"corrupt\"\ntopic = \"command\"\nat = 6.0\ncount = 3\nfield = \"tau_phi\"\nvalue = 1e9\n",
+    );
+    let r = run(&dir, "run", &s, "lockstep", "7");
+    assert_eq!(counter(&r, "controller", "fault.command.corrupt[0]"), 2);
+    assert_eq!(counter(&r, "plant", "commands_not_finite"), 2);
+    assert_eq!(counter(&r, "plant", "commands_out_of_range"), 3);
+    assert_eq!(counter(&r, "plant", "deadline_misses"), 0);
+    assert_eq!(counter(&r, "plant", "failsafe_engaged"), 0);
+    assert_eq!(r["counters"]["nonfinite_command_ticks"], 2);
+    assert!(r["metrics"]["isci"]["u"].as_f64().unwrap().is_finite());
+    assert!(r["metrics"]["max_tilt"].as_f64().unwrap() < 0.6);
+    assert_every_tick(&r, 7000, 0);
+}
+
+#[test]
+fn a_corrupt_sensor_channel_is_held_by_the_controller() {
+    let _serial = serial();
+    let dir = TempDir::new("fault-corrupt-sensor");
+    let s = exp1_with(
+        &dir,
+        "[[faults]]\nkind = \"corrupt\"\ntopic = \"sensor\"\nat = 5.0\nduration = 0.1\nfield = \"z\"\nvalue = \"inf\"\n",
+    );
+    let r = run(&dir, "run", &s, "lockstep", "7");
+    assert_eq!(counter(&r, "plant", "fault.sensor.corrupt"), 100);
+    assert_eq!(counter(&r, "controller", "sensor_channels_held"), 100);
+    assert_eq!(counter(&r, "plant", "deadline_misses"), 0);
+    assert!(r["metrics"]["max_error"]["z"].as_f64().unwrap() < 0.5);
+    assert_every_tick(&r, 7000, 0);
+}
+
+/// Dropping `truth` (the logger's topic) never touches the loop; the logger counts the
+/// gaps, and the seed reproduces them exactly.
+#[test]
+fn random_drops_are_reproduced_by_the_seed_and_every_one_is_counted() {
+    let _serial = serial();
+    let dir = TempDir::new("fault-drop-random");
+    let s = exp1_with(
+        &dir,
+        "[[faults]]\nkind = \"drop\"\ntopic = \"truth\"\nat = 2.0\nduration = 2.0\nprobability = 0.02\n",
+    );
+    let a = run(&dir, "a", &s, "lockstep", "5");
+    let b = run(&dir, "b", &s, "lockstep", "5");
+    let dropped = counter(&a, "plant", "fault.truth.drop");
+    assert!(dropped > 10 && dropped < 100, "{dropped} of 2000");
+    assert_eq!(counter(&b, "plant", "fault.truth.drop"), dropped);
+    assert_eq!(a["lost_samples"]["truth"], dropped, "{}", a["lost_samples"]);
+    assert_eq!(a["deadline_misses"], 0);
+    for topic in ["sensor", "command", "reference"] {
+        assert_eq!(a["lost_samples"][topic], 0, "{topic}");
+    }
+}
+
+#[test]
+fn duplicated_sensor_samples_are_answered_once() {
+    let _serial = serial();
+    let dir = TempDir::new("fault-duplicate");
+    let s = exp1_with(
+        &dir,
+        "[[faults]]\nkind = \"duplicate\"\ntopic = \"sensor\"\nat = 5.0\ncount = 20\n",
+    );
+    let r = run(&dir, "run", &s, "lockstep", "6");
+    assert_eq!(counter(&r, "plant", "fault.sensor.duplicate"), 20);
+    assert_eq!(counter(&r, "plant", "deadline_misses"), 0);
+    assert_eq!(counter(&r, "plant", "commands_out_of_sequence"), 0);
+    let late = r["processes"]["late_or_duplicate_samples"]
+        .as_u64()
+        .unwrap();
+    assert!(late >= 20, "{late}: {}", r["processes"]);
+    assert_every_tick(&r, 6000, 0);
+}
+
+/// Reordered or delayed commands arrive after their tick: the plant holds the last valid
+/// command, counts the miss and drops the stale one; the lockstep timeout keeps the run
+/// going (no deadlock).
+#[test]
+fn reordered_and_delayed_commands_are_misses_not_deadlocks() {
+    let _serial = serial();
+    let dir = TempDir::new("fault-reorder-delay");
+    let s = exp1_with(
+        &dir,
+        "[[faults]]\nkind = \"reorder\"\ntopic = \"command\"\nat = 5.0\ncount = 4\n\
+         [[faults]]\nkind = \"delay\"\ntopic = \"command\"\nat = 6.0\ncount = 2\nticks = 1\n",
+    );
+    let r = run(&dir, "run", &s, "lockstep", "7");
+    let misses = counter(&r, "plant", "deadline_misses");
+    assert!((3..=6).contains(&misses), "{misses} misses");
+    assert!(counter(&r, "plant", "commands_out_of_sequence") >= 2);
+    assert_every_tick(&r, 7000, 0);
+}
+
+/// A sensor frozen for 0.4 s in real time: the controller sees no new sample, the plant no
+/// command; after the failsafe's 0.1 s hold it ramps the motors down, and the controller
+/// takes over again when the sensor comes back.
+#[test]
+fn a_frozen_sensor_engages_the_failsafe_and_the_loop_recovers() {
+    let _serial = serial();
+    let dir = TempDir::new("fault-freeze");
+    let s = exp1_with(
+        &dir,
+        "[[faults]]\nkind = \"freeze\"\ntopic = \"sensor\"\nat = 5.0\nduration = 0.4\n",
+    );
+    let r = run(&dir, "run", &s, "realtime", "8");
+    // the plant publishes a (frozen) sensor sample each tick it is on time for; the ticks
+    // it overran waiting for a command are counted as overruns instead
+    let frozen = counter(&r, "plant", "fault.sensor.freeze");
+    let overruns = counter(&r, "plant", "overruns");
+    assert!(
+        frozen > 0 && frozen + overruns >= 390,
+        "{frozen} frozen, {overruns} overruns"
+    );
+    assert_eq!(counter(&r, "plant", "failsafe_engaged"), 1);
+    let ramped = counter(&r, "plant", "failsafe_ticks");
+    assert!((250..=320).contains(&ramped), "{ramped} ticks ramped down");
+    assert!(counter(&r, "controller", "sensor_samples_skipped") >= 300);
+    assert!(r["metrics"]["max_tilt"].as_f64().unwrap() < 0.6);
+    assert_eq!(r["ticks"], 8000);
+}
