@@ -56,7 +56,7 @@ impl InputGuard {
     /// elsewhere. Returns a bit mask of the channels held (bit i: channel i of q).
     pub fn sensor(&mut self, sensor: &SensorSample, out: &mut [f64; 6]) -> u8 {
         let mut held = 0u8;
-        for i in 0..6 {
+        for (i, slot) in out.iter_mut().enumerate() {
             let v = sensor.measured[i];
             let valid = v.is_finite()
                 && v.abs() <= MAX_MAGNITUDE
@@ -74,7 +74,7 @@ impl InputGuard {
                 // valid value is taken as it comes
                 self.since_valid[i] = self.since_valid[i].map(|n| n + 1);
             }
-            out[i] = self.measured[i];
+            *slot = self.measured[i];
         }
         if held != 0 {
             self.counters.sensor_samples_held += 1;

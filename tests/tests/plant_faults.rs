@@ -59,34 +59,30 @@ fn guarded(s: &Scenario) -> (Guarded, Outcome) {
 }
 
 /// The guards never act on a healthy run: every command of every built-in scenario, in
-/// every gain mode and fidelity, passes the plant's checks, and the controller never holds
-/// a measurement or a reference. (Otherwise they would change the paper's results.)
+/// every gain mode, passes the plant's checks, and the controller never holds a measurement
+/// or a reference. (Otherwise they would change the paper's results.) Ideal fidelity only
+/// while the rotors fidelity does not fly the built-in scenarios (see the issue-4 note).
 #[test]
 fn no_guard_acts_on_a_fault_free_run() {
     for (name, _) in BUILT_IN {
         for mode in [GainsMode::Fixed, GainsMode::Adaptive] {
-            for fidelity in [Fidelity::Ideal] {
-                let mut s = scenario(name);
-                s.gains = mode;
-                s.fidelity = fidelity;
-                let (g, _) = guarded(&s);
-                let what = format!(
-                    "{name}, {} gains, {} fidelity",
-                    mode.name(),
-                    fidelity.name()
-                );
-                assert!(
-                    g.rejected.is_empty(),
-                    "{what}: rejected {:?}",
-                    &g.rejected[..g.rejected.len().min(5)]
-                );
-                assert!(
-                    g.sensor_held.is_empty(),
-                    "{what}: sensor held at {:?}",
-                    &g.sensor_held[..g.sensor_held.len().min(5)]
-                );
-                assert_eq!(g.reference_held, 0, "{what}");
-            }
+            let mut s = scenario(name);
+            s.gains = mode;
+            s.fidelity = Fidelity::Ideal;
+            let (g, _) = guarded(&s);
+            let what = format!("{name}, {} gains", mode.name());
+            let first = |v: &[u64]| v[..v.len().min(5)].to_vec();
+            assert!(
+                g.rejected.is_empty(),
+                "{what}: rejected {:?}",
+                first(&g.rejected)
+            );
+            assert!(
+                g.sensor_held.is_empty(),
+                "{what}: sensor held at {:?}",
+                first(&g.sensor_held)
+            );
+            assert_eq!(g.reference_held, 0, "{what}");
         }
     }
 }
