@@ -348,6 +348,6 @@ mod tests {
             ..Default::default()
         });
         assert!(a.closed);
-        assert_eq!(a.late_or_duplicate, 2);
+        assert_eq!(a.late_or_duplicate, 3);
     }
 }

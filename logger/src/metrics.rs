@@ -784,14 +784,16 @@ mod tests {
     }
 
     #[test]
-    fn infinite_input_gives_infinite_isci() {
+    fn non_finite_inputs_are_left_out_of_isci() {
+        // a command corrupted in transit (the plant rejects it) is not control effort; the
+        // recorder counts such ticks, and a controller that diverges ends the run instead
         let mut metrics = Metrics::new(PAPER_OBJECTIVE);
-        for (k, u) in [1.0, f64::INFINITY, 1.0].into_iter().enumerate() {
+        for (k, u) in [1.0, f64::INFINITY, f64::NAN, 1.0].into_iter().enumerate() {
             let (truth, reference, command) =
                 samples([0.0; 6], [0.0; 3], 0.0, [0.0; 2], u, [0.0; 3]);
             metrics.record(k as u64, &truth, &reference, &command);
         }
-        assert_eq!(metrics.summary().isci.u, f64::INFINITY);
+        assert_eq!(metrics.summary().isci.u, 2.0 * bus::DT);
     }
 
     #[test]
