@@ -1,7 +1,9 @@
 //! `quadloop sim`: the closed loop in one process, writing a run directory.
 
 use crate::closed_loop::{ClosedLoop, Tick, TickObserver};
+use bus::faults::Fault;
 use bus::scenario::{Fidelity, GainsMode, Scenario};
+use logger::faults::FaultTracker;
 use logger::recorder::TickRecorder;
 use logger::report::{Report, SCHEMA_VERSION};
 use logger::timeseries::TimeseriesWriter;
@@ -55,8 +57,18 @@ pub struct Recorder<W: std::io::Write> {
 
 impl<W: std::io::Write> Recorder<W> {
     pub fn new(scenario: &Scenario, timeseries: Option<TimeseriesWriter<W>>) -> Self {
+        let mut ticks = TickRecorder::new(scenario, timeseries);
+        // one process runs only the plant's faults (sensor, actuator); process and sample
+        // faults need `quadloop run` (the CLI warns), so the report lists only what ran
+        let applied: Vec<Fault> = scenario
+            .faults
+            .iter()
+            .filter(|f| f.in_plant())
+            .cloned()
+            .collect();
+        ticks.faults = FaultTracker::new(&applied);
         Self {
-            ticks: TickRecorder::new(scenario, timeseries),
+            ticks,
             io_error: None,
         }
     }
@@ -113,6 +125,7 @@ fn build_report<W: std::io::Write>(
         overruns: None,
         lost_samples: None,
         processes: None,
+        faults: recorder.ticks.faults.outcomes(),
     }
 }
 

@@ -4,6 +4,8 @@
 //!   effort figures of `report.json`'s `metrics` object (DESIGN.md), accumulated tick by
 //!   tick without allocating;
 //! - [`assembler`]: joins the four topics back into ticks, counting every lost sample;
+//! - [`faults`]: the `faults` section of the report: per fault of the plan, detection,
+//!   reactions, errors during and after it, recovery;
 //! - [`latency`]: HdrHistogram latency and jitter figures, `.hgrm` files;
 //! - [`recorder`]: metrics, counters and time series of every tick, shared by `sim` and
 //!   the logger process;
@@ -17,6 +19,7 @@
 //! 2367, Section 4.3.
 
 pub mod assembler;
+pub mod faults;
 pub mod latency;
 pub mod metrics;
 pub mod recorder;

@@ -1,6 +1,7 @@
 //! What every run records tick by tick, in process or in the logger process: the metrics,
-//! the counters of notable ticks, and the time series.
+//! the counters of notable ticks, the faults' figures, and the time series.
 
+use crate::faults::FaultTracker;
 use crate::metrics::Metrics;
 use crate::report::Counters;
 use crate::timeseries::TimeseriesWriter;
@@ -12,10 +13,12 @@ use bus::topics::{
 use bus::{CommandSample, ReferenceSample, SensorSample, TruthSample};
 use std::io::Write;
 
-/// Metrics, counters and an optional `timeseries.csv`.
+/// Metrics, counters, the faults' figures and an optional `timeseries.csv`.
 pub struct TickRecorder<W: Write> {
     pub metrics: Metrics,
     pub counters: Counters,
+    /// One accumulator per fault of the scenario's plan (`report.json`'s `faults`).
+    pub faults: FaultTracker,
     pub timeseries: Option<TimeseriesWriter<W>>,
 }
 
@@ -24,6 +27,7 @@ impl<W: Write> TickRecorder<W> {
         Self {
             metrics: Metrics::new(scenario.objective),
             counters: Counters::default(),
+            faults: FaultTracker::new(&scenario.faults),
             timeseries,
         }
     }
@@ -39,6 +43,7 @@ impl<W: Write> TickRecorder<W> {
         command: &CommandSample,
     ) -> csv::Result<()> {
         self.metrics.record(k, truth, reference, command);
+        self.faults.record(k, truth, reference, command);
         let c = &mut self.counters;
         c.tilt_limited_ticks += u64::from(command.flags & COMMAND_FLAG_TILT_LIMITED != 0);
         c.rotor_saturated_ticks += u64::from(command.flags & COMMAND_FLAG_ROTOR_SATURATED != 0);

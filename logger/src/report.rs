@@ -1,6 +1,7 @@
 //! The run's report: `report.json` (the stable contract of DESIGN.md) and `report.md`.
 
 use crate::assembler::LostSamples;
+use crate::faults::FaultOutcome;
 use crate::latency::{LatencySummary, Summary};
 use crate::metrics::MetricsSummary;
 use serde::{Deserialize, Serialize};
@@ -107,6 +108,10 @@ pub struct Report {
     /// Runs only: CPU, steal time and other figures of the processes.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub processes: Option<ProcessFigures>,
+    /// One entry per fault of the scenario's plan, in plan order ([`crate::faults`]);
+    /// absent without faults.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub faults: Vec<FaultOutcome>,
 }
 
 /// What the logger process measured over a run: written to `measurements.json` in the run
@@ -129,6 +134,9 @@ pub struct Measurements {
     pub host_stall_threshold_ns: u64,
     /// [s] steal time over the logger's life, if /proc/stat was readable.
     pub steal_s: Option<f64>,
+    /// Per fault of the plan, from the ticks this logger recorded ([`crate::faults`]).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub faults: Vec<FaultOutcome>,
 }
 
 /// Where the time went for each deadline miss; the first three are host stalls
@@ -264,6 +272,9 @@ impl Report {
             c.rotor_saturated_ticks
         );
         let _ = writeln!(md, "| ticks on the ground | {} |", c.on_ground_ticks);
+        if !self.faults.is_empty() {
+            self.faults_markdown(&mut md);
+        }
         if let Some(settings) = &self.settings {
             let _ = writeln!(md, "\n## Run\n");
             let _ = writeln!(md, "| setting | value |\n| --- | --- |");
@@ -351,5 +362,117 @@ impl Report {
             }
         }
         md
+    }
+
+    /// The "Faults" section of `report.md`: one row per fault.
+    fn faults_markdown(&self, md: &mut String) {
+        let opt = |v: Option<f64>, digits: usize| {
+            v.map_or_else(|| "—".to_string(), |v| format!("{v:.digits$}"))
+        };
+        let _ = writeln!(md, "\n## Faults\n");
+        let _ = writeln!(
+            md,
+            "| fault | hit [s] | detected [s] | reactions [ticks] | max error during / after [m] | max tilt during / after [rad] | recovery [s] |\n| --- | ---: | ---: | --- | ---: | ---: | ---: |"
+        );
+        for f in &self.faults {
+            let reactions = if f.reactions.is_empty() {
+                "none".to_string()
+            } else {
+                f.reactions
+                    .nonzero()
+                    .map(|(name, n)| format!("{name} {n}"))
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            };
+            let recovery = match (f.recovery_time_s, f.recovered_s) {
+                (Some(time), Some(at)) => format!("{time:.3} (at {at:.3})"),
+                _ => "not recovered".to_string(),
+            };
+            let _ = writeln!(
+                md,
+                "| {} | {:.3} | {} | {reactions} | {} / {} | {} / {} | {recovery} |",
+                f.description,
+                f.at_s,
+                opt(f.detected_s, 3),
+                opt(f.max_error_during_m, 4),
+                opt(f.max_error_after_m, 4),
+                opt(f.max_tilt_during_rad, 4),
+                opt(f.max_tilt_after_rad, 4),
+            );
+        }
+        let _ = writeln!(
+            md,
+            "\nError: ‖(x, y, z) − (x*, y*, z*)‖; during: [hit, end), after: [end, end + {} s). \
+             Detected: the first tick in [hit, end + {} s) with a reaction (a deadline miss, a \
+             rejected command, the failsafe, an overrun, a held measurement or reference); \
+             \"—\" for a fault nothing can see, such as a sensor bias. Recovery: from the end \
+             (an open-ended fault: from the hit) until the error is back within max({} m, 2 × \
+             its largest value over the second before the hit) and stays there for {} s.",
+            crate::faults::AFTER_S,
+            crate::faults::REACTION_S,
+            crate::faults::RECOVERY_TOLERANCE_M,
+            crate::faults::RECOVERY_HOLD_S,
+        );
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::faults::FaultTracker;
+    use bus::faults::{Channel, Fault};
+    use bus::scenario::Objective;
+
+    fn report(faults: Vec<FaultOutcome>) -> Report {
+        Report {
+            schema_version: SCHEMA_VERSION,
+            quadloop_version: "test".into(),
+            scenario: "t".into(),
+            mode: "sim".into(),
+            clock: "sim".into(),
+            gains: "fixed".into(),
+            fidelity: "ideal".into(),
+            duration_s: 1.0,
+            ticks: 1000,
+            wall_time_s: 0.0,
+            outcome: Outcome::Completed,
+            outcome_reason: String::new(),
+            metrics: crate::Metrics::new(Objective::default()).summary(),
+            counters: Counters::default(),
+            settings: None,
+            latency: None,
+            deadline_misses: None,
+            host_stall_ticks: None,
+            miss_causes: None,
+            overruns: None,
+            lost_samples: None,
+            processes: None,
+            faults,
+        }
+    }
+
+    #[test]
+    fn the_faults_section_appears_only_with_faults() {
+        let plain = report(Vec::new());
+        assert!(!plain.to_markdown().contains("## Faults"));
+        let json = serde_json::to_string(&plain).unwrap();
+        assert!(!json.contains("\"faults\""), "{json}");
+        // an older report.json without the key still reads
+        let back: Report = serde_json::from_str(&json).unwrap();
+        assert!(back.faults.is_empty());
+
+        let bias = Fault::SensorBias {
+            channel: Channel::Z,
+            at: 0.5,
+            duration: Some(0.2),
+            bias: 0.1,
+        };
+        let with = report(FaultTracker::new(&[bias]).outcomes());
+        let md = with.to_markdown();
+        assert!(md.contains("## Faults"), "{md}");
+        assert!(
+            md.contains("| sensor-bias z at 0.5 s for 0.2 s | 0.500 | — | none | — / — | — / — | not recovered |"),
+            "{md}"
+        );
     }
 }

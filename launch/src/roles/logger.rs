@@ -3,7 +3,8 @@
 //! sequence number), and measures: metrics, time series, latency histograms, misses.
 //!
 //! It streams `timeseries.csv` as the run goes, and at its end writes
-//! `latency/<figure>.hgrm` and `measurements.json`, from which the launcher composes
+//! `latency/<figure>.hgrm` and `measurements.json` (with the faults' figures of
+//! `logger::faults`, from the ticks it recorded), from which the launcher composes
 //! `report.json`.
 
 use super::{print_stats, stop_requested, RoleArgs};
@@ -292,6 +293,7 @@ pub fn run(args: &LoggerArgs) -> Result<(), String> {
         steal_s: steal_start
             .zip(bus::rt::steal_ticks())
             .map(|(a, b)| (b.saturating_sub(a)) as f64 / user_hz),
+        faults: recorder.faults.outcomes(),
     };
     let json = serde_json::to_string_pretty(&measurements).map_err(|e| e.to_string())?;
     std::fs::write(args.out.join("measurements.json"), json + "\n").map_err(io)?;
