@@ -33,6 +33,10 @@ pub trait Topic: ZeroCopySend + Copy + Debug + Default + 'static {
     const NAME: &'static str;
     /// The topic as sample faults name it; `None` for a topic faults never hit.
     const FAULT_TOPIC: Option<FaultTopic>;
+    /// Samples a subscriber may hold unread (the subscribers' largest buffer).
+    const MAX_BUFFER: usize = LOGGER_BUFFER;
+    /// Samples a subscriber that joins late receives from before it joined.
+    const HISTORY: usize = 0;
     /// Its sequence number (the tick).
     fn seq(&self) -> u64;
     /// The field a `corrupt` fault overwrites: `index` into [`FaultTopic::fields`] of
@@ -45,11 +49,17 @@ pub trait Topic: ZeroCopySend + Copy + Debug + Default + 'static {
 
 /// `topic! { Type, "name", FaultTopic variant, |sample, index| field }`: a topic whose
 /// fields faults may hit, `index` in [`FaultTopic::fields`] order; `topic! { Type, "name" }`:
-/// one they never hit.
+/// one they never hit. `history = n`: a subscriber that joins late (a restarted process) gets the
+/// last n samples: the reference is published up to 64 ticks ahead, before a restarted
+/// controller subscribes.
 macro_rules! topic {
     ($t:ty, $name:literal, $fault:ident, |$s:ident, $i:ident| $field:expr) => {
+        topic! { $t, $name, $fault, |$s, $i| $field, history = 0 }
+    };
+    ($t:ty, $name:literal, $fault:ident, |$s:ident, $i:ident| $field:expr, history = $h:literal) => {
         impl Topic for $t {
             const NAME: &'static str = $name;
+            const HISTORY: usize = $h;
             const FAULT_TOPIC: Option<FaultTopic> = Some(FaultTopic::$fault);
             #[inline]
             fn seq(&self) -> u64 {
@@ -81,13 +91,27 @@ topic! { crate::TruthSample, "truth", Truth, |s, i| &mut s.position[i] }
 topic! { crate::ReferenceSample, "reference", Reference, |s, i| match i {
     3 => &mut s.yaw,
     _ => &mut s.position[i],
-} }
+}, history = 128 }
 topic! { crate::CommandSample, "command", Command, |s, i| match i {
     0 => &mut s.thrust,
     1..=3 => &mut s.torque[i - 1],
     _ => &mut s.rotor_speed[i - 4],
 } }
 topic! { crate::topics::StatusSample, "status" }
+
+/// Only the newest checkpoint matters, and each is 4 KiB.
+impl Topic for crate::topics::CheckpointSample {
+    const NAME: &'static str = "checkpoint";
+    const FAULT_TOPIC: Option<FaultTopic> = None;
+    const MAX_BUFFER: usize = 4;
+    #[inline]
+    fn seq(&self) -> u64 {
+        self.seq
+    }
+    fn field_mut(&mut self, index: usize) -> &mut f64 {
+        panic!("topic checkpoint has no fault fields (asked for {index})")
+    }
+}
 
 /// A failure of the transport, as one sentence.
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
@@ -139,9 +163,9 @@ impl Bus {
             .service_builder(&name)
             .publish_subscribe::<T>()
             .enable_safe_overflow(true)
-            .subscriber_max_buffer_size(LOGGER_BUFFER)
+            .subscriber_max_buffer_size(T::MAX_BUFFER)
             .subscriber_max_borrowed_samples(2)
-            .history_size(0)
+            .history_size(T::HISTORY)
             .max_publishers(2)
             .max_subscribers(4)
             .max_nodes(8)

@@ -95,6 +95,17 @@ pub struct BsplineNetwork {
 }
 
 impl BsplineNetwork {
+    /// Its weights and smoothed output, for a checkpoint ([`crate::checkpoint`]).
+    pub(crate) fn save_state(&self, w: &mut crate::checkpoint::StateWriter) {
+        w.put_all(&self.weights);
+        w.put(self.smoothed);
+    }
+
+    pub(crate) fn load_state(&mut self, r: &mut crate::checkpoint::StateReader) {
+        r.take_all(&mut self.weights);
+        self.smoothed = r.take();
+    }
+
     /// A network with the spec's initial weights; `learning` false freezes it.
     pub fn new(spec: &NetworkSpec, learning: bool) -> Self {
         Self {
@@ -188,6 +199,17 @@ pub struct Washout {
 }
 
 impl Washout {
+    /// Its stages, for a checkpoint ([`crate::checkpoint`]).
+    pub(crate) fn save_state(&self, w: &mut crate::checkpoint::StateWriter) {
+        w.put_all(&self.last_input);
+        w.put_all(&self.output);
+    }
+
+    pub(crate) fn load_state(&mut self, r: &mut crate::checkpoint::StateReader) {
+        r.take_all(&mut self.last_input);
+        r.take_all(&mut self.output);
+    }
+
     pub fn new(stages: usize, corner: f64, dt: f64) -> Self {
         assert!((1..=6).contains(&stages));
         Self {

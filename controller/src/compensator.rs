@@ -43,6 +43,17 @@ pub struct Compensator {
 }
 
 impl Compensator {
+    /// Its states, for a checkpoint ([`crate::checkpoint`]).
+    pub(crate) fn save_state(&self, w: &mut crate::checkpoint::StateWriter) {
+        w.put(self.reconstructed_rate);
+        w.put_all(&self.delta);
+    }
+
+    pub(crate) fn load_state(&mut self, r: &mut crate::checkpoint::StateReader) {
+        self.reconstructed_rate = r.take();
+        r.take_all(&mut self.delta);
+    }
+
     /// A compensator of Taylor order r (1 ≤ r ≤ 4) at rest, stepped every `dt` seconds.
     pub fn new(order: usize, dt: f64) -> Self {
         assert!(

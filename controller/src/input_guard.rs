@@ -52,6 +52,36 @@ impl Default for InputGuard {
 }
 
 impl InputGuard {
+    /// The last valid values, for a checkpoint ([`crate::checkpoint`]); counters stay with
+    /// the process that counted them.
+    pub(crate) fn save_state(&self, w: &mut crate::checkpoint::StateWriter) {
+        w.put_all(&self.measured);
+        for n in self.since_valid {
+            w.put(n.map_or(-1.0, |n| n as f64));
+        }
+        match self.reference {
+            Some((p, yaw)) => {
+                w.put(1.0);
+                w.put_all(&p);
+                w.put(yaw);
+            }
+            None => w.put_all(&[0.0; 5]),
+        }
+    }
+
+    pub(crate) fn load_state(&mut self, r: &mut crate::checkpoint::StateReader) {
+        r.take_all(&mut self.measured);
+        for n in self.since_valid.iter_mut() {
+            let v = r.take();
+            *n = (v >= 0.0).then_some(v as u64);
+        }
+        let have = r.take() == 1.0;
+        let mut p = [0.0; 3];
+        r.take_all(&mut p);
+        let yaw = r.take();
+        self.reference = have.then_some((p, yaw));
+    }
+
     /// The measured channels to use for `sensor`: its own where valid, the last valid ones
     /// elsewhere. Returns a bit mask of the channels held (bit i: channel i of q).
     pub fn sensor(&mut self, sensor: &SensorSample, out: &mut [f64; 6]) -> u8 {

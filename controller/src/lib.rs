@@ -6,6 +6,7 @@
 //! - [`bsann`]: eqs. (27)–(28), with the decisions the paper leaves open;
 //! - [`underactuation`]: eq. (8); [`input_map`]: eq. (26); [`mixer`]: inverse of eq. (1);
 //! - [`input_guard`]: what is let into the compensators (invalid values are held);
+//! - [`checkpoint`]: the evolving state as numbers, for a restarted controller;
 //! - [`Controller`]: one tick, from a sensor and a reference sample to a command.
 //!
 //! The controller sees only the measured positions and angles of the `sensor` topic and the
@@ -22,6 +23,7 @@
 //! References: Yañez-Badillo et al., Mathematics 2021, 9(19), 2367, Section 3.
 
 pub mod bsann;
+pub mod checkpoint;
 pub mod compensator;
 pub mod gains;
 pub mod input_guard;
@@ -56,6 +58,28 @@ struct AxisLoop {
 }
 
 impl AxisLoop {
+    fn save_state(&self, w: &mut checkpoint::StateWriter) {
+        self.compensator.save_state(w);
+        self.washout.save_state(w);
+        for net in self.networks.iter().flatten() {
+            net.save_state(w);
+        }
+        w.put_all(&self.params);
+        w.put_all(&self.beta);
+        w.put(if self.resting { 1.0 } else { 0.0 });
+    }
+
+    fn load_state(&mut self, r: &mut checkpoint::StateReader) {
+        self.compensator.load_state(r);
+        self.washout.load_state(r);
+        for net in self.networks.iter_mut().flatten() {
+            net.load_state(r);
+        }
+        r.take_all(&mut self.params);
+        r.take_all(&mut self.beta);
+        self.resting = r.take() == 1.0;
+    }
+
     fn new(spec: &AxisGains, mode: GainsMode, order: usize, washout_corner: f64) -> Self {
         let n = spec.polynomial.num_params();
         let mut fixed = [f64::NAN; MAX_GAIN_PARAMS];
@@ -159,6 +183,22 @@ fn wrap_angle(a: f64) -> f64 {
 }
 
 impl Controller {
+    /// Writes every state that evolves (see [`checkpoint`]).
+    pub(crate) fn save_state(&self, w: &mut checkpoint::StateWriter) {
+        for axis in &self.axes {
+            axis.save_state(w);
+        }
+        self.guard.save_state(w);
+    }
+
+    /// Reads what [`Controller::save_state`] wrote.
+    pub(crate) fn load_state(&mut self, r: &mut checkpoint::StateReader) {
+        for axis in self.axes.iter_mut() {
+            axis.load_state(r);
+        }
+        self.guard.load_state(r);
+    }
+
     /// What the input guard held so far.
     pub fn guard_counters(&self) -> GuardCounters {
         self.guard.counters()

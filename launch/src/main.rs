@@ -63,6 +63,13 @@ struct RunArgs {
     /// [default: 0,1 on a machine with two or more cores].
     #[arg(long, value_delimiter = ',')]
     cores: Option<Vec<usize>>,
+    /// Restart the controller or the reference at once when it dies unplanned (the fault
+    /// plan's `restart_after` applies to planned kills either way).
+    #[arg(long)]
+    restart: bool,
+    /// A restarted controller starts from zero instead of its last checkpoint (to compare).
+    #[arg(long)]
+    fresh_restart: bool,
 }
 
 /// Flags shared by `sim` and `run`.
@@ -242,6 +249,8 @@ fn run(args: &RunArgs) -> ExitCode {
         rt: args.rt,
         cores,
         live: true,
+        restart: args.restart,
+        fresh_restart: args.fresh_restart,
     };
     let wait = launch::run::wait_name(args.wait);
     finish(launch::run::run(&scenario, &opts, &out), |report| {

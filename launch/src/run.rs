@@ -9,10 +9,11 @@
 use crate::roles::{install_stop_handler, stop_requested, ClockArg, RoleStats, RtArg, WaitArg};
 use crate::run_dir::RunDir;
 use bus::clock::monotonic_ns;
+use bus::faults::Fault;
 use bus::names::ServiceNames;
 use bus::ports::Bus;
 use bus::scenario::Scenario;
-use bus::topics::StatusSample;
+use bus::topics::{CheckpointSample, StatusSample};
 use logger::report::{
     CpuPercent, Measurements, Outcome, ProcessFigures, Report, Settings, SCHEMA_VERSION,
 };
@@ -40,6 +41,10 @@ pub struct RunOptions {
     pub cores: Vec<usize>,
     /// Show the live status line (on a terminal).
     pub live: bool,
+    /// Restart a process other than the plant at once when it dies unplanned.
+    pub restart: bool,
+    /// Restart the controller from zero, not from its last checkpoint (to compare).
+    pub fresh_restart: bool,
 }
 
 impl RunOptions {
@@ -80,6 +85,107 @@ struct Process {
     stdin: Option<ChildStdin>,
     exit: Option<std::process::ExitStatus>,
     stats: Option<RoleStats>,
+    /// A restarted process waits for t0 after its `ready`.
+    awaiting_t0: bool,
+    /// [ns] When the fault plan killed it, if it did.
+    killed_at_ns: Option<u64>,
+    /// [ns] When to start it again, if it is to be.
+    restart_at_ns: Option<u64>,
+    /// Times it was started again.
+    restarts: u32,
+}
+
+/// Everything a role's command line needs.
+struct Spawner<'a> {
+    exe: PathBuf,
+    scenario_path: PathBuf,
+    names: &'a ServiceNames,
+    opts: &'a RunOptions,
+    run_dir: PathBuf,
+    lines: mpsc::Sender<(usize, String)>,
+}
+
+impl Spawner<'_> {
+    /// Starts role `i` of [`ROLES`]; `restarted` when it joins a run under way.
+    fn spawn(&self, i: usize, restarted: bool) -> Result<Process, String> {
+        let role = ROLES[i];
+        let opts = self.opts;
+        let mut cmd = Command::new(&self.exe);
+        cmd.arg(role)
+            .arg("--scenario")
+            .arg(&self.scenario_path)
+            .arg("--namespace")
+            .arg(self.names.run())
+            .arg("--clock")
+            .arg(clock_name(opts.clock))
+            .arg("--wait")
+            .arg(wait_name(opts.wait))
+            .arg("--margin-us")
+            .arg(opts.margin_us.to_string())
+            .arg("--rt")
+            .arg(if opts.rt == RtArg::Fifo {
+                "fifo"
+            } else {
+                "other"
+            })
+            .arg("--t0-stdin");
+        if restarted {
+            cmd.arg("--restarted");
+        }
+        if let Some(core) = opts.core_of(i) {
+            cmd.arg("--core").arg(core.to_string());
+        }
+        if role == "logger" {
+            cmd.arg("--out").arg(&self.run_dir);
+        }
+        cmd.stdin(Stdio::piped())
+            .stdout(Stdio::piped())
+            .stderr(Stdio::inherit());
+        // SAFETY: prctl is async-signal-safe, as pre_exec requires.
+        unsafe {
+            cmd.pre_exec(bus::rt::die_with_parent);
+        }
+        let mut child = cmd
+            .spawn()
+            .map_err(|e| format!("cannot start the {role} process: {e}"))?;
+        let stdout = child.stdout.take().expect("piped stdout");
+        let tx = self.lines.clone();
+        std::thread::spawn(move || {
+            for line in BufReader::new(stdout).lines().map_while(Result::ok) {
+                if tx.send((i, line)).is_err() {
+                    break;
+                }
+            }
+        });
+        let stdin = child.stdin.take();
+        Ok(Process {
+            role,
+            child,
+            stdin,
+            exit: None,
+            stats: None,
+            awaiting_t0: restarted,
+            killed_at_ns: None,
+            restart_at_ns: None,
+            restarts: 0,
+        })
+    }
+}
+
+/// A process fault of the plan and how far it got.
+struct PlannedProcessFault {
+    fault: Fault,
+    /// The tick it hits.
+    at_tick: u64,
+    state: PlanState,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum PlanState {
+    Pending,
+    /// SIGSTOPped, SIGCONT due at this CLOCK_MONOTONIC [ns].
+    Stalled(u64),
+    Done,
 }
 
 /// The run's event log, `events.log`: one line an event, seconds since the launch.
@@ -94,6 +200,16 @@ impl Events {
         let t = (monotonic_ns() - self.start_ns) as f64 * 1e-9;
         let _ = writeln!(self.file, "{t:10.6} {}", what.as_ref());
         let _ = self.file.flush();
+    }
+}
+
+impl Process {
+    /// The index in [`ROLES`] of a plan's process.
+    fn index(p: bus::faults::Process) -> usize {
+        bus::faults::Process::ALL
+            .iter()
+            .position(|q| *q == p)
+            .expect("every process is in ALL")
     }
 }
 
@@ -141,63 +257,30 @@ pub fn run(
     let exe =
         std::env::current_exe().map_err(|e| format!("cannot find the quadloop executable: {e}"))?;
     let (tx, rx) = mpsc::channel::<(usize, String)>();
+    let spawner = Spawner {
+        exe,
+        scenario_path: scenario_path.clone(),
+        names: &names,
+        opts,
+        run_dir: dir.path().to_path_buf(),
+        lines: tx,
+    };
     let mut processes = Vec::new();
-    for (i, role) in ROLES.iter().enumerate() {
-        let mut cmd = Command::new(&exe);
-        cmd.arg(role)
-            .arg("--scenario")
-            .arg(&scenario_path)
-            .arg("--namespace")
-            .arg(names.run())
-            .arg("--clock")
-            .arg(clock_name(opts.clock))
-            .arg("--wait")
-            .arg(wait_name(opts.wait))
-            .arg("--margin-us")
-            .arg(opts.margin_us.to_string())
-            .arg("--rt")
-            .arg(if opts.rt == RtArg::Fifo {
-                "fifo"
-            } else {
-                "other"
-            })
-            .arg("--t0-stdin");
-        if let Some(core) = opts.core_of(i) {
-            cmd.arg("--core").arg(core.to_string());
-        }
-        if *role == "logger" {
-            cmd.arg("--out").arg(dir.path());
-        }
-        cmd.stdin(Stdio::piped())
-            .stdout(Stdio::piped())
-            .stderr(Stdio::inherit());
-        // SAFETY: prctl is async-signal-safe, as pre_exec requires.
-        unsafe {
-            cmd.pre_exec(bus::rt::die_with_parent);
-        }
-        let mut child = cmd
-            .spawn()
-            .map_err(|e| format!("cannot start the {role} process: {e}"))?;
-        let stdout = child.stdout.take().expect("piped stdout");
-        let tx = tx.clone();
-        std::thread::spawn(move || {
-            for line in BufReader::new(stdout).lines().map_while(Result::ok) {
-                if tx.send((i, line)).is_err() {
-                    break;
-                }
-            }
-        });
-        let stdin = child.stdin.take();
-        events.add(format!("{role}: started, pid {}", child.id()));
-        processes.push(Process {
-            role,
-            child,
-            stdin,
-            exit: None,
-            stats: None,
-        });
+    for i in 0..ROLES.len() {
+        let p = spawner.spawn(i, false)?;
+        events.add(format!("{}: started, pid {}", p.role, p.child.id()));
+        processes.push(p);
     }
-    drop(tx);
+    let mut plan: Vec<PlannedProcessFault> = scenario
+        .faults
+        .iter()
+        .filter(|f| f.process().is_some())
+        .map(|f| PlannedProcessFault {
+            fault: f.clone(),
+            at_tick: (f.at() / bus::DT).round() as u64,
+            state: PlanState::Pending,
+        })
+        .collect();
 
     // every process says ready, then all get the same t0
     let mut ready = [false; 4];
@@ -232,8 +315,13 @@ pub fn run(
             failure = Some("stopped before the run began".into());
         }
     }
-    let live_status = Bus::open(names.clone(), "launcher")
-        .and_then(|b| b.subscriber::<StatusSample>(8, false).map(|s| (b, s)));
+    let live_status = Bus::open(names.clone(), "launcher").and_then(|b| {
+        let status = b.subscriber::<StatusSample>(8, false)?;
+        let checkpoints = b.subscriber::<CheckpointSample>(2, false)?;
+        Ok((b, status, checkpoints))
+    });
+    // the controller's newest state, held here because the launcher survives it (I3)
+    let mut latest_checkpoint: Option<Box<CheckpointSample>> = None;
     let realtime = opts.clock == ClockArg::Realtime;
     let t0 = monotonic_ns() + if realtime { 50_000_000 } else { 0 };
     if failure.is_none() {
@@ -268,14 +356,113 @@ pub fn run(
         while let Ok((i, line)) = rx.try_recv() {
             if let Some(json) = line.strip_prefix("stats ") {
                 processes[i].stats = serde_json::from_str(json).ok();
+            } else if line == "ready" && processes[i].awaiting_t0 {
+                let p = &mut processes[i];
+                p.awaiting_t0 = false;
+                if let Some(stdin) = p.stdin.as_mut() {
+                    let _ = writeln!(stdin, "t0 {t0}");
+                    if p.role == "controller" {
+                        let held = latest_checkpoint.as_deref().filter(|_| !opts.fresh_restart);
+                        let _ = writeln!(stdin, "{}", crate::roles::checkpoint_line(held));
+                    }
+                    let _ = stdin.flush();
+                }
+                events.add(format!("{}: ready, rejoined the run", p.role));
+            } else if let Some(what) = line.strip_prefix("event ") {
+                events.add(format!("{}: {what}", processes[i].role));
+                if i == 0 && what.starts_with("diverged") {
+                    diverged = true;
+                }
             }
         }
-        if let Ok((_, sub)) = &live_status {
+        if let Ok((_, sub, checkpoints)) = &live_status {
             while let Ok(Some(s)) = sub.try_recv() {
                 live = s;
             }
+            while let Ok(Some(c)) = checkpoints.try_recv() {
+                match latest_checkpoint.as_mut() {
+                    Some(held) => **held = c,
+                    None => latest_checkpoint = Some(Box::new(c)),
+                }
+            }
         }
         let now = monotonic_ns();
+        // the plan's process faults, at their tick: the clock's in real time, the logger's
+        // progress in lockstep
+        let tick_now = if realtime {
+            now.saturating_sub(t0) / bus::clock::DT_NS
+        } else {
+            live.ticks_recorded
+        };
+        if stopping_since.is_none() && failure.is_none() {
+            for planned in plan.iter_mut() {
+                let process = planned.fault.process().expect("process faults only");
+                let i = Process::index(process);
+                let p = &mut processes[i];
+                match planned.state {
+                    PlanState::Pending if tick_now >= planned.at_tick => {
+                        if p.exit.is_some() {
+                            events.add(format!(
+                                "fault: {}: not applied, the {} process is not running",
+                                planned.fault.describe(),
+                                p.role
+                            ));
+                            planned.state = PlanState::Done;
+                            continue;
+                        }
+                        match &planned.fault {
+                            Fault::Kill { restart_after, .. } => {
+                                signal(&p.child, libc::SIGKILL);
+                                p.killed_at_ns = Some(now);
+                                p.restart_at_ns = restart_after.map(|r| now + (r * 1e9) as u64);
+                                planned.state = PlanState::Done;
+                            }
+                            Fault::Stall { duration, .. } => {
+                                signal(&p.child, libc::SIGSTOP);
+                                planned.state = PlanState::Stalled(now + (duration * 1e9) as u64);
+                            }
+                            _ => unreachable!("process faults only"),
+                        }
+                        events.add(format!(
+                            "fault: {} hit at t = {:.3} s (pid {})",
+                            planned.fault.describe(),
+                            bus::tick_time(tick_now),
+                            p.child.id()
+                        ));
+                    }
+                    PlanState::Stalled(until) if now >= until => {
+                        signal(&p.child, libc::SIGCONT);
+                        planned.state = PlanState::Done;
+                        events.add(format!(
+                            "fault: {} ended: SIGCONT at t = {:.3} s",
+                            planned.fault.describe(),
+                            bus::tick_time(tick_now)
+                        ));
+                    }
+                    _ => {}
+                }
+            }
+            for (i, p) in processes.iter_mut().enumerate() {
+                if p.exit.is_some() && p.restart_at_ns.is_some_and(|at| now >= at) {
+                    match spawner.spawn(i, true) {
+                        Ok(mut fresh) => {
+                            fresh.restarts = p.restarts + 1;
+                            events.add(format!(
+                                "{}: restarted, pid {} (restart {})",
+                                p.role,
+                                fresh.child.id(),
+                                fresh.restarts
+                            ));
+                            *p = fresh;
+                        }
+                        Err(e) => {
+                            p.restart_at_ns = None;
+                            failure.get_or_insert(e);
+                        }
+                    }
+                }
+            }
+        }
         if tty && now - last_live > 200_000_000 {
             eprint!(
                 "\r  t {:8.3} s | sense-to-actuate p99 {:7.1} µs | misses {} | lost {} | |e| {:.3} m   ",
@@ -290,8 +477,28 @@ pub fn run(
         for p in processes.iter_mut().filter(|p| p.exit.is_none()) {
             if let Ok(Some(status)) = p.child.try_wait() {
                 p.exit = Some(status);
-                events.add(format!("{}: ended, {}", p.role, describe(&status)));
-                let expected = stopping_since.is_some() || (p.role == "logger" && status.success());
+                let planned = p.role != "plant"
+                    && p.killed_at_ns.take().is_some_and(|at| {
+                        events.add(format!(
+                            "{}: ended, {} (the planned kill, noticed after {:.1} ms)",
+                            p.role,
+                            describe(&status),
+                            (monotonic_ns() - at) as f64 * 1e-6
+                        ));
+                        true
+                    });
+                if !planned {
+                    events.add(format!("{}: ended, {}", p.role, describe(&status)));
+                }
+                let normal_end =
+                    stopping_since.is_some() || (p.role == "logger" && status.success());
+                // the plant is the world and the logger cannot rejoin a run yet
+                let restartable = p.role == "controller" || p.role == "reference";
+                if !planned && !normal_end && opts.restart && restartable {
+                    p.restart_at_ns = Some(now);
+                    events.add(format!("{}: restarting (--restart)", p.role));
+                }
+                let expected = normal_end || planned || p.restart_at_ns.is_some();
                 if p.role == "plant" && status.code() == Some(EXIT_DIVERGED) {
                     diverged = true;
                 } else if p.role == "plant" && !expected {
@@ -305,7 +512,12 @@ pub fn run(
                 }
             }
         }
-        let logger_done = processes[3].exit.is_some();
+        // the logger ends the run when it has recorded the last tick; a logger that is gone
+        // for good ends it when the plant is done
+        let logger = &processes[3];
+        let logger_gone = logger.exit.is_some() && logger.restart_at_ns.is_none();
+        let logger_done = logger_gone
+            && (logger.exit.is_some_and(|s| s.success()) || processes[0].stats.is_some());
         if stopping_since.is_none()
             && (logger_done
                 || failure.is_some()
@@ -322,6 +534,14 @@ pub fn run(
                     "the run did not finish within {:.0} s",
                     limit_ns as f64 * 1e-9
                 ));
+            }
+            // a stalled process cannot stop
+            for planned in plan.iter_mut() {
+                if let PlanState::Stalled(_) = planned.state {
+                    let i = Process::index(planned.fault.process().expect("process fault"));
+                    signal(&processes[i].child, libc::SIGCONT);
+                    planned.state = PlanState::Done;
+                }
             }
             // the loop first, the logger last so it can record what came
             for p in processes
@@ -353,7 +573,8 @@ pub fn run(
                 }
             }
         }
-        std::thread::sleep(Duration::from_millis(5));
+        // 2 ms: a dead process is noticed within a few ticks
+        std::thread::sleep(Duration::from_millis(2));
     }
     if tty {
         eprintln!();
@@ -475,6 +696,7 @@ pub fn run(
         miss_causes: m.map(|m| m.miss_causes),
         overruns: Some(m.map_or(0, |m| m.overruns)),
         lost_samples: m.map(|m| m.lost_samples),
+        faults: m.map(|m| m.faults.clone()).unwrap_or_default(),
         processes: Some(ProcessFigures {
             cpu_percent: CpuPercent {
                 plant: cpu(0),

@@ -4,12 +4,14 @@
 //! only, so it can live in shared memory as it is. Every sample starts with `seq` (the tick
 //! k) and `stamp_ns` (CLOCK_MONOTONIC when published). Field docs read "[unit] meaning".
 
+mod checkpoint;
 mod command;
 mod reference;
 mod sensor;
 mod status;
 mod truth;
 
+pub use checkpoint::{CheckpointSample, CHECKPOINT_CAPACITY};
 pub use command::{
     CommandSample, COMMAND_FLAG_IDLE, COMMAND_FLAG_REFERENCE_HELD, COMMAND_FLAG_ROTOR_SATURATED,
     COMMAND_FLAG_SENSOR_HELD, COMMAND_FLAG_TILT_LIMITED,

@@ -4,11 +4,15 @@
 //! It answers the newest sensor sample; skipped ones are counted. The reference is published
 //! ahead; if reference_k has not come, the last one is held and counted.
 
-use super::{linger, print_stats, stop_requested, RoleArgs, LOCKSTEP_TIMEOUT_NS};
+use super::{
+    linger, parse_checkpoint_line, print_stats, read_stdin_line, stop_requested, RoleArgs,
+    LOCKSTEP_TIMEOUT_NS,
+};
 use bus::clock::{monotonic_ns, sleep_until, ClockMode, DT_NS};
 use bus::ports::Bus;
 use bus::ports::WaitStrategy;
 use bus::rt::RtPolicy;
+use bus::topics::CheckpointSample;
 use bus::{CommandSample, ReferenceSample, SensorSample};
 use controller::Controller;
 
@@ -27,13 +31,31 @@ pub fn run(args: &RoleArgs) -> Result<(), String> {
         .publisher::<CommandSample>()
         .map_err(|e| e.to_string())?
         .with_faults(&s.faults, s.seed);
+    let checkpoint_pub = bus
+        .publisher::<CheckpointSample>()
+        .map_err(|e| e.to_string())?;
     let clock = args.ready_then_t0()?;
+    if args.restarted && args.t0_stdin {
+        // the launcher's copy of the killed controller's last state, if it had one
+        match parse_checkpoint_line(&read_stdin_line()?)? {
+            Some((seq, values)) => {
+                match controller::checkpoint::restore(&mut controller, &values) {
+                    Ok(()) => println!("event resumed from the checkpoint of tick {seq}"),
+                    Err(e) => println!(
+                        "event started from zero: the checkpoint of tick {seq} was refused: {e}"
+                    ),
+                }
+            }
+            None => println!("event started from zero: no checkpoint"),
+        }
+    }
     let (cpu0, wall0) = (bus::rt::cpu_time_s(), monotonic_ns());
     let realtime = setup.clock == ClockMode::Realtime;
     let end = s.ticks();
     let spin_duty_bound = setup.wait == WaitStrategy::Spin && setup.rt.policy == RtPolicy::Fifo;
 
     let mut command = CommandSample::default();
+    let mut checkpoint = CheckpointSample::default();
     let mut reference = ReferenceSample::default();
     let mut reference_received = 0;
     let mut pending: Option<(ReferenceSample, u64)> = None;
@@ -70,7 +92,12 @@ pub fn run(args: &RoleArgs) -> Result<(), String> {
         if k < expected {
             continue; // an old sample of a restarted plant
         }
-        skipped += k - expected;
+        if args.restarted && expected == 0 {
+            // joining a run under way: the ticks before this one were not ours to answer
+            println!("event joined at tick {k}");
+        } else {
+            skipped += k - expected;
+        }
         expected = k + 1;
 
         // reference_k: what came before, then what is queued
@@ -123,6 +150,14 @@ pub fn run(args: &RoleArgs) -> Result<(), String> {
             command_pub.wake().map_err(|e| e.to_string())?;
             sensor_sub.drain_wake_ups();
         }
+        // the state after this tick, off the critical path (the command is out)
+        checkpoint.seq = k;
+        checkpoint.len = controller::checkpoint::save(&controller, &mut checkpoint.state)
+            .map_err(|e| e.to_string())? as u64;
+        checkpoint.stamp_ns = monotonic_ns();
+        checkpoint_pub
+            .send_silently(&checkpoint)
+            .map_err(|e| e.to_string())?;
         if spin_duty_bound {
             // SCHED_FIFO that never sleeps is throttled for 50 ms a second
             // (sched_rt_runtime_us = 950000): give 50 µs back every tick

@@ -135,6 +135,9 @@ pub struct RoleArgs {
     /// Read `t0 <ns>` from stdin after printing `ready` (how the launcher starts a run).
     #[arg(long)]
     pub t0_stdin: bool,
+    /// Joining a run already under way (the launcher restarted this process).
+    #[arg(long)]
+    pub restarted: bool,
 }
 
 /// A role's settings, parsed.
@@ -204,6 +207,51 @@ impl RoleArgs {
             .map(|t0_ns| TickClock { t0_ns })
             .ok_or_else(|| format!("stdin: expected `t0 <ns>`, got {:?}", line.trim()))
     }
+}
+
+/// One line from the launcher on stdin (after `t0`), trimmed.
+pub fn read_stdin_line() -> Result<String, String> {
+    let mut line = String::new();
+    std::io::stdin()
+        .lock()
+        .read_line(&mut line)
+        .map_err(|e| format!("stdin: {e}"))?;
+    Ok(line.trim().to_string())
+}
+
+/// The checkpoint line the launcher hands a restarted controller:
+/// `checkpoint <seq> <value bits in hex>…`, or `checkpoint none`.
+pub fn checkpoint_line(c: Option<&bus::topics::CheckpointSample>) -> String {
+    match c {
+        None => "checkpoint none".to_string(),
+        Some(c) => {
+            let mut line = format!("checkpoint {}", c.seq);
+            for v in c.values() {
+                line.push_str(&format!(" {:x}", v.to_bits()));
+            }
+            line
+        }
+    }
+}
+
+/// Parses [`checkpoint_line`]: (seq, values), or None for `checkpoint none`.
+pub fn parse_checkpoint_line(line: &str) -> Result<Option<(u64, Vec<f64>)>, String> {
+    let rest = line
+        .strip_prefix("checkpoint ")
+        .ok_or_else(|| format!("stdin: expected `checkpoint …`, got {:.40?}", line))?;
+    if rest == "none" {
+        return Ok(None);
+    }
+    let mut words = rest.split(' ');
+    let seq = words
+        .next()
+        .and_then(|w| w.parse().ok())
+        .ok_or("stdin: checkpoint: no tick")?;
+    let values = words
+        .map(|w| u64::from_str_radix(w, 16).map(f64::from_bits))
+        .collect::<Result<Vec<f64>, _>>()
+        .map_err(|e| format!("stdin: checkpoint: {e}"))?;
+    Ok(Some((seq, values)))
 }
 
 impl RoleSetup {

@@ -208,6 +208,8 @@ pub fn run(args: &RoleArgs) -> Result<(), String> {
     stats.add_fault_counters(&truth_pub.fault_counters());
     print_stats(&stats);
     if let Some(reason) = diverged {
+        // tells the launcher at once; the plant lingers so the logger can read the rest
+        println!("event diverged: {reason}");
         eprintln!("quadloop plant: diverged: {reason}");
         linger();
         std::process::exit(crate::run::EXIT_DIVERGED);

@@ -2,7 +2,7 @@
 //! `sensor` topic for the plant's progress (no wake-up needed: it is `lead` ticks ahead)
 //! and keeps reference_{k+lead} published once sensor_k is out: 3 ticks in real time (it
 //! polls every 0.5 ms), 64 in lockstep, where that lead is the back-pressure that throttles
-//! it.
+//! it. Restarted (`--restarted`), it starts at the tick after the plant's next sensor sample.
 
 use super::{linger, print_stats, stop_requested, RoleArgs};
 use bus::clock::{monotonic_ns, ClockMode};
@@ -38,7 +38,19 @@ pub fn run(args: &RoleArgs) -> Result<(), String> {
 
     let mut sample = ReferenceSample::default();
     let mut next = 0u64;
-    let mut publish_to = lead.min(end);
+    if args.restarted {
+        // joining a run under way: the plant's next sensor sample says where it is
+        let give_up = monotonic_ns() + 2_000_000_000;
+        while monotonic_ns() < give_up && !stop_requested() {
+            if let Ok(Some(sensor)) = sensor_sub.try_recv() {
+                next = sensor.seq + 1;
+                println!("event resumed at tick {next}");
+                break;
+            }
+            std::thread::sleep(std::time::Duration::from_micros(100));
+        }
+    }
+    let mut publish_to = (next + lead).min(end);
     while next < end && !stop_requested() {
         while next < publish_to {
             generator.fill(next, &mut sample);
