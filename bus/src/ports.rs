@@ -19,7 +19,6 @@ use iceoryx2::port::subscriber::Subscriber;
 use iceoryx2::prelude::*;
 use std::cell::RefCell;
 use std::fmt::Debug;
-use std::time::Duration;
 
 /// The iceoryx2 service flavour: shared memory between processes.
 pub type Ipc = ipc::Service;
@@ -483,12 +482,40 @@ impl<T: Topic> TopicSubscriber<T> {
             }
             match &self.listener {
                 Some(l) => {
-                    let _ = l.timed_wait(|_| {}, Duration::from_nanos(give_up_ns - now));
-                    // drain what else queued, so the next wait blocks again (level-triggered)
+                    // in slices: a notification the socket does not show (seen: a hybrid
+                    // controller skipped 0.3 % of its samples on one long ppoll) costs at
+                    // most a slice, not the whole wait
+                    wait_readable(l, (give_up_ns - now).min(BLOCK_SLICE_NS));
+                    // take what queued, so the next wait blocks again (level-triggered)
                     let _ = l.try_wait(|_| {});
                 }
                 None => sleep_until(now + 50_000),
             }
         }
     }
+}
+
+/// [ns] The longest a blocked wait sleeps before it looks at the samples again.
+const BLOCK_SLICE_NS: u64 = 250_000;
+
+/// Blocks until the listener has a notification or `timeout_ns` passed: ppoll on the
+/// listener's socket, precise to the timer (slack 1 ns). The listener's own `timed_wait`
+/// sets SO_RCVTIMEO, which the kernel rounds up to whole jiffies (6–12 ms late for a
+/// sub-millisecond timeout here, `bus/examples/event_timeout.rs`) and which means "forever"
+/// when the timeout rounds to 0 µs: a plant waiting out a missing command would overrun by
+/// ticks, or hang.
+fn wait_readable(listener: &Listener<Ipc>, timeout_ns: u64) {
+    // SAFETY: the descriptor stays valid while the listener lives, which outlasts the call.
+    let fd = unsafe { listener.file_descriptor().native_handle() };
+    let mut pollfd = libc::pollfd {
+        fd,
+        events: libc::POLLIN,
+        revents: 0,
+    };
+    let timeout = libc::timespec {
+        tv_sec: (timeout_ns / 1_000_000_000) as libc::time_t,
+        tv_nsec: (timeout_ns % 1_000_000_000) as libc::c_long,
+    };
+    // SAFETY: one valid pollfd, a valid timespec, no signal mask change.
+    unsafe { libc::ppoll(&mut pollfd, 1, &timeout, std::ptr::null()) };
 }

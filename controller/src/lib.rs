@@ -165,6 +165,8 @@ pub struct Controller {
     inertia: [f64; 3],
     arm: f64,
     rotors: RotorParams,
+    /// `fidelity = "rotors"`: the loops integrate what the mixer realises (anti-windup).
+    rotor_feedback: bool,
     tilt_limit: f64,
     ground_height: f64,
     guard: InputGuard,
@@ -217,6 +219,7 @@ impl Controller {
             inertia: scenario.vehicle.inertia,
             arm: scenario.vehicle.arm,
             rotors: scenario.rotors,
+            rotor_feedback: scenario.fidelity == bus::scenario::Fidelity::Rotors,
             tilt_limit: c.tilt_limit,
             ground_height: c.ground_height,
             guard: InputGuard::default(),
@@ -253,6 +256,8 @@ impl Controller {
         }
         let mut thrust = 0.0;
         let mut attitude_ref = [0.0; 2];
+        // (realised v_z, saturated) for the height loop's update after the mixer
+        let mut height_update = (0.0, false);
 
         if idle {
             flags |= COMMAND_FLAG_IDLE;
@@ -271,7 +276,7 @@ impl Controller {
                 realised_z = 0.0;
                 saturated = true;
             }
-            z.update(error[2], realised_z, saturated);
+            height_update = (realised_z, saturated);
             thrust = u;
 
             // plane, eq. (8): on the ground the vehicle cannot move sideways, so the
@@ -308,17 +313,44 @@ impl Controller {
             for i in [3, 4, 5] {
                 self.axes[i].schedule(error[i], true);
                 v[i] = self.axes[i].output(error[i]);
-                self.axes[i].update(error[i], v[i], false);
             }
         }
         let torque = input_map::torques([v[3], v[4], v[5]], &self.inertia);
-        let (rotor_speed, saturated) = mixer::rotor_speeds_at(
+        let mixed = mixer::mix_at(
             thrust,
             &torque,
             [sphi, cphi, stheta, ctheta],
             &self.rotors,
             self.arm,
         );
+        let (rotor_speed, saturated) = (mixed.speed, mixed.saturated);
+        if !idle {
+            // with rotors, the loops integrate what the mixer could realise of their demand
+            // (anti-windup, controller::compensator); ideal applies u and τ as computed
+            let (mut realised_z, mut height_saturated) = height_update;
+            let mut realised = [v[3], v[4], v[5]];
+            let mut attitude_saturated = [false; 3];
+            if self.rotor_feedback && saturated {
+                if mixed.thrust != thrust {
+                    let tilt = (cphi * ctheta).max(input_map::MIN_TILT_FACTOR);
+                    let v_z = mixed.thrust * tilt / self.mass - bus::GRAVITY;
+                    // the ground holds the vehicle up, as above
+                    realised_z = if on_ground { v_z.max(0.0) } else { v_z };
+                    height_saturated = true;
+                }
+                for j in 0..3 {
+                    let r = mixed.torque[j] / self.inertia[j];
+                    if (r - v[3 + j]).abs() > 1e-9 * (1.0 + v[3 + j].abs()) {
+                        realised[j] = r;
+                        attitude_saturated[j] = true;
+                    }
+                }
+            }
+            self.axes[Axis::Z.index()].update(error[2], realised_z, height_saturated);
+            for j in 0..3 {
+                self.axes[3 + j].update(error[3 + j], realised[j], attitude_saturated[j]);
+            }
+        }
         if saturated {
             flags |= COMMAND_FLAG_ROTOR_SATURATED;
         }
