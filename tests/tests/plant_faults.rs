@@ -60,17 +60,29 @@ fn guarded(s: &Scenario) -> (Guarded, Outcome) {
 
 /// The guards never act on a healthy run: every command of every built-in scenario, in
 /// every gain mode, passes the plant's checks, and the controller never holds a measurement
-/// or a reference. (Otherwise they would change the paper's results.) Ideal fidelity only
-/// while the rotors fidelity does not fly the built-in scenarios (see the issue-4 note).
+/// or a reference. (Otherwise they would change the paper's results.) In both fidelities,
+/// but for Exp. 4 through rotors, whose gusts exceed what four rotors can give
+/// (tests/tests/mixer.rs).
 #[test]
 fn no_guard_acts_on_a_fault_free_run() {
     for (name, _) in BUILT_IN {
-        for mode in [GainsMode::Fixed, GainsMode::Adaptive] {
+        for (mode, fidelity) in [
+            (GainsMode::Fixed, Fidelity::Ideal),
+            (GainsMode::Adaptive, Fidelity::Ideal),
+            (GainsMode::Adaptive, Fidelity::Rotors),
+        ] {
+            if *name == "exp4" && fidelity == Fidelity::Rotors {
+                continue;
+            }
             let mut s = scenario(name);
             s.gains = mode;
-            s.fidelity = Fidelity::Ideal;
+            s.fidelity = fidelity;
             let (g, _) = guarded(&s);
-            let what = format!("{name}, {} gains", mode.name());
+            let what = format!(
+                "{name}, {} gains, {} fidelity",
+                mode.name(),
+                fidelity.name()
+            );
             let first = |v: &[u64]| v[..v.len().min(5)].to_vec();
             assert!(
                 g.rejected.is_empty(),
@@ -146,4 +158,54 @@ fn sensor_noise_is_reproducible_from_the_seed() {
     let clean = evaluate(&clean);
     assert_ne!(a.metrics.itae.x.to_bits(), clean.metrics.itae.x.to_bits());
     assert!(a.metrics.max_error.x < clean.metrics.max_error.x + 0.05);
+}
+
+/// A rotor at 70 % efficiency from mid-flight (rotors fidelity): the compensators' integral
+/// action takes the lost thrust and torque up, and the vehicle flies the mission on.
+#[test]
+fn the_controller_flies_through_a_weak_rotor() {
+    let mut clean = scenario("exp1");
+    clean.fidelity = Fidelity::Rotors;
+    let s = with_faults(
+        clean.clone(),
+        "[[faults]]\nkind = \"rotor-efficiency\"\nrotor = 2\nat = 15.0\nefficiency = 0.7\n",
+    );
+    let (g, outcome) = guarded(&s);
+    assert_eq!(outcome, Outcome::Completed);
+    assert!(g.max_tilt < 0.8, "tilt {}", g.max_tilt);
+    assert!(g.rejected.is_empty());
+    let faulty = evaluate(&s);
+    let healthy = evaluate(&clean);
+    assert!(
+        faulty.metrics.max_error.z < 0.5,
+        "z error {}",
+        faulty.metrics.max_error.z
+    );
+    assert_ne!(
+        faulty.metrics.itae.z.to_bits(),
+        healthy.metrics.itae.z.to_bits(),
+        "the fault must show"
+    );
+}
+
+/// A rotor stuck at zero speed cannot be flown around: the vehicle comes down (on the
+/// ground or tipped over), the run ends without a panic, and the fault's entry in the report
+/// says it never recovered.
+#[test]
+fn a_rotor_stuck_at_zero_ends_the_flight_cleanly() {
+    let mut s = scenario("exp1");
+    s.fidelity = Fidelity::Rotors;
+    let s = with_faults(
+        s,
+        "[[faults]]\nkind = \"rotor-stuck\"\nrotor = 1\nat = 15.0\nspeed = 0.0\n",
+    );
+    let r = evaluate(&s);
+    assert!(
+        r.outcome == Outcome::Diverged || r.metrics.max_error.z > 0.5,
+        "a quadrotor without a rotor cannot hold its height: {:?}, z error {}",
+        r.outcome,
+        r.metrics.max_error.z
+    );
+    assert_eq!(r.faults.len(), 1);
+    assert_eq!(r.faults[0].recovered_s, None, "{:?}", r.faults[0]);
 }
