@@ -156,15 +156,24 @@ fn main() -> ExitCode {
         }
         Command::Sim(args) => sim(&args.shared),
         Command::Run(args) => run(&args),
-        Command::Plant(args) => role("plant", || launch::roles::plant::run(&args)),
-        Command::Controller(args) => role("controller", || launch::roles::controller::run(&args)),
-        Command::Reference(args) => role("reference", || launch::roles::reference::run(&args)),
-        Command::Logger(args) => role("logger", || launch::roles::logger::run(&args)),
+        Command::Plant(args) => role("plant", &args, || launch::roles::plant::run(&args)),
+        Command::Controller(args) => role("controller", &args, || {
+            launch::roles::controller::run(&args)
+        }),
+        Command::Reference(args) => {
+            role("reference", &args, || launch::roles::reference::run(&args))
+        }
+        Command::Logger(args) => role("logger", &args.role, || launch::roles::logger::run(&args)),
     }
 }
 
-/// Runs a role; an error is one line and exit code 1.
-fn role(name: &str, body: impl FnOnce() -> Result<(), String>) -> ExitCode {
+/// Runs a role: bad input (scenario file, namespace) is one line and exit code 2, a failure
+/// while running one line and exit code 1.
+fn role(name: &str, args: &RoleArgs, body: impl FnOnce() -> Result<(), String>) -> ExitCode {
+    if let Err(e) = args.check_input() {
+        eprintln!("quadloop {name}: error: {e}");
+        return ExitCode::from(EXIT_USAGE);
+    }
     launch::roles::install_stop_handler();
     match body() {
         Ok(()) => ExitCode::SUCCESS,
@@ -293,11 +302,20 @@ fn argument_error(e: clap::Error) -> ExitCode {
         }
         _ => {
             let rendered = e.render().to_string();
-            let first = rendered
-                .lines()
+            let mut lines = rendered.lines();
+            let mut first = lines
                 .next()
                 .unwrap_or("bad arguments")
-                .trim_start_matches("error: ");
+                .trim_start_matches("error: ")
+                .to_string();
+            // "the following required arguments were not provided:" names them below
+            if first.ends_with(':') {
+                let named: Vec<&str> = lines
+                    .take_while(|l| l.starts_with("  "))
+                    .map(str::trim)
+                    .collect();
+                first = format!("{} {}", first, named.join(", "));
+            }
             let possible = rendered
                 .lines()
                 .find_map(|l| l.trim().strip_prefix("[possible values: "))

@@ -419,3 +419,90 @@ fn sim_help_exits_0() {
         assert!(stdout.contains(flag), "{flag} missing from help:\n{stdout}");
     }
 }
+
+/// `quadloop run` and each process role answer bad input the way `sim` does: one line on
+/// stderr, exit code 2, and no run directory that looks complete (no report.json).
+#[test]
+fn run_and_every_role_reject_bad_input_in_one_line_with_exit_2() {
+    let dir = TempDir::new("bad-run-and-roles");
+    let bad = dir.write(
+        "bad.toml",
+        "name = \"x\"\nduration = -1.0\n[reference]\nxy = { kind = \"hold\", x = 0.0, y = 0.0 }\nz = { kind = \"constant\", value = 1.0 }\n",
+    );
+    let malformed = dir.write("malformed.toml", "name = \"x\"\nduration = [\n");
+    let bad_fault = dir.write(
+        "bad-fault.toml",
+        "name = \"x\"\nduration = 1.0\n[reference]\nxy = { kind = \"hold\", x = 0.0, y = 0.0 }\nz = { kind = \"constant\", value = 1.0 }\n[[faults]]\nkind = \"delay\"\ntopic = \"command\"\nat = 0.5\nticks = 0\n",
+    );
+    let missing = dir.path().join("missing.toml");
+    let good = Path::new(env!("CARGO_MANIFEST_DIR")).join("../scenarios/exp3.toml");
+    let out = dir.path().join("out");
+    let (bad, malformed, bad_fault, missing, good, out_s) = (
+        bad.to_str().unwrap(),
+        malformed.to_str().unwrap(),
+        bad_fault.to_str().unwrap(),
+        missing.to_str().unwrap(),
+        good.to_str().unwrap(),
+        out.to_str().unwrap(),
+    );
+    let mut cases: Vec<(Vec<&str>, &str)> = vec![
+        (vec!["run", missing, "--out", out_s], "missing.toml"),
+        (vec!["run", malformed, "--out", out_s], "malformed.toml"),
+        (vec!["run", bad, "--out", out_s], "duration"),
+        (vec!["run", bad_fault, "--out", out_s], "faults[0].ticks"),
+        (
+            vec!["run", "exp3", "--clock", "bogus", "--out", out_s],
+            "--clock",
+        ),
+        (
+            vec!["run", "exp3", "--cores", "999", "--out", out_s],
+            "--cores",
+        ),
+        (
+            vec!["run", "exp3", "--margin-us", "abc", "--out", out_s],
+            "--margin-us",
+        ),
+        (
+            vec!["run", "exp3", "--duration", "0", "--out", out_s],
+            "duration",
+        ),
+    ];
+    for role in ["plant", "controller", "reference"] {
+        cases.push((
+            vec![role, "--scenario", missing, "--namespace", "t"],
+            "missing.toml",
+        ));
+        cases.push((
+            vec![role, "--scenario", bad, "--namespace", "t"],
+            "duration",
+        ));
+        cases.push((
+            vec![role, "--scenario", good, "--namespace", "a/b"],
+            "--namespace",
+        ));
+        cases.push((vec![role, "--namespace", "t"], "--scenario"));
+    }
+    cases.push((
+        vec![
+            "logger",
+            "--scenario",
+            bad_fault,
+            "--namespace",
+            "t",
+            "--out",
+            out_s,
+        ],
+        "faults[0].ticks",
+    ));
+    for (args, names) in &cases {
+        let o = quadloop(args, dir.path());
+        let stderr = text(&o.stderr);
+        assert_eq!(o.status.code(), Some(EXIT_USAGE), "{args:?}: {stderr}");
+        assert_eq!(stderr.trim().lines().count(), 1, "{args:?}: {stderr}");
+        assert!(
+            stderr.contains(names),
+            "{args:?}: {stderr} does not name {names}"
+        );
+        assert!(!out.join("report.json").exists(), "{args:?} left a report");
+    }
+}

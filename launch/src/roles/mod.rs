@@ -150,6 +150,16 @@ pub struct RoleSetup {
 }
 
 impl RoleArgs {
+    /// Checks what the command line names before anything starts: the scenario file reads
+    /// and validates, the namespace is one.
+    pub fn check_input(&self) -> Result<(), String> {
+        let text = std::fs::read_to_string(&self.scenario)
+            .map_err(|e| format!("{}: file: cannot read: {e}", self.scenario.display()))?;
+        Scenario::parse(&text, &self.scenario.display().to_string()).map_err(|e| e.to_string())?;
+        ServiceNames::new(&self.namespace).map_err(|e| format!("--namespace: {e}"))?;
+        Ok(())
+    }
+
     /// Loads the scenario and the namespace, and does the real-time set-up at `priority`.
     pub fn setup(&self, priority: i32) -> Result<RoleSetup, String> {
         let text = std::fs::read_to_string(&self.scenario)
