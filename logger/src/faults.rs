@@ -362,6 +362,30 @@ impl FaultTracker {
         }
     }
 
+    /// Records tick k when its command never came (a missed or dropped command, a dead or
+    /// stalled controller): the fault is still hitting the vehicle then, so its error, tilt
+    /// and the plant's reactions (truth flags) count; the position error needs no command.
+    #[inline]
+    pub fn record_without_command(
+        &mut self,
+        k: u64,
+        truth: &TruthSample,
+        reference: &ReferenceSample,
+    ) {
+        if self.faults.is_empty() {
+            return;
+        }
+        let t = bus::tick_time(k);
+        let error = (0..3)
+            .map(|i| (truth.position[i] - reference.position[i]).powi(2))
+            .sum::<f64>()
+            .sqrt();
+        let cos_tilt = (truth.position[3].cos() * truth.position[4].cos()).clamp(-1.0, 1.0);
+        for (_, acc) in &mut self.faults {
+            acc.record(t, error, cos_tilt, truth.flags, 0);
+        }
+    }
+
     /// The figures so far, one per fault in plan order.
     pub fn outcomes(&self) -> Vec<FaultOutcome> {
         self.faults
@@ -439,6 +463,35 @@ mod tests {
 
     fn close(a: Option<f64>, b: f64) -> bool {
         a.is_some_and(|a| (a - b).abs() < 1e-9)
+    }
+
+    /// A controller stalled for 0.2 s: its ticks come without commands, yet the plant's
+    /// misses and failsafe, the error and the tilt of those ticks all count.
+    #[test]
+    fn ticks_without_a_command_still_count() {
+        use bus::topics::{TRUTH_FLAG_FAILSAFE, TRUTH_FLAG_MISS};
+        let stall = Fault::Stall {
+            process: Process::Controller,
+            at: 1.0,
+            duration: 0.2,
+        };
+        let mut tracker = FaultTracker::new(&[stall]);
+        for k in 0..2500u64 {
+            let stalled = (1000..1200).contains(&k);
+            let (mut truth, reference, command) = tick(if stalled { 0.2 } else { 0.01 }, 0.0, 0, 0);
+            if stalled {
+                truth.flags = TRUTH_FLAG_MISS | if k >= 1100 { TRUTH_FLAG_FAILSAFE } else { 0 };
+                tracker.record_without_command(k, &truth, &reference);
+            } else {
+                tracker.record(k, &truth, &reference, &command);
+            }
+        }
+        let o = &tracker.outcomes()[0];
+        assert!(close(o.detected_s, 1.0), "{o:?}");
+        assert_eq!(o.reactions.deadline_misses, 200);
+        assert_eq!(o.reactions.failsafe_ticks, 100);
+        assert!(close(o.max_error_during_m, 0.2), "{o:?}");
+        assert!(close(o.recovery_time_s, 0.0), "{o:?}");
     }
 
     /// A dropout at 2 s for 0.5 s, held by the controller from 2.003 s (3 ticks late) to

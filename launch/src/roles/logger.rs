@@ -236,6 +236,13 @@ pub fn run(args: &LoggerArgs) -> Result<(), String> {
                     .map(|i| command.error[i] * command.error[i])
                     .sum::<f64>()
                     .sqrt();
+            } else if let (Some(truth), Some(reference), None) =
+                (&tick.truth, &tick.reference, &tick.command)
+            {
+                // no command for this tick: the faults' figures still see the vehicle
+                recorder
+                    .faults
+                    .record_without_command(tick.k, truth, reference);
             }
         }
         let now = monotonic_ns();
