@@ -14,6 +14,7 @@
 //!
 //! Every other crate depends on this one and on nothing beside it (DESIGN.md).
 
+pub mod alloc_count;
 pub mod axis;
 pub mod clock;
 pub mod faults;

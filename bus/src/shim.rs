@@ -648,42 +648,7 @@ mod tests {
         assert!(published > 5000, "{published}");
     }
 
-    /// Counts the allocations of each thread, for [`apply_does_not_allocate`] (tests run on
-    /// several threads at once).
-    mod alloc_count {
-        use std::alloc::{GlobalAlloc, Layout, System};
-        use std::cell::Cell;
-
-        thread_local! {
-            static COUNT: Cell<u64> = const { Cell::new(0) };
-        }
-
-        struct Counting;
-
-        // SAFETY: forwards to the system allocator; the count is a const thread-local
-        // without a destructor, so counting never allocates.
-        unsafe impl GlobalAlloc for Counting {
-            unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-                let _ = COUNT.try_with(|c| c.set(c.get() + 1));
-                // SAFETY: the caller's contract, passed on.
-                unsafe { System.alloc(layout) }
-            }
-            unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-                // SAFETY: the caller's contract, passed on.
-                unsafe { System.dealloc(ptr, layout) }
-            }
-            unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-                let _ = COUNT.try_with(|c| c.set(c.get() + 1));
-                // SAFETY: the caller's contract, passed on.
-                unsafe { System.realloc(ptr, layout, new_size) }
-            }
-        }
-
-        #[global_allocator]
-        static ALLOCATOR: Counting = Counting;
-
-        pub fn on_this_thread() -> u64 {
-            COUNT.with(Cell::get)
-        }
-    }
+    #[global_allocator]
+    static GLOBAL: crate::alloc_count::CountingAllocator = crate::alloc_count::CountingAllocator;
+    use crate::alloc_count;
 }

@@ -3,20 +3,10 @@
 //! what the plant did meanwhile, and that every tick is accounted for.
 
 mod common;
-use common::{quadloop, report, serial, text, wait_for_event, TempDir, BIN};
+use common::{exp1_with, quadloop, report, serial, text, wait_for_event, TempDir, BIN};
 use serde_json::Value;
-use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
-
-/// Exp. 1 with `faults` appended, written into `dir`.
-fn exp1_with(dir: &TempDir, faults: &str) -> PathBuf {
-    let base = Path::new(env!("CARGO_MANIFEST_DIR")).join("../scenarios/exp1.toml");
-    let text = std::fs::read_to_string(base).unwrap();
-    let path = dir.join("scenario.toml");
-    std::fs::write(&path, format!("{text}\n{faults}\n")).unwrap();
-    path
-}
 
 /// Runs `quadloop run SCENARIO ARGS… --out dir/name`; returns the report and events.log.
 fn run(dir: &TempDir, name: &str, scenario: &str, args: &[&str]) -> (Value, String) {

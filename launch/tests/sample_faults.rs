@@ -6,18 +6,9 @@
 //! does.
 
 mod common;
-use common::{quadloop, report, serial, text, TempDir};
+use common::{exp1_with, quadloop, report, serial, text, TempDir};
 use serde_json::Value;
-use std::path::{Path, PathBuf};
-
-/// Exp. 1 with `faults` appended, written into `dir`.
-fn exp1_with(dir: &TempDir, faults: &str) -> PathBuf {
-    let base = Path::new(env!("CARGO_MANIFEST_DIR")).join("../scenarios/exp1.toml");
-    let text = std::fs::read_to_string(base).unwrap();
-    let path = dir.join("scenario.toml");
-    std::fs::write(&path, format!("{text}\n{faults}\n")).unwrap();
-    path
-}
+use std::path::Path;
 
 /// Runs `scenario` for `duration` s with `clock` into `dir/name`; returns the report.
 fn run(dir: &TempDir, name: &str, scenario: &Path, clock: &str, duration: &str) -> Value {

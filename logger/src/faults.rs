@@ -696,41 +696,9 @@ mod tests {
         assert_eq!(back, tracker.outcomes());
     }
 
-    mod counting {
-        use std::alloc::{GlobalAlloc, Layout, System};
-        use std::cell::Cell;
-
-        thread_local! {
-            static COUNT: Cell<u64> = const { Cell::new(0) };
-        }
-
-        struct Counting;
-
-        unsafe impl GlobalAlloc for Counting {
-            unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-                let _ = COUNT.try_with(|c| c.set(c.get() + 1));
-                // SAFETY: the caller's contract, passed on.
-                unsafe { System.alloc(layout) }
-            }
-            unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-                // SAFETY: the caller's contract, passed on.
-                unsafe { System.dealloc(ptr, layout) }
-            }
-            unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-                let _ = COUNT.try_with(|c| c.set(c.get() + 1));
-                // SAFETY: the caller's contract, passed on.
-                unsafe { System.realloc(ptr, layout, new_size) }
-            }
-        }
-
-        #[global_allocator]
-        static ALLOCATOR: Counting = Counting;
-
-        /// Allocations made on this thread so far.
-        pub fn on_this_thread() -> u64 {
-            COUNT.with(Cell::get)
-        }
-    }
+    #[global_allocator]
+    static GLOBAL: bus::alloc_count::CountingAllocator = bus::alloc_count::CountingAllocator;
+    use bus::alloc_count as counting;
 
     /// STYLE 6: [`FaultTracker::record`] is in the hot path: zero allocations over 20 000
     /// ticks of three faults with every window and reaction exercised.

@@ -3,32 +3,11 @@
 
 use bus::scenario::{BezierSegment, Move, PlaneReference, ReferenceSpec, ScalarReference};
 use reference::ReferenceGenerator;
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::cell::Cell;
-
-thread_local! {
-    /// Allocations made by this thread (other test threads do not count).
-    static ALLOCATIONS: Cell<u64> = const { Cell::new(0) };
-}
-
-struct Counting;
-
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        let _ = ALLOCATIONS.try_with(|n| n.set(n.get() + 1));
-        unsafe { System.alloc(layout) }
-    }
-
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        unsafe { System.dealloc(ptr, layout) }
-    }
-}
-
 #[global_allocator]
-static GLOBAL: Counting = Counting;
+static GLOBAL: bus::alloc_count::CountingAllocator = bus::alloc_count::CountingAllocator;
 
 fn allocations() -> u64 {
-    ALLOCATIONS.with(Cell::get)
+    bus::alloc_count::on_this_thread()
 }
 
 fn specs() -> Vec<ReferenceSpec> {

@@ -83,3 +83,12 @@ pub fn wait_for_event(run: &Path, needle: &str) -> String {
         std::thread::sleep(Duration::from_millis(20));
     }
 }
+
+/// Exp. 1 with `faults` appended, written into `dir`.
+pub fn exp1_with(dir: &TempDir, faults: &str) -> PathBuf {
+    let base = Path::new(env!("CARGO_MANIFEST_DIR")).join("../scenarios/exp1.toml");
+    let text = std::fs::read_to_string(base).unwrap();
+    let path = dir.join("scenario.toml");
+    std::fs::write(&path, format!("{text}\n{faults}\n")).unwrap();
+    path
+}
