@@ -195,3 +195,43 @@ fn a_frozen_sensor_engages_the_failsafe_and_the_loop_recovers() {
     assert!(r["metrics"]["max_tilt"].as_f64().unwrap() < 0.6);
     assert_eq!(r["ticks"], 8000);
 }
+
+/// Sensor and actuator faults run in the plant process as they do in `sim`: a lockstep run
+/// with a height dropout, x noise and a weak rotor (rotors fidelity) equals `sim` of the
+/// same scenario bit for bit (I1 holds under plant faults), and the controller held exactly
+/// the dropout's ticks.
+#[test]
+fn plant_faults_in_the_plant_process_equal_sim() {
+    let _serial = serial();
+    let dir = TempDir::new("fault-plant");
+    let s = exp1_with(
+        &dir,
+        "[[faults]]\nkind = \"sensor-dropout\"\nchannel = \"z\"\nat = 5.0\nduration = 0.2\n\
+         [[faults]]\nkind = \"sensor-noise\"\nchannel = \"x\"\nat = 6.0\nduration = 1.0\nsigma = 0.005\n\
+         [[faults]]\nkind = \"rotor-efficiency\"\nrotor = 3\nat = 7.0\nefficiency = 0.8\n",
+    );
+    let rotors = std::fs::read_to_string(&s)
+        .unwrap()
+        .replace("fidelity = \"ideal\"", "fidelity = \"rotors\"");
+    std::fs::write(&s, rotors).unwrap();
+    let scenario = s.to_str().unwrap();
+    let r = run(&dir, "run", &s, "lockstep", "9");
+    let sim = dir.join("sim");
+    let o = quadloop(&[
+        "sim",
+        scenario,
+        "--duration",
+        "9",
+        "--out",
+        sim.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    assert_eq!(counter(&r, "controller", "sensor_channels_held"), 200);
+    let rs = report(&sim);
+    assert_eq!(
+        rs["metrics"], r["metrics"],
+        "lockstep with plant faults differs from sim"
+    );
+    assert_eq!(rs["faults"], r["faults"]);
+    assert_every_tick(&r, 9000, 0);
+}
