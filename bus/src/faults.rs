@@ -480,12 +480,6 @@ impl Fault {
                 ..
             } => {
                 if let Some(r) = restart_after {
-                    if *process == Process::Logger {
-                        return Err((
-                            "restart_after".into(),
-                            format!("{r}: restarting the logger is not supported yet (its measurements would restart from zero)"),
-                        ));
-                    }
                     if *process == Process::Plant {
                         return Err((
                             "restart_after".into(),

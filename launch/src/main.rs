@@ -63,8 +63,8 @@ struct RunArgs {
     /// [default: 0,1 on a machine with two or more cores].
     #[arg(long, value_delimiter = ',')]
     cores: Option<Vec<usize>>,
-    /// Restart the controller or the reference at once when it dies unplanned (the fault
-    /// plan's `restart_after` applies to planned kills either way).
+    /// Restart the controller, the reference or the logger at once when it dies unplanned
+    /// (the fault plan's `restart_after` applies to planned kills either way).
     #[arg(long)]
     restart: bool,
     /// A restarted controller starts from zero instead of its last checkpoint (to compare).

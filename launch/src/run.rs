@@ -492,8 +492,8 @@ pub fn run(
                 }
                 let normal_end =
                     stopping_since.is_some() || (p.role == "logger" && status.success());
-                // the plant is the world and the logger cannot rejoin a run yet
-                let restartable = p.role == "controller" || p.role == "reference";
+                // the plant is the world: it is not restarted
+                let restartable = p.role != "plant";
                 if !planned && !normal_end && opts.restart && restartable {
                     p.restart_at_ns = Some(now);
                     events.add(format!("{}: restarting (--restart)", p.role));
@@ -697,6 +697,7 @@ pub fn run(
         overruns: Some(m.map_or(0, |m| m.overruns)),
         lost_samples: m.map(|m| m.lost_samples),
         faults: m.map(|m| m.faults.clone()).unwrap_or_default(),
+        logger_gap_ticks: m.and_then(|m| (m.logger_restarts > 0).then_some(m.logger_gap_ticks)),
         processes: Some(ProcessFigures {
             cpu_percent: CpuPercent {
                 plant: cpu(0),

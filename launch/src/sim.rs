@@ -124,6 +124,7 @@ fn build_report<W: std::io::Write>(
         miss_causes: None,
         overruns: None,
         lost_samples: None,
+        logger_gap_ticks: None,
         processes: None,
         faults: recorder.ticks.faults.outcomes(),
     }

@@ -230,3 +230,54 @@ fn restart_flag_restarts_a_controller_that_died_unplanned() {
     assert_eq!(r["outcome"], "completed");
     assert_eq!(r["ticks"], 5000);
 }
+
+/// The logger killed at 10 s and restarted continues the same run from its last snapshot:
+/// one time series, one report, the ticks it was down for stated as `logger_gap_ticks` and
+/// every tick it did not record accounted for by a lost sample.
+#[test]
+fn a_restarted_logger_continues_the_run_and_states_its_gap() {
+    let _serial = serial();
+    let dir = TempDir::new("kill-logger");
+    let s = exp1_with(
+        &dir,
+        "[[faults]]\nkind = \"kill\"\nprocess = \"logger\"\nat = 10.0\nrestart_after = 0.0\n",
+    );
+    let (r, events) = run(
+        &dir,
+        "run",
+        s.to_str().unwrap(),
+        &["--clock", "lockstep", "--duration", "20"],
+    );
+    assert!(
+        events.contains("logger: resumed the run at tick"),
+        "{events}"
+    );
+    assert_eq!(r["ticks"], 20_000);
+    let gap = r["logger_gap_ticks"].as_u64().unwrap();
+    assert!(gap > 0 && gap < 10_000, "gap {gap}");
+    let lost = &r["lost_samples"];
+    assert!(lost["truth"].as_u64().unwrap() >= gap, "{lost}");
+    let recorded = counter(&r, "logger", "ticks_recorded");
+    let lost_total: u64 = ["sensor", "truth", "reference", "command"]
+        .iter()
+        .map(|t| lost[t].as_u64().unwrap())
+        .sum();
+    assert!(recorded <= 20_000 - gap, "{recorded} recorded, gap {gap}");
+    assert!(
+        20_000 - recorded <= lost_total,
+        "unrecorded ticks without a lost sample: {lost}"
+    );
+    let out = dir.join("run");
+    let rows = std::fs::read_to_string(out.join("timeseries.csv"))
+        .unwrap()
+        .lines()
+        .count() as u64;
+    assert_eq!(rows, recorded + 1, "one header, one row a recorded tick");
+    assert!(
+        !out.join("logger.state").exists(),
+        "the snapshot outlived the run"
+    );
+    // the metrics run over the whole flight but the gap: close to sim's
+    let itae_z = r["metrics"]["itae"]["z"].as_f64().unwrap();
+    assert!(itae_z > 0.0 && itae_z.is_finite());
+}

@@ -181,7 +181,7 @@ pub struct FaultOutcome {
 /// A running maximum of the error and the tilt over one interval; the tilt is kept as the
 /// minimum of cos φ cos θ (acos is decreasing), taken once at the end, as
 /// [`crate::Metrics`] does.
-#[derive(Debug, Clone, Copy)]
+#[derive(Debug, Clone, Copy, Serialize, Deserialize)]
 struct Extremes {
     seen: bool,
     max_error: f64,
@@ -225,7 +225,7 @@ fn sticky_max(m: f64, v: f64) -> f64 {
 }
 
 /// The fixed-size state of one fault.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, Serialize, Deserialize)]
 struct Accumulator {
     /// [s]
     at: f64,
@@ -317,9 +317,36 @@ impl Accumulator {
 }
 
 /// The per-fault accumulators of a run.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct FaultTracker {
+    #[serde(with = "faults_as_json")]
     faults: Vec<(Fault, Accumulator)>,
+}
+
+/// The plan's faults as JSON text inside any serde format: binary formats such as bincode
+/// cannot read an internally tagged enum back.
+mod faults_as_json {
+    use super::{Accumulator, Fault};
+    use serde::{Deserialize, Deserializer, Serialize, Serializer};
+
+    pub fn serialize<S: Serializer>(v: &[(Fault, Accumulator)], s: S) -> Result<S::Ok, S::Error> {
+        let as_text: Result<Vec<(String, &Accumulator)>, _> = v
+            .iter()
+            .map(|(f, a)| serde_json::to_string(f).map(|t| (t, a)))
+            .collect();
+        as_text.map_err(serde::ser::Error::custom)?.serialize(s)
+    }
+
+    pub fn deserialize<'de, D: Deserializer<'de>>(
+        d: D,
+    ) -> Result<Vec<(Fault, Accumulator)>, D::Error> {
+        let as_text: Vec<(String, Accumulator)> = Vec::deserialize(d)?;
+        as_text
+            .into_iter()
+            .map(|(t, a)| serde_json::from_str(&t).map(|f| (f, a)))
+            .collect::<Result<_, _>>()
+            .map_err(serde::de::Error::custom)
+    }
 }
 
 impl FaultTracker {

@@ -12,9 +12,10 @@ use std::fmt::Write as _;
 /// [ns] The largest value a histogram holds; larger ones are clamped to it and counted.
 pub const MAX_TRACKED_NS: u64 = 100_000_000_000;
 
-/// One figure's histogram.
-#[derive(Debug, Clone)]
+/// One figure's histogram; serialised in HdrHistogram's V2 format.
+#[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct Figure {
+    #[serde(with = "histogram_v2")]
     histogram: Histogram<u64>,
     /// Values above [`MAX_TRACKED_NS`], recorded at the maximum.
     pub clamped: u64,
@@ -141,7 +142,7 @@ impl Figure {
 }
 
 /// Every latency figure of a run.
-#[derive(Debug, Clone, Default)]
+#[derive(Debug, Clone, Default, Serialize, Deserialize)]
 pub struct LatencyFigures {
     /// sensor_k published → command_k received by the plant (plant's stamps).
     pub sense_to_actuate: Figure,
@@ -247,5 +248,26 @@ mod tests {
         f.record(u64::MAX);
         assert_eq!(f.clamped, 1);
         assert_eq!(f.summary().count, 1);
+    }
+}
+
+/// A histogram as HdrHistogram's V2 bytes (its own exact, portable format).
+mod histogram_v2 {
+    use hdrhistogram::serialization::{Deserializer, Serializer, V2Serializer};
+    use hdrhistogram::Histogram;
+
+    pub fn serialize<S: serde::Serializer>(h: &Histogram<u64>, s: S) -> Result<S::Ok, S::Error> {
+        let mut bytes = Vec::new();
+        V2Serializer::new()
+            .serialize(h, &mut bytes)
+            .map_err(|e| serde::ser::Error::custom(format!("{e:?}")))?;
+        s.serialize_bytes(&bytes)
+    }
+
+    pub fn deserialize<'de, D: serde::Deserializer<'de>>(d: D) -> Result<Histogram<u64>, D::Error> {
+        let bytes: Vec<u8> = serde::Deserialize::deserialize(d)?;
+        Deserializer::new()
+            .deserialize(&mut bytes.as_slice())
+            .map_err(|e| serde::de::Error::custom(format!("{e:?}")))
     }
 }

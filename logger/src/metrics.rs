@@ -169,8 +169,9 @@ pub fn tracking_errors(
     ]
 }
 
-/// The accumulators of a run's metrics: fixed-size, no heap.
-#[derive(Debug, Clone)]
+/// The accumulators of a run's metrics: fixed-size, no heap. Serialisable, so that a
+/// restarted logger continues them (`launch::roles::logger`).
+#[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct Metrics {
     /// ε, κ of eq. (41).
     objective: Objective,
@@ -343,7 +344,7 @@ fn sticky_max(m: f64, v: f64) -> f64 {
 
 /// A sum with Neumaier's compensation: the rounding error of each addition is kept apart
 /// and added back at the end, so a sum of 10⁷ terms stays exact to a few ulps.
-#[derive(Debug, Clone, Copy)]
+#[derive(Debug, Clone, Copy, Serialize, Deserialize)]
 struct CompensatedSum {
     sum: f64,
     compensation: f64,

@@ -105,6 +105,10 @@ pub struct Report {
     /// Runs only: samples lost per topic (sequence gaps at the logger).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub lost_samples: Option<LostSamples>,
+    /// Runs only, and only if the logger was restarted: the ticks it was down for (their
+    /// samples are in `lost_samples` too).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub logger_gap_ticks: Option<u64>,
     /// Runs only: CPU, steal time and other figures of the processes.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub processes: Option<ProcessFigures>,
@@ -137,6 +141,12 @@ pub struct Measurements {
     /// Per fault of the plan, from the ticks this logger recorded ([`crate::faults`]).
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub faults: Vec<FaultOutcome>,
+    /// Times the logger was restarted during the run.
+    #[serde(default)]
+    pub logger_restarts: u64,
+    /// Ticks the restarted logger was down for.
+    #[serde(default)]
+    pub logger_gap_ticks: u64,
 }
 
 /// Where the time went for each deadline miss; the first three are host stalls
@@ -446,6 +456,7 @@ mod tests {
             miss_causes: None,
             overruns: None,
             lost_samples: None,
+            logger_gap_ticks: None,
             processes: None,
             faults,
         }

@@ -84,6 +84,29 @@ impl<W: Write> TimeseriesWriter<W> {
         })
     }
 
+    /// Continues a time series another writer began (a restarted logger): no header.
+    pub fn resume(out: W, scenario: &Scenario) -> Self {
+        let mut params_per_axis = [0; 6];
+        for (i, gains) in scenario.controller.axes().iter().enumerate() {
+            params_per_axis[i] = gains.polynomial.param_names().len();
+        }
+        Self {
+            csv: csv::Writer::from_writer(out),
+            params_per_axis,
+            number: ryu::Buffer::new(),
+        }
+    }
+
+    /// Writes out what is buffered.
+    pub fn flush(&mut self) -> std::io::Result<()> {
+        self.csv.flush()
+    }
+
+    /// The inner writer.
+    pub fn get_ref(&self) -> &W {
+        self.csv.get_ref()
+    }
+
     #[inline]
     fn num(&mut self, v: f64) -> csv::Result<()> {
         if v.is_finite() {

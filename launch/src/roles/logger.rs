@@ -6,6 +6,12 @@
 //! `latency/<figure>.hgrm` and `measurements.json` (with the faults' figures of
 //! `logger::faults`, from the ticks it recorded), from which the launcher composes
 //! `report.json`.
+//!
+//! Every [`SNAPSHOT_TICKS`] recorded ticks it flushes the time series and writes its state
+//! (metrics, faults' figures, histograms, counters, the length of `timeseries.csv`) to
+//! `logger.state`, atomically. A restarted logger (`--restarted`) loads it, cuts the time
+//! series back to that length and continues the same run from the snapshot's tick; the
+//! ticks it was down for reach it as gaps, counted per topic and as `logger_gap_ticks`.
 
 use super::{print_stats, stop_requested, RoleArgs};
 use bus::clock::{monotonic_ns, ClockMode};
@@ -27,6 +33,33 @@ use std::path::PathBuf;
 /// by ≤ 0.4 ms at p99), while the host stalls a vCPU for about 20 ms now and then. A deadline
 /// miss with such a delay on either side is counted in `host_stall_ticks` too.
 pub const HOST_STALL_THRESHOLD_NS: u64 = 1_000_000;
+
+/// Recorded ticks between two snapshots of the logger's state (about a second).
+pub const SNAPSHOT_TICKS: u64 = 1000;
+
+/// The state file in the run directory.
+pub const STATE_FILE: &str = "logger.state";
+
+/// What a restarted logger needs to continue a run (bincode: exact f64s, NaN included).
+#[derive(serde::Serialize, serde::Deserialize)]
+struct LoggerState {
+    next_tick: u64,
+    ticks_recorded: u64,
+    metrics: logger::Metrics,
+    counters: logger::report::Counters,
+    faults: logger::faults::FaultTracker,
+    latency: LatencyFigures,
+    deadline_misses: u64,
+    host_stall_ticks: u64,
+    overruns: u64,
+    causes: MissCauses,
+    lost: logger::assembler::LostSamples,
+    late_or_duplicate: u64,
+    gap_ticks: u64,
+    restarts: u64,
+    /// [bytes] of `timeseries.csv` that hold the ticks before `next_tick`.
+    timeseries_len: u64,
+}
 
 /// The logger's arguments: the role's plus the run directory.
 #[derive(clap::Args, Debug, Clone)]
@@ -172,9 +205,29 @@ pub fn run(args: &LoggerArgs) -> Result<(), String> {
         .map_err(|e| e.to_string())?;
     let status_pub = bus.publisher::<StatusSample>().map_err(|e| e.to_string())?;
     let io = |e: std::io::Error| format!("{}: {e}", args.out.display());
-    let file = File::create(args.out.join("timeseries.csv")).map_err(io)?;
-    let ts = TimeseriesWriter::new(BufWriter::with_capacity(1 << 20, file), s)
-        .map_err(|e| format!("timeseries.csv: {e}"))?;
+    let csv_path = args.out.join("timeseries.csv");
+    let restored = if args.role.restarted {
+        Some(load_state(&args.out)?)
+    } else {
+        None
+    };
+    let ts = match &restored {
+        None => {
+            let file = File::create(&csv_path).map_err(io)?;
+            TimeseriesWriter::new(BufWriter::with_capacity(1 << 20, file), s)
+                .map_err(|e| format!("timeseries.csv: {e}"))?
+        }
+        Some(state) => {
+            // what the dead logger wrote after its last snapshot is cut: those ticks are
+            // part of the gap
+            let file = std::fs::OpenOptions::new()
+                .append(true)
+                .open(&csv_path)
+                .map_err(io)?;
+            file.set_len(state.timeseries_len).map_err(io)?;
+            TimeseriesWriter::resume(BufWriter::with_capacity(1 << 20, file), s)
+        }
+    };
     let mut recorder = TickRecorder::new(s, Some(ts));
     let mut figures = LoopFigures {
         latency: LatencyFigures::default(),
@@ -186,6 +239,27 @@ pub fn run(args: &LoggerArgs) -> Result<(), String> {
     };
     let end = s.ticks();
     let mut assembler = Assembler::new(0, end);
+    let (mut gap_ticks, mut restarts, mut ticks_recorded) = (0u64, 0u64, 0u64);
+    let mut awaiting_first_truth = None;
+    if let Some(state) = restored {
+        recorder.metrics = state.metrics;
+        recorder.counters = state.counters;
+        recorder.faults = state.faults;
+        figures.latency = state.latency;
+        figures.deadline_misses = state.deadline_misses;
+        figures.host_stall_ticks = state.host_stall_ticks;
+        figures.overruns = state.overruns;
+        figures.causes = state.causes;
+        assembler = Assembler::new(state.next_tick, end);
+        assembler.lost = state.lost;
+        assembler.late_or_duplicate = state.late_or_duplicate;
+        ticks_recorded = state.ticks_recorded;
+        gap_ticks = state.gap_ticks;
+        restarts = state.restarts + 1;
+        awaiting_first_truth = Some(state.next_tick);
+        println!("event resumed the run at tick {}", state.next_tick);
+    }
+    let mut last_snapshot = ticks_recorded;
     let steal_start = bus::rt::steal_ticks();
     let _clock = args.role.ready_then_t0()?;
     let (cpu0, wall0) = (bus::rt::cpu_time_s(), monotonic_ns());
@@ -195,7 +269,6 @@ pub fn run(args: &LoggerArgs) -> Result<(), String> {
         100
     });
 
-    let mut ticks_recorded = 0u64;
     let mut status = StatusSample::default();
     let mut last_status = 0u64;
     let mut stopping = false;
@@ -215,6 +288,10 @@ pub fn run(args: &LoggerArgs) -> Result<(), String> {
             got += 1;
         }
         while let Ok(Some(v)) = truth_sub.try_recv() {
+            if let Some(from) = awaiting_first_truth.take() {
+                // the ticks this logger was down for
+                gap_ticks += v.seq.saturating_sub(from);
+            }
             assembler.push_truth(v);
             got += 1;
         }
@@ -244,6 +321,27 @@ pub fn run(args: &LoggerArgs) -> Result<(), String> {
                     .faults
                     .record_without_command(tick.k, truth, reference);
             }
+        }
+        if ticks_recorded >= last_snapshot + SNAPSHOT_TICKS {
+            let state = LoggerState {
+                next_tick: assembler.next_tick(),
+                ticks_recorded,
+                metrics: recorder.metrics.clone(),
+                counters: recorder.counters,
+                faults: recorder.faults.clone(),
+                latency: figures.latency.clone(),
+                deadline_misses: figures.deadline_misses,
+                host_stall_ticks: figures.host_stall_ticks,
+                overruns: figures.overruns,
+                causes: figures.causes,
+                lost: assembler.lost,
+                late_or_duplicate: assembler.late_or_duplicate,
+                gap_ticks,
+                restarts,
+                timeseries_len: 0,
+            };
+            save_state(&args.out, state, &mut recorder)?;
+            last_snapshot = ticks_recorded;
         }
         let now = monotonic_ns();
         let done = assembler.next_tick() >= end;
@@ -301,13 +399,42 @@ pub fn run(args: &LoggerArgs) -> Result<(), String> {
             .zip(bus::rt::steal_ticks())
             .map(|(a, b)| (b.saturating_sub(a)) as f64 / user_hz),
         faults: recorder.faults.outcomes(),
+        logger_restarts: restarts,
+        logger_gap_ticks: gap_ticks,
     };
     let json = serde_json::to_string_pretty(&measurements).map_err(|e| e.to_string())?;
     std::fs::write(args.out.join("measurements.json"), json + "\n").map_err(io)?;
+    // the run's measurements are out: a snapshot has nothing left to continue
+    let _ = std::fs::remove_file(args.out.join(STATE_FILE));
     let mut stats = setup.stats("logger", cpu0, wall0);
     stats
         .counters
         .insert("ticks_recorded".into(), ticks_recorded);
     print_stats(&stats);
     Ok(())
+}
+
+/// Flushes the time series and writes `state` (with the series' length) atomically.
+fn save_state(
+    dir: &std::path::Path,
+    mut state: LoggerState,
+    recorder: &mut TickRecorder<BufWriter<File>>,
+) -> Result<(), String> {
+    let io = |e: std::io::Error| format!("{}: {e}", dir.display());
+    if let Some(ts) = recorder.timeseries.as_mut() {
+        ts.flush().map_err(io)?;
+        state.timeseries_len = ts.get_ref().get_ref().metadata().map_err(io)?.len();
+    }
+    let bytes = bincode::serialize(&state).map_err(|e| format!("{STATE_FILE}: {e}"))?;
+    let tmp = dir.join(format!("{STATE_FILE}.tmp"));
+    std::fs::write(&tmp, bytes).map_err(io)?;
+    std::fs::rename(&tmp, dir.join(STATE_FILE)).map_err(io)
+}
+
+/// The last snapshot a logger of this run wrote.
+fn load_state(dir: &std::path::Path) -> Result<LoggerState, String> {
+    let path = dir.join(STATE_FILE);
+    let bytes = std::fs::read(&path)
+        .map_err(|e| format!("{}: cannot continue the run: {e}", path.display()))?;
+    bincode::deserialize(&bytes).map_err(|e| format!("{}: not a logger state: {e}", path.display()))
 }
