@@ -323,7 +323,7 @@ pub struct FaultTracker {
     faults: Vec<(Fault, Accumulator)>,
 }
 
-/// The plan's faults as JSON text inside any serde format: binary formats such as bincode
+/// The plan's faults as JSON text inside any serde format: binary formats such as postcard
 /// cannot read an internally tagged enum back.
 mod faults_as_json {
     use super::{Accumulator, Fault};

@@ -40,7 +40,7 @@ pub const SNAPSHOT_TICKS: u64 = 1000;
 /// The state file in the run directory.
 pub const STATE_FILE: &str = "logger.state";
 
-/// What a restarted logger needs to continue a run (bincode: exact f64s, NaN included).
+/// What a restarted logger needs to continue a run (postcard: exact f64s, NaN included).
 #[derive(serde::Serialize, serde::Deserialize)]
 struct LoggerState {
     next_tick: u64,
@@ -425,7 +425,7 @@ fn save_state(
         ts.flush().map_err(io)?;
         state.timeseries_len = ts.get_ref().get_ref().metadata().map_err(io)?.len();
     }
-    let bytes = bincode::serialize(&state).map_err(|e| format!("{STATE_FILE}: {e}"))?;
+    let bytes = postcard::to_stdvec(&state).map_err(|e| format!("{STATE_FILE}: {e}"))?;
     let tmp = dir.join(format!("{STATE_FILE}.tmp"));
     std::fs::write(&tmp, bytes).map_err(io)?;
     std::fs::rename(&tmp, dir.join(STATE_FILE)).map_err(io)
@@ -436,5 +436,5 @@ fn load_state(dir: &std::path::Path) -> Result<LoggerState, String> {
     let path = dir.join(STATE_FILE);
     let bytes = std::fs::read(&path)
         .map_err(|e| format!("{}: cannot continue the run: {e}", path.display()))?;
-    bincode::deserialize(&bytes).map_err(|e| format!("{}: not a logger state: {e}", path.display()))
+    postcard::from_bytes(&bytes).map_err(|e| format!("{}: not a logger state: {e}", path.display()))
 }
