@@ -192,6 +192,8 @@ fn a_frozen_sensor_engages_the_failsafe_and_the_loop_recovers() {
     let ramped = counter(&r, "plant", "failsafe_ticks");
     assert!((250..=320).contains(&ramped), "{ramped} ticks ramped down");
     assert!(counter(&r, "controller", "sensor_samples_skipped") >= 300);
+    // the controller saw the frozen samples and knew them stale
+    assert!(counter(&r, "controller", "stale_sensor_samples") >= 100);
     assert!(r["metrics"]["max_tilt"].as_f64().unwrap() < 0.6);
     assert_eq!(r["ticks"], 8000);
 }

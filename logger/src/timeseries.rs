@@ -7,8 +7,9 @@
 
 use bus::scenario::Scenario;
 use bus::topics::{
-    COMMAND_FLAG_IDLE, COMMAND_FLAG_ROTOR_SATURATED, COMMAND_FLAG_TILT_LIMITED,
-    TRUTH_FLAG_ON_GROUND,
+    COMMAND_FLAG_IDLE, COMMAND_FLAG_REFERENCE_HELD, COMMAND_FLAG_ROTOR_SATURATED,
+    COMMAND_FLAG_SENSOR_HELD, COMMAND_FLAG_TILT_LIMITED, TRUTH_FLAG_FAILSAFE, TRUTH_FLAG_MISS,
+    TRUTH_FLAG_ON_GROUND, TRUTH_FLAG_OVERRUN, TRUTH_FLAG_REJECTED,
 };
 use bus::{CommandSample, ReferenceSample, SensorSample, TruthSample, AXES, NUM_ROTORS};
 use std::io::Write;
@@ -73,7 +74,18 @@ impl<W: Write> TimeseriesWriter<W> {
         ] {
             header.push(name.into());
         }
-        for name in ["on_ground", "idle", "tilt_limited", "rotor_saturated"] {
+        for name in [
+            "on_ground",
+            "idle",
+            "tilt_limited",
+            "rotor_saturated",
+            "miss",
+            "overrun",
+            "rejected",
+            "failsafe",
+            "sensor_held",
+            "reference_held",
+        ] {
             header.push(name.into());
         }
         csv.write_record(&header)?;
@@ -183,6 +195,13 @@ impl<W: Write> TimeseriesWriter<W> {
         self.flag(command.flags & COMMAND_FLAG_IDLE != 0)?;
         self.flag(command.flags & COMMAND_FLAG_TILT_LIMITED != 0)?;
         self.flag(command.flags & COMMAND_FLAG_ROTOR_SATURATED != 0)?;
+        // what went wrong on the tick before (the plant's view) and what the controller held
+        self.flag(truth.flags & TRUTH_FLAG_MISS != 0)?;
+        self.flag(truth.flags & TRUTH_FLAG_OVERRUN != 0)?;
+        self.flag(truth.flags & TRUTH_FLAG_REJECTED != 0)?;
+        self.flag(truth.flags & TRUTH_FLAG_FAILSAFE != 0)?;
+        self.flag(command.flags & COMMAND_FLAG_SENSOR_HELD != 0)?;
+        self.flag(command.flags & COMMAND_FLAG_REFERENCE_HELD != 0)?;
         self.csv.write_record(None::<&[u8]>)
     }
 

@@ -60,7 +60,7 @@ pub fn run(args: &RoleArgs) -> Result<(), String> {
     let mut reference_received = 0;
     let mut pending: Option<(ReferenceSample, u64)> = None;
     let mut expected = 0u64;
-    let (mut skipped, mut references_held) = (0u64, 0u64);
+    let (mut skipped, mut references_held, mut stale) = (0u64, 0u64, 0u64);
 
     while expected < end && !stop_requested() {
         // the reference is published ahead: take reference_k off the queue before sensor_k
@@ -90,7 +90,9 @@ pub fn run(args: &RoleArgs) -> Result<(), String> {
         };
         let k = sensor.seq;
         if k < expected {
-            continue; // an old sample of a restarted plant
+            // stale: a repeated (frozen, duplicated) or reordered sample, never answered
+            stale += 1;
+            continue;
         }
         if args.restarted && expected == 0 {
             // joining a run under way: the ticks before this one were not ours to answer
@@ -172,6 +174,7 @@ pub fn run(args: &RoleArgs) -> Result<(), String> {
     stats
         .counters
         .insert("references_held".into(), references_held);
+    stats.counters.insert("stale_sensor_samples".into(), stale);
     stats.counters.insert("ticks".into(), expected);
     let guard = controller.guard_counters();
     stats
