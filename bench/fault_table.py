@@ -31,6 +31,7 @@ CASES = [
     ("kill controller, restart, checkpoint", "run", [], 'kind = "kill"\nprocess = "controller"\nat = 20.0\nrestart_after = 0.0', False),
     ("kill controller, restart from zero", "run", ["--fresh-restart"], 'kind = "kill"\nprocess = "controller"\nat = 20.0\nrestart_after = 0.0', False),
     ("kill controller for good", "run", [], 'kind = "kill"\nprocess = "controller"\nat = 20.0', False),
+    ("kill logger, restart at once", "run", [], 'kind = "kill"\nprocess = "logger"\nat = 20.0\nrestart_after = 0.0', False),
 ]
 
 
