@@ -10,14 +10,16 @@ MINUTES=${SOAK_MINUTES:-60}
 OUT=${SOAK_OUT:-/tmp/quadloop-soak}
 rm -rf "$OUT" && mkdir -p "$OUT"
 end=$(( $(date +%s) + MINUTES * 60 ))
-# RSS sampler: time, role, pid, RSS kB
-( while [ "$(date +%s)" -lt "$end" ]; do
-    for pid in $(pgrep -f "quadloop (plant|controller|reference|logger) " || true); do
+# RSS sampler: time, role, pid, RSS kB, every 5 s; a process may end between the listing
+# and the read, so nothing here may stop the sampler
+( set +e +o pipefail
+  while [ "$(date +%s)" -lt "$end" ]; do
+    for pid in $(pgrep -f "$(basename "$BIN") (plant|controller|reference|logger) "); do
       role=$(tr '\0' ' ' < /proc/$pid/cmdline 2>/dev/null | awk '{print $2}')
-      rss=$(awk '/VmRSS/ {print $2}' /proc/$pid/status 2>/dev/null || true)
-      [ -n "$rss" ] && echo "$(date +%s) $role $pid $rss"
+      rss=$(awk '/VmRSS/ {print $2}' /proc/$pid/status 2>/dev/null)
+      [ -n "$rss" ] && [ -n "$role" ] && echo "$(date +%s) $role $pid $rss"
     done
-    sleep 10
+    sleep 5
   done ) > "$OUT/rss.txt" &
 sampler=$!
 i=0
@@ -40,11 +42,17 @@ done
 wait $sampler || true
 python3 - "$OUT/rss.txt" <<'PY'
 import sys, collections
-first, last, peak = {}, {}, collections.defaultdict(int)
+samples = collections.defaultdict(list)   # (role, pid) -> RSS kB in time order
 for line in open(sys.argv[1]):
     t, role, pid, rss = line.split()
-    rss = int(rss)
-    first.setdefault(role, rss); last[role] = rss; peak[role] = max(peak[role], rss)
-for role in sorted(first):
-    print(f"RSS {role}: first {first[role]} kB, last {last[role]} kB, peak {peak[role]} kB")
+    samples[(role, pid)].append(int(rss))
+by_role = collections.defaultdict(list)
+for (role, pid), v in samples.items():
+    by_role[role].append(v)
+for role, runs in sorted(by_role.items()):
+    # growth within a process's life, from its second sample (after start-up) to its last
+    growth = [v[-1] - v[1] for v in runs if len(v) >= 3]
+    peak = max(max(v) for v in runs)
+    print(f"RSS {role}: {len(runs)} processes, peak {peak} kB, first process {runs[0][-1]} kB, "
+          f"last process {runs[-1][-1]} kB, growth within a run max {max(growth, default=0)} kB")
 PY
