@@ -2,8 +2,8 @@
 //! the bound on a blocked wait's give-up time. Not a test. Measured here (2026-12-13):
 //! 6–12 ms late at p50 for timeouts of 0.2–2 ms, so a real-time plant blocked on a command
 //! that never comes overruns by several ticks (counted as overruns). A ppoll on the
-//! listener's file descriptor returned 30–70 µs late instead, but in a first try lost
-//! wake-ups (the controller skipped 1.5 % of its sensor samples): open, issue 3/4.
+//! listener's file descriptor returns 30–70 µs late instead, which is what `bus::ports`
+//! now blocks in.
 //!
 //! `cargo run --release -p bus --example event_timeout`
 

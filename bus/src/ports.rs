@@ -482,9 +482,8 @@ impl<T: Topic> TopicSubscriber<T> {
             }
             match &self.listener {
                 Some(l) => {
-                    // in slices: a notification the socket does not show (seen: a hybrid
-                    // controller skipped 0.3 % of its samples on one long ppoll) costs at
-                    // most a slice, not the whole wait
+                    // in slices, so that a notification the socket might not show costs at most
+                    // a slice; an A/B with and without slices measured the same misses
                     wait_readable(l, (give_up_ns - now).min(BLOCK_SLICE_NS));
                     // take what queued, so the next wait blocks again (level-triggered)
                     let _ = l.try_wait(|_| {});
