@@ -4,6 +4,7 @@
 //! - [`params`]: Table 1's vehicle and the rotor constants the paper leaves open;
 //! - [`kinematics`]: the Euler-rate map W(η) that plant and controller share;
 //! - [`topics`]: the fixed-size samples the processes exchange, one file per topic;
+//! - [`exact`]: fixed-size arrays that refuse a wrong length in a file;
 //! - [`scenario`]: the TOML schema of an experiment, with its validation;
 //! - [`faults`]: the scenario's fault plan; [`shim`]: its sample faults, applied in the
 //!   publishing port (invariant I5);
@@ -17,6 +18,7 @@
 pub mod alloc_count;
 pub mod axis;
 pub mod clock;
+pub mod exact;
 pub mod faults;
 pub mod kinematics;
 pub mod names;

@@ -18,6 +18,7 @@ pub struct VehicleParams {
     /// [m] arm length l, rotor axis to centre of mass (eq. 1).
     pub arm: f64,
     /// [kg m²] principal moments of inertia (J_x, J_y, J_z) of Table 1, I = diag(..) in PAPER-NOTES 2.
+    #[serde(deserialize_with = "crate::exact::array")]
     pub inertia: [f64; 3],
 }
 

@@ -206,7 +206,7 @@ pub enum PlaneReference {
     /// T = rate t. Eq. (47): radius 5, ripple 1, ripple_rate 0.3, rate 0.1; eqs. (50)–(51):
     /// radius 5, ripple 0.2, ripple_rate 1, rate 1/6.
     Polar {
-        #[serde(default)]
+        #[serde(default, deserialize_with = "crate::exact::array")]
         center: [f64; 2],
         radius: f64,
         #[serde(default)]
@@ -226,6 +226,7 @@ pub struct BezierSegment {
     /// [s] end of the segment (> t1).
     pub t2: f64,
     /// [m] (X₁, Y₁) … (X₄, Y₄): end point, two control points, end point.
+    #[serde(deserialize_with = "crate::exact::arrays")]
     pub points: [[f64; 2]; 4],
 }
 
@@ -302,6 +303,14 @@ pub enum Polynomial {
 }
 
 impl Polynomial {
+    /// The name in scenario files.
+    pub const fn name(self) -> &'static str {
+        match self {
+            Polynomial::Binomial => "binomial",
+            Polynomial::Pair => "pair",
+        }
+    }
+
     /// Number of parameters of the map.
     pub const fn num_params(self) -> usize {
         match self {
@@ -354,11 +363,13 @@ impl AxisGains {
 #[serde(deny_unknown_fields, default)]
 pub struct NetworkSpec {
     /// [-] initial weights w₁..w₄: two for |e|, two for |ê| (Table 3 for Exp. 2).
+    #[serde(deserialize_with = "crate::exact::array")]
     pub weights: [f64; 4],
     /// [-] learning rate ℓ of eq. (28); 0 freezes the network.
     pub learning_rate: f64,
     /// [m or rad, m/s or rad/s] the input magnitudes |e|, |ê| that reach the second basis
     /// function's peak.
+    #[serde(deserialize_with = "crate::exact::array")]
     pub input_range: [f64; 2],
     /// [m or rad] error magnitude at which the learning signal is 1.
     pub error_scale: f64,
@@ -366,6 +377,7 @@ pub struct NetworkSpec {
     pub leak: f64,
     /// [-] the parameter's range: the output is clamped (`identity`) or squashed (`logistic`)
     /// into it.
+    #[serde(deserialize_with = "crate::exact::array")]
     pub bounds: [f64; 2],
     pub map: OutputMap,
     /// [s] time constant of the low-pass between the network and the gain map: a gain must
@@ -410,11 +422,13 @@ pub enum Disturbance {
         #[serde(default, skip_serializing_if = "Option::is_none")]
         end: Option<f64>,
         /// [N]
+        #[serde(deserialize_with = "crate::exact::array")]
         amplitude: [f64; 3],
         /// [rad/s]
+        #[serde(deserialize_with = "crate::exact::array")]
         omega: [f64; 3],
         /// [rad]
-        #[serde(default)]
+        #[serde(default, deserialize_with = "crate::exact::array")]
         phase: [f64; 3],
     },
     /// Eqs. (35)–(40): extra lift near the ground, rotor height z_r = z + `rotor_height`.
@@ -531,26 +545,7 @@ pub struct ScenarioError {
 impl Scenario {
     /// Parses and validates a scenario; `origin` names the file in errors.
     pub fn parse(text: &str, origin: &str) -> Result<Scenario, ScenarioError> {
-        let deserializer = toml::Deserializer::new(text);
-        let scenario: Scenario = serde_path_to_error::deserialize(deserializer).map_err(|e| {
-            let path = e.path().to_string();
-            let inner = e.into_inner();
-            let message = inner.message().replace('\n', " ").trim().to_string();
-            let field = if path.is_empty() || path == "." {
-                match inner.span() {
-                    _ if message.starts_with("missing field") => "(top level)".to_string(),
-                    Some(span) => line_column(text, span.start),
-                    None => "(top level)".to_string(),
-                }
-            } else {
-                path
-            };
-            ScenarioError {
-                origin: origin.to_string(),
-                field,
-                message,
-            }
-        })?;
+        let scenario: Scenario = parse_toml(text, origin)?;
         scenario
             .validate()
             .map_err(|(field, message)| ScenarioError {
@@ -664,6 +659,34 @@ fn greater(a: f64, b: f64) -> bool {
     a.partial_cmp(&b) == Some(std::cmp::Ordering::Greater)
 }
 
+/// Deserialises TOML, rejecting unknown keys and wrong types with the dotted path of the
+/// offending key (or its line and column); `origin` names the file.
+pub(crate) fn parse_toml<T: serde::de::DeserializeOwned>(
+    text: &str,
+    origin: &str,
+) -> Result<T, ScenarioError> {
+    let deserializer = toml::Deserializer::new(text);
+    serde_path_to_error::deserialize(deserializer).map_err(|e| {
+        let path = e.path().to_string();
+        let inner = e.into_inner();
+        let message = inner.message().replace('\n', " ").trim().to_string();
+        let field = if path.is_empty() || path == "." {
+            match inner.span() {
+                _ if message.starts_with("missing field") => "(top level)".to_string(),
+                Some(span) => line_column(text, span.start),
+                None => "(top level)".to_string(),
+            }
+        } else {
+            path
+        };
+        ScenarioError {
+            origin: origin.to_string(),
+            field,
+            message,
+        }
+    })
+}
+
 fn line_column(text: &str, offset: usize) -> String {
     let before = &text[..offset.min(text.len())];
     let line = before.matches('\n').count() + 1;
@@ -673,8 +696,8 @@ fn line_column(text: &str, offset: usize) -> String {
 
 /// Collects the first range error.
 #[derive(Default)]
-struct Validator {
-    error: Option<(String, String)>,
+pub(crate) struct Validator {
+    pub(crate) error: Option<(String, String)>,
 }
 
 impl Validator {
@@ -803,6 +826,39 @@ impl Validator {
         }
     }
 
+    /// One B-spline network's spec (eqs. 27–28); `nf` is its dotted path.
+    pub(crate) fn network(&mut self, nf: &str, net: &NetworkSpec) {
+        for (j, w) in net.weights.iter().enumerate() {
+            self.finite(&format!("{nf}.weights[{j}]"), *w);
+        }
+        self.range(&format!("{nf}.learning_rate"), net.learning_rate, 0.0, 1.0);
+        self.range(
+            &format!("{nf}.input_range[0]"),
+            net.input_range[0],
+            1e-9,
+            1e6,
+        );
+        self.range(
+            &format!("{nf}.input_range[1]"),
+            net.input_range[1],
+            1e-9,
+            1e6,
+        );
+        self.range(&format!("{nf}.error_scale"), net.error_scale, 1e-9, 1e6);
+        self.range(&format!("{nf}.leak"), net.leak, 0.0, 1e3);
+        self.range(&format!("{nf}.smoothing"), net.smoothing, 0.0, 100.0);
+        self.range(&format!("{nf}.bounds[0]"), net.bounds[0], 1e-3, 1e3);
+        if !greater(net.bounds[1], net.bounds[0]) || net.bounds[1] > 1e3 {
+            self.fail(
+                &format!("{nf}.bounds[1]"),
+                format!(
+                    "{} must be above bounds[0] = {} and at most 1000",
+                    net.bounds[1], net.bounds[0]
+                ),
+            );
+        }
+    }
+
     fn controller(&mut self, c: &ControllerSpec) {
         self.range_u32("controller.taylor_order", c.taylor_order, 1, 4);
         self.range("controller.tilt_limit", c.tilt_limit, 0.01, 1.4);
@@ -844,36 +900,7 @@ impl Validator {
                 self.range(&format!("{f}.fixed[{i}]"), *p, 1e-3, 1e3);
             }
             for (i, net) in gains.networks.iter().enumerate() {
-                let nf = format!("{f}.networks[{i}]");
-                for (j, w) in net.weights.iter().enumerate() {
-                    self.finite(&format!("{nf}.weights[{j}]"), *w);
-                }
-                self.range(&format!("{nf}.learning_rate"), net.learning_rate, 0.0, 1.0);
-                self.range(
-                    &format!("{nf}.input_range[0]"),
-                    net.input_range[0],
-                    1e-9,
-                    1e6,
-                );
-                self.range(
-                    &format!("{nf}.input_range[1]"),
-                    net.input_range[1],
-                    1e-9,
-                    1e6,
-                );
-                self.range(&format!("{nf}.error_scale"), net.error_scale, 1e-9, 1e6);
-                self.range(&format!("{nf}.leak"), net.leak, 0.0, 1e3);
-                self.range(&format!("{nf}.smoothing"), net.smoothing, 0.0, 100.0);
-                self.range(&format!("{nf}.bounds[0]"), net.bounds[0], 1e-3, 1e3);
-                if !greater(net.bounds[1], net.bounds[0]) || net.bounds[1] > 1e3 {
-                    self.fail(
-                        &format!("{nf}.bounds[1]"),
-                        format!(
-                            "{} must be above bounds[0] = {} and at most 1000",
-                            net.bounds[1], net.bounds[0]
-                        ),
-                    );
-                }
+                self.network(&format!("{f}.networks[{i}]"), net);
             }
         }
         // The cascade of eq. (8): the attitude loop must be clearly faster than the

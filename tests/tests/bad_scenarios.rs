@@ -228,6 +228,18 @@ fn wrong_types_are_rejected_with_the_value() {
             Line("bad.toml: vehicle.inertia[1]: invalid type: string \"a\", expected f64"),
         ),
         case(
+            "an array longer than its field (toml alone would drop the tail)",
+            with_tail("[vehicle]\ninertia = [0.1, 0.1, 0.1, 0.1]"),
+            "vehicle.inertia",
+            Line("bad.toml: vehicle.inertia: invalid length 4, expected an array of length 3"),
+        ),
+        case(
+            "network weights beyond the four of eq. (27)",
+            with_tail("[controller.z]\nfixed = [3.0]\n[[controller.z.networks]]\nweights = [1.5, 1.5, 1.5, 1.5, 9.0]"),
+            "controller.z.networks[0].weights",
+            Line("bad.toml: controller.z.networks[0].weights: invalid length 5, expected an array of length 4"),
+        ),
+        case(
             "string inside a disturbance's array",
             with_tail("[[disturbances]]\nkind = \"vibration\"\namplitude = [1.0, \"x\", 1.0]\nomega = [1.0, 1.0, 1.0]"),
             "disturbances[0]",
