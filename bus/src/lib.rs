@@ -6,6 +6,7 @@
 //! - [`topics`]: the fixed-size samples the processes exchange, one file per topic;
 //! - [`exact`]: fixed-size arrays that refuse a wrong length in a file;
 //! - [`scenario`]: the TOML schema of an experiment, with its validation;
+//! - [`weights`]: a weights file, the networks `quadloop tune` trained, loaded over a scenario's;
 //! - [`faults`]: the scenario's fault plan; [`shim`]: its sample faults, applied in the
 //!   publishing port (invariant I5);
 //! - [`names`], [`ports`]: service names under a run namespace, and publisher/subscriber
@@ -28,6 +29,7 @@ pub mod rt;
 pub mod scenario;
 pub mod shim;
 pub mod topics;
+pub mod weights;
 
 pub use axis::{Axis, AXES, NUM_AXES};
 pub use params::{RotorParams, VehicleParams, NUM_ROTORS};

@@ -7,11 +7,15 @@
 //! - [`run_dir`]: the run directory and its atomic `report.json`;
 //! - [`scenarios`]: the embedded `scenarios/*.toml`;
 //! - [`roles`]: the four processes (`quadloop plant|controller|reference|logger`);
-//! - [`run`]: `quadloop run`, the launcher that starts, supervises and stops them.
+//! - [`run`]: `quadloop run`, the launcher that starts, supervises and stops them;
+//! - [`pso`]: particle swarm optimisation over a box (argmin, in parallel);
+//! - [`tune`]: `quadloop tune`, the networks' offline training of Section 4.3.
 
 pub mod closed_loop;
+pub mod pso;
 pub mod roles;
 pub mod run;
 pub mod run_dir;
 pub mod scenarios;
 pub mod sim;
+pub mod tune;

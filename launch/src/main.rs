@@ -10,6 +10,17 @@ use logger::report::{Outcome, Report};
 use std::path::PathBuf;
 use std::process::ExitCode;
 
+/// Prints a line on stdout; a stdout closed early (`quadloop sim | head -1`) is not an error,
+/// and the run directory or weights file is complete by the time anything is printed.
+macro_rules! say {
+    ($($arg:tt)*) => {{
+        use std::io::Write as _;
+        let _ = writeln!(std::io::stdout(), $($arg)*);
+    }};
+}
+
+mod tune_cli;
+
 /// Adaptive robust quadrotor control (B-spline networks, PSO) as a real-time loop.
 #[derive(Parser)]
 #[command(name = "quadloop", version = launch::sim::VERSION, about, long_about = None)]
@@ -25,6 +36,9 @@ enum Command {
     Run(RunArgs),
     /// Run a scenario in one process (the libraries without IPC) and write a run directory.
     Sim(SimArgs),
+    /// Train the B-spline networks' initial weights by particle swarm optimisation (Section
+    /// 4.3, Algorithm 1): each candidate is a full closed-loop run scored by f_o of eq. (41).
+    Tune(TuneArgs),
     /// List the built-in scenarios.
     Scenarios,
     /// The plant process of a run (started by `quadloop run`).
@@ -93,9 +107,65 @@ struct SharedArgs {
     /// Seed for everything random in the run.
     #[arg(long)]
     seed: Option<u64>,
+    /// A weights file from `quadloop tune`: its networks replace the scenario's.
+    #[arg(long, value_name = "FILE")]
+    weights: Option<PathBuf>,
     /// Do not draw plots.
     #[arg(long)]
     no_plots: bool,
+}
+
+/// Flags of `quadloop tune`.
+#[derive(Args, Debug)]
+struct TuneArgs {
+    /// A built-in scenario name (see `quadloop scenarios`) or a path to a TOML file.
+    #[arg(default_value = "exp3")]
+    scenario: String,
+    /// Particles in the swarm.
+    #[arg(long, default_value_t = 50)]
+    particles: usize,
+    /// Iterations after the initial swarm.
+    #[arg(long, default_value_t = 100)]
+    iterations: usize,
+    /// The search box of every weight, LO,HI.
+    #[arg(long, value_delimiter = ',', allow_negative_numbers = true,
+          default_values_t = [-5.0, 5.0], value_name = "LO,HI")]
+    bounds: Vec<f64>,
+    /// Seed of the swarm (the scenario's own seed still drives its disturbances).
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
+    /// The weights of eq. (41), f_o = ε (M_p + ITAE) + κ ISCI, over the scenario's
+    /// [objective]: epsilon=E,kappa=K (either or both).
+    #[arg(long, value_name = "epsilon=E,kappa=K")]
+    objective: Option<String>,
+    /// The axes whose networks are searched, comma-separated.
+    #[arg(long, value_enum, value_delimiter = ',', default_value = "z")]
+    axes: Vec<AxisArg>,
+    /// Gains during each evaluation: frozen (Algorithm 1, no online learning) or adaptive.
+    #[arg(long, value_enum, default_value = "frozen")]
+    gains: GainsArg,
+    /// Simulated seconds of each evaluation, overriding the scenario's duration.
+    #[arg(long, allow_negative_numbers = true)]
+    duration: Option<f64>,
+    /// How u and τ reach the rigid body.
+    #[arg(long, value_enum)]
+    fidelity: Option<FidelityArg>,
+    /// Start from this weights file's networks instead of the scenario's.
+    #[arg(long, value_name = "FILE")]
+    weights: Option<PathBuf>,
+    /// The weights file to write [default: runs/<scenario>-weights-<UTC stamp>.toml].
+    #[arg(long, value_name = "FILE")]
+    out: Option<PathBuf>,
+}
+
+#[derive(Clone, Copy, Debug, ValueEnum)]
+enum AxisArg {
+    X,
+    Y,
+    Z,
+    Phi,
+    Theta,
+    Psi,
 }
 
 #[derive(Args, Debug)]
@@ -131,6 +201,7 @@ impl SharedArgs {
                 FidelityArg::Rotors => Fidelity::Rotors,
             }),
             seed: self.seed,
+            weights: self.weights.clone(),
         }
     }
 }
@@ -147,14 +218,15 @@ fn main() -> ExitCode {
         Command::Scenarios => {
             for (name, _) in scenarios::BUILT_IN {
                 match scenarios::built_in(name) {
-                    Some(Ok(s)) => println!("{name:<12} {}", s.description),
-                    Some(Err(e)) => println!("{name:<12} (broken: {e})"),
+                    Some(Ok(s)) => say!("{name:<12} {}", s.description),
+                    Some(Err(e)) => say!("{name:<12} (broken: {e})"),
                     None => {}
                 }
             }
             ExitCode::SUCCESS
         }
         Command::Sim(args) => sim(&args.shared),
+        Command::Tune(args) => tune_cli::main(&args),
         Command::Run(args) => run(&args),
         Command::Plant(args) => role("plant", &args, || launch::roles::plant::run(&args)),
         Command::Controller(args) => role("controller", &args, || {
@@ -211,14 +283,19 @@ fn finish(
     match result {
         Ok((report, dir)) => {
             for line in lines(&report) {
-                println!("{line}");
+                say!("{line}");
             }
             let m = &report.metrics;
-            println!(
+            say!(
                 "  ITAE x {:.4} y {:.4} z {:.4} | ISCI u {:.1} | max tilt {:.3} rad | f_o {:.3}",
-                m.itae.x, m.itae.y, m.itae.z, m.isci.u, m.max_tilt, m.f_o
+                m.itae.x,
+                m.itae.y,
+                m.itae.z,
+                m.isci.u,
+                m.max_tilt,
+                m.f_o
             );
-            println!("  {}", dir.display());
+            say!("  {}", dir.display());
             if report.outcome == Outcome::Completed {
                 ExitCode::SUCCESS
             } else {

@@ -3,6 +3,7 @@
 use crate::closed_loop::{ClosedLoop, Tick, TickObserver};
 use bus::faults::Fault;
 use bus::scenario::{Fidelity, GainsMode, Scenario};
+use bus::weights::WeightsFile;
 use logger::faults::FaultTracker;
 use logger::recorder::TickRecorder;
 use logger::report::{Report, SCHEMA_VERSION};
@@ -21,11 +22,19 @@ pub struct Overrides {
     pub gains: Option<GainsMode>,
     pub fidelity: Option<Fidelity>,
     pub seed: Option<u64>,
+    /// A weights file (`quadloop tune`) whose networks replace the scenario's.
+    pub weights: Option<PathBuf>,
 }
 
 impl Overrides {
     /// The scenario with the overrides applied, validated again.
     pub fn apply(&self, mut scenario: Scenario) -> Result<Scenario, String> {
+        if let Some(path) = &self.weights {
+            let origin = path.display().to_string();
+            let file = WeightsFile::load(path).map_err(|e| e.to_string())?;
+            file.apply(&mut scenario, &origin)
+                .map_err(|e| e.to_string())?;
+        }
         if let Some(d) = self.duration {
             scenario.duration = d;
         }
