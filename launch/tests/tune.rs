@@ -1,5 +1,5 @@
 //! `quadloop tune` and `--weights` through the binary: a short tune writes a weights file
-//! that `sim` loads and flies to the figures the file states; a seed reproduces it; bad
+//! that `sim` and `run` load and fly to the figures the file states; a seed reproduces it; bad
 //! flags and malformed files get one line and exit code 2, and leave no file behind.
 //! A tune keeps both cores busy, so each test holds the lock of the real-time tests.
 
@@ -82,6 +82,28 @@ fn a_tuned_file_flies_in_sim_to_the_figures_it_states() {
     assert_eq!(
         scenario["controller"]["z"]["networks"],
         file["controller"]["z"]["networks"]
+    );
+
+    // and the four processes fly them too: lockstep equals sim (I1)
+    let run = dir.join("run-processes");
+    let o = quadloop(&[
+        "run",
+        "exp3",
+        "--clock",
+        "lockstep",
+        "--gains",
+        "frozen",
+        "--weights",
+        weights.to_str().unwrap(),
+        "--out",
+        run.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    let r = report(&run);
+    assert_eq!(r["mode"], "run");
+    assert_eq!(
+        r["metrics"]["f_o"].as_f64().unwrap().to_bits(),
+        best.to_bits()
     );
 }
 
