@@ -826,6 +826,25 @@ impl Validator {
         }
     }
 
+    /// The networks of one axis (`f` its dotted path): one per parameter of `polynomial`, each
+    /// well formed.
+    pub(crate) fn networks(&mut self, f: &str, polynomial: Polynomial, networks: &[NetworkSpec]) {
+        let n = polynomial.num_params();
+        if networks.len() != n {
+            self.fail(
+                &format!("{f}.networks"),
+                format!(
+                    "{} network(s) given, {n} needed {:?}",
+                    networks.len(),
+                    polynomial.param_names()
+                ),
+            );
+        }
+        for (i, net) in networks.iter().enumerate() {
+            self.network(&format!("{f}.networks[{i}]"), net);
+        }
+    }
+
     /// One B-spline network's spec (eqs. 27–28); `nf` is its dotted path.
     pub(crate) fn network(&mut self, nf: &str, net: &NetworkSpec) {
         for (j, w) in net.weights.iter().enumerate() {
@@ -886,22 +905,10 @@ impl Validator {
                     ),
                 );
             }
-            if gains.networks.len() != n {
-                self.fail(
-                    &format!("{f}.networks"),
-                    format!(
-                        "{} network(s) given, {n} needed {:?}",
-                        gains.networks.len(),
-                        gains.polynomial.param_names()
-                    ),
-                );
-            }
             for (i, p) in gains.fixed.iter().enumerate() {
                 self.range(&format!("{f}.fixed[{i}]"), *p, 1e-3, 1e3);
             }
-            for (i, net) in gains.networks.iter().enumerate() {
-                self.network(&format!("{f}.networks[{i}]"), net);
-            }
+            self.networks(&f, gains.polynomial, &gains.networks);
         }
         // The cascade of eq. (8): the attitude loop must be clearly faster than the
         // position loop (PAPER-NOTES: limit near γ_attitude ≈ 3 γ_position). Every γ a

@@ -187,20 +187,7 @@ impl WeightsFile {
             let Some(table) = table else { continue };
             any = true;
             let f = format!("controller.{}", axis.name());
-            let n = table.polynomial.num_params();
-            if table.networks.len() != n {
-                v.fail(
-                    &format!("{f}.networks"),
-                    format!(
-                        "{} network(s) given, {n} needed {:?}",
-                        table.networks.len(),
-                        table.polynomial.param_names()
-                    ),
-                );
-            }
-            for (i, net) in table.networks.iter().enumerate() {
-                v.network(&format!("{f}.networks[{i}]"), net);
-            }
+            v.networks(&f, table.polynomial, &table.networks);
         }
         if !any {
             v.fail(

@@ -34,6 +34,22 @@ fn short_tune(out: &Path, seed: &str) -> String {
     text(&o.stdout)
 }
 
+/// `quadloop <command> --gains frozen --weights <weights> --out <run>`; returns the report.
+fn fly(weights: &Path, run: &Path, command: &[&str]) -> serde_json::Value {
+    let mut args = command.to_vec();
+    args.extend([
+        "--gains",
+        "frozen",
+        "--weights",
+        weights.to_str().unwrap(),
+        "--out",
+        run.to_str().unwrap(),
+    ]);
+    let o = quadloop(&args);
+    assert!(o.status.success(), "{args:?}: {}", text(&o.stderr));
+    report(run)
+}
+
 fn toml_of(path: &Path) -> toml::Value {
     std::fs::read_to_string(path).unwrap().parse().unwrap()
 }
@@ -58,20 +74,9 @@ fn a_tuned_file_flies_in_sim_to_the_figures_it_states() {
     assert_eq!(file["pso"]["evaluations"].as_integer(), Some(24));
     assert_eq!(file["scenario"].as_str(), Some("exp3"));
 
+    // sim flies the file to the f_o it states
     let run = dir.join("run");
-    let o = quadloop(&[
-        "sim",
-        "exp3",
-        "--gains",
-        "frozen",
-        "--weights",
-        weights.to_str().unwrap(),
-        "--out",
-        run.to_str().unwrap(),
-        "--no-plots",
-    ]);
-    assert!(o.status.success(), "{}", text(&o.stderr));
-    let r = report(&run);
+    let r = fly(&weights, &run, &["sim", "exp3", "--no-plots"]);
     assert_eq!(r["gains"], "frozen");
     assert_eq!(
         r["metrics"]["f_o"].as_f64().unwrap().to_bits(),
@@ -86,20 +91,7 @@ fn a_tuned_file_flies_in_sim_to_the_figures_it_states() {
 
     // and the four processes fly them too: lockstep equals sim (I1)
     let run = dir.join("run-processes");
-    let o = quadloop(&[
-        "run",
-        "exp3",
-        "--clock",
-        "lockstep",
-        "--gains",
-        "frozen",
-        "--weights",
-        weights.to_str().unwrap(),
-        "--out",
-        run.to_str().unwrap(),
-    ]);
-    assert!(o.status.success(), "{}", text(&o.stderr));
-    let r = report(&run);
+    let r = fly(&weights, &run, &["run", "exp3", "--clock", "lockstep"]);
     assert_eq!(r["mode"], "run");
     assert_eq!(
         r["metrics"]["f_o"].as_f64().unwrap().to_bits(),
