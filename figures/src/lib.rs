@@ -6,3 +6,154 @@
 //! This is a crate of its own, not a part of `logger`: the logger measures while the loop
 //! runs, this renders afterwards, and its dependencies (plotting, fonts, MCAP) stay out of
 //! the measuring code.
+//!
+//! - [`run_files`]: reading `report.json`, `timeseries.csv`, `latency/*.hgrm`;
+//! - [`draw`]: the embedded font, colours, PNG + SVG output, time panels with fault windows;
+//! - [`plots`]: the run's figures (paths, states, inputs, gains, disturbances);
+//! - [`latency`]: the latency percentile plot, runs overlaid;
+//! - [`html`]: the page `report.html`.
+
+pub mod draw;
+pub mod html;
+pub mod latency;
+pub mod plots;
+pub mod run_files;
+
+use html::Image;
+use latency::RunLatency;
+use logger::report::Report;
+use std::path::{Path, PathBuf};
+
+/// Captions of the figures on a run's page, by file stem.
+const CAPTIONS: [(&str, &str); 9] = [
+    ("path_3d", "The path in 3-D: actual solid, reference dashed."),
+    ("path_plane", "The path on the ground plane (x, y): actual solid, reference dashed."),
+    ("position", "x, y, z against time with their references (dashed); shaded: fault windows."),
+    ("attitude", "φ, θ, ψ against time with their references; φ*, θ* are computed online by eq. (8)."),
+    ("inputs", "The control inputs u, τ_φ, τ_θ, τ_ψ of eq. (26)."),
+    ("rotors", "Rotor speeds: actual solid, commanded dashed."),
+    ("gains", "The gain-map parameters the networks compute (γ of eq. 34, or ζ_c, ω_c, P_c of eq. 45)."),
+    ("disturbances", "The disturbances the plant applied: forces, ground effect, torques (and the mass, when it varies)."),
+    ("latency", "Latency percentiles (HdrHistogram's \"1 in N\" axis): sense-to-actuate, per hop, controller compute, tick jitter."),
+];
+
+/// Draws a run's figures (unless `plots` is false) and writes its `report.html` into `out`,
+/// from the run's files in `dir` and its `report` (in memory: `sim` and `run` call this
+/// before `report.json` completes the directory). Returns the files written.
+pub fn render_run(
+    dir: &Path,
+    report: &Report,
+    out: &Path,
+    plots: bool,
+) -> Result<Vec<PathBuf>, String> {
+    let mut files = Vec::new();
+    if plots {
+        let ts = run_files::Timeseries::read(&dir.join("timeseries.csv"))?;
+        files.extend(plots::draw_run(&ts, report, out)?);
+        let run = RunLatency {
+            label: settings_label(report),
+            figures: run_files::read_latency(dir)?,
+        };
+        files.extend(latency::draw_latency(
+            std::slice::from_ref(&run),
+            &format!("{}: latency ({})", report.scenario, settings_label(report)),
+            out,
+            "latency",
+        )?);
+    }
+    let images: Vec<Image> = CAPTIONS
+        .iter()
+        .filter_map(|(stem, caption)| {
+            let png = out.join(format!("{stem}.png"));
+            files.contains(&png).then(|| Image {
+                png,
+                caption: caption.to_string(),
+            })
+        })
+        .collect();
+    let title = format!("quadloop: {}", report.scenario);
+    files.push(html::write_page(
+        out,
+        &title,
+        &report.to_markdown(),
+        &images,
+    )?);
+    Ok(files)
+}
+
+/// Several runs side by side into `out`: `latency.png|svg` with every run overlaid and a
+/// `report.html` with a table of each run's settings and figures. Returns the files written.
+pub fn compare_runs(dirs: &[PathBuf], out: &Path) -> Result<Vec<PathBuf>, String> {
+    let mut runs = Vec::new();
+    let mut table = String::from(
+        "# quadloop: runs compared\n\n| run | scenario | clock | wait | rt | sense-to-actuate p50 / p99 / p99.9 / max µs | tick jitter p99 µs | misses | lost | outcome |\n| --- | --- | --- | --- | --- | --- | ---: | ---: | ---: | --- |\n",
+    );
+    for dir in dirs {
+        let report = run_files::read_report(dir)?;
+        let label = dir.file_name().map_or_else(
+            || dir.display().to_string(),
+            |n| n.to_string_lossy().into_owned(),
+        );
+        let (wait, rt) = report
+            .settings
+            .as_ref()
+            .map_or(("–".to_string(), "–".to_string()), |s| {
+                (s.wait.clone(), s.rt.clone())
+            });
+        let latency = report.latency.as_ref().map_or("–".to_string(), |l| {
+            let s = &l.sense_to_actuate;
+            format!(
+                "{:.1} / {:.1} / {:.1} / {:.1}",
+                s.p50_ns as f64 / 1e3,
+                s.p99_ns as f64 / 1e3,
+                s.p999_ns as f64 / 1e3,
+                s.max_ns as f64 / 1e3
+            )
+        });
+        let jitter = report.latency.as_ref().map_or("–".to_string(), |l| {
+            format!("{:.1}", l.tick_jitter.p99_ns as f64 / 1e3)
+        });
+        let _ = std::fmt::Write::write_fmt(
+            &mut table,
+            format_args!(
+                "| {label} | {} | {} | {wait} | {rt} | {latency} | {jitter} | {} | {} | {} |\n",
+                report.scenario,
+                report.clock,
+                report.deadline_misses.map_or("–".into(), |m| m.to_string()),
+                report
+                    .lost_samples
+                    .map_or("–".into(), |l| l.total().to_string()),
+                report.outcome.name()
+            ),
+        );
+        runs.push(RunLatency {
+            label,
+            figures: run_files::read_latency(dir)?,
+        });
+    }
+    let files = latency::draw_latency(&runs, "latency, runs overlaid", out, "latency")?;
+    let images: Vec<Image> = files
+        .iter()
+        .filter(|p| p.extension().is_some_and(|e| e == "png"))
+        .map(|png| Image {
+            png: png.clone(),
+            caption: CAPTIONS[8].1.to_string(),
+        })
+        .collect();
+    let mut written = files.clone();
+    written.push(html::write_page(
+        out,
+        "quadloop: runs compared",
+        &table,
+        &images,
+    )?);
+    Ok(written)
+}
+
+/// "hybrid wait, fifo" for a run, "sim" for a sim.
+fn settings_label(report: &Report) -> String {
+    report.settings.as_ref().map_or_else(
+        || report.clock.clone(),
+        |s| format!("{} clock, {} wait, {}", report.clock, s.wait, s.rt),
+    )
+}

@@ -39,6 +39,9 @@ enum Command {
     /// Train the B-spline networks' initial weights by particle swarm optimisation (Section
     /// 4.3, Algorithm 1): each candidate is a full closed-loop run scored by f_o of eq. (41).
     Tune(TuneArgs),
+    /// Draw a run directory's plots and report.html again, or, given several run directories,
+    /// overlay their latency percentiles and compare them on one page.
+    Report(ReportArgs),
     /// List the built-in scenarios.
     Scenarios,
     /// The plant process of a run (started by `quadloop run`).
@@ -113,6 +116,18 @@ struct SharedArgs {
     /// Do not draw plots.
     #[arg(long)]
     no_plots: bool,
+}
+
+/// Flags of `quadloop report`.
+#[derive(Args, Debug)]
+struct ReportArgs {
+    /// Run directories (each with its report.json).
+    #[arg(required = true, value_name = "RUN_DIR")]
+    dirs: Vec<PathBuf>,
+    /// Where to write [default: the run directory itself for one run;
+    /// runs/compare-<UTC stamp> for several].
+    #[arg(long)]
+    out: Option<PathBuf>,
 }
 
 /// Flags of `quadloop tune`.
@@ -227,6 +242,7 @@ fn main() -> ExitCode {
         }
         Command::Sim(args) => sim(&args.shared),
         Command::Tune(args) => tune_cli::main(&args),
+        Command::Report(args) => report(&args),
         Command::Run(args) => run(&args),
         Command::Plant(args) => role("plant", &args, || launch::roles::plant::run(&args)),
         Command::Controller(args) => role("controller", &args, || {
@@ -337,6 +353,7 @@ fn run(args: &RunArgs) -> ExitCode {
         live: true,
         restart: args.restart,
         fresh_restart: args.fresh_restart,
+        plots: !args.shared.no_plots,
     };
     let wait = launch::run::wait_name(args.wait);
     finish(launch::run::run(&scenario, &opts, &out), |report| {
@@ -406,6 +423,47 @@ fn argument_error(e: clap::Error) -> ExitCode {
     }
 }
 
+/// `quadloop report`: bad input (no such run, an incomplete one) is exit code 2.
+fn report(args: &ReportArgs) -> ExitCode {
+    let usage = |e: String| {
+        eprintln!("quadloop: error: {e}");
+        ExitCode::from(EXIT_USAGE)
+    };
+    let reports: Result<Vec<Report>, String> = args
+        .dirs
+        .iter()
+        .map(|d| figures::run_files::read_report(d))
+        .collect();
+    let reports = match reports {
+        Ok(r) => r,
+        Err(e) => return usage(e),
+    };
+    let out = match (&args.out, args.dirs.as_slice()) {
+        (Some(out), _) => out.clone(),
+        (None, [one]) => one.clone(),
+        (None, _) => launch::run_dir::default_path("compare"),
+    };
+    if let Err(e) = std::fs::create_dir_all(&out) {
+        return usage(format!("--out: {}: {e}", out.display()));
+    }
+    let written = match args.dirs.as_slice() {
+        [one] => figures::render_run(one, &reports[0], &out, true),
+        several => figures::compare_runs(several, &out),
+    };
+    match written {
+        Ok(files) => {
+            for f in files {
+                say!("  {}", f.display());
+            }
+            ExitCode::SUCCESS
+        }
+        Err(e) => {
+            eprintln!("quadloop: error: {e}");
+            ExitCode::FAILURE
+        }
+    }
+}
+
 fn sim(args: &SharedArgs) -> ExitCode {
     let (scenario, out) = match prepare(args) {
         Ok(v) => v,
@@ -423,14 +481,17 @@ fn sim(args: &SharedArgs) -> ExitCode {
             skipped.join("; ")
         );
     }
-    finish(launch::sim::simulate_to_dir(&scenario, out), |report| {
-        vec![format!(
-            "{}: {} after {:.3} s simulated in {:.3} s wall ({:.0}x real time)",
-            report.scenario,
-            report.outcome.name(),
-            report.duration_s,
-            report.wall_time_s,
-            report.duration_s / report.wall_time_s.max(1e-9)
-        )]
-    })
+    finish(
+        launch::sim::simulate_to_dir(&scenario, out, !args.no_plots),
+        |report| {
+            vec![format!(
+                "{}: {} after {:.3} s simulated in {:.3} s wall ({:.0}x real time)",
+                report.scenario,
+                report.outcome.name(),
+                report.duration_s,
+                report.wall_time_s,
+                report.duration_s / report.wall_time_s.max(1e-9)
+            )]
+        },
+    )
 }

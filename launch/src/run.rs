@@ -45,6 +45,8 @@ pub struct RunOptions {
     pub restart: bool,
     /// Restart the controller from zero, not from its last checkpoint (to compare).
     pub fresh_restart: bool,
+    /// Draw the run's plots at the end (`report.html` is written either way).
+    pub plots: bool,
 }
 
 impl RunOptions {
@@ -715,7 +717,7 @@ pub fn run(
                 .collect(),
         }),
     };
-    dir.complete(&report).map_err(io)?;
+    dir.complete(&report, opts.plots).map_err(io)?;
     Ok((report, dir.path().to_path_buf()))
 }
 

@@ -75,10 +75,15 @@ impl RunDir {
         fs::write(self.file(name), contents)
     }
 
-    /// Writes `report.md`, then `report.json` through a temporary file and a rename: a run
-    /// directory with `report.json` is complete.
-    pub fn complete(&self, report: &Report) -> io::Result<()> {
+    /// Writes `report.md`, the figures and `report.html` (`figures::render_run`; no plots
+    /// when `plots` is false), then `report.json` through a temporary file and a rename: a run
+    /// directory with `report.json` is complete. Figures that cannot be drawn are a warning on
+    /// stderr, never a lost run.
+    pub fn complete(&self, report: &Report, plots: bool) -> io::Result<()> {
         self.write("report.md", &report.to_markdown())?;
+        if let Err(e) = figures::render_run(&self.path, report, &self.path, plots) {
+            eprintln!("quadloop: warning: figures not drawn: {e}");
+        }
         let json = serde_json::to_string_pretty(report).map_err(io::Error::other)?;
         let tmp = self.file(".report.json.tmp");
         fs::write(&tmp, json + "\n")?;

@@ -139,8 +139,13 @@ fn build_report<W: std::io::Write>(
     }
 }
 
-/// Runs `scenario` and writes its run directory at `out`; returns the report.
-pub fn simulate_to_dir(scenario: &Scenario, out: PathBuf) -> Result<(Report, PathBuf), String> {
+/// Runs `scenario` and writes its run directory at `out` (with plots unless `plots` is false);
+/// returns the report.
+pub fn simulate_to_dir(
+    scenario: &Scenario,
+    out: PathBuf,
+    plots: bool,
+) -> Result<(Report, PathBuf), String> {
     let dir = crate::run_dir::RunDir::create(&out)?;
     let io = |e: std::io::Error| format!("{}: {e}", dir.path().display());
     dir.write("scenario.toml", &scenario.to_toml())
@@ -157,6 +162,6 @@ pub fn simulate_to_dir(scenario: &Scenario, out: PathBuf) -> Result<(Report, Pat
         ts.finish().map_err(io)?;
     }
     let report = build_report(scenario, &recorder, &result);
-    dir.complete(&report).map_err(io)?;
+    dir.complete(&report, plots).map_err(io)?;
     Ok((report, dir.path().to_path_buf()))
 }

@@ -1,0 +1,464 @@
+//! The run's figures, as the paper's Figures 5–21 show a run: the 3-D and plane paths
+//! (actual solid, reference dashed), the positions and angles against their references (φ*,
+//! θ* are the online ones of eq. 8), the inputs u, τ of eq. (26) and the rotor speeds, the
+//! gain-map parameters the networks compute (eqs. 27, 34, 45), and the disturbances applied
+//! (eqs. 32, 35–40, 46, 48–49). Every time axis shades the windows of the run's faults.
+
+use crate::draw::{self, err, Figure, Line, Mark, Panel, TimePanels, ACTUAL, PALETTE, REFERENCE};
+use crate::run_files::Timeseries;
+use logger::report::Report;
+use plotters::coord::Shift;
+use plotters::prelude::*;
+use std::path::{Path, PathBuf};
+
+/// The file stems of the figures [`draw_run`] writes, each as `.png` and `.svg`.
+pub const RUN_FIGURES: [&str; 7] = [
+    "path_3d",
+    "path_plane",
+    "position",
+    "attitude",
+    "inputs",
+    "gains",
+    "disturbances",
+];
+
+/// The fault windows of a report, for every time axis.
+pub fn marks(report: &Report) -> Vec<Mark> {
+    report
+        .faults
+        .iter()
+        .map(|f| Mark {
+            start: f.at_s,
+            end: f.end_s,
+            label: f.kind.clone(),
+        })
+        .collect()
+}
+
+/// Draws every figure of [`RUN_FIGURES`] (and `rotors` when the run has rotor speeds) into
+/// `out`; returns the files written.
+pub fn draw_run(ts: &Timeseries, report: &Report, out: &Path) -> Result<Vec<PathBuf>, String> {
+    let marks = marks(report);
+    let title = |what: &str| {
+        format!(
+            "{}: {what} ({} {})",
+            report.scenario, report.mode, report.gains
+        )
+    };
+    let t = ts.column("t")?;
+    let mut files = Vec::new();
+
+    files.extend(draw::save(
+        &Path3d::new(ts, &title("path"))?,
+        out,
+        "path_3d",
+    )?);
+    files.extend(draw::save(
+        &PathPlane::new(ts, &title("plane path"))?,
+        out,
+        "path_plane",
+    )?);
+
+    // (symbol, column, reference column, unit)
+    let tracked = |axes: &[(&str, &str, &str, &str)]| -> Result<Vec<Panel>, String> {
+        axes.iter()
+            .map(|(name, column, reference, unit)| {
+                Ok(Panel {
+                    y_label: format!("{name} [{unit}]"),
+                    lines: vec![
+                        Line {
+                            label: name.to_string(),
+                            t,
+                            y: ts.column(column)?,
+                            color: ACTUAL,
+                            dashed: false,
+                        },
+                        Line {
+                            label: format!("{name}*"),
+                            t,
+                            y: ts.column(reference)?,
+                            color: REFERENCE,
+                            dashed: true,
+                        },
+                    ],
+                })
+            })
+            .collect()
+    };
+    let figures = [
+        (
+            "position",
+            "position",
+            tracked(&[
+                ("x", "x", "x_ref", "m"),
+                ("y", "y", "y_ref", "m"),
+                ("z", "z", "z_ref", "m"),
+            ])?,
+        ),
+        (
+            "attitude",
+            "attitude (φ*, θ* online, eq. 8)",
+            tracked(&[
+                ("φ", "phi", "phi_ref", "rad"),
+                ("θ", "theta", "theta_ref", "rad"),
+                ("ψ", "psi", "psi_ref", "rad"),
+            ])?,
+        ),
+        ("inputs", "control inputs (eq. 26)", inputs(ts, t)?),
+        ("gains", "gain-map parameters", gains(ts, t)),
+        ("disturbances", "disturbances applied", disturbances(ts, t)?),
+    ];
+    for (name, what, panels) in figures {
+        let figure = TimePanels {
+            title: title(what),
+            panels,
+            marks: &marks,
+        };
+        files.extend(draw::save(&figure, out, name)?);
+    }
+    if let Some(rotors) = rotors(ts, t) {
+        let figure = TimePanels {
+            title: title("rotor speeds"),
+            panels: vec![rotors],
+            marks: &marks,
+        };
+        files.extend(draw::save(&figure, out, "rotors")?);
+    }
+    Ok(files)
+}
+
+fn single<'a>(label: &str, unit: &str, t: &'a [f64], y: &'a [f64]) -> Panel<'a> {
+    Panel {
+        y_label: format!("{label} [{unit}]"),
+        lines: vec![Line {
+            label: label.to_string(),
+            t,
+            y,
+            color: ACTUAL,
+            dashed: false,
+        }],
+    }
+}
+
+fn inputs<'a>(ts: &'a Timeseries, t: &'a [f64]) -> Result<Vec<Panel<'a>>, String> {
+    Ok(vec![
+        single("u", "N", t, ts.column("u")?),
+        single("τ_φ", "N m", t, ts.column("tau_phi")?),
+        single("τ_θ", "N m", t, ts.column("tau_theta")?),
+        single("τ_ψ", "N m", t, ts.column("tau_psi")?),
+    ])
+}
+
+/// Rotor speeds, actual solid and commanded dashed; `None` when the run has none.
+fn rotors<'a>(ts: &'a Timeseries, t: &'a [f64]) -> Option<Panel<'a>> {
+    let mut lines = Vec::new();
+    for i in 1..=bus::NUM_ROTORS {
+        let color = PALETTE[i - 1];
+        if let Some(y) = ts.get(&format!("rotor{i}")) {
+            if y.iter().any(|v| v.is_finite() && *v != 0.0) {
+                lines.push(Line {
+                    label: format!("ω{i}"),
+                    t,
+                    y,
+                    color,
+                    dashed: false,
+                });
+            }
+        }
+        if let Some(y) = ts.get(&format!("rotor{i}_cmd")) {
+            if y.iter().any(|v| v.is_finite() && *v != 0.0) {
+                lines.push(Line {
+                    label: format!("ω{i} commanded"),
+                    t,
+                    y,
+                    color,
+                    dashed: true,
+                });
+            }
+        }
+    }
+    (!lines.is_empty()).then(|| Panel {
+        y_label: "rotor speed [rad/s]".into(),
+        lines,
+    })
+}
+
+/// One panel per axis with its map's parameters (γ, or ζ_c, ω_c, P_c of eq. 45).
+fn gains<'a>(ts: &'a Timeseries, t: &'a [f64]) -> Vec<Panel<'a>> {
+    let params = [
+        ("gamma", "γ [1/s]"),
+        ("zeta", "ζ_c [-]"),
+        ("omega", "ω_c [rad/s]"),
+        ("pole", "P_c [1/s]"),
+    ];
+    bus::AXES
+        .iter()
+        .filter_map(|axis| {
+            let lines: Vec<Line> = params
+                .iter()
+                .filter_map(|(key, symbol)| {
+                    ts.get(&format!("{key}_{}", axis.name()))
+                        .map(|y| (symbol, y))
+                })
+                .enumerate()
+                .map(|(i, (symbol, y))| Line {
+                    label: symbol.to_string(),
+                    t,
+                    y,
+                    color: PALETTE[i],
+                    dashed: false,
+                })
+                .collect();
+            (!lines.is_empty()).then(|| Panel {
+                y_label: format!("{} axis", symbol(*axis)),
+                lines,
+            })
+        })
+        .collect()
+}
+
+/// The axis as the paper writes it.
+fn symbol(axis: bus::Axis) -> &'static str {
+    match axis {
+        bus::Axis::X => "x",
+        bus::Axis::Y => "y",
+        bus::Axis::Z => "z",
+        bus::Axis::Phi => "φ",
+        bus::Axis::Theta => "θ",
+        bus::Axis::Psi => "ψ",
+    }
+}
+
+fn disturbances<'a>(ts: &'a Timeseries, t: &'a [f64]) -> Result<Vec<Panel<'a>>, String> {
+    let group = |unit: &str, names: &[(&str, &str)]| -> Result<Panel<'a>, String> {
+        Ok(Panel {
+            y_label: unit.to_string(),
+            lines: names
+                .iter()
+                .enumerate()
+                .map(|(i, (column, label))| {
+                    Ok(Line {
+                        label: label.to_string(),
+                        t,
+                        y: ts.column(column)?,
+                        color: PALETTE[i],
+                        dashed: false,
+                    })
+                })
+                .collect::<Result<_, String>>()?,
+        })
+    };
+    let mut panels = vec![
+        group(
+            "force [N]",
+            &[("dist_fx", "ξ_x"), ("dist_fy", "ξ_y"), ("dist_fz", "ξ_z")],
+        )?,
+        group("ground effect [N]", &[("ground_effect", "ground effect")])?,
+        group(
+            "torque [N m]",
+            &[
+                ("dist_tau_phi", "d_φ"),
+                ("dist_tau_theta", "d_θ"),
+                ("dist_tau_psi", "d_ψ"),
+            ],
+        )?,
+    ];
+    let mass = ts.column("mass")?;
+    if mass.iter().any(|m| (m - mass[0]).abs() > 1e-12) {
+        panels.push(group("mass [kg]", &[("mass", "m (eqs. 48–49)")])?);
+    }
+    Ok(panels)
+}
+
+/// The actual and reference paths of a run, (x, y, z) each.
+struct Paths {
+    title: String,
+    actual: Vec<(f64, f64, f64)>,
+    reference: Vec<(f64, f64, f64)>,
+}
+
+impl Paths {
+    fn new(ts: &Timeseries, title: &str) -> Result<Self, String> {
+        let pick = |x: &str, y: &str, z: &str| -> Result<Vec<(f64, f64, f64)>, String> {
+            let (x, y, z) = (ts.column(x)?, ts.column(y)?, ts.column(z)?);
+            let step = (x.len() / draw::MAX_POINTS).max(1);
+            Ok((0..x.len())
+                .step_by(step)
+                .chain(x.len().checked_sub(1))
+                .map(|i| (x[i], y[i], z[i]))
+                .filter(|p| p.0.is_finite() && p.1.is_finite() && p.2.is_finite())
+                .collect())
+        };
+        Ok(Self {
+            title: title.to_string(),
+            actual: pick("x", "y", "z")?,
+            reference: pick("x_ref", "y_ref", "z_ref")?,
+        })
+    }
+
+    /// Ranges of x, y (one span for both, so the plane path keeps its shape) and z (from the
+    /// ground or below, to the highest point).
+    fn ranges(&self) -> [(f64, f64); 3] {
+        let mut r = [(f64::INFINITY, f64::NEG_INFINITY); 3];
+        for p in self.actual.iter().chain(&self.reference) {
+            for (i, v) in [p.0, p.1, p.2].into_iter().enumerate() {
+                r[i] = (r[i].0.min(v), r[i].1.max(v));
+            }
+        }
+        if !r[0].0.is_finite() {
+            return [(-1.0, 1.0), (-1.0, 1.0), (0.0, 1.0)];
+        }
+        let half = ((r[0].1 - r[0].0).max(r[1].1 - r[1].0) / 2.0).max(0.5) * 1.1;
+        let centred = |(lo, hi): (f64, f64)| ((lo + hi) / 2.0 - half, (lo + hi) / 2.0 + half);
+        let (z_lo, z_hi) = r[2];
+        let z_pad = 0.1 * (z_hi - z_lo).max(0.5);
+        [
+            centred(r[0]),
+            centred(r[1]),
+            (z_lo.min(0.0) - z_pad * 0.2, z_hi + z_pad),
+        ]
+    }
+}
+
+/// The 3-D path (x, y on the ground plane, z up).
+struct Path3d(Paths);
+
+impl Path3d {
+    fn new(ts: &Timeseries, title: &str) -> Result<Self, String> {
+        Paths::new(ts, title).map(Self)
+    }
+}
+
+impl Figure for Path3d {
+    fn size(&self) -> (u32, u32) {
+        (1000, 900)
+    }
+
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), String> {
+        let p = &self.0;
+        let [x, y, z] = p.ranges();
+        // plotters' 3-D y axis is the vertical one: (x, z, y) in the chart's coordinates
+        let mut chart = ChartBuilder::on(root)
+            .caption(&p.title, (draw::FONT, 26))
+            .margin(20)
+            .build_cartesian_3d(x.0..x.1, z.0..z.1, y.0..y.1)
+            .map_err(err)?;
+        chart.with_projection(|mut pb| {
+            pb.yaw = 0.6;
+            pb.pitch = 0.35;
+            pb.scale = 0.85;
+            pb.into_matrix()
+        });
+        chart
+            .configure_axes()
+            .label_style((draw::FONT, 14))
+            .light_grid_style(BLACK.mix(0.08))
+            .max_light_lines(3)
+            .draw()
+            .map_err(err)?;
+        let to_chart = |v: &Vec<(f64, f64, f64)>| -> Vec<(f64, f64, f64)> {
+            v.iter().map(|(a, b, c)| (*a, *c, *b)).collect()
+        };
+        chart
+            .draw_series(LineSeries::new(to_chart(&p.actual), ACTUAL.stroke_width(2)))
+            .map_err(err)?
+            .label("actual")
+            .legend(|(a, b)| PathElement::new(vec![(a, b), (a + 20, b)], ACTUAL.stroke_width(2)));
+        chart
+            .draw_series(DashedLineSeries::new(
+                to_chart(&p.reference),
+                8,
+                5,
+                REFERENCE.stroke_width(2),
+            ))
+            .map_err(err)?
+            .label("reference")
+            .legend(|(a, b)| PathElement::new(vec![(a, b), (a + 8, b)], REFERENCE.stroke_width(2)));
+        let axis_label = |text: &str, at: (f64, f64, f64)| {
+            Text::new(
+                text.to_string(),
+                at,
+                (draw::FONT, 18).into_font().color(&BLACK),
+            )
+        };
+        // the x ticks run along the front edge y = y.1, the y ticks along x = x.1
+        let out = 0.3 * (x.1 - x.0);
+        chart
+            .draw_series([
+                axis_label("x [m]", ((x.0 + x.1) / 2.0, z.0, y.1 + out)),
+                axis_label("y [m]", (x.1 + out, z.0, (y.0 + y.1) / 2.0)),
+                axis_label("z [m]", (x.0, z.1, y.1)),
+            ])
+            .map_err(err)?;
+        chart
+            .configure_series_labels()
+            .position(SeriesLabelPosition::UpperRight)
+            .label_font((draw::FONT, 16))
+            .background_style(WHITE.mix(0.85))
+            .border_style(BLACK.mix(0.5))
+            .draw()
+            .map_err(err)
+    }
+}
+
+/// The path on the ground plane (x, y), equal scales.
+struct PathPlane(Paths);
+
+impl PathPlane {
+    fn new(ts: &Timeseries, title: &str) -> Result<Self, String> {
+        Paths::new(ts, title).map(Self)
+    }
+}
+
+impl Figure for PathPlane {
+    fn size(&self) -> (u32, u32) {
+        (900, 900)
+    }
+
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), String> {
+        let p = &self.0;
+        let [x, y, _] = p.ranges();
+        let mut chart = ChartBuilder::on(root)
+            .caption(&p.title, (draw::FONT, 26))
+            .margin(20)
+            .x_label_area_size(50)
+            .y_label_area_size(70)
+            .build_cartesian_2d(x.0..x.1, y.0..y.1)
+            .map_err(err)?;
+        chart
+            .configure_mesh()
+            .x_desc("x [m]")
+            .y_desc("y [m]")
+            .label_style((draw::FONT, 15))
+            .axis_desc_style((draw::FONT, 18))
+            .light_line_style(WHITE.mix(0.0))
+            .draw()
+            .map_err(err)?;
+        let plane = |v: &Vec<(f64, f64, f64)>| -> Vec<(f64, f64)> {
+            v.iter().map(|(a, b, _)| (*a, *b)).collect()
+        };
+        chart
+            .draw_series(LineSeries::new(plane(&p.actual), ACTUAL.stroke_width(2)))
+            .map_err(err)?
+            .label("actual")
+            .legend(|(a, b)| PathElement::new(vec![(a, b), (a + 20, b)], ACTUAL.stroke_width(2)));
+        chart
+            .draw_series(DashedLineSeries::new(
+                plane(&p.reference),
+                8,
+                5,
+                REFERENCE.stroke_width(2),
+            ))
+            .map_err(err)?
+            .label("reference")
+            .legend(|(a, b)| PathElement::new(vec![(a, b), (a + 8, b)], REFERENCE.stroke_width(2)));
+        chart
+            .configure_series_labels()
+            .position(SeriesLabelPosition::UpperRight)
+            .label_font((draw::FONT, 16))
+            .background_style(WHITE.mix(0.85))
+            .border_style(BLACK.mix(0.5))
+            .draw()
+            .map_err(err)
+    }
+}
