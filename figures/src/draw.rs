@@ -131,10 +131,13 @@ pub fn range(ys: &[&[(f64, f64)]]) -> (f64, f64) {
         return (-1.0, 1.0);
     }
     let span = hi - lo;
-    let pad = if span > 1e-9 * hi.abs().max(lo.abs()).max(1e-12) {
+    let size = hi.abs().max(lo.abs());
+    let pad = if span > 1e-9 * size.max(1e-12) {
         0.05 * span
+    } else if size > 1e-9 {
+        0.1 * size // a constant: ±10 % around it
     } else {
-        0.05 * hi.abs().max(1e-3)
+        1.0 // zero all along: a band of ±1 unit, not a zoom into rounding
     };
     (lo - pad, hi + pad)
 }
@@ -288,8 +291,9 @@ mod tests {
         let a = [(0.0, 1.0), (1.0, 3.0)];
         assert_eq!(range(&[&a]), (0.9, 3.1));
         let flat = [(0.0, 2.0), (1.0, 2.0)];
-        let (lo, hi) = range(&[&flat]);
-        assert!(lo < 2.0 && hi > 2.0);
+        assert_eq!(range(&[&flat]), (1.8, 2.2));
+        let zero = [(0.0, 0.0), (1.0, 0.0)];
+        assert_eq!(range(&[&zero]), (-1.0, 1.0));
         assert_eq!(range(&[&[]]), (-1.0, 1.0));
     }
 }
