@@ -6,3 +6,7 @@
 //! This is a crate of its own, not a part of `logger`: the logger measures while the loop
 //! runs, this renders afterwards, and its dependencies (plotting, fonts, MCAP) stay out of
 //! the measuring code.
+//!
+//! - [`mcap_log`]: `timeseries.csv` as `timeseries.mcap`, for Foxglove and PlotJuggler.
+
+pub mod mcap_log;
