@@ -11,11 +11,13 @@
 //! - [`draw`]: the embedded font, colours, PNG + SVG output, time panels with fault windows;
 //! - [`plots`]: the run's figures (paths, states, inputs, gains, disturbances);
 //! - [`latency`]: the latency percentile plot, runs overlaid;
-//! - [`html`]: the page `report.html`.
+//! - [`html`]: the page `report.html`;
+//! - [`mcap_log`]: `timeseries.csv` as `timeseries.mcap`, for Foxglove and PlotJuggler.
 
 pub mod draw;
 pub mod html;
 pub mod latency;
+pub mod mcap_log;
 pub mod plots;
 pub mod run_files;
 
@@ -37,7 +39,8 @@ const CAPTIONS: [(&str, &str); 9] = [
     ("latency", "Latency percentiles (HdrHistogram's \"1 in N\" axis): sense-to-actuate, per hop, controller compute, tick jitter."),
 ];
 
-/// Draws a run's figures (unless `plots` is false) and writes its `report.html` into `out`,
+/// Draws a run's figures (unless `plots` is false) and writes its `report.html` and
+/// `timeseries.mcap` into `out`,
 /// from the run's files in `dir` and its `report` (in memory: `sim` and `run` call this
 /// before `report.json` completes the directory). Returns the files written.
 pub fn render_run(
@@ -78,6 +81,9 @@ pub fn render_run(
         &report.to_markdown(),
         &images,
     )?);
+    let mcap = out.join("timeseries.mcap");
+    mcap_log::write_mcap(&dir.join("timeseries.csv"), &mcap)?;
+    files.push(mcap);
     Ok(files)
 }
 

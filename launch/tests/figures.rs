@@ -1,6 +1,6 @@
 //! The figures of a run directory through the binary: `sim` and `run` draw every plot as a
 //! valid PNG and a parseable SVG and write `report.html` with the tables and every image
-//! inline; `--no-plots` leaves the page without images; `quadloop report` redraws a run and
+//! inline, and `timeseries.mcap`; `--no-plots` leaves the page without images; `quadloop report` redraws a run and
 //! overlays several runs' latency; a directory that is no complete run is refused.
 
 mod common;
@@ -88,8 +88,12 @@ fn sim_draws_every_figure_as_png_and_svg_and_inlines_them_in_the_page() {
             "{stem}.svg draws nothing"
         );
     }
-    // a sim run has no latency figures
+    // a sim run has no latency figures; its log is there for Foxglove and PlotJuggler
+    // (figures/tests/mcap.rs reads one back field by field)
     assert!(!run.join("latency.png").exists());
+    assert!(std::fs::read(run.join("timeseries.mcap"))
+        .unwrap()
+        .starts_with(b"\x89MCAP0\r\n"));
     let html = std::fs::read_to_string(run.join("report.html")).unwrap();
     assert!(html.starts_with("<!DOCTYPE html>"));
     assert!(
@@ -155,6 +159,9 @@ fn runs_draw_a_latency_plot_and_report_overlays_several() {
         ]);
         png_size(&run.join("latency.png"));
         assert!(svg_strokes(&run.join("latency.svg")) > 10);
+        assert!(std::fs::read(run.join("timeseries.mcap"))
+            .unwrap()
+            .starts_with(b"\x89MCAP0\r\n"));
     }
     let cmp = dir.join("compare");
     ok(&[
