@@ -5,7 +5,7 @@
 //! renderer: no system font or library is looked up, so a fresh machine draws the same PNG.
 //! SVG text names the family `sans-serif` and is rendered by the viewer.
 
-use plotters::coord::Shift;
+use plotters::coord::{CoordTranslate, Shift};
 use plotters::prelude::*;
 use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
@@ -73,6 +73,54 @@ pub fn save(figure: &impl Figure, dir: &Path, name: &str) -> Result<[PathBuf; 2]
         root.present().map_err(|e| io(&svg, &e))?;
     }
     Ok([png, svg])
+}
+
+/// Draws `actual` solid and `reference` dashed (the paper's convention), with legend entries.
+pub fn actual_and_reference<DB, CT, P>(
+    chart: &mut ChartContext<'_, DB, CT>,
+    actual: Vec<P>,
+    reference: Vec<P>,
+) -> Result<(), String>
+where
+    DB: DrawingBackend,
+    CT: CoordTranslate<From = P>,
+    P: Clone + 'static,
+{
+    chart
+        .draw_series(LineSeries::new(actual, ACTUAL.stroke_width(2)))
+        .map_err(err)?
+        .label("actual")
+        .legend(|(a, b)| PathElement::new(vec![(a, b), (a + 20, b)], ACTUAL.stroke_width(2)));
+    chart
+        .draw_series(DashedLineSeries::new(
+            reference,
+            8,
+            5,
+            REFERENCE.stroke_width(2),
+        ))
+        .map_err(err)?
+        .label("reference")
+        .legend(|(a, b)| PathElement::new(vec![(a, b), (a + 8, b)], REFERENCE.stroke_width(2)));
+    Ok(())
+}
+
+/// The legend box every figure uses, at `position`.
+pub fn legend<'a, DB, CT>(
+    chart: &mut ChartContext<'a, DB, CT>,
+    position: SeriesLabelPosition,
+) -> Result<(), String>
+where
+    DB: DrawingBackend + 'a,
+    CT: CoordTranslate,
+{
+    chart
+        .configure_series_labels()
+        .position(position)
+        .label_font((FONT, 15))
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK.mix(0.5))
+        .draw()
+        .map_err(err)
 }
 
 /// A plotters error as text.
@@ -252,14 +300,7 @@ impl Figure for TimePanels<'_> {
                         });
                 }
             }
-            chart
-                .configure_series_labels()
-                .position(SeriesLabelPosition::UpperRight)
-                .label_font((FONT, 15))
-                .background_style(WHITE.mix(0.85))
-                .border_style(BLACK.mix(0.5))
-                .draw()
-                .map_err(err)?;
+            legend(&mut chart, SeriesLabelPosition::UpperRight)?;
         }
         Ok(())
     }

@@ -125,14 +125,7 @@ impl Figure for LatencyPlot<'_> {
                         PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2))
                     });
             }
-            chart
-                .configure_series_labels()
-                .position(SeriesLabelPosition::UpperLeft)
-                .label_font((draw::FONT, 14))
-                .background_style(WHITE.mix(0.85))
-                .border_style(BLACK.mix(0.5))
-                .draw()
-                .map_err(err)?;
+            draw::legend(&mut chart, SeriesLabelPosition::UpperLeft)?;
         }
         Ok(())
     }

@@ -359,21 +359,7 @@ impl Figure for Path3d {
         let to_chart = |v: &Vec<(f64, f64, f64)>| -> Vec<(f64, f64, f64)> {
             v.iter().map(|(a, b, c)| (*a, *c, *b)).collect()
         };
-        chart
-            .draw_series(LineSeries::new(to_chart(&p.actual), ACTUAL.stroke_width(2)))
-            .map_err(err)?
-            .label("actual")
-            .legend(|(a, b)| PathElement::new(vec![(a, b), (a + 20, b)], ACTUAL.stroke_width(2)));
-        chart
-            .draw_series(DashedLineSeries::new(
-                to_chart(&p.reference),
-                8,
-                5,
-                REFERENCE.stroke_width(2),
-            ))
-            .map_err(err)?
-            .label("reference")
-            .legend(|(a, b)| PathElement::new(vec![(a, b), (a + 8, b)], REFERENCE.stroke_width(2)));
+        draw::actual_and_reference(&mut chart, to_chart(&p.actual), to_chart(&p.reference))?;
         let axis_label = |text: &str, at: (f64, f64, f64)| {
             Text::new(
                 text.to_string(),
@@ -390,14 +376,7 @@ impl Figure for Path3d {
                 axis_label("z [m]", (x.0, z.1, y.1)),
             ])
             .map_err(err)?;
-        chart
-            .configure_series_labels()
-            .position(SeriesLabelPosition::UpperRight)
-            .label_font((draw::FONT, 16))
-            .background_style(WHITE.mix(0.85))
-            .border_style(BLACK.mix(0.5))
-            .draw()
-            .map_err(err)
+        draw::legend(&mut chart, SeriesLabelPosition::UpperRight)
     }
 }
 
@@ -437,28 +416,7 @@ impl Figure for PathPlane {
         let plane = |v: &Vec<(f64, f64, f64)>| -> Vec<(f64, f64)> {
             v.iter().map(|(a, b, _)| (*a, *b)).collect()
         };
-        chart
-            .draw_series(LineSeries::new(plane(&p.actual), ACTUAL.stroke_width(2)))
-            .map_err(err)?
-            .label("actual")
-            .legend(|(a, b)| PathElement::new(vec![(a, b), (a + 20, b)], ACTUAL.stroke_width(2)));
-        chart
-            .draw_series(DashedLineSeries::new(
-                plane(&p.reference),
-                8,
-                5,
-                REFERENCE.stroke_width(2),
-            ))
-            .map_err(err)?
-            .label("reference")
-            .legend(|(a, b)| PathElement::new(vec![(a, b), (a + 8, b)], REFERENCE.stroke_width(2)));
-        chart
-            .configure_series_labels()
-            .position(SeriesLabelPosition::UpperRight)
-            .label_font((draw::FONT, 16))
-            .background_style(WHITE.mix(0.85))
-            .border_style(BLACK.mix(0.5))
-            .draw()
-            .map_err(err)
+        draw::actual_and_reference(&mut chart, plane(&p.actual), plane(&p.reference))?;
+        draw::legend(&mut chart, SeriesLabelPosition::UpperRight)
     }
 }

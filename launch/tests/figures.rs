@@ -11,16 +11,7 @@ use std::path::Path;
 
 const PNG_MAGIC: &[u8] = b"\x89PNG\r\n\x1a\n";
 
-/// The figures every run draws (figures::plots::RUN_FIGURES).
-const RUN_FIGURES: [&str; 7] = [
-    "path_3d",
-    "path_plane",
-    "position",
-    "attitude",
-    "inputs",
-    "gains",
-    "disturbances",
-];
+use figures::plots::RUN_FIGURES;
 
 #[track_caller]
 fn ok(args: &[&str]) {
