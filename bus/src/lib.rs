@@ -10,7 +10,7 @@
 //! - [`faults`]: the scenario's fault plan; [`shim`]: its sample faults, applied in the
 //!   publishing port (invariant I5);
 //! - [`names`], [`ports`]: service names under a run namespace, and publisher/subscriber
-//!   ports over iceoryx2 with their wait strategies;
+//!   ports over iceoryx2 or Unix sockets ([`transport`]) with their wait strategies;
 //! - [`clock`]: CLOCK_MONOTONIC, absolute sleeps, the tick schedule;
 //! - [`rt`]: affinity, SCHED_FIFO, mlockall, timer slack.
 //!
@@ -29,6 +29,7 @@ pub mod rt;
 pub mod scenario;
 pub mod shim;
 pub mod topics;
+pub mod transport;
 pub mod weights;
 
 pub use axis::{Axis, AXES, NUM_AXES};

@@ -1,0 +1,231 @@
+//! Ports over iceoryx2 (`--transport iceoryx2`, the design's): each topic is a
+//! publish-subscribe service paired with an event service, and a publisher's send always
+//! notifies (STYLE habit 4). Subscribers copy the fixed-size sample out of shared memory.
+//!
+//! Quality of service is the same for every opener: a subscriber buffer of up to
+//! [`Topic::MAX_BUFFER`] samples, safe overflow (a slow subscriber loses its oldest samples,
+//! which it detects by sequence number, and never blocks the publisher: invariant I2), up to
+//! two publishers (a restarted process publishes again) and four subscribers.
+
+use super::wait::ppoll_readable;
+use super::{BusError, Topic};
+use crate::names::ServiceNames;
+use iceoryx2::node::NodeState;
+use iceoryx2::port::listener::Listener;
+use iceoryx2::port::notifier::Notifier;
+use iceoryx2::port::publisher::Publisher;
+use iceoryx2::port::subscriber::Subscriber;
+use iceoryx2::prelude::*;
+use std::fmt::Debug;
+
+/// The iceoryx2 service flavour: shared memory between processes.
+pub type Ipc = ipc::Service;
+
+fn err<E: Debug>(what: &str) -> impl FnOnce(E) -> BusError + '_ {
+    move |e| BusError(format!("iceoryx2: {what}: {e:?}"))
+}
+
+/// One process's iceoryx2 node in a run.
+pub(super) struct IoxBus {
+    node: Node<Ipc>,
+    names: ServiceNames,
+}
+
+impl IoxBus {
+    /// Opens a node for `role` in run `names`, with signal handling left to the process, and
+    /// first removes the resources of dead nodes (a run killed with SIGKILL: invariant I3).
+    pub(super) fn open(names: ServiceNames, role: &str) -> Result<Self, BusError> {
+        quiet();
+        remove_dead_nodes();
+        let node_name =
+            NodeName::new(&format!("{}-{role}", names.run())).map_err(err("node name"))?;
+        let node = NodeBuilder::new()
+            .name(&node_name)
+            .signal_handling_mode(SignalHandlingMode::Disabled)
+            .create::<Ipc>()
+            .map_err(err("creating the node"))?;
+        Ok(Self { node, names })
+    }
+
+    pub(super) fn names(&self) -> &ServiceNames {
+        &self.names
+    }
+
+    fn pubsub<T: Topic>(
+        &self,
+    ) -> Result<iceoryx2::service::port_factory::publish_subscribe::PortFactory<Ipc, T, ()>, BusError>
+    {
+        let name: ServiceName = self
+            .names
+            .topic(T::NAME)
+            .as_str()
+            .try_into()
+            .map_err(err("service name"))?;
+        self.node
+            .service_builder(&name)
+            .publish_subscribe::<T>()
+            .enable_safe_overflow(true)
+            .subscriber_max_buffer_size(T::MAX_BUFFER)
+            .subscriber_max_borrowed_samples(2)
+            .history_size(T::HISTORY)
+            .max_publishers(2)
+            .max_subscribers(4)
+            .max_nodes(8)
+            .open_or_create()
+            .map_err(err(T::NAME))
+    }
+
+    fn event<T: Topic>(
+        &self,
+    ) -> Result<iceoryx2::service::port_factory::event::PortFactory<Ipc>, BusError> {
+        let name: ServiceName = self
+            .names
+            .wake(T::NAME)
+            .as_str()
+            .try_into()
+            .map_err(err("service name"))?;
+        self.node
+            .service_builder(&name)
+            .event()
+            .max_notifiers(4)
+            .max_listeners(4)
+            .max_nodes(8)
+            .open_or_create()
+            .map_err(err(T::NAME))
+    }
+
+    /// A publisher of topic T with a notifier for the topic's event.
+    pub(super) fn publisher<T: Topic>(&self) -> Result<IoxPublisher<T>, BusError> {
+        let publisher = self
+            .pubsub::<T>()?
+            .publisher_builder()
+            .max_loaned_samples(2)
+            .create()
+            .map_err(err(T::NAME))?;
+        let notifier = self
+            .event::<T>()?
+            .notifier_builder()
+            .create()
+            .map_err(err(T::NAME))?;
+        Ok(IoxPublisher {
+            publisher,
+            notifier,
+        })
+    }
+
+    /// A subscriber of topic T holding up to `buffer` unread samples; with `wake` it also
+    /// listens to the topic's event, for event and hybrid waits.
+    pub(super) fn subscriber<T: Topic>(
+        &self,
+        buffer: usize,
+        wake: bool,
+    ) -> Result<IoxSubscriber<T>, BusError> {
+        let subscriber = self
+            .pubsub::<T>()?
+            .subscriber_builder()
+            .buffer_size(buffer)
+            .create()
+            .map_err(err(T::NAME))?;
+        let listener = if wake {
+            Some(
+                self.event::<T>()?
+                    .listener_builder()
+                    .create()
+                    .map_err(err(T::NAME))?,
+            )
+        } else {
+            None
+        };
+        Ok(IoxSubscriber {
+            subscriber,
+            listener,
+        })
+    }
+}
+
+/// iceoryx2 logs warnings (such as "no config file was loaded") to stderr; a process of a
+/// run keeps stderr for its own one-line errors.
+fn quiet() {
+    set_log_level(LogLevel::Error);
+}
+
+/// Removes the resources of every dead quadloop node on this host; returns how many.
+pub fn remove_dead_nodes() -> usize {
+    quiet();
+    let mut cleaned = 0;
+    let _ = Node::<Ipc>::list(Config::global_config(), |state| {
+        if let NodeState::Dead(view) = state {
+            if view.try_remove_stale_resources().is_ok() {
+                cleaned += 1;
+            }
+        }
+        CallbackProgression::Continue
+    });
+    cleaned
+}
+
+/// Writes samples into loaned shared-memory slots and notifies the topic's listeners.
+pub(super) struct IoxPublisher<T: Topic> {
+    publisher: Publisher<Ipc, T, ()>,
+    notifier: Notifier<Ipc>,
+}
+
+impl<T: Topic> IoxPublisher<T> {
+    /// One sample into a loaned slot, sent; wakes nobody.
+    #[inline]
+    pub(super) fn write(&self, value: &T) -> Result<(), BusError> {
+        let sample = self.publisher.loan_uninit().map_err(err(T::NAME))?;
+        sample.write_payload(*value).send().map_err(err(T::NAME))?;
+        Ok(())
+    }
+
+    /// Wakes the topic's listeners.
+    #[inline]
+    pub(super) fn wake(&self) -> Result<(), BusError> {
+        self.notifier.notify().map_err(err(T::NAME))?;
+        Ok(())
+    }
+}
+
+/// Copies samples out of shared memory; with a listener, it can block on the topic's event.
+pub(super) struct IoxSubscriber<T: Topic> {
+    subscriber: Subscriber<Ipc, T, ()>,
+    listener: Option<Listener<Ipc>>,
+}
+
+impl<T: Topic> IoxSubscriber<T> {
+    /// The next unread sample, if any.
+    #[inline]
+    pub(super) fn try_recv(&self) -> Result<Option<T>, BusError> {
+        Ok(self.subscriber.receive().map_err(err(T::NAME))?.map(|s| *s))
+    }
+
+    /// Empties the event queue without blocking.
+    #[inline]
+    pub(super) fn drain_wake_ups(&self) {
+        if let Some(l) = &self.listener {
+            let _ = l.try_wait(|_| {});
+        }
+    }
+
+    /// Blocks until the listener has a notification or `timeout_ns` passed, then takes what
+    /// queued, so that the next wait blocks again (the listener is level-triggered). False,
+    /// at once, without a listener.
+    ///
+    /// ppoll on the listener's socket, precise to the timer (slack 1 ns). The listener's own
+    /// `timed_wait` sets SO_RCVTIMEO, which the kernel rounds up to whole jiffies (6–12 ms
+    /// late for a sub-millisecond timeout here, `bus/examples/event_timeout.rs`) and which
+    /// means "forever" when the timeout rounds to 0 µs: a plant waiting out a missing command
+    /// would overrun by ticks, or hang.
+    #[inline]
+    pub(super) fn block_once(&self, timeout_ns: u64) -> bool {
+        let Some(l) = &self.listener else {
+            return false;
+        };
+        // SAFETY: the descriptor stays valid while the listener lives, which outlasts the call.
+        let fd = unsafe { l.file_descriptor().native_handle() };
+        ppoll_readable(fd, timeout_ns);
+        let _ = l.try_wait(|_| {});
+        true
+    }
+}

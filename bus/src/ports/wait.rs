@@ -1,0 +1,146 @@
+//! How a process waits for a sample (`--wait`): the strategies, written once for every
+//! transport. A transport offers two things: a non-blocking read of the next sample
+//! ([`TopicSubscriber::try_recv`]) and a descriptor to block on until something may have
+//! come ([`TopicSubscriber::block_once`]): the listener's socket on iceoryx2, the topic's own
+//! socket on uds.
+
+use super::{Topic, TopicSubscriber};
+use crate::clock::{monotonic_ns, sleep_until};
+
+/// How a process waits for a sample (`--wait`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum WaitStrategy {
+    /// Block on the topic's wake-up: no spinning.
+    Event,
+    /// Busy-poll the subscriber, bounded by the wait's deadline.
+    Spin,
+    /// Sleep to `margin_ns` before the sample is due, poll until 2 × margin after it is due
+    /// (a sleep to a deadline already passed costs about 20 µs here, so it is skipped), then
+    /// fall back to the event.
+    Hybrid { margin_ns: u64 },
+}
+
+impl WaitStrategy {
+    /// The default hybrid margin: 100 µs.
+    pub const DEFAULT_MARGIN_NS: u64 = 100_000;
+
+    pub fn name(self) -> &'static str {
+        match self {
+            WaitStrategy::Event => "event",
+            WaitStrategy::Spin => "spin",
+            WaitStrategy::Hybrid { .. } => "hybrid",
+        }
+    }
+
+    /// True if the strategy needs the topic's event.
+    pub fn wakes(self) -> bool {
+        !matches!(self, WaitStrategy::Spin)
+    }
+}
+
+/// [ns] The longest a blocked wait sleeps before it looks at the samples again.
+const BLOCK_SLICE_NS: u64 = 250_000;
+
+impl<T: Topic> TopicSubscriber<T> {
+    /// Waits until `poll` returns Some, or CLOCK_MONOTONIC passes `give_up_ns`. `due_ns` is
+    /// when the sample is expected (for the hybrid sleep), if known. `poll` reads the
+    /// subscriber (and may keep what it reads).
+    pub fn wait<R>(
+        &self,
+        strategy: WaitStrategy,
+        due_ns: Option<u64>,
+        give_up_ns: u64,
+        poll: impl FnMut(&Self) -> Option<R>,
+    ) -> Option<R> {
+        self.wait_then(strategy, due_ns, give_up_ns, poll, || {})
+    }
+
+    /// [`wait`](Self::wait), calling `before_blocking` once if the wait is about to block on
+    /// the event (after the hybrid poll window, or at once for `event`): the moment to wake
+    /// the peer whose sample was sent silently.
+    ///
+    /// A sample had by polling leaves its wake-up queued: call
+    /// [`drain_wake_ups`](Self::drain_wake_ups) once the answer is out (a syscall of a few
+    /// µs, kept off the critical path), or the next blocking wait returns at once.
+    pub fn wait_then<R>(
+        &self,
+        strategy: WaitStrategy,
+        due_ns: Option<u64>,
+        give_up_ns: u64,
+        mut poll: impl FnMut(&Self) -> Option<R>,
+        before_blocking: impl FnOnce(),
+    ) -> Option<R> {
+        if let Some(r) = poll(self) {
+            return Some(r);
+        }
+        match strategy {
+            WaitStrategy::Spin => self.spin(give_up_ns, &mut poll),
+            WaitStrategy::Event => {
+                before_blocking();
+                self.block(give_up_ns, &mut poll)
+            }
+            WaitStrategy::Hybrid { margin_ns } => {
+                if let Some(due) = due_ns {
+                    let wake_at = due.saturating_sub(margin_ns).min(give_up_ns);
+                    if wake_at > monotonic_ns() {
+                        sleep_until(wake_at);
+                    }
+                }
+                let spin_until = monotonic_ns()
+                    .max(due_ns.unwrap_or(0))
+                    .saturating_add(2 * margin_ns)
+                    .min(give_up_ns);
+                if let Some(r) = self.spin(spin_until, &mut poll) {
+                    return Some(r);
+                }
+                before_blocking();
+                self.block(give_up_ns, &mut poll)
+            }
+        }
+    }
+
+    fn spin<R>(&self, until_ns: u64, poll: &mut impl FnMut(&Self) -> Option<R>) -> Option<R> {
+        loop {
+            if let Some(r) = poll(self) {
+                return Some(r);
+            }
+            if monotonic_ns() >= until_ns {
+                return None;
+            }
+            std::hint::spin_loop();
+        }
+    }
+
+    fn block<R>(&self, give_up_ns: u64, poll: &mut impl FnMut(&Self) -> Option<R>) -> Option<R> {
+        loop {
+            if let Some(r) = poll(self) {
+                return Some(r);
+            }
+            let now = monotonic_ns();
+            if now >= give_up_ns {
+                return None;
+            }
+            // in slices, so that a notification the socket might not show costs at most a
+            // slice; an A/B with and without slices measured the same misses
+            if !self.block_once((give_up_ns - now).min(BLOCK_SLICE_NS)) {
+                sleep_until(now + 50_000);
+            }
+        }
+    }
+}
+
+/// Blocks until `fd` is readable (or hung up) or `timeout_ns` passed: ppoll, precise to the
+/// timer (slack 1 ns), where SO_RCVTIMEO would round to jiffies.
+pub(super) fn ppoll_readable(fd: libc::c_int, timeout_ns: u64) {
+    let mut pollfd = libc::pollfd {
+        fd,
+        events: libc::POLLIN,
+        revents: 0,
+    };
+    let timeout = libc::timespec {
+        tv_sec: (timeout_ns / 1_000_000_000) as libc::time_t,
+        tv_nsec: (timeout_ns % 1_000_000_000) as libc::c_long,
+    };
+    // SAFETY: one valid pollfd, a valid timespec, no signal mask change.
+    unsafe { libc::ppoll(&mut pollfd, 1, &timeout, std::ptr::null()) };
+}
