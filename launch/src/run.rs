@@ -654,6 +654,7 @@ pub fn run(
         "mixed".to_string()
     };
     let settings = Settings {
+        transport: "iceoryx2".into(),
         wait: wait_name(opts.wait).into(),
         hybrid_margin_ns: opts.margin_us * 1000,
         rt,

@@ -168,6 +168,9 @@ pub struct MissCauses {
 /// `report.json`'s `settings`: how a multi-process run ran.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Settings {
+    /// What carried the samples: "iceoryx2" or "uds" (reports from before the key: iceoryx2).
+    #[serde(default = "iceoryx2")]
+    pub transport: String,
     /// "event", "spin" or "hybrid".
     pub wait: String,
     /// [ns] the hybrid wait's margin.
@@ -184,6 +187,10 @@ pub struct Settings {
     pub kernel: String,
     /// Warnings of the real-time set-up, one sentence each.
     pub rt_warnings: Vec<String>,
+}
+
+fn iceoryx2() -> String {
+    "iceoryx2".into()
 }
 
 /// CPU use and host figures of a run's processes.
@@ -288,6 +295,7 @@ impl Report {
         if let Some(settings) = &self.settings {
             let _ = writeln!(md, "\n## Run\n");
             let _ = writeln!(md, "| setting | value |\n| --- | --- |");
+            let _ = writeln!(md, "| transport | {} |", settings.transport);
             let _ = writeln!(
                 md,
                 "| wait | {} (hybrid margin {} µs) |",
