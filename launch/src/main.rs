@@ -3,7 +3,7 @@
 use bus::scenario::{Fidelity, GainsMode};
 use clap::{Args, Parser, Subcommand, ValueEnum};
 use launch::roles::logger::LoggerArgs;
-use launch::roles::{ClockArg, RoleArgs, RtArg, WaitArg};
+use launch::roles::{ClockArg, RoleArgs, RtArg, TransportArg, WaitArg};
 use launch::scenarios;
 use launch::sim::Overrides;
 use logger::report::{Outcome, Report};
@@ -31,8 +31,9 @@ struct Cli {
 
 #[derive(Subcommand)]
 enum Command {
-    /// Run a scenario as four processes over iceoryx2 shared memory at 1 kHz (plant,
-    /// controller, reference, logger) and write a run directory with latency figures.
+    /// Run a scenario as four processes over iceoryx2 shared memory (or Unix sockets) at
+    /// 1 kHz (plant, controller, reference, logger) and write a run directory with latency
+    /// figures.
     Run(RunArgs),
     /// Run a scenario in one process (the libraries without IPC) and write a run directory.
     Sim(SimArgs),
@@ -84,6 +85,10 @@ struct RunArgs {
     /// A restarted controller starts from zero instead of its last checkpoint (to compare).
     #[arg(long)]
     fresh_restart: bool,
+    /// What carries the samples: iceoryx2 shared memory, or Unix domain sockets (to compare;
+    /// no fault plans, no restarts).
+    #[arg(long, value_enum, default_value = "iceoryx2")]
+    transport: TransportArg,
 }
 
 /// Flags shared by `sim` and `run`.
@@ -319,15 +324,10 @@ fn run(args: &RunArgs) -> ExitCode {
         Ok(v) => v,
         Err(code) => return code,
     };
-    let cores = args
-        .cores
-        .clone()
-        .unwrap_or_else(launch::run::RunOptions::default_cores);
-    let available = std::thread::available_parallelism().map_or(1, |n| n.get());
-    if let Some(bad) = cores.iter().find(|c| **c >= available) {
-        eprintln!("quadloop: error: command line: --cores: core {bad} does not exist (this machine has {available})");
-        return ExitCode::from(EXIT_USAGE);
-    }
+    let cores = match cores_or_default(&args.cores) {
+        Ok(c) => c,
+        Err(code) => return code,
+    };
     let opts = launch::run::RunOptions {
         clock: args.clock,
         wait: args.wait,
@@ -337,7 +337,12 @@ fn run(args: &RunArgs) -> ExitCode {
         live: true,
         restart: args.restart,
         fresh_restart: args.fresh_restart,
+        transport: args.transport.transport(),
     };
+    if let Err(e) = opts.check(&scenario) {
+        eprintln!("quadloop: error: {e}");
+        return ExitCode::from(EXIT_USAGE);
+    }
     let wait = launch::run::wait_name(args.wait);
     finish(launch::run::run(&scenario, &opts, &out), |report| {
         let mut lines = vec![format!(
@@ -361,6 +366,19 @@ fn run(args: &RunArgs) -> ExitCode {
         }
         lines
     })
+}
+
+/// `--cores`, or the default; a core this machine lacks is one line and exit code 2.
+fn cores_or_default(cores: &Option<Vec<usize>>) -> Result<Vec<usize>, ExitCode> {
+    let cores = cores
+        .clone()
+        .unwrap_or_else(launch::run::RunOptions::default_cores);
+    let available = std::thread::available_parallelism().map_or(1, |n| n.get());
+    if let Some(bad) = cores.iter().find(|c| **c >= available) {
+        eprintln!("quadloop: error: command line: --cores: core {bad} does not exist (this machine has {available})");
+        return Err(ExitCode::from(EXIT_USAGE));
+    }
+    Ok(cores)
 }
 
 /// `--help` and `--version` print as clap has them; a bad argument gets one line and exit 2.

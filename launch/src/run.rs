@@ -10,10 +10,11 @@ use crate::roles::{install_stop_handler, stop_requested, ClockArg, RoleStats, Rt
 use crate::run_dir::RunDir;
 use bus::clock::monotonic_ns;
 use bus::faults::Fault;
-use bus::names::ServiceNames;
+use bus::names::{roles, ServiceNames};
 use bus::ports::Bus;
 use bus::scenario::Scenario;
 use bus::topics::{CheckpointSample, StatusSample};
+use bus::transport::Transport;
 use logger::report::{
     CpuPercent, Measurements, Outcome, ProcessFigures, Report, Settings, SCHEMA_VERSION,
 };
@@ -45,9 +46,34 @@ pub struct RunOptions {
     pub restart: bool,
     /// Restart the controller from zero, not from its last checkpoint (to compare).
     pub fresh_restart: bool,
+    /// What carries the samples.
+    pub transport: Transport,
 }
 
 impl RunOptions {
+    /// Refuses what the transport cannot run: a fault plan or `--restart` on a transport
+    /// without the fault shim's tests, late subscribers' history and rejoining processes
+    /// ([`Transport::carries_faults_and_restarts`]). The error is one line naming the flag.
+    pub fn check(&self, scenario: &Scenario) -> Result<(), String> {
+        let t = self.transport;
+        if t.carries_faults_and_restarts() {
+            return Ok(());
+        }
+        if !scenario.faults.is_empty() {
+            return Err(format!(
+                "command line: --transport {t}: scenario {:?} has [[faults]] ({}), which need --transport iceoryx2",
+                scenario.name,
+                scenario.faults.len()
+            ));
+        }
+        if self.restart {
+            return Err(format!(
+                "command line: --transport {t}: --restart needs --transport iceoryx2 (a restarted process cannot rejoin a run on {t})"
+            ));
+        }
+        Ok(())
+    }
+
     /// The core of role i (in [`ROLES`] order): a list of four is taken as it is; a
     /// shorter one gives the controller (the process that polls longest) its second entry
     /// and puts the others on the first, so nothing shares the poller's core.
@@ -128,6 +154,8 @@ impl Spawner<'_> {
             } else {
                 "other"
             })
+            .arg("--transport")
+            .arg(opts.transport.name())
             .arg("--t0-stdin");
         if restarted {
             cmd.arg("--restarted");
@@ -226,12 +254,14 @@ fn signal(child: &Child, sig: libc::c_int) {
     unsafe { libc::kill(child.id() as libc::pid_t, sig) };
 }
 
-/// Runs `scenario` (already resolved) as four processes into `out`.
+/// Runs `scenario` (already resolved) as four processes into `out`; refuses what
+/// [`RunOptions::check`] refuses.
 pub fn run(
     scenario: &Scenario,
     opts: &RunOptions,
     out: &Path,
 ) -> Result<(Report, PathBuf), String> {
+    opts.check(scenario)?;
     let dir = RunDir::create(out)?;
     let io = |e: std::io::Error| format!("{}: {e}", dir.path().display());
     let scenario_path = dir.file("scenario.toml");
@@ -249,8 +279,9 @@ pub fn run(
     };
     let cleaned = bus::ports::remove_dead_nodes();
     events.add(format!(
-        "start: namespace {}, removed {cleaned} stale node(s) of dead processes",
-        names.run()
+        "start: namespace {}, transport {}, removed {cleaned} stale node(s) of dead processes",
+        names.run(),
+        opts.transport
     ));
     install_stop_handler();
 
@@ -315,11 +346,12 @@ pub fn run(
             failure = Some("stopped before the run began".into());
         }
     }
-    let live_status = Bus::open(names.clone(), "launcher").and_then(|b| {
-        let status = b.subscriber::<StatusSample>(8, false)?;
-        let checkpoints = b.subscriber::<CheckpointSample>(2, false)?;
-        Ok((b, status, checkpoints))
-    });
+    let live_status =
+        Bus::open_with(names.clone(), roles::LAUNCHER, opts.transport).and_then(|b| {
+            let status = b.subscriber::<StatusSample>(8, false)?;
+            let checkpoints = b.subscriber::<CheckpointSample>(2, false)?;
+            Ok((b, status, checkpoints))
+        });
     // the controller's newest state, held here because the launcher survives it (I3)
     let mut latest_checkpoint: Option<Box<CheckpointSample>> = None;
     let realtime = opts.clock == ClockArg::Realtime;
@@ -654,7 +686,7 @@ pub fn run(
         "mixed".to_string()
     };
     let settings = Settings {
-        transport: "iceoryx2".into(),
+        transport: opts.transport.name().into(),
         wait: wait_name(opts.wait).into(),
         hybrid_margin_ns: opts.margin_us * 1000,
         rt,

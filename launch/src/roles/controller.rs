@@ -9,6 +9,7 @@ use super::{
     LOCKSTEP_TIMEOUT_NS,
 };
 use bus::clock::{monotonic_ns, sleep_until, ClockMode, DT_NS};
+use bus::names::roles;
 use bus::ports::Bus;
 use bus::ports::WaitStrategy;
 use bus::rt::RtPolicy;
@@ -20,7 +21,8 @@ pub fn run(args: &RoleArgs) -> Result<(), String> {
     let setup = args.setup(bus::rt::FIFO_PRIORITY)?;
     let s = &setup.scenario;
     let mut controller = Controller::new(s, s.gains);
-    let bus = Bus::open(setup.names.clone(), "controller").map_err(|e| e.to_string())?;
+    let bus = Bus::open_with(setup.names.clone(), roles::CONTROLLER, setup.transport)
+        .map_err(|e| e.to_string())?;
     let sensor_sub = bus
         .subscriber::<SensorSample>(8, setup.wait.wakes())
         .map_err(|e| e.to_string())?;
@@ -187,6 +189,8 @@ pub fn run(args: &RoleArgs) -> Result<(), String> {
         .counters
         .insert("references_invalid".into(), guard.references_invalid);
     stats.add_fault_counters(&command_pub.fault_counters());
+    stats.add_transport_counters(&command_pub.transport_counters());
+    stats.add_transport_counters(&checkpoint_pub.transport_counters());
     print_stats(&stats);
     linger();
     Ok(())

@@ -15,7 +15,8 @@
 
 use super::{print_stats, stop_requested, RoleArgs};
 use bus::clock::{monotonic_ns, ClockMode};
-use bus::ports::{Bus, LOGGER_BUFFER};
+use bus::names::roles;
+use bus::ports::Bus;
 use bus::topics::{StatusSample, TRUTH_FLAG_MISS, TRUTH_FLAG_OVERRUN};
 use bus::{CommandSample, ReferenceSample, SensorSample, TruthSample};
 use logger::assembler::{AssembledTick, Assembler};
@@ -190,18 +191,20 @@ impl LoopFigures {
 pub fn run(args: &LoggerArgs) -> Result<(), String> {
     let setup = args.role.setup(bus::rt::FIFO_PRIORITY - 20)?;
     let s = &setup.scenario;
-    let bus = Bus::open(setup.names.clone(), "logger").map_err(|e| e.to_string())?;
+    let bus = Bus::open_with(setup.names.clone(), roles::LOGGER, setup.transport)
+        .map_err(|e| e.to_string())?;
+    let buffer = setup.transport.logger_buffer();
     let sensor_sub = bus
-        .subscriber::<SensorSample>(LOGGER_BUFFER, false)
+        .subscriber::<SensorSample>(buffer, false)
         .map_err(|e| e.to_string())?;
     let truth_sub = bus
-        .subscriber::<TruthSample>(LOGGER_BUFFER, false)
+        .subscriber::<TruthSample>(buffer, false)
         .map_err(|e| e.to_string())?;
     let reference_sub = bus
-        .subscriber::<ReferenceSample>(LOGGER_BUFFER, false)
+        .subscriber::<ReferenceSample>(buffer, false)
         .map_err(|e| e.to_string())?;
     let command_sub = bus
-        .subscriber::<CommandSample>(LOGGER_BUFFER, false)
+        .subscriber::<CommandSample>(buffer, false)
         .map_err(|e| e.to_string())?;
     let status_pub = bus.publisher::<StatusSample>().map_err(|e| e.to_string())?;
     let io = |e: std::io::Error| format!("{}: {e}", args.out.display());
@@ -345,7 +348,10 @@ pub fn run(args: &LoggerArgs) -> Result<(), String> {
         }
         let now = monotonic_ns();
         let done = assembler.next_tick() >= end;
-        if done || now - last_status > 100_000_000 || ticks_recorded >= status.ticks_recorded + 512
+        // an eighth of the buffer: a lockstep plant throttled to half of it hears in time
+        if done
+            || now - last_status > 100_000_000
+            || ticks_recorded >= status.ticks_recorded + (buffer / 8) as u64
         {
             status.seq += 1;
             status.stamp_ns = now;
@@ -410,6 +416,7 @@ pub fn run(args: &LoggerArgs) -> Result<(), String> {
     stats
         .counters
         .insert("ticks_recorded".into(), ticks_recorded);
+    stats.add_transport_counters(&status_pub.transport_counters());
     print_stats(&stats);
     Ok(())
 }

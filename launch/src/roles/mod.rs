@@ -17,6 +17,7 @@ use bus::names::ServiceNames;
 use bus::ports::WaitStrategy;
 use bus::rt::{RtOutcome, RtPolicy};
 use bus::scenario::Scenario;
+use bus::transport::Transport;
 use serde::{Deserialize, Serialize};
 use std::io::{BufRead, Write};
 use std::path::PathBuf;
@@ -83,6 +84,14 @@ impl RoleStats {
             self.counters.insert(format!("fault.{label}"), *n);
         }
     }
+
+    /// Adds a publisher's transport counters as they are named
+    /// ([`bus::ports::TopicPublisher::transport_counters`]; none on iceoryx2).
+    pub fn add_transport_counters(&mut self, counters: &[(String, u64)]) {
+        for (label, n) in counters {
+            self.counters.insert(label.clone(), *n);
+        }
+    }
 }
 
 /// `--clock`.
@@ -107,6 +116,24 @@ pub enum RtArg {
     Fifo,
 }
 
+/// `--transport`: [`Transport`] on the command line.
+#[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
+pub enum TransportArg {
+    /// iceoryx2 shared memory (the design's).
+    Iceoryx2,
+    /// Unix domain sockets (SOCK_SEQPACKET), to compare.
+    Uds,
+}
+
+impl TransportArg {
+    pub fn transport(self) -> Transport {
+        match self {
+            TransportArg::Iceoryx2 => Transport::Iceoryx2,
+            TransportArg::Uds => Transport::Uds,
+        }
+    }
+}
+
 /// The arguments every role takes.
 #[derive(clap::Args, Debug, Clone)]
 pub struct RoleArgs {
@@ -125,6 +152,9 @@ pub struct RoleArgs {
     pub margin_us: u64,
     #[arg(long, value_enum, default_value = "other")]
     pub rt: RtArg,
+    /// What carries the samples.
+    #[arg(long, value_enum, default_value = "iceoryx2")]
+    pub transport: TransportArg,
     /// Pin to this core.
     #[arg(long)]
     pub core: Option<usize>,
@@ -147,6 +177,7 @@ pub struct RoleSetup {
     pub clock: ClockMode,
     pub wait: WaitStrategy,
     pub rt: RtOutcome,
+    pub transport: Transport,
 }
 
 impl RoleArgs {
@@ -157,6 +188,12 @@ impl RoleArgs {
             .map_err(|e| format!("{}: file: cannot read: {e}", self.scenario.display()))?;
         Scenario::parse(&text, &self.scenario.display().to_string()).map_err(|e| e.to_string())?;
         ServiceNames::new(&self.namespace).map_err(|e| format!("--namespace: {e}"))?;
+        let transport = self.transport.transport();
+        if self.restarted && !transport.carries_faults_and_restarts() {
+            return Err(format!(
+                "--restarted: a process cannot rejoin a run on --transport {transport}"
+            ));
+        }
         Ok(())
     }
 
@@ -189,6 +226,7 @@ impl RoleArgs {
             clock,
             wait,
             rt,
+            transport: self.transport.transport(),
         })
     }
 

@@ -11,7 +11,8 @@
 use super::{linger, print_stats, stop_requested, RoleArgs, LOCKSTEP_TIMEOUT_NS};
 use crate::closed_loop::start_pose;
 use bus::clock::{monotonic_ns, sleep_until, ClockMode, DT_NS};
-use bus::ports::{Bus, WaitStrategy, LOGGER_BUFFER};
+use bus::names::roles;
+use bus::ports::{Bus, WaitStrategy};
 use bus::topics::{StatusSample, TRUTH_FLAG_MISS, TRUTH_FLAG_OVERRUN};
 use bus::{CommandSample, SensorSample, TruthSample};
 use plant::failsafe::{Mode, Rejection};
@@ -26,7 +27,8 @@ pub fn run(args: &RoleArgs) -> Result<(), String> {
     let setup = args.setup(bus::rt::FIFO_PRIORITY)?;
     let s = &setup.scenario;
     let mut plant = Plant::new(s, start_pose(s, &ReferenceGenerator::new(&s.reference)));
-    let bus = Bus::open(setup.names.clone(), "plant").map_err(|e| e.to_string())?;
+    let bus = Bus::open_with(setup.names.clone(), roles::PLANT, setup.transport)
+        .map_err(|e| e.to_string())?;
     let sensor_pub = bus
         .publisher::<SensorSample>()
         .map_err(|e| e.to_string())?
@@ -45,6 +47,8 @@ pub fn run(args: &RoleArgs) -> Result<(), String> {
     let (cpu0, wall0) = (bus::rt::cpu_time_s(), monotonic_ns());
     let realtime = setup.clock == ClockMode::Realtime;
     let end = s.ticks();
+    // lockstep: keep within half the logger's buffer of its progress
+    let throttle_ticks = (setup.transport.logger_buffer() as u64) / 2;
 
     let mut sensor = SensorSample::default();
     let mut truth = TruthSample::default();
@@ -76,7 +80,7 @@ pub fn run(args: &RoleArgs) -> Result<(), String> {
             }
             if let Some(progress) = logger_progress {
                 let give_up = monotonic_ns() + 2_000_000_000;
-                while k >= progress + (LOGGER_BUFFER as u64) / 2
+                while k >= progress + throttle_ticks
                     && monotonic_ns() < give_up
                     && !stop_requested()
                 {
@@ -84,7 +88,7 @@ pub fn run(args: &RoleArgs) -> Result<(), String> {
                     std::thread::sleep(std::time::Duration::from_micros(100));
                     if let Ok(Some(st)) = status_sub.try_recv() {
                         logger_progress = Some(st.ticks_recorded);
-                        if k < st.ticks_recorded + (LOGGER_BUFFER as u64) / 2 {
+                        if k < st.ticks_recorded + throttle_ticks {
                             break;
                         }
                     }
@@ -206,6 +210,8 @@ pub fn run(args: &RoleArgs) -> Result<(), String> {
         .insert("failsafe_ticks".into(), counters.failsafe_ticks);
     stats.add_fault_counters(&sensor_pub.fault_counters());
     stats.add_fault_counters(&truth_pub.fault_counters());
+    stats.add_transport_counters(&sensor_pub.transport_counters());
+    stats.add_transport_counters(&truth_pub.transport_counters());
     print_stats(&stats);
     if let Some(reason) = diverged {
         // tells the launcher at once; the plant lingers so the logger can read the rest

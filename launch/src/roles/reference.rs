@@ -6,6 +6,7 @@
 
 use super::{linger, print_stats, stop_requested, RoleArgs};
 use bus::clock::{monotonic_ns, ClockMode};
+use bus::names::roles;
 use bus::ports::Bus;
 use bus::{ReferenceSample, SensorSample};
 use reference::ReferenceGenerator;
@@ -14,7 +15,8 @@ pub fn run(args: &RoleArgs) -> Result<(), String> {
     let setup = args.setup(bus::rt::FIFO_PRIORITY - 10)?;
     let s = &setup.scenario;
     let generator = ReferenceGenerator::new(&s.reference);
-    let bus = Bus::open(setup.names.clone(), "reference").map_err(|e| e.to_string())?;
+    let bus = Bus::open_with(setup.names.clone(), roles::REFERENCE, setup.transport)
+        .map_err(|e| e.to_string())?;
     let reference_pub = bus
         .publisher::<ReferenceSample>()
         .map_err(|e| e.to_string())?
@@ -66,6 +68,7 @@ pub fn run(args: &RoleArgs) -> Result<(), String> {
     let mut stats = setup.stats("reference", cpu0, wall0);
     stats.counters.insert("ticks".into(), next);
     stats.add_fault_counters(&reference_pub.fault_counters());
+    stats.add_transport_counters(&reference_pub.transport_counters());
     print_stats(&stats);
     linger();
     Ok(())
