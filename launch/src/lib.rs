@@ -8,9 +8,12 @@
 //! - [`scenarios`]: the embedded `scenarios/*.toml`;
 //! - [`roles`]: the four processes (`quadloop plant|controller|reference|logger`);
 //! - [`run`]: `quadloop run`, the launcher that starts, supervises and stops them;
+//! - [`bench_transport`]: `quadloop bench transport`, the loop over iceoryx2 and over Unix
+//!   sockets side by side;
 //! - [`pso`]: particle swarm optimisation over a box (argmin, in parallel);
 //! - [`tune`]: `quadloop tune`, the networks' offline training of Section 4.3.
 
+pub mod bench_transport;
 pub mod closed_loop;
 pub mod pso;
 pub mod roles;

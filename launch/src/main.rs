@@ -40,6 +40,8 @@ enum Command {
     /// Train the B-spline networks' initial weights by particle swarm optimisation (Section
     /// 4.3, Algorithm 1): each candidate is a full closed-loop run scored by f_o of eq. (41).
     Tune(TuneArgs),
+    /// Benchmarks of the four-process loop.
+    Bench(BenchArgs),
     /// List the built-in scenarios.
     Scenarios,
     /// The plant process of a run (started by `quadloop run`).
@@ -89,6 +91,51 @@ struct RunArgs {
     /// no fault plans, no restarts).
     #[arg(long, value_enum, default_value = "iceoryx2")]
     transport: TransportArg,
+}
+
+#[derive(Args, Debug)]
+struct BenchArgs {
+    #[command(subcommand)]
+    bench: BenchCommand,
+}
+
+#[derive(Subcommand, Debug)]
+enum BenchCommand {
+    /// The four-process loop over iceoryx2 and over Unix domain sockets, once per wait
+    /// strategy each (same scenario, clocks and scheduling), and their latency table side by
+    /// side in <out>/transport.md.
+    Transport(BenchTransportArgs),
+}
+
+/// Flags of `quadloop bench transport`.
+#[derive(Args, Debug)]
+struct BenchTransportArgs {
+    /// A built-in scenario name (see `quadloop scenarios`) or a path to a TOML file.
+    #[arg(default_value = "exp1")]
+    scenario: String,
+    /// Simulated seconds of each run.
+    #[arg(long, default_value_t = 20.0, allow_negative_numbers = true)]
+    duration: f64,
+    /// The wait strategies, comma-separated: each runs over both transports.
+    #[arg(long, visible_alias = "waits", value_enum, value_delimiter = ',',
+          default_values = ["event", "spin", "hybrid"])]
+    wait: Vec<WaitArg>,
+    /// The hybrid wait's margin before a sample is due [µs].
+    #[arg(long, default_value_t = 100)]
+    margin_us: u64,
+    /// Scheduling policy: SCHED_OTHER, or SCHED_FIFO when permitted (falls back with a warning).
+    #[arg(long, value_enum, default_value = "other")]
+    rt: RtArg,
+    /// realtime: absolute deadlines t0 + k·dt; lockstep: as fast as the machine allows.
+    #[arg(long, value_enum, default_value = "realtime")]
+    clock: ClockArg,
+    /// Cores, as `quadloop run --cores` [default: 0,1 on a machine with two or more cores].
+    #[arg(long, value_delimiter = ',')]
+    cores: Option<Vec<usize>>,
+    /// The bench directory: a run directory per (wait, transport) and transport.md
+    /// [default: runs/bench-transport-<UTC stamp>].
+    #[arg(long)]
+    out: Option<PathBuf>,
 }
 
 /// Flags shared by `sim` and `run`.
@@ -233,6 +280,9 @@ fn main() -> ExitCode {
         Command::Sim(args) => sim(&args.shared),
         Command::Tune(args) => tune_cli::main(&args),
         Command::Run(args) => run(&args),
+        Command::Bench(args) => match &args.bench {
+            BenchCommand::Transport(args) => bench_transport(args),
+        },
         Command::Plant(args) => role("plant", &args, || launch::roles::plant::run(&args)),
         Command::Controller(args) => role("controller", &args, || {
             launch::roles::controller::run(&args)
@@ -379,6 +429,77 @@ fn cores_or_default(cores: &Option<Vec<usize>>) -> Result<Vec<usize>, ExitCode> 
         return Err(ExitCode::from(EXIT_USAGE));
     }
     Ok(cores)
+}
+
+/// `quadloop bench transport`: bad input is one line and exit code 2 before anything runs;
+/// exit code 0 only if every run completed.
+fn bench_transport(args: &BenchTransportArgs) -> ExitCode {
+    let usage = |e: String| {
+        eprintln!("quadloop: error: {e}");
+        ExitCode::from(EXIT_USAGE)
+    };
+    let overrides = Overrides {
+        duration: Some(args.duration),
+        ..Default::default()
+    };
+    let scenario = match scenarios::load(&args.scenario)
+        .map_err(|e| e.to_string())
+        .and_then(|s| overrides.apply(s))
+    {
+        Ok(s) => s,
+        Err(e) => return usage(e),
+    };
+    let cores = match cores_or_default(&args.cores) {
+        Ok(c) => c,
+        Err(code) => return code,
+    };
+    let template = launch::run::RunOptions {
+        clock: args.clock,
+        wait: args.wait.first().copied().unwrap_or(WaitArg::Hybrid),
+        margin_us: args.margin_us,
+        rt: args.rt,
+        cores,
+        live: false,
+        restart: false,
+        fresh_restart: false,
+        transport: bus::transport::Transport::Iceoryx2,
+    };
+    let out = args
+        .out
+        .clone()
+        .unwrap_or_else(|| launch::run_dir::default_path("bench-transport"));
+    if let Err(e) = launch::bench_transport::check(&scenario, &args.wait, &template, &out) {
+        return usage(e);
+    }
+    let result =
+        launch::bench_transport::run(&scenario, &args.wait, &template, &out, |name, i, n| {
+            eprintln!("quadloop bench transport: run {i}/{n}: {name}")
+        });
+    match result {
+        Ok(runs) => {
+            let table = launch::bench_transport::table(&scenario, &template, &runs);
+            say!("{table}");
+            say!("  {}", out.display());
+            let failed: Vec<String> = runs
+                .iter()
+                .filter(|r| !r.completed())
+                .map(|r| r.dir.display().to_string())
+                .collect();
+            if failed.is_empty() {
+                ExitCode::SUCCESS
+            } else {
+                eprintln!(
+                    "quadloop: bench transport: runs that did not complete: {}",
+                    failed.join(", ")
+                );
+                ExitCode::FAILURE
+            }
+        }
+        Err(e) => {
+            eprintln!("quadloop: error: {e}");
+            ExitCode::FAILURE
+        }
+    }
 }
 
 /// `--help` and `--version` print as clap has them; a bad argument gets one line and exit 2.
