@@ -12,23 +12,7 @@ use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
 mod common;
-use common::{quadloop, report, serial, text, wait_for_event, TempDir, BIN};
-
-/// Every number under `metrics`, with its path, as f64 bits.
-fn metric_bits(r: &serde_json::Value) -> Vec<(String, u64)> {
-    fn walk(prefix: String, v: &serde_json::Value, out: &mut Vec<(String, u64)>) {
-        match v {
-            serde_json::Value::Object(m) => m
-                .iter()
-                .for_each(|(k, v)| walk(format!("{prefix}.{k}"), v, out)),
-            serde_json::Value::Number(n) => out.push((prefix, n.as_f64().unwrap().to_bits())),
-            _ => {}
-        }
-    }
-    let mut out = Vec::new();
-    walk("metrics".into(), &r["metrics"], &mut out);
-    out
-}
+use common::{metric_bits, quadloop, report, serial, text, wait_for_event, TempDir, BIN};
 
 /// Invariant I1: `quadloop run exp1 --clock lockstep` and `quadloop sim exp1` give the same
 /// trajectory (the whole time series, byte for byte) and the same metrics, bit for bit.

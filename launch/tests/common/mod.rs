@@ -63,6 +63,23 @@ pub fn report(dir: &Path) -> serde_json::Value {
     serde_json::from_str(&text).unwrap()
 }
 
+/// Every number under `metrics` of a report, with its path, as f64 bits (invariant I1's
+/// comparisons).
+pub fn metric_bits(r: &serde_json::Value) -> Vec<(String, u64)> {
+    fn walk(prefix: String, v: &serde_json::Value, out: &mut Vec<(String, u64)>) {
+        match v {
+            serde_json::Value::Object(m) => m
+                .iter()
+                .for_each(|(k, v)| walk(format!("{prefix}.{k}"), v, out)),
+            serde_json::Value::Number(n) => out.push((prefix, n.as_f64().unwrap().to_bits())),
+            _ => {}
+        }
+    }
+    let mut out = Vec::new();
+    walk("metrics".into(), &r["metrics"], &mut out);
+    out
+}
+
 pub fn text(b: &[u8]) -> String {
     String::from_utf8_lossy(b).into_owned()
 }
