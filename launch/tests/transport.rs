@@ -6,9 +6,13 @@
 //! The tests that start processes take the host-wide lock of `common::serial`.
 
 use std::fs;
+use std::process::{Command, Stdio};
+use std::time::Duration;
 
 mod common;
-use common::{exp1_with, metric_bits, quadloop, report, serial, text, TempDir};
+use common::{
+    exp1_with, metric_bits, quadloop, report, serial, text, wait_for_event, TempDir, BIN,
+};
 
 /// Invariant I1 on uds: `quadloop run exp1 --clock lockstep --transport uds` gives sim's
 /// time series byte for byte and its metrics bit for bit, with nothing lost.
@@ -109,6 +113,59 @@ fn a_realtime_run_over_uds_completes_and_reports_lost_samples() {
     assert!(fs::read_to_string(run.join("report.md"))
         .unwrap()
         .contains("| transport | uds |"));
+}
+
+/// Invariant I2 on uds: a logger stopped for 2.5 s of real time falls behind by more than its
+/// connections hold, the publishers drop what does not fit and count it, and every truth
+/// sample dropped for the logger is a lost truth sample in the report, by sequence gap.
+#[test]
+fn samples_dropped_for_a_stalled_logger_are_counted_lost() {
+    let _serial = serial();
+    let dir = TempDir::new("uds-logger-stall");
+    let run = dir.join("run");
+    let launcher = Command::new(BIN)
+        .args([
+            "run",
+            "exp1",
+            "--duration",
+            "3.5",
+            "--transport",
+            "uds",
+            "--out",
+        ])
+        .arg(&run)
+        .stdin(Stdio::null())
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let log = wait_for_event(&run, "t0 = ");
+    let logger: i32 = log
+        .lines()
+        .find_map(|l| l.split("logger: started, pid ").nth(1))
+        .and_then(|p| p.trim().parse().ok())
+        .unwrap_or_else(|| panic!("no logger pid in {log}"));
+    std::thread::sleep(Duration::from_millis(300));
+    // SAFETY: signals to the logger, a child of our child.
+    unsafe { libc::kill(logger, libc::SIGSTOP) };
+    std::thread::sleep(Duration::from_millis(2500));
+    // SAFETY: as above.
+    unsafe { libc::kill(logger, libc::SIGCONT) };
+    let o = launcher.wait_with_output().unwrap();
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    let r = report(&run);
+    assert_eq!(r["outcome"], "completed", "{}", r["outcome_reason"]);
+    let dropped = &r["processes"]["role_counters"]["plant"]["uds_dropped.truth.logger"];
+    let dropped = dropped.as_u64().unwrap();
+    assert!(dropped > 0, "nothing dropped for the stopped logger");
+    assert_eq!(
+        r["lost_samples"]["truth"].as_u64(),
+        Some(dropped),
+        "{}",
+        r["lost_samples"]
+    );
+    let commands = &r["processes"]["role_counters"]["controller"]["uds_dropped.command.logger"];
+    assert!(commands.as_u64().unwrap() > 0 && r["lost_samples"]["command"].as_u64().unwrap() > 0);
 }
 
 /// iceoryx2 runs say so in `settings.transport` too.
