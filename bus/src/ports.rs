@@ -1,7 +1,7 @@
 //! Ports: a process's publishers and subscribers of the run's topics, over the run's
 //! transport ([`Transport`]): iceoryx2 shared memory (`iox`, the design's) or Unix domain
 //! sockets (`uds`, to compare). Both carry the fixed-size `#[repr(C)]` samples as they are,
-//! with no serialisation; both wait in the same strategies ([`wait`], written once); the
+//! with no serialisation; both wait in the same strategies ([`WaitStrategy`], written once in `ports/wait.rs`); the
 //! sample-fault shim sits above either (invariant I5). Below that, a match on the
 //! transport: one well-predicted branch a call.
 //!
@@ -29,7 +29,7 @@ use std::cell::RefCell;
 pub const LOGGER_BUFFER: usize = 4096;
 
 /// Samples of a topic the logger is sure to be able to hold unread on uds: what one
-/// connection's send buffer holds at the least ([`uds`]'s module docs).
+/// connection's send buffer holds at the least (`ports/uds.rs`, module docs).
 pub const UDS_LOGGER_BUFFER: usize = 256;
 
 /// A failure of the transport, as one sentence naming it.
@@ -228,8 +228,8 @@ impl<T: Topic> TopicPublisher<T> {
     }
 }
 
-/// Receives a topic, copying each sample out of the transport; waits in [`wait`]'s
-/// strategies.
+/// Receives a topic, copying each sample out of the transport; waits in the strategies of
+/// `ports/wait.rs`.
 pub struct TopicSubscriber<T: Topic> {
     port: SubscriberPort<T>,
 }
@@ -261,7 +261,7 @@ impl<T: Topic> TopicSubscriber<T> {
         }
     }
 
-    /// Blocks until a sample may have come or `timeout_ns` passed, for [`wait`]'s blocking
+    /// Blocks until a sample may have come or `timeout_ns` passed, for the blocking
     /// strategies; false, at once, if the port has nothing to block on (an iceoryx2
     /// subscriber opened without `wake`).
     #[inline]
