@@ -92,7 +92,7 @@ pub fn render_run(
 pub fn compare_runs(dirs: &[PathBuf], out: &Path) -> Result<Vec<PathBuf>, String> {
     let mut runs = Vec::new();
     let mut table = String::from(
-        "# quadloop: runs compared\n\n| run | scenario | clock | wait | rt | sense-to-actuate p50 / p99 / p99.9 / max µs | tick jitter p99 µs | misses | lost | outcome |\n| --- | --- | --- | --- | --- | --- | ---: | ---: | ---: | --- |\n",
+        "# quadloop: runs compared\n\n| run | scenario | clock | transport | wait | rt | sense-to-actuate p50 / p99 / p99.9 / max µs | tick jitter p99 µs | misses | lost | outcome |\n| --- | --- | --- | --- | --- | --- | --- | ---: | ---: | ---: | --- |\n",
     );
     for dir in dirs {
         let report = run_files::read_report(dir)?;
@@ -100,12 +100,10 @@ pub fn compare_runs(dirs: &[PathBuf], out: &Path) -> Result<Vec<PathBuf>, String
             || dir.display().to_string(),
             |n| n.to_string_lossy().into_owned(),
         );
-        let (wait, rt) = report
-            .settings
-            .as_ref()
-            .map_or(("–".to_string(), "–".to_string()), |s| {
-                (s.wait.clone(), s.rt.clone())
-            });
+        let (transport, wait, rt) = report.settings.as_ref().map_or(
+            ("–".to_string(), "–".to_string(), "–".to_string()),
+            |s| (s.transport.clone(), s.wait.clone(), s.rt.clone()),
+        );
         let latency = report.latency.as_ref().map_or("–".to_string(), |l| {
             let s = &l.sense_to_actuate;
             format!(
@@ -122,7 +120,7 @@ pub fn compare_runs(dirs: &[PathBuf], out: &Path) -> Result<Vec<PathBuf>, String
         let _ = std::fmt::Write::write_fmt(
             &mut table,
             format_args!(
-                "| {label} | {} | {} | {wait} | {rt} | {latency} | {jitter} | {} | {} | {} |\n",
+                "| {label} | {} | {} | {transport} | {wait} | {rt} | {latency} | {jitter} | {} | {} | {} |\n",
                 report.scenario,
                 report.clock,
                 report.deadline_misses.map_or("–".into(), |m| m.to_string()),

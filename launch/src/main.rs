@@ -3,7 +3,7 @@
 use bus::scenario::{Fidelity, GainsMode};
 use clap::{Args, Parser, Subcommand, ValueEnum};
 use launch::roles::logger::LoggerArgs;
-use launch::roles::{ClockArg, RoleArgs, RtArg, WaitArg};
+use launch::roles::{ClockArg, RoleArgs, RtArg, TransportArg, WaitArg};
 use launch::scenarios;
 use launch::sim::Overrides;
 use logger::report::{Outcome, Report};
@@ -31,8 +31,9 @@ struct Cli {
 
 #[derive(Subcommand)]
 enum Command {
-    /// Run a scenario as four processes over iceoryx2 shared memory at 1 kHz (plant,
-    /// controller, reference, logger) and write a run directory with latency figures.
+    /// Run a scenario as four processes over iceoryx2 shared memory (or Unix sockets) at
+    /// 1 kHz (plant, controller, reference, logger) and write a run directory with latency
+    /// figures.
     Run(RunArgs),
     /// Run a scenario in one process (the libraries without IPC) and write a run directory.
     Sim(SimArgs),
@@ -42,6 +43,8 @@ enum Command {
     /// Draw a run directory's plots and report.html again, or, given several run directories,
     /// overlay their latency percentiles and compare them on one page.
     Report(ReportArgs),
+    /// Benchmarks of the four-process loop.
+    Bench(BenchArgs),
     /// List the built-in scenarios.
     Scenarios,
     /// The plant process of a run (started by `quadloop run`).
@@ -87,6 +90,55 @@ struct RunArgs {
     /// A restarted controller starts from zero instead of its last checkpoint (to compare).
     #[arg(long)]
     fresh_restart: bool,
+    /// What carries the samples: iceoryx2 shared memory, or Unix domain sockets (to compare;
+    /// no fault plans, no restarts).
+    #[arg(long, value_enum, default_value = "iceoryx2")]
+    transport: TransportArg,
+}
+
+#[derive(Args, Debug)]
+struct BenchArgs {
+    #[command(subcommand)]
+    bench: BenchCommand,
+}
+
+#[derive(Subcommand, Debug)]
+enum BenchCommand {
+    /// The four-process loop over iceoryx2 and over Unix domain sockets, once per wait
+    /// strategy each (same scenario, clocks and scheduling), and their latency table side by
+    /// side in <out>/transport.md.
+    Transport(BenchTransportArgs),
+}
+
+/// Flags of `quadloop bench transport`.
+#[derive(Args, Debug)]
+struct BenchTransportArgs {
+    /// A built-in scenario name (see `quadloop scenarios`) or a path to a TOML file.
+    #[arg(default_value = "exp1")]
+    scenario: String,
+    /// Simulated seconds of each run.
+    #[arg(long, default_value_t = 20.0, allow_negative_numbers = true)]
+    duration: f64,
+    /// The wait strategies, comma-separated: each runs over both transports.
+    #[arg(long, visible_alias = "waits", value_enum, value_delimiter = ',',
+          default_values = ["event", "spin", "hybrid"])]
+    wait: Vec<WaitArg>,
+    /// The hybrid wait's margin before a sample is due [µs].
+    #[arg(long, default_value_t = 100)]
+    margin_us: u64,
+    /// Scheduling policy: SCHED_OTHER, or SCHED_FIFO when permitted (falls back with a warning).
+    #[arg(long, value_enum, default_value = "other")]
+    rt: RtArg,
+    /// realtime: absolute deadlines t0 + k·dt; lockstep: as fast as the machine allows.
+    #[arg(long, value_enum, default_value = "realtime")]
+    clock: ClockArg,
+    /// Cores, as `quadloop run --cores` [default: 0,1 on a machine with two or more cores].
+    #[arg(long, value_delimiter = ',')]
+    cores: Option<Vec<usize>>,
+    /// The bench directory: a run directory per (wait, transport) and transport.md
+    /// [default: runs/bench-transport-<UTC stamp>].
+    #[arg(long)]
+    out: Option<PathBuf>,
 }
 
 /// Flags shared by `sim` and `run`.
@@ -244,6 +296,9 @@ fn main() -> ExitCode {
         Command::Tune(args) => tune_cli::main(&args),
         Command::Report(args) => report(&args),
         Command::Run(args) => run(&args),
+        Command::Bench(args) => match &args.bench {
+            BenchCommand::Transport(args) => bench_transport(args),
+        },
         Command::Plant(args) => role("plant", &args, || launch::roles::plant::run(&args)),
         Command::Controller(args) => role("controller", &args, || {
             launch::roles::controller::run(&args)
@@ -335,15 +390,10 @@ fn run(args: &RunArgs) -> ExitCode {
         Ok(v) => v,
         Err(code) => return code,
     };
-    let cores = args
-        .cores
-        .clone()
-        .unwrap_or_else(launch::run::RunOptions::default_cores);
-    let available = std::thread::available_parallelism().map_or(1, |n| n.get());
-    if let Some(bad) = cores.iter().find(|c| **c >= available) {
-        eprintln!("quadloop: error: command line: --cores: core {bad} does not exist (this machine has {available})");
-        return ExitCode::from(EXIT_USAGE);
-    }
+    let cores = match cores_or_default(&args.cores) {
+        Ok(c) => c,
+        Err(code) => return code,
+    };
     let opts = launch::run::RunOptions {
         clock: args.clock,
         wait: args.wait,
@@ -354,7 +404,12 @@ fn run(args: &RunArgs) -> ExitCode {
         restart: args.restart,
         fresh_restart: args.fresh_restart,
         plots: !args.shared.no_plots,
+        transport: args.transport.transport(),
     };
+    if let Err(e) = opts.check(&scenario) {
+        eprintln!("quadloop: error: {e}");
+        return ExitCode::from(EXIT_USAGE);
+    }
     let wait = launch::run::wait_name(args.wait);
     finish(launch::run::run(&scenario, &opts, &out), |report| {
         let mut lines = vec![format!(
@@ -378,6 +433,92 @@ fn run(args: &RunArgs) -> ExitCode {
         }
         lines
     })
+}
+
+/// `--cores`, or the default; a core this machine lacks is one line and exit code 2.
+fn cores_or_default(cores: &Option<Vec<usize>>) -> Result<Vec<usize>, ExitCode> {
+    let cores = cores
+        .clone()
+        .unwrap_or_else(launch::run::RunOptions::default_cores);
+    let available = std::thread::available_parallelism().map_or(1, |n| n.get());
+    if let Some(bad) = cores.iter().find(|c| **c >= available) {
+        eprintln!("quadloop: error: command line: --cores: core {bad} does not exist (this machine has {available})");
+        return Err(ExitCode::from(EXIT_USAGE));
+    }
+    Ok(cores)
+}
+
+/// `quadloop bench transport`: bad input is one line and exit code 2 before anything runs;
+/// exit code 0 only if every run completed.
+fn bench_transport(args: &BenchTransportArgs) -> ExitCode {
+    let usage = |e: String| {
+        eprintln!("quadloop: error: {e}");
+        ExitCode::from(EXIT_USAGE)
+    };
+    let overrides = Overrides {
+        duration: Some(args.duration),
+        ..Default::default()
+    };
+    let scenario = match scenarios::load(&args.scenario)
+        .map_err(|e| e.to_string())
+        .and_then(|s| overrides.apply(s))
+    {
+        Ok(s) => s,
+        Err(e) => return usage(e),
+    };
+    let cores = match cores_or_default(&args.cores) {
+        Ok(c) => c,
+        Err(code) => return code,
+    };
+    let template = launch::run::RunOptions {
+        clock: args.clock,
+        wait: args.wait.first().copied().unwrap_or(WaitArg::Hybrid),
+        margin_us: args.margin_us,
+        rt: args.rt,
+        cores,
+        live: false,
+        restart: false,
+        fresh_restart: false,
+        // each run draws its own figures; the bench overlays their latency at the end
+        plots: true,
+        transport: bus::transport::Transport::Iceoryx2,
+    };
+    let out = args
+        .out
+        .clone()
+        .unwrap_or_else(|| launch::run_dir::default_path("bench-transport"));
+    if let Err(e) = launch::bench_transport::check(&scenario, &args.wait, &template, &out) {
+        return usage(e);
+    }
+    let result =
+        launch::bench_transport::run(&scenario, &args.wait, &template, &out, |name, i, n| {
+            eprintln!("quadloop bench transport: run {i}/{n}: {name}")
+        });
+    match result {
+        Ok(runs) => {
+            let table = launch::bench_transport::table(&scenario, &template, &runs);
+            say!("{table}");
+            say!("  {}", out.display());
+            let failed: Vec<String> = runs
+                .iter()
+                .filter(|r| !r.completed())
+                .map(|r| r.dir.display().to_string())
+                .collect();
+            if failed.is_empty() {
+                ExitCode::SUCCESS
+            } else {
+                eprintln!(
+                    "quadloop: bench transport: runs that did not complete: {}",
+                    failed.join(", ")
+                );
+                ExitCode::FAILURE
+            }
+        }
+        Err(e) => {
+            eprintln!("quadloop: error: {e}");
+            ExitCode::FAILURE
+        }
+    }
 }
 
 /// `--help` and `--version` print as clap has them; a bad argument gets one line and exit 2.
