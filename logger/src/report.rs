@@ -149,8 +149,8 @@ pub struct Measurements {
     pub logger_gap_ticks: u64,
 }
 
-/// Where the time went for each deadline miss; the first three are host stalls
-/// (`host_stall_ticks`).
+/// Where the time went for each deadline miss; the first three and `controller_skipped` are
+/// host stalls (`host_stall_ticks`).
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
 pub struct MissCauses {
     /// The plant woke more than a tick late for this tick or the one before.
@@ -159,7 +159,12 @@ pub struct MissCauses {
     pub controller_late: u64,
     /// The tick after an overrun (the plant caught up with wall time; the deadline was close).
     pub after_overrun: u64,
-    /// The controller never answered that sensor sample (it was behind and took a newer one).
+    /// The controller came to that sensor sample more than a tick late and answered a newer
+    /// one (its next command says so): a stall on the controller's side.
+    #[serde(default)]
+    pub controller_skipped: u64,
+    /// No command ever came for that sensor sample, and the controller did not say it skipped
+    /// it (a dropped command, a controller gone).
     pub command_skipped: u64,
     /// The command came late for none of the reasons above: the pipeline's own misses.
     pub command_late: u64,
@@ -357,8 +362,8 @@ impl Report {
             if let Some(c) = &self.miss_causes {
                 let _ = writeln!(
                     md,
-                    "| misses by cause: plant late / controller late / after overrun / skipped / late | {} / {} / {} / {} / {} |",
-                    c.plant_late, c.controller_late, c.after_overrun, c.command_skipped, c.command_late
+                    "| misses by cause: plant late / controller late / after overrun / controller skipped / command never came / late | {} / {} / {} / {} / {} / {} |",
+                    c.plant_late, c.controller_late, c.after_overrun, c.controller_skipped, c.command_skipped, c.command_late
                 );
             }
             let _ = writeln!(md, "| plant overruns | {} |", self.overruns.unwrap_or(0));

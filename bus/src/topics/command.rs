@@ -13,6 +13,9 @@ pub const COMMAND_FLAG_ROTOR_SATURATED: u64 = 1 << 2;
 pub const COMMAND_FLAG_SENSOR_HELD: u64 = 1 << 3;
 /// The reference was invalid and the last valid one was used.
 pub const COMMAND_FLAG_REFERENCE_HELD: u64 = 1 << 4;
+/// This command answers a newer sensor sample than the one the controller expected: it came
+/// to the samples more than a tick late and skipped the ones between (real time only).
+pub const COMMAND_FLAG_SKIPPED_LATE: u64 = 1 << 5;
 
 /// Topic `command`: the controller's answer to sensor sample k.
 ///

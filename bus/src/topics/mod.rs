@@ -14,7 +14,7 @@ mod truth;
 pub use checkpoint::{CheckpointSample, CHECKPOINT_CAPACITY};
 pub use command::{
     CommandSample, COMMAND_FLAG_IDLE, COMMAND_FLAG_REFERENCE_HELD, COMMAND_FLAG_ROTOR_SATURATED,
-    COMMAND_FLAG_SENSOR_HELD, COMMAND_FLAG_TILT_LIMITED,
+    COMMAND_FLAG_SENSOR_HELD, COMMAND_FLAG_SKIPPED_LATE, COMMAND_FLAG_TILT_LIMITED,
 };
 pub use reference::ReferenceSample;
 pub use sensor::SensorSample;

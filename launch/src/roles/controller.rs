@@ -13,7 +13,7 @@ use bus::names::roles;
 use bus::ports::Bus;
 use bus::ports::WaitStrategy;
 use bus::rt::RtPolicy;
-use bus::topics::CheckpointSample;
+use bus::topics::{CheckpointSample, COMMAND_FLAG_SKIPPED_LATE};
 use bus::{CommandSample, ReferenceSample, SensorSample};
 use controller::Controller;
 
@@ -96,12 +96,14 @@ pub fn run(args: &RoleArgs) -> Result<(), String> {
             stale += 1;
             continue;
         }
-        if args.restarted && expected == 0 {
+        let skipped_now = if args.restarted && expected == 0 {
             // joining a run under way: the ticks before this one were not ours to answer
             println!("event joined at tick {k}");
+            0
         } else {
-            skipped += k - expected;
-        }
+            k - expected
+        };
+        skipped += skipped_now;
         expected = k + 1;
 
         // reference_k: what came before, then what is queued
@@ -141,6 +143,10 @@ pub fn run(args: &RoleArgs) -> Result<(), String> {
         }
 
         controller.step(&sensor, &reference, &mut command);
+        if skipped_now > 0 {
+            // the logger counts the misses of the skipped ticks as this process's stall
+            command.flags |= COMMAND_FLAG_SKIPPED_LATE;
+        }
         command.sensor_received_ns = received;
         command.reference_seq = reference.seq;
         command.reference_stamp_ns = reference.stamp_ns;

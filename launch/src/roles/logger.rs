@@ -17,7 +17,7 @@ use super::{print_stats, stop_requested, RoleArgs};
 use bus::clock::{monotonic_ns, ClockMode};
 use bus::names::roles;
 use bus::ports::Bus;
-use bus::topics::{StatusSample, TRUTH_FLAG_MISS, TRUTH_FLAG_OVERRUN};
+use bus::topics::{StatusSample, COMMAND_FLAG_SKIPPED_LATE, TRUTH_FLAG_MISS, TRUTH_FLAG_OVERRUN};
 use bus::{CommandSample, ReferenceSample, SensorSample, TruthSample};
 use logger::assembler::{AssembledTick, Assembler};
 use logger::latency::LatencyFigures;
@@ -83,7 +83,7 @@ struct PreviousTick {
     controller_stalled: bool,
     /// The plant integrated this tick as an overrun.
     overrun: bool,
-    /// No command for this tick reached the logger (the controller skipped it).
+    /// No command for this tick reached the logger (skipped by the controller, or lost).
     command_missing: bool,
 }
 
@@ -95,6 +95,9 @@ struct LoopFigures {
     overruns: u64,
     causes: MissCauses,
     previous: Option<PreviousTick>,
+    /// Misses whose command never came, waiting for the controller's next command to say
+    /// whether it skipped them ([`COMMAND_FLAG_SKIPPED_LATE`]).
+    unanswered: u64,
 }
 
 impl LoopFigures {
@@ -147,6 +150,9 @@ impl LoopFigures {
                 );
             }
         }
+        if let Some(command) = &tick.command {
+            self.resolve_unanswered(Some(command));
+        }
         let controller_stalled = match (&tick.sensor, &tick.command) {
             (Some(sensor), Some(command)) => {
                 command.sensor_received_ns.saturating_sub(sensor.stamp_ns) > HOST_STALL_THRESHOLD_NS
@@ -166,6 +172,23 @@ impl LoopFigures {
         });
     }
 
+    /// The misses waiting in `unanswered`, once a command came: the controller's stall when
+    /// that command says it skipped samples, else commands that never came. `None` at the end
+    /// of the run: never answered.
+    fn resolve_unanswered(&mut self, command: Option<&CommandSample>) {
+        if self.unanswered == 0 {
+            return;
+        }
+        match command {
+            Some(c) if c.flags & COMMAND_FLAG_SKIPPED_LATE != 0 => {
+                self.causes.controller_skipped += self.unanswered;
+                self.host_stall_ticks += self.unanswered;
+            }
+            _ => self.causes.command_skipped += self.unanswered,
+        }
+        self.unanswered = 0;
+    }
+
     /// A miss flagged on tick k (command_{k-1} late): where the time went. The first three
     /// causes are host stalls (either side a tick late, or the aftermath of an overrun).
     fn classify_miss(&mut self, jitter: u64) {
@@ -178,7 +201,8 @@ impl LoopFigures {
         } else if p.is_some_and(|p| p.overrun) {
             c.after_overrun += 1;
         } else if p.is_some_and(|p| p.command_missing) {
-            c.command_skipped += 1;
+            // a stall or not: the controller's next command tells (`resolve_unanswered`)
+            self.unanswered += 1;
             return;
         } else {
             c.command_late += 1;
@@ -239,6 +263,7 @@ pub fn run(args: &LoggerArgs) -> Result<(), String> {
         overruns: 0,
         causes: MissCauses::default(),
         previous: None,
+        unanswered: 0,
     };
     let end = s.ticks();
     let mut assembler = Assembler::new(0, end);
@@ -336,7 +361,11 @@ pub fn run(args: &LoggerArgs) -> Result<(), String> {
                 deadline_misses: figures.deadline_misses,
                 host_stall_ticks: figures.host_stall_ticks,
                 overruns: figures.overruns,
-                causes: figures.causes,
+                // a restarted logger cannot learn what the unanswered ones were
+                causes: MissCauses {
+                    command_skipped: figures.causes.command_skipped + figures.unanswered,
+                    ..figures.causes
+                },
                 lost: assembler.lost,
                 late_or_duplicate: assembler.late_or_duplicate,
                 gap_ticks,
@@ -387,6 +416,8 @@ pub fn run(args: &LoggerArgs) -> Result<(), String> {
         )
         .map_err(io)?;
     }
+    // misses still waiting for a command: none came
+    figures.resolve_unanswered(None);
     let user_hz = 100.0; // USER_HZ of /proc/stat
     let measurements = Measurements {
         ticks_seen: assembler.next_tick(),
@@ -444,4 +475,95 @@ fn load_state(dir: &std::path::Path) -> Result<LoggerState, String> {
     let bytes = std::fs::read(&path)
         .map_err(|e| format!("{}: cannot continue the run: {e}", path.display()))?;
     postcard::from_bytes(&bytes).map_err(|e| format!("{}: not a logger state: {e}", path.display()))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn figures() -> LoopFigures {
+        LoopFigures {
+            latency: LatencyFigures::default(),
+            deadline_misses: 0,
+            host_stall_ticks: 0,
+            overruns: 0,
+            causes: MissCauses::default(),
+            previous: None,
+            unanswered: 0,
+        }
+    }
+
+    /// Tick k as the logger assembles it: on time (1 µs jitter); `miss` flags command_{k-1}
+    /// late; `command` is the flags of command_k, or no command.
+    fn tick(k: u64, miss: bool, command: Option<u64>) -> AssembledTick {
+        let t0 = 1_000_000_000 + k * 1_000_000;
+        let truth = TruthSample {
+            seq: k,
+            tick_deadline_ns: t0,
+            tick_start_ns: t0 + 1_000,
+            sensor_stamp_ns: t0 + 2_000,
+            flags: if miss { TRUTH_FLAG_MISS } else { 0 },
+            ..TruthSample::default()
+        };
+        let sensor = SensorSample {
+            seq: k,
+            stamp_ns: t0 + 2_000,
+            ..SensorSample::default()
+        };
+        AssembledTick {
+            k,
+            sensor: Some(sensor),
+            truth: Some(truth),
+            reference: None,
+            command: command.map(|flags| CommandSample {
+                seq: k,
+                flags,
+                sensor_received_ns: t0 + 3_000,
+                stamp_ns: t0 + 4_000,
+                ..CommandSample::default()
+            }),
+        }
+    }
+
+    #[test]
+    fn a_skip_the_controller_owns_up_to_is_a_host_stall_and_a_lost_command_is_not() {
+        // the controller came late to sample 1 and answered 2: tick 2 flags the miss
+        let mut f = figures();
+        f.record(&tick(0, false, Some(0)));
+        f.record(&tick(1, false, None));
+        f.record(&tick(2, true, Some(COMMAND_FLAG_SKIPPED_LATE)));
+        f.record(&tick(3, false, Some(0)));
+        assert_eq!((f.deadline_misses, f.host_stall_ticks), (1, 1));
+        assert_eq!(
+            (f.causes.controller_skipped, f.causes.command_skipped),
+            (1, 0)
+        );
+
+        // command 1 was lost on the way (a dropped sample): command 2 says nothing of a skip
+        let mut f = figures();
+        f.record(&tick(0, false, Some(0)));
+        f.record(&tick(1, false, None));
+        f.record(&tick(2, true, Some(0)));
+        assert_eq!((f.deadline_misses, f.host_stall_ticks), (1, 0));
+        assert_eq!(
+            (f.causes.controller_skipped, f.causes.command_skipped),
+            (0, 1)
+        );
+
+        // two skipped in a row, then an answer that owns up to both
+        let mut f = figures();
+        f.record(&tick(0, false, Some(0)));
+        f.record(&tick(1, false, None));
+        f.record(&tick(2, true, None));
+        f.record(&tick(3, true, Some(COMMAND_FLAG_SKIPPED_LATE)));
+        assert_eq!((f.causes.controller_skipped, f.host_stall_ticks), (2, 2));
+
+        // the run ends before any answer: never came
+        let mut f = figures();
+        f.record(&tick(0, false, Some(0)));
+        f.record(&tick(1, false, None));
+        f.record(&tick(2, true, None));
+        f.resolve_unanswered(None);
+        assert_eq!((f.causes.command_skipped, f.host_stall_ticks), (1, 0));
+    }
 }
