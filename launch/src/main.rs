@@ -23,7 +23,12 @@ mod tune_cli;
 
 /// Adaptive robust quadrotor control (B-spline networks, PSO) as a real-time loop.
 #[derive(Parser)]
-#[command(name = "quadloop", version = launch::sim::VERSION, about, long_about = None)]
+#[command(
+    name = "quadloop",
+    version = launch::sim::VERSION,
+    about = "Adaptive robust quadrotor control (B-spline networks, PSO) as a real-time multi-process loop",
+    long_about = None
+)]
 struct Cli {
     #[command(subcommand)]
     command: Command,
