@@ -129,38 +129,27 @@ pub struct Column {
     pub description: &'static str,
 }
 
-const fn number(
+/// A column that lands in `topic` as `field` of `kind`.
+const fn field(
     name: &'static str,
     topic: Topic,
     field: &'static str,
+    kind: Kind,
     description: &'static str,
 ) -> Column {
     Column {
         name,
-        lands: Lands::Field {
-            topic,
-            field,
-            kind: Kind::Number,
-        },
+        lands: Lands::Field { topic, field, kind },
         description,
     }
 }
 
-const fn flag(
-    name: &'static str,
-    topic: Topic,
-    field: &'static str,
-    description: &'static str,
-) -> Column {
-    Column {
-        name,
-        lands: Lands::Field {
-            topic,
-            field,
-            kind: Kind::Flag,
-        },
-        description,
-    }
+const fn number(name: &'static str, topic: Topic, f: &'static str, d: &'static str) -> Column {
+    field(name, topic, f, Kind::Number, d)
+}
+
+const fn flag(name: &'static str, topic: Topic, f: &'static str, d: &'static str) -> Column {
+    field(name, topic, f, Kind::Flag, d)
 }
 
 use Topic::{Command, Reference, Sensor, Truth};
