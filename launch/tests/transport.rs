@@ -60,7 +60,10 @@ fn lockstep_over_uds_reproduces_sim_bit_for_bit() {
         assert_eq!(rr["lost_samples"][topic], 0, "{}", rr["lost_samples"]);
     }
     assert_eq!(rr["deadline_misses"], 0);
-    // nothing dropped at any uds publisher either
+    // nothing dropped at any uds publisher of the loop's topics either. The checkpoint
+    // topic is newest-only (MAX_BUFFER 4: iceoryx2 overwrites the oldest without a count) and
+    // nothing reads it on uds, where restarts are refused; in lockstep the launcher's 2 ms
+    // poll falls behind its 4 KiB samples on a loaded machine (seen once: 114 of 5000)
     let counters = &rr["processes"]["role_counters"];
     let drops: Vec<String> = ["plant", "controller", "reference", "logger"]
         .iter()
@@ -69,7 +72,11 @@ fn lockstep_over_uds_reproduces_sim_bit_for_bit() {
                 .as_object()
                 .unwrap()
                 .iter()
-                .filter(|(k, v)| k.starts_with("uds_dropped.") && v.as_u64() != Some(0))
+                .filter(|(k, v)| {
+                    k.starts_with("uds_dropped.")
+                        && !k.starts_with("uds_dropped.checkpoint.")
+                        && v.as_u64() != Some(0)
+                })
                 .map(move |(k, v)| format!("{role}: {k} = {v}"))
         })
         .collect();
