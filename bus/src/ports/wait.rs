@@ -5,7 +5,7 @@
 //! socket on uds.
 
 use super::{Topic, TopicSubscriber};
-use crate::clock::{monotonic_ns, sleep_until};
+use crate::clock::{monotonic_ns, sleep_until, spin_until};
 
 /// How a process waits for a sample (`--wait`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -35,6 +35,26 @@ impl WaitStrategy {
     /// True if the strategy needs the topic's event.
     pub fn wakes(self) -> bool {
         !matches!(self, WaitStrategy::Spin)
+    }
+
+    /// Waits until CLOCK_MONOTONIC reaches `t_ns`: `event` sleeps to it; `spin` and `hybrid`
+    /// sleep to a margin before it and poll the clock for the rest, so that a timer that
+    /// wakes late by less than the margin (38 µs at p50 here, IPC-NOTES) costs nothing, and
+    /// the process starts on time with its caches warm.
+    pub fn wait_until(self, t_ns: u64) {
+        let lead_ns = match self {
+            WaitStrategy::Event => {
+                sleep_until(t_ns);
+                return;
+            }
+            WaitStrategy::Spin => Self::DEFAULT_MARGIN_NS,
+            WaitStrategy::Hybrid { margin_ns } => margin_ns,
+        };
+        let wake_at = t_ns.saturating_sub(lead_ns);
+        if wake_at > monotonic_ns() {
+            sleep_until(wake_at);
+        }
+        spin_until(t_ns);
     }
 }
 
@@ -143,4 +163,28 @@ pub(super) fn ppoll_readable(fd: libc::c_int, timeout_ns: u64) {
     };
     // SAFETY: one valid pollfd, a valid timespec, no signal mask change.
     unsafe { libc::ppoll(&mut pollfd, 1, &timeout, std::ptr::null()) };
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_strategy_waits_until_the_time_and_no_longer_than_a_lenient_bound() {
+        for strategy in [
+            WaitStrategy::Event,
+            WaitStrategy::Spin,
+            WaitStrategy::Hybrid { margin_ns: 200_000 },
+        ] {
+            let t = monotonic_ns() + 2_000_000;
+            strategy.wait_until(t);
+            let woke = monotonic_ns();
+            assert!(woke >= t, "{strategy:?}: {} ns early", t - woke);
+            assert!(woke - t < 50_000_000, "{strategy:?}: {} ns late", woke - t);
+            // a time already passed returns at once
+            let before = monotonic_ns();
+            strategy.wait_until(before - 1_000_000);
+            assert!(monotonic_ns() - before < 50_000_000, "{strategy:?}");
+        }
+    }
 }

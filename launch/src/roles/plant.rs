@@ -10,7 +10,7 @@
 
 use super::{linger, print_stats, stop_requested, RoleArgs, LOCKSTEP_TIMEOUT_NS};
 use crate::closed_loop::start_pose;
-use bus::clock::{monotonic_ns, sleep_until, ClockMode, DT_NS};
+use bus::clock::{monotonic_ns, ClockMode, DT_NS};
 use bus::names::roles;
 use bus::ports::{Bus, WaitStrategy};
 use bus::topics::{StatusSample, TRUTH_FLAG_MISS, TRUTH_FLAG_OVERRUN};
@@ -70,9 +70,13 @@ pub fn run(args: &RoleArgs) -> Result<(), String> {
             ));
             break;
         }
+        // sample k is the state at t_k, known since step k-1 ended: computed before the
+        // deadline, so that the tick's critical path is a stamp and a send
+        plant.sense(&mut sensor);
+        plant.truth(&mut truth);
         let (tick_start, deadline) = if realtime {
             let deadline = clock.deadline(k);
-            sleep_until(deadline);
+            setup.wait.wait_until(deadline);
             (monotonic_ns(), deadline)
         } else {
             while let Ok(Some(st)) = status_sub.try_recv() {
@@ -96,9 +100,7 @@ pub fn run(args: &RoleArgs) -> Result<(), String> {
             }
             (0, 0)
         };
-        plant.sense(&mut sensor);
         sensor.stamp_ns = monotonic_ns();
-        plant.truth(&mut truth);
         truth.sensor_stamp_ns = sensor.stamp_ns;
         truth.flags |= flags;
         truth.tick_start_ns = tick_start;
