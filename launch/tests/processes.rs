@@ -118,6 +118,12 @@ fn realtime_smoke_run_completes_with_nothing_lost() {
     assert_eq!(total, 0, "lost samples: {lost}");
     let misses = r["deadline_misses"].as_u64().unwrap();
     assert!(misses < 300, "{misses} deadline misses in 3000 ticks");
+    let rows = std::fs::read_to_string(run.join("misses.csv")).unwrap();
+    assert_eq!(
+        rows.lines().count() as u64,
+        misses + 1,
+        "misses.csv has a header and a row per miss:\n{rows}"
+    );
     let s2a = &r["latency"]["sense_to_actuate"];
     assert!(s2a["count"].as_u64().unwrap() > 2500, "{s2a}");
     assert!(s2a["p50_ns"].as_u64().unwrap() < 1_000_000, "{s2a}");

@@ -67,6 +67,26 @@ fn dropped_commands_are_deadline_misses_and_counted_gaps() {
         "{}",
         r["miss_causes"]
     );
+    // and misses.csv has a row for each, at the ticks dropped (every second one from 5.0 s:
+    // 5001, 5003, 5005), with no sensor hop to show
+    let misses = std::fs::read_to_string(dir.join("run").join("misses.csv")).unwrap();
+    let rows: Vec<Vec<&str>> = misses.lines().map(|l| l.split(',').collect()).collect();
+    assert_eq!(
+        rows[0][..4],
+        ["tick", "t", "cause", "host_stall"],
+        "{misses}"
+    );
+    let ticks: Vec<(&str, &str, &str, &str)> =
+        rows[1..].iter().map(|r| (r[0], r[2], r[3], r[5])).collect();
+    assert_eq!(
+        ticks,
+        [
+            ("5001", "command_skipped", "false", ""),
+            ("5003", "command_skipped", "false", ""),
+            ("5005", "command_skipped", "false", "")
+        ],
+        "{misses}"
+    );
     assert_eq!(counter(&r, "plant", "failsafe_engaged"), 0);
     assert_every_tick(&r, 7000, 3);
 }

@@ -7,6 +7,7 @@
 //! - [`faults`]: the `faults` section of the report: per fault of the plan, detection,
 //!   reactions, errors during and after it, recovery;
 //! - [`latency`]: HdrHistogram latency and jitter figures, `.hgrm` files;
+//! - [`misses`]: `misses.csv`, a row per deadline miss with where its time went;
 //! - [`recorder`]: metrics, counters and time series of every tick, shared by `sim` and
 //!   the logger process;
 //! - [`report`]: `report.json` (DESIGN.md's contract) and `report.md`;
@@ -22,6 +23,7 @@ pub mod assembler;
 pub mod faults;
 pub mod latency;
 pub mod metrics;
+pub mod misses;
 pub mod recorder;
 pub mod report;
 pub mod timeseries;

@@ -21,6 +21,7 @@ use bus::topics::{StatusSample, COMMAND_FLAG_SKIPPED_LATE, TRUTH_FLAG_MISS, TRUT
 use bus::{CommandSample, ReferenceSample, SensorSample, TruthSample};
 use logger::assembler::{AssembledTick, Assembler};
 use logger::latency::LatencyFigures;
+use logger::misses::{MissCause, MissLog, MissRecord, MissTiming};
 use logger::recorder::TickRecorder;
 use logger::report::{Measurements, MissCauses};
 use logger::timeseries::TimeseriesWriter;
@@ -28,12 +29,14 @@ use std::fs::File;
 use std::io::BufWriter;
 use std::path::PathBuf;
 
-/// [ns] A delay this long counts as a host stall: the plant waking this late for its tick,
-/// or the controller receiving the sensor sample or computing this late. A tick (1 ms) is far
-/// beyond any wake-up latency of the loop on a quiet guest (IPC-NOTES: timer wake-ups are late
-/// by ≤ 0.4 ms at p99), while the host stalls a vCPU for about 20 ms now and then. A deadline
-/// miss with such a delay on either side is counted in `host_stall_ticks` too.
-pub const HOST_STALL_THRESHOLD_NS: u64 = 1_000_000;
+/// [ns] A delay this long counts as a host stall: the plant starting its tick this late, or
+/// the controller receiving the sensor sample or computing this late. Half a tick: the loop's
+/// own work is a few µs a hop (`spin` and `hybrid` measure p99 ≤ 60 µs sense to actuate), a
+/// 1 kHz timer wakes a FIFO process late by 363 µs at p99 on these guests (IPC-NOTES), and
+/// no part of the pipeline waits this long of itself; the host stalls a vCPU for anything
+/// up to about 20 ms now and then. A deadline miss with such a delay on either side is
+/// counted in `host_stall_ticks`; `misses.csv` shows the delays of every miss.
+pub const HOST_STALL_THRESHOLD_NS: u64 = 500_000;
 
 /// Recorded ticks between two snapshots of the logger's state (about a second).
 pub const SNAPSHOT_TICKS: u64 = 1000;
@@ -60,6 +63,8 @@ struct LoggerState {
     restarts: u64,
     /// [bytes] of `timeseries.csv` that hold the ticks before `next_tick`.
     timeseries_len: u64,
+    /// [bytes] of `misses.csv` that hold the misses before `next_tick`.
+    misses_len: u64,
 }
 
 /// The logger's arguments: the role's plus the run directory.
@@ -85,6 +90,8 @@ struct PreviousTick {
     overrun: bool,
     /// No command for this tick reached the logger (skipped by the controller, or lost).
     command_missing: bool,
+    /// Where this tick's time went, should its command turn out to have missed.
+    timing: MissTiming,
 }
 
 /// Latency, misses and stalls from the ticks as they come.
@@ -97,7 +104,9 @@ struct LoopFigures {
     previous: Option<PreviousTick>,
     /// Misses whose command never came, waiting for the controller's next command to say
     /// whether it skipped them ([`COMMAND_FLAG_SKIPPED_LATE`]).
-    unanswered: u64,
+    unanswered: Vec<MissRecord>,
+    /// Misses classified, for `misses.csv`; the caller takes them.
+    misses: Vec<MissRecord>,
 }
 
 impl LoopFigures {
@@ -115,7 +124,7 @@ impl LoopFigures {
             }
             if truth.flags & TRUTH_FLAG_MISS != 0 {
                 self.deadline_misses += 1;
-                self.classify_miss(jitter);
+                self.classify_miss(tick.k, jitter);
             } else if let Some(p) = self.previous {
                 // truth_k carries the receive stamp of command_{k-1}
                 if truth.applied_command_seq == p.seq
@@ -153,14 +162,24 @@ impl LoopFigures {
         if let Some(command) = &tick.command {
             self.resolve_unanswered(Some(command));
         }
-        let controller_stalled = match (&tick.sensor, &tick.command) {
-            (Some(sensor), Some(command)) => {
-                command.sensor_received_ns.saturating_sub(sensor.stamp_ns) > HOST_STALL_THRESHOLD_NS
-                    || command.stamp_ns.saturating_sub(command.sensor_received_ns)
-                        > HOST_STALL_THRESHOLD_NS
-            }
-            _ => false,
+        let timing = MissTiming {
+            plant_late_ns: tick
+                .truth
+                .filter(|t| t.tick_deadline_ns > 0)
+                .map(|_| jitter),
+            sensor_hop_ns: tick.sensor.zip(tick.command).map(|(sensor, command)| {
+                command.sensor_received_ns.saturating_sub(sensor.stamp_ns)
+            }),
+            compute_ns: tick
+                .command
+                .map(|c| c.stamp_ns.saturating_sub(c.sensor_received_ns)),
+            command_sent_ns: tick.command.zip(tick.truth).and_then(|(c, t)| {
+                (t.tick_deadline_ns > 0).then(|| c.stamp_ns.saturating_sub(t.tick_deadline_ns))
+            }),
+            next_plant_late_ns: None,
         };
+        let controller_stalled = timing.sensor_hop_ns.unwrap_or(0) > HOST_STALL_THRESHOLD_NS
+            || timing.compute_ns.unwrap_or(0) > HOST_STALL_THRESHOLD_NS;
         self.previous = Some(PreviousTick {
             seq: tick.k,
             sensor_stamp: tick.truth.map_or(0, |t| t.sensor_stamp_ns),
@@ -169,6 +188,7 @@ impl LoopFigures {
             controller_stalled,
             overrun,
             command_missing: tick.command.is_none(),
+            timing,
         });
     }
 
@@ -176,39 +196,54 @@ impl LoopFigures {
     /// that command says it skipped samples, else commands that never came. `None` at the end
     /// of the run: never answered.
     fn resolve_unanswered(&mut self, command: Option<&CommandSample>) {
-        if self.unanswered == 0 {
-            return;
+        let cause = match command {
+            Some(c) if c.flags & COMMAND_FLAG_SKIPPED_LATE != 0 => MissCause::ControllerSkipped,
+            _ => MissCause::CommandSkipped,
+        };
+        for i in 0..self.unanswered.len() {
+            let miss = MissRecord {
+                cause,
+                ..self.unanswered[i]
+            };
+            self.count(miss);
         }
-        match command {
-            Some(c) if c.flags & COMMAND_FLAG_SKIPPED_LATE != 0 => {
-                self.causes.controller_skipped += self.unanswered;
-                self.host_stall_ticks += self.unanswered;
-            }
-            _ => self.causes.command_skipped += self.unanswered,
-        }
-        self.unanswered = 0;
+        self.unanswered.clear();
     }
 
     /// A miss flagged on tick k (command_{k-1} late): where the time went. The first three
-    /// causes are host stalls (either side a tick late, or the aftermath of an overrun).
-    fn classify_miss(&mut self, jitter: u64) {
-        let p = self.previous;
-        let c = &mut self.causes;
-        if jitter.max(p.map_or(0, |p| p.jitter)) > HOST_STALL_THRESHOLD_NS {
-            c.plant_late += 1;
+    /// causes are host stalls (either side half a tick late, or the aftermath of an overrun).
+    fn classify_miss(&mut self, k: u64, jitter: u64) {
+        let p = self.previous.filter(|p| p.seq + 1 == k);
+        let miss = |cause| MissRecord {
+            tick: k.saturating_sub(1),
+            cause,
+            timing: MissTiming {
+                next_plant_late_ns: Some(jitter),
+                ..p.map(|p| p.timing).unwrap_or_default()
+            },
+        };
+        let cause = if jitter.max(p.map_or(0, |p| p.jitter)) > HOST_STALL_THRESHOLD_NS {
+            MissCause::PlantLate
         } else if p.is_some_and(|p| p.controller_stalled) {
-            c.controller_late += 1;
+            MissCause::ControllerLate
         } else if p.is_some_and(|p| p.overrun) {
-            c.after_overrun += 1;
+            MissCause::AfterOverrun
         } else if p.is_some_and(|p| p.command_missing) {
             // a stall or not: the controller's next command tells (`resolve_unanswered`)
-            self.unanswered += 1;
+            self.unanswered.push(miss(MissCause::CommandSkipped));
             return;
         } else {
-            c.command_late += 1;
-            return;
+            MissCause::CommandLate
+        };
+        self.count(miss(cause));
+    }
+
+    fn count(&mut self, miss: MissRecord) {
+        self.causes.count(miss.cause);
+        if miss.cause.is_host_stall() {
+            self.host_stall_ticks += 1;
         }
-        self.host_stall_ticks += 1;
+        self.misses.push(miss);
     }
 }
 
@@ -255,6 +290,22 @@ pub fn run(args: &LoggerArgs) -> Result<(), String> {
             TimeseriesWriter::resume(BufWriter::with_capacity(1 << 20, file), s)
         }
     };
+    let misses_path = args.out.join(logger::misses::FILE);
+    let mut miss_log = match &restored {
+        None => {
+            let file = File::create(&misses_path).map_err(io)?;
+            MissLog::new(BufWriter::new(file))
+                .map_err(|e| format!("{}: {e}", logger::misses::FILE))?
+        }
+        Some(state) => {
+            let file = std::fs::OpenOptions::new()
+                .append(true)
+                .open(&misses_path)
+                .map_err(io)?;
+            file.set_len(state.misses_len).map_err(io)?;
+            MissLog::resume(BufWriter::new(file))
+        }
+    };
     let mut recorder = TickRecorder::new(s, Some(ts));
     let mut figures = LoopFigures {
         latency: LatencyFigures::default(),
@@ -263,7 +314,8 @@ pub fn run(args: &LoggerArgs) -> Result<(), String> {
         overruns: 0,
         causes: MissCauses::default(),
         previous: None,
-        unanswered: 0,
+        unanswered: Vec::with_capacity(1024),
+        misses: Vec::with_capacity(1024),
     };
     let end = s.ticks();
     let mut assembler = Assembler::new(0, end);
@@ -332,6 +384,11 @@ pub fn run(args: &LoggerArgs) -> Result<(), String> {
         let give_up_rest = stopping || closed_at.is_some_and(|t| monotonic_ns() - t > 20_000_000);
         while let Some(tick) = assembler.pop(give_up_rest) {
             figures.record(&tick);
+            for miss in figures.misses.drain(..) {
+                miss_log
+                    .record(&miss)
+                    .map_err(|e| format!("{}: {e}", logger::misses::FILE))?;
+            }
             if let Some((sensor, truth, reference, command)) = tick.complete() {
                 recorder
                     .record(tick.k, sensor, truth, reference, command)
@@ -363,7 +420,8 @@ pub fn run(args: &LoggerArgs) -> Result<(), String> {
                 overruns: figures.overruns,
                 // a restarted logger cannot learn what the unanswered ones were
                 causes: MissCauses {
-                    command_skipped: figures.causes.command_skipped + figures.unanswered,
+                    command_skipped: figures.causes.command_skipped
+                        + figures.unanswered.len() as u64,
                     ..figures.causes
                 },
                 lost: assembler.lost,
@@ -371,8 +429,9 @@ pub fn run(args: &LoggerArgs) -> Result<(), String> {
                 gap_ticks,
                 restarts,
                 timeseries_len: 0,
+                misses_len: 0,
             };
-            save_state(&args.out, state, &mut recorder)?;
+            save_state(&args.out, state, &mut recorder, &mut miss_log)?;
             last_snapshot = ticks_recorded;
         }
         let now = monotonic_ns();
@@ -418,6 +477,12 @@ pub fn run(args: &LoggerArgs) -> Result<(), String> {
     }
     // misses still waiting for a command: none came
     figures.resolve_unanswered(None);
+    for miss in figures.misses.drain(..) {
+        miss_log
+            .record(&miss)
+            .map_err(|e| format!("{}: {e}", logger::misses::FILE))?;
+    }
+    std::io::Write::flush(&mut miss_log.finish().map_err(io)?).map_err(io)?;
     let user_hz = 100.0; // USER_HZ of /proc/stat
     let measurements = Measurements {
         ticks_seen: assembler.next_tick(),
@@ -452,17 +517,21 @@ pub fn run(args: &LoggerArgs) -> Result<(), String> {
     Ok(())
 }
 
-/// Flushes the time series and writes `state` (with the series' length) atomically.
+/// Flushes the time series and the miss log and writes `state` (with their lengths)
+/// atomically.
 fn save_state(
     dir: &std::path::Path,
     mut state: LoggerState,
     recorder: &mut TickRecorder<BufWriter<File>>,
+    miss_log: &mut MissLog<BufWriter<File>>,
 ) -> Result<(), String> {
     let io = |e: std::io::Error| format!("{}: {e}", dir.display());
     if let Some(ts) = recorder.timeseries.as_mut() {
         ts.flush().map_err(io)?;
         state.timeseries_len = ts.get_ref().get_ref().metadata().map_err(io)?.len();
     }
+    miss_log.flush().map_err(io)?;
+    state.misses_len = miss_log.get_ref().get_ref().metadata().map_err(io)?.len();
     let bytes = postcard::to_stdvec(&state).map_err(|e| format!("{STATE_FILE}: {e}"))?;
     let tmp = dir.join(format!("{STATE_FILE}.tmp"));
     std::fs::write(&tmp, bytes).map_err(io)?;
@@ -489,7 +558,8 @@ mod tests {
             overruns: 0,
             causes: MissCauses::default(),
             previous: None,
-            unanswered: 0,
+            unanswered: Vec::new(),
+            misses: Vec::new(),
         }
     }
 
@@ -525,6 +595,56 @@ mod tests {
         }
     }
 
+    /// Tick k with the plant starting `late` after its deadline and the controller
+    /// receiving sensor_k `hop` after it was sent.
+    fn late_tick(k: u64, miss: bool, late: u64, hop: u64) -> AssembledTick {
+        let mut t = tick(k, miss, Some(0));
+        let deadline = t.truth.unwrap().tick_deadline_ns;
+        let sent = deadline + late;
+        t.truth = t.truth.map(|truth| TruthSample {
+            tick_start_ns: sent,
+            sensor_stamp_ns: sent,
+            ..truth
+        });
+        t.sensor = t.sensor.map(|sensor| SensorSample {
+            stamp_ns: sent,
+            ..sensor
+        });
+        t.command = t.command.map(|c| CommandSample {
+            sensor_received_ns: sent + hop,
+            stamp_ns: sent + hop + 2_000,
+            ..c
+        });
+        t
+    }
+
+    #[test]
+    fn a_plant_starting_half_a_tick_late_is_a_host_stall_and_every_miss_is_logged_with_its_timing()
+    {
+        let mut f = figures();
+        f.record(&late_tick(0, false, 1_000, 3_000));
+        // tick 1: the plant woke 955 µs late; its command came after the give-up
+        f.record(&late_tick(1, false, 955_000, 58_000));
+        f.record(&late_tick(2, true, 1_000, 3_000));
+        // tick 3: 490 µs late, and 489 µs to the controller: the command went out after
+        // the give-up with nobody half a tick late, a miss of the pipeline's own
+        f.record(&late_tick(3, false, 490_000, 489_000));
+        f.record(&late_tick(4, true, 1_000, 3_000));
+        assert_eq!((f.deadline_misses, f.host_stall_ticks), (2, 1));
+        assert_eq!((f.causes.plant_late, f.causes.command_late), (1, 1));
+        let ticks: Vec<_> = f.misses.iter().map(|m| (m.tick, m.cause)).collect();
+        assert_eq!(
+            ticks,
+            [(1, MissCause::PlantLate), (3, MissCause::CommandLate)]
+        );
+        let t = f.misses[0].timing;
+        assert_eq!(t.plant_late_ns, Some(955_000));
+        assert_eq!(t.sensor_hop_ns, Some(58_000));
+        assert_eq!(t.compute_ns, Some(2_000));
+        assert_eq!(t.command_sent_ns, Some(955_000 + 58_000 + 2_000));
+        assert_eq!(t.next_plant_late_ns, Some(1_000));
+    }
+
     #[test]
     fn a_skip_the_controller_owns_up_to_is_a_host_stall_and_a_lost_command_is_not() {
         // the controller came late to sample 1 and answered 2: tick 2 flags the miss
@@ -557,6 +677,14 @@ mod tests {
         f.record(&tick(2, true, None));
         f.record(&tick(3, true, Some(COMMAND_FLAG_SKIPPED_LATE)));
         assert_eq!((f.causes.controller_skipped, f.host_stall_ticks), (2, 2));
+        let logged: Vec<_> = f.misses.iter().map(|m| (m.tick, m.cause)).collect();
+        assert_eq!(
+            logged,
+            [
+                (1, MissCause::ControllerSkipped),
+                (2, MissCause::ControllerSkipped)
+            ]
+        );
 
         // the run ends before any answer: never came
         let mut f = figures();
