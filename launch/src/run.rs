@@ -421,12 +421,15 @@ pub fn run(
             }
         }
         let now = monotonic_ns();
-        // the plan's process faults, at their tick: the clock's in real time, the logger's
-        // progress in lockstep
+        // the plan's process faults, at their tick: the clock's in real time, the loop's
+        // progress in lockstep: the controller's newest checkpoint, as the plant may run up
+        // to half the logger's buffer (2 s) ahead of what the logger has recorded, beyond the
+        // report's 1 s window for a fault's reactions
         let tick_now = if realtime {
             now.saturating_sub(t0) / bus::clock::DT_NS
         } else {
-            live.ticks_recorded
+            let answered = latest_checkpoint.as_ref().map_or(0, |c| c.seq + 1);
+            live.ticks_recorded.max(answered)
         };
         if stopping_since.is_none() && failure.is_none() {
             for planned in plan.iter_mut() {
