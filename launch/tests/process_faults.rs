@@ -122,7 +122,14 @@ fn a_stalled_controller_engages_the_failsafe_and_comes_back() {
     // returned late (the listener's timed wait overshoots: bus/examples/event_timeout.rs)
     let lost_ticks = counter(&r, "plant", "deadline_misses") + counter(&r, "plant", "overruns");
     assert!(lost_ticks >= 180, "{lost_ticks}");
-    assert_eq!(counter(&r, "plant", "failsafe_engaged"), 1);
+    // once; twice where the host also stalled the plant itself in the window (seen once in
+    // about ten runs: 139 overruns, the plant's own ticks integrated without a command)
+    let engaged = counter(&r, "plant", "failsafe_engaged");
+    let overruns = counter(&r, "plant", "overruns");
+    assert!(
+        engaged == 1 || (engaged == 2 && overruns >= 100),
+        "failsafe engaged {engaged} times, {overruns} overruns"
+    );
     assert!(counter(&r, "plant", "failsafe_ticks") >= 80);
     // the stalled process survived and answered to the end (a loaded host may make it skip
     // a few stale ticks, which it counts)
