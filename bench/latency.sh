@@ -17,12 +17,12 @@ for rt in other fifo; do
     $q run exp1 --duration "$duration" --wait "$wait" --rt "$rt" --out "$out/exp1-$wait-$rt" > /dev/null 2>&1 || true
   done
 done
-for margin in 50 100 200 400; do
+for margin in 50 100 130 200 400; do
   $q run exp1 --duration "$margin_duration" --wait hybrid --margin-us "$margin" --out "$out/margin-$margin" > /dev/null 2>&1 || true
 done
 $q run exp1 --clock lockstep --out "$out/exp1-lockstep" > /dev/null 2>&1 || true
 for rt in "" "--fifo"; do
-  for s in spin event paced-hybrid paced-event; do
+  for s in spin event paced-hybrid paced-hybrid-warm paced-event; do
     ./target/release/examples/iceoryx2_roundtrip --strategy "$s" $rt --count 20000 >> "$out/roundtrip.txt" 2>&1 || true
   done
 done

@@ -2,11 +2,16 @@
 //! against the bare transport. Run without arguments it is process A; it spawns itself with
 //! `--role b` as process B.
 //!
-//! `iceoryx2_roundtrip [--strategy spin|event|paced-hybrid|paced-event] [--count N]
-//!  [--cores A,B] [--fifo] [--margin-us M]`
+//! `iceoryx2_roundtrip [--strategy spin|event|paced-hybrid|paced-hybrid-warm|paced-event]
+//!  [--count N] [--cores A,B] [--fifo] [--margin-us M]`
+//!
+//! `paced-hybrid-warm` is `paced-hybrid` with the warm-ups of `quadloop run`'s hybrid wait:
+//! A wakes a margin before its deadline, loans and drops a sample, looks at its subscriber,
+//! and polls the clock to the deadline; B loans and drops a sample after its sleep.
 
 use core::time::Duration;
 use hdrhistogram::Histogram;
+use iceoryx2::port::update_connections::UpdateConnections;
 use iceoryx2::port::{listener::Listener, notifier::Notifier};
 use iceoryx2::port::{publisher::Publisher, subscriber::Subscriber};
 use iceoryx2::prelude::*;
@@ -35,6 +40,7 @@ enum Strategy {
     Spin,
     Event,
     PacedHybrid,
+    PacedHybridWarm,
     PacedEvent,
 }
 
@@ -44,6 +50,7 @@ impl Strategy {
             "spin" => Self::Spin,
             "event" => Self::Event,
             "paced-hybrid" => Self::PacedHybrid,
+            "paced-hybrid-warm" => Self::PacedHybridWarm,
             "paced-event" => Self::PacedEvent,
             _ => return Err(format!("unknown strategy {s:?}").into()),
         })
@@ -53,11 +60,15 @@ impl Strategy {
             Self::Spin => "spin",
             Self::Event => "event",
             Self::PacedHybrid => "paced-hybrid",
+            Self::PacedHybridWarm => "paced-hybrid-warm",
             Self::PacedEvent => "paced-event",
         }
     }
     fn paced(self) -> bool {
-        matches!(self, Self::PacedHybrid | Self::PacedEvent)
+        matches!(
+            self,
+            Self::PacedHybrid | Self::PacedHybridWarm | Self::PacedEvent
+        )
     }
 }
 
@@ -79,7 +90,7 @@ fn parse_opts() -> Res<Opts> {
         count: 20_000,
         cores: (0, 1),
         fifo: false,
-        margin_ns: 100_000,
+        margin_ns: bus::ports::WaitStrategy::DEFAULT_MARGIN_NS,
         t0: 0,
         svc: format!("quadloop/bench/rt{}", std::process::id()),
     };
@@ -216,6 +227,13 @@ impl Ports {
         Ok(())
     }
 
+    /// Walks the send and receive paths without sending or taking anything.
+    fn warm(&self) {
+        drop(self.tx.loan_uninit());
+        let _ = self.tx.update_connections();
+        let _ = self.rx.has_samples();
+    }
+
     /// Busy-polls until a sample arrives or `deadline` (CLOCK_MONOTONIC ns) passes.
     fn poll_until(&self, deadline: u64) -> Res<Option<Ping>> {
         loop {
@@ -254,7 +272,9 @@ fn run_b(o: &Opts) -> Res<()> {
     setup_rt(o.cores.1, o.fifo, "B");
     let p = Ports::open(&o.svc, true)?;
     let s = o.strategy;
-    let notify = matches!(s, Strategy::Event | Strategy::PacedEvent);
+    // every answer notifies, after the send (off the round trip); A waits on it only when
+    // it falls back to the event
+    let notify = s != Strategy::Spin;
     let mut next_due: Option<u64> = None; // paced-hybrid: when the next ping is due
     let mut start: Option<(u64, u64)> = None; // (cpu, wall) at seq 0
     loop {
@@ -267,8 +287,11 @@ fn run_b(o: &Opts) -> Res<()> {
         let mut polled = false;
         let got = match (s, next_due) {
             (Strategy::Spin, _) => p.poll_until(bound)?,
-            (Strategy::PacedHybrid, Some(due)) => {
+            (Strategy::PacedHybrid | Strategy::PacedHybridWarm, Some(due)) => {
                 sleep_until(due.saturating_sub(o.margin_ns));
+                if s == Strategy::PacedHybridWarm {
+                    p.warm();
+                }
                 match p.poll_until(now_ns() + 2 * o.margin_ns)? {
                     Some(ping) => {
                         polled = true;
@@ -344,19 +367,44 @@ fn run_a(o: &Opts) -> Res<()> {
     let mut hist = Histogram::<u64>::new(3)?;
     let (c0, w0) = (cpu_ns(), now_ns());
     for k in 0..o.count as u64 {
-        if s.paced() {
+        if s == Strategy::PacedHybridWarm {
+            let due = t0 + k * PERIOD_NS;
+            sleep_until(due.saturating_sub(o.margin_ns));
+            p.warm();
+            while now_ns() < due {
+                core::hint::spin_loop();
+            }
+        } else if s.paced() {
             sleep_until(t0 + k * PERIOD_NS);
         }
         let stamp = now_ns();
-        p.send(k, stamp, s != Strategy::Spin)?;
+        // hybrid: sent silently, as `quadloop run` does; B is woken only if it has not
+        // answered within its poll window (a notification costs the sender 14–20 µs)
+        let hybrid = matches!(s, Strategy::PacedHybrid | Strategy::PacedHybridWarm);
+        p.send(k, stamp, !hybrid && s != Strategy::Spin)?;
         let deadline = stamp + SEC_NS;
+        let mut woken = !hybrid;
         let rt = loop {
             let got = match s {
-                Strategy::Spin | Strategy::PacedHybrid => p.poll_until(deadline)?,
+                Strategy::Spin => p.poll_until(deadline)?,
+                _ if !woken => match p.poll_until(stamp + 2 * o.margin_ns)? {
+                    Some(pong) => Some(pong),
+                    None => {
+                        p.notifier.notify()?;
+                        woken = true;
+                        p.wait_event(deadline)?
+                    }
+                },
                 _ => p.wait_event(deadline)?,
             };
             match got {
-                Some(pong) if pong.seq == k => break now_ns() - pong.stamp_ns,
+                Some(pong) if pong.seq == k => {
+                    let rt = now_ns() - pong.stamp_ns;
+                    if hybrid {
+                        p.listener.try_wait(|_| {})?; // B's notification, had by polling
+                    }
+                    break rt;
+                }
                 Some(_) => continue, // a late handshake echo
                 None => return Err(format!("A: no pong for seq {k}").into()),
             }

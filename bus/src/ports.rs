@@ -183,6 +183,17 @@ impl<T: Topic> TopicPublisher<T> {
         self.publish(value).map(|_| ())
     }
 
+    /// Walks the send path without sending (iceoryx2: loans a slot and returns it, and
+    /// looks for new subscribers; uds: nothing), so that the next send finds it in the cache.
+    /// For a process that knows when it will send, after a sleep has let other work evict it.
+    #[inline]
+    pub fn warm(&self) {
+        match &self.port {
+            PublisherPort::Iceoryx2(p) => p.warm(),
+            PublisherPort::Uds(_) => {}
+        }
+    }
+
     /// Wakes the topic's subscribers (iceoryx2: notifies its listeners; uds: nothing to do,
     /// the packets woke them).
     #[inline]
@@ -248,6 +259,16 @@ impl<T: Topic> TopicSubscriber<T> {
         match &self.port {
             SubscriberPort::Iceoryx2(s) => s.try_recv(),
             SubscriberPort::Uds(s) => Ok(s.try_recv()),
+        }
+    }
+
+    /// Looks at the queue without taking anything (iceoryx2; uds: nothing), so that the
+    /// next read finds it in the cache; see [`TopicPublisher::warm`].
+    #[inline]
+    pub fn warm(&self) {
+        match &self.port {
+            SubscriberPort::Iceoryx2(s) => s.warm(),
+            SubscriberPort::Uds(_) => {}
         }
     }
 

@@ -77,8 +77,9 @@ struct RunArgs {
     /// How a process waits for a sample.
     #[arg(long, value_enum, default_value = "hybrid")]
     wait: WaitArg,
-    /// The hybrid wait's margin before a sample is due [µs].
-    #[arg(long, default_value_t = 100)]
+    /// The hybrid wait's margin before a sample is due [µs]: a waiting process wakes this
+    /// early and polls.
+    #[arg(long, default_value_t = bus::ports::WaitStrategy::DEFAULT_MARGIN_NS / 1000)]
     margin_us: u64,
     /// Scheduling policy: SCHED_OTHER, or SCHED_FIFO when permitted (falls back with a warning).
     #[arg(long, value_enum, default_value = "other")]
@@ -128,8 +129,9 @@ struct BenchTransportArgs {
     #[arg(long, visible_alias = "waits", value_enum, value_delimiter = ',',
           default_values = ["event", "spin", "hybrid"])]
     wait: Vec<WaitArg>,
-    /// The hybrid wait's margin before a sample is due [µs].
-    #[arg(long, default_value_t = 100)]
+    /// The hybrid wait's margin before a sample is due [µs]: a waiting process wakes this
+    /// early and polls.
+    #[arg(long, default_value_t = bus::ports::WaitStrategy::DEFAULT_MARGIN_NS / 1000)]
     margin_us: u64,
     /// Scheduling policy: SCHED_OTHER, or SCHED_FIFO when permitted (falls back with a warning).
     #[arg(long, value_enum, default_value = "other")]

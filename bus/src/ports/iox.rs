@@ -15,6 +15,7 @@ use iceoryx2::port::listener::Listener;
 use iceoryx2::port::notifier::Notifier;
 use iceoryx2::port::publisher::Publisher;
 use iceoryx2::port::subscriber::Subscriber;
+use iceoryx2::port::update_connections::UpdateConnections;
 use iceoryx2::prelude::*;
 use std::fmt::Debug;
 
@@ -179,6 +180,14 @@ impl<T: Topic> IoxPublisher<T> {
         Ok(())
     }
 
+    /// Loans a slot and drops it (which reclaims what subscribers released, as a send's
+    /// loan does), and updates the connections (as a send does).
+    #[inline]
+    pub(super) fn warm(&self) {
+        drop(self.publisher.loan_uninit());
+        let _ = self.publisher.update_connections();
+    }
+
     /// Wakes the topic's listeners.
     #[inline]
     pub(super) fn wake(&self) -> Result<(), BusError> {
@@ -198,6 +207,12 @@ impl<T: Topic> IoxSubscriber<T> {
     #[inline]
     pub(super) fn try_recv(&self) -> Result<Option<T>, BusError> {
         Ok(self.subscriber.receive().map_err(err(T::NAME))?.map(|s| *s))
+    }
+
+    /// Looks for samples without taking one.
+    #[inline]
+    pub(super) fn warm(&self) {
+        let _ = self.subscriber.has_samples();
     }
 
     /// Empties the event queue without blocking.

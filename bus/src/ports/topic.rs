@@ -77,8 +77,8 @@ macro_rules! topic {
         }
     };
 }
-topic! { crate::SensorSample, "sensor", [CONTROLLER, REFERENCE, LOGGER], Sensor, |s, i| &mut s.measured[i] }
-topic! { crate::TruthSample, "truth", [LOGGER], Truth, |s, i| &mut s.position[i] }
+topic! { crate::SensorSample, "sensor", [CONTROLLER, LOGGER], Sensor, |s, i| &mut s.measured[i] }
+topic! { crate::TruthSample, "truth", [LOGGER, REFERENCE], Truth, |s, i| &mut s.position[i] }
 topic! { crate::ReferenceSample, "reference", [CONTROLLER, LOGGER], Reference, |s, i| match i {
     3 => &mut s.yaw,
     _ => &mut s.position[i],

@@ -488,7 +488,6 @@ mod tests {
         }
         assert_eq!(dropped(&publisher, roles::CONTROLLER), 0);
         assert_eq!(dropped(&publisher, roles::LOGGER), 0);
-        assert_eq!(dropped(&publisher, roles::REFERENCE), 10);
     }
 
     /// A subscriber that never reads fills its connection's send buffer: the publisher drops
@@ -646,7 +645,7 @@ mod tests {
             .unwrap();
         assert_eq!(
             e.0,
-            "uds: truth: \"plant\" is not one of its subscribers (logger)"
+            "uds: truth: \"plant\" is not one of its subscribers (logger, reference)"
         );
     }
 

@@ -21,8 +21,10 @@ pub enum WaitStrategy {
 }
 
 impl WaitStrategy {
-    /// The default hybrid margin: 100 µs.
-    pub const DEFAULT_MARGIN_NS: u64 = 100_000;
+    /// The default hybrid margin: 130 µs. With the warm-ups, a process spins about its
+    /// margin each tick (13 % of a core at 130 µs); exp1, 20 s, fifo: sense-to-actuate p99
+    /// 80 µs at 100 µs (9 %), 29 µs at 120 µs (11.6 %), 22 µs at 150 µs (14 %).
+    pub const DEFAULT_MARGIN_NS: u64 = 130_000;
 
     pub fn name(self) -> &'static str {
         match self {
@@ -41,7 +43,10 @@ impl WaitStrategy {
     /// sleep to a margin before it and poll the clock for the rest, so that a timer that
     /// wakes late by less than the margin (38 µs at p50 here, IPC-NOTES) costs nothing, and
     /// the process starts on time with its caches warm.
-    pub fn wait_until(self, t_ns: u64) {
+    ///
+    /// `warm_up` runs once between the sleep and the polling (not on `event`): the moment to
+    /// bring back into the cache what the process will touch at `t_ns`.
+    pub fn wait_until(self, t_ns: u64, warm_up: impl FnOnce()) {
         let lead_ns = match self {
             WaitStrategy::Event => {
                 sleep_until(t_ns);
@@ -54,6 +59,7 @@ impl WaitStrategy {
         if wake_at > monotonic_ns() {
             sleep_until(wake_at);
         }
+        warm_up();
         spin_until(t_ns);
     }
 }
@@ -72,12 +78,15 @@ impl<T: Topic> TopicSubscriber<T> {
         give_up_ns: u64,
         poll: impl FnMut(&Self) -> Option<R>,
     ) -> Option<R> {
-        self.wait_then(strategy, due_ns, give_up_ns, poll, || {})
+        self.wait_then(strategy, due_ns, give_up_ns, poll, || {}, || {})
     }
 
-    /// [`wait`](Self::wait), calling `before_blocking` once if the wait is about to block on
-    /// the event (after the hybrid poll window, or at once for `event`): the moment to wake
-    /// the peer whose sample was sent silently.
+    /// [`wait`](Self::wait), calling `warm_up` once before polling after the hybrid sleep (or
+    /// at once for `spin`): the moment to bring back into the cache what the answer will
+    /// touch (a publisher's send path, [`TopicPublisher::warm`](super::TopicPublisher::warm));
+    /// and `before_blocking` once if the wait is about to block on the event (after the
+    /// hybrid poll window, or at once for `event`): the moment to wake the peer whose sample
+    /// was sent silently.
     ///
     /// A sample had by polling leaves its wake-up queued: call
     /// [`drain_wake_ups`](Self::drain_wake_ups) once the answer is out (a syscall of a few
@@ -88,13 +97,17 @@ impl<T: Topic> TopicSubscriber<T> {
         due_ns: Option<u64>,
         give_up_ns: u64,
         mut poll: impl FnMut(&Self) -> Option<R>,
+        warm_up: impl FnOnce(),
         before_blocking: impl FnOnce(),
     ) -> Option<R> {
         if let Some(r) = poll(self) {
             return Some(r);
         }
         match strategy {
-            WaitStrategy::Spin => self.spin(give_up_ns, &mut poll),
+            WaitStrategy::Spin => {
+                warm_up();
+                self.spin(give_up_ns, &mut poll)
+            }
             WaitStrategy::Event => {
                 before_blocking();
                 self.block(give_up_ns, &mut poll)
@@ -104,6 +117,7 @@ impl<T: Topic> TopicSubscriber<T> {
                     let wake_at = due.saturating_sub(margin_ns).min(give_up_ns);
                     if wake_at > monotonic_ns() {
                         sleep_until(wake_at);
+                        warm_up();
                     }
                 }
                 let spin_until = monotonic_ns()
@@ -177,13 +191,15 @@ mod tests {
             WaitStrategy::Hybrid { margin_ns: 200_000 },
         ] {
             let t = monotonic_ns() + 2_000_000;
-            strategy.wait_until(t);
+            let mut warmed = false;
+            strategy.wait_until(t, || warmed = true);
             let woke = monotonic_ns();
             assert!(woke >= t, "{strategy:?}: {} ns early", t - woke);
             assert!(woke - t < 50_000_000, "{strategy:?}: {} ns late", woke - t);
+            assert_eq!(warmed, strategy != WaitStrategy::Event, "{strategy:?}");
             // a time already passed returns at once
             let before = monotonic_ns();
-            strategy.wait_until(before - 1_000_000);
+            strategy.wait_until(before - 1_000_000, || {});
             assert!(monotonic_ns() - before < 50_000_000, "{strategy:?}");
         }
     }

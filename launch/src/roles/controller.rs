@@ -57,6 +57,10 @@ pub fn run(args: &RoleArgs) -> Result<(), String> {
     let spin_duty_bound = setup.wait == WaitStrategy::Spin && setup.rt.policy == RtPolicy::Fifo;
 
     let mut command = CommandSample::default();
+    // a copy to rehearse the step on while waiting (no heap: a copy of plain data)
+    let mut rehearsal = controller.clone();
+    let mut rehearsal_command = CommandSample::default();
+    let mut last_sensor = SensorSample::default();
     let mut checkpoint = CheckpointSample::default();
     let mut reference = ReferenceSample::default();
     let mut reference_received = 0;
@@ -81,13 +85,27 @@ pub fn run(args: &RoleArgs) -> Result<(), String> {
         } else {
             (None, monotonic_ns() + LOCKSTEP_TIMEOUT_NS)
         };
-        let Some((sensor, received)) = sensor_sub.wait(setup.wait, due, give_up, |sub| {
-            let mut newest = None;
-            while let Ok(Some(s)) = sub.try_recv() {
-                newest = Some((s, monotonic_ns()));
-            }
-            newest
-        }) else {
+        let Some((sensor, received)) = sensor_sub.wait_then(
+            setup.wait,
+            due,
+            give_up,
+            |sub| {
+                let mut newest = None;
+                while let Ok(Some(s)) = sub.try_recv() {
+                    newest = Some((s, monotonic_ns()));
+                }
+                newest
+            },
+            || {
+                // woken from the hybrid sleep, the other work of the host has evicted the
+                // step's code and data: a rehearsal on a copy with the last inputs brings
+                // them back (compute p50 / p90 1.3 / 3.0 µs without, 0.6 / 0.9 with)
+                rehearsal.clone_from(&controller);
+                rehearsal.step(&last_sensor, &reference, &mut rehearsal_command);
+                command_pub.warm();
+            },
+            || {},
+        ) else {
             continue;
         };
         let k = sensor.seq;
@@ -143,6 +161,7 @@ pub fn run(args: &RoleArgs) -> Result<(), String> {
         }
 
         controller.step(&sensor, &reference, &mut command);
+        last_sensor = sensor;
         if skipped_now > 0 {
             // the logger counts the misses of the skipped ticks as this process's stall
             command.flags |= COMMAND_FLAG_SKIPPED_LATE;

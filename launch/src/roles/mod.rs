@@ -147,8 +147,9 @@ pub struct RoleArgs {
     pub clock: ClockArg,
     #[arg(long, value_enum, default_value = "hybrid")]
     pub wait: WaitArg,
-    /// The hybrid wait's margin before a sample is due [µs].
-    #[arg(long, default_value_t = 100)]
+    /// The hybrid wait's margin before a sample is due [µs]: a waiting process wakes this
+    /// early and polls.
+    #[arg(long, default_value_t = bus::ports::WaitStrategy::DEFAULT_MARGIN_NS / 1000)]
     pub margin_us: u64,
     #[arg(long, value_enum, default_value = "other")]
     pub rt: RtArg,

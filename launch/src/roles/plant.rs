@@ -76,7 +76,12 @@ pub fn run(args: &RoleArgs) -> Result<(), String> {
         plant.truth(&mut truth);
         let (tick_start, deadline) = if realtime {
             let deadline = clock.deadline(k);
-            setup.wait.wait_until(deadline);
+            // the send and the command's queue back in the cache before the deadline:
+            // sensor hop p50 / p90 2.4 / 5.5 µs without, 1.1 / 1.7 with (spin, fifo)
+            setup.wait.wait_until(deadline, || {
+                sensor_pub.warm();
+                command_sub.warm();
+            });
             (monotonic_ns(), deadline)
         } else {
             while let Ok(Some(st)) = status_sub.try_recv() {
@@ -143,6 +148,7 @@ pub fn run(args: &RoleArgs) -> Result<(), String> {
                 }
                 None
             },
+            || {}, // warmed before the tick
             || {
                 if !woke {
                     let _ = sensor_pub.wake();

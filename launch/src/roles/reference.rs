@@ -1,14 +1,16 @@
 //! `quadloop reference`: publishes reference_k ahead of the plant's tick. It polls the
-//! `sensor` topic for the plant's progress (no wake-up needed: it is `lead` ticks ahead)
-//! and keeps reference_{k+lead} published once sensor_k is out: 3 ticks in real time (it
+//! `truth` topic for the plant's progress (its sequence numbers only; no wake-up needed: it
+//! is `lead` ticks ahead), which the plant sends once the tick's command is in, so that the
+//! sensor sample on the loop's critical path has one subscriber fewer to reach; it keeps
+//! reference_{k+lead} published once truth_k is out: 3 ticks in real time (it
 //! polls every 0.5 ms), 64 in lockstep, where that lead is the back-pressure that throttles
-//! it. Restarted (`--restarted`), it starts at the tick after the plant's next sensor sample.
+//! it. Restarted (`--restarted`), it starts at the tick after the plant's next truth sample.
 
 use super::{linger, print_stats, stop_requested, RoleArgs};
 use bus::clock::{monotonic_ns, ClockMode};
 use bus::names::roles;
 use bus::ports::Bus;
-use bus::{ReferenceSample, SensorSample};
+use bus::{ReferenceSample, TruthSample};
 use reference::ReferenceGenerator;
 
 pub fn run(args: &RoleArgs) -> Result<(), String> {
@@ -21,8 +23,8 @@ pub fn run(args: &RoleArgs) -> Result<(), String> {
         .publisher::<ReferenceSample>()
         .map_err(|e| e.to_string())?
         .with_faults(&s.faults, s.seed);
-    let sensor_sub = bus
-        .subscriber::<SensorSample>(8, false)
+    let truth_sub = bus
+        .subscriber::<TruthSample>(8, false)
         .map_err(|e| e.to_string())?;
     let _clock = args.ready_then_t0()?;
     let (cpu0, wall0) = (bus::rt::cpu_time_s(), monotonic_ns());
@@ -41,11 +43,11 @@ pub fn run(args: &RoleArgs) -> Result<(), String> {
     let mut sample = ReferenceSample::default();
     let mut next = 0u64;
     if args.restarted {
-        // joining a run under way: the plant's next sensor sample says where it is
+        // joining a run under way: the plant's next truth sample says where it is
         let give_up = monotonic_ns() + 2_000_000_000;
         while monotonic_ns() < give_up && !stop_requested() {
-            if let Ok(Some(sensor)) = sensor_sub.try_recv() {
-                next = sensor.seq + 1;
+            if let Ok(Some(truth)) = truth_sub.try_recv() {
+                next = truth.seq + 1;
                 println!("event resumed at tick {next}");
                 break;
             }
@@ -61,8 +63,8 @@ pub fn run(args: &RoleArgs) -> Result<(), String> {
             next += 1;
         }
         std::thread::sleep(poll);
-        while let Ok(Some(sensor)) = sensor_sub.try_recv() {
-            publish_to = (sensor.seq + 1 + lead).min(end).max(publish_to);
+        while let Ok(Some(truth)) = truth_sub.try_recv() {
+            publish_to = (truth.seq + 1 + lead).min(end).max(publish_to);
         }
     }
     let mut stats = setup.stats("reference", cpu0, wall0);
