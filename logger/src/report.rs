@@ -153,9 +153,10 @@ pub struct Measurements {
 /// host stalls (`host_stall_ticks`).
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
 pub struct MissCauses {
-    /// The plant woke more than a tick late for this tick or the one before.
+    /// The plant started this tick or the next more than half a tick late.
     pub plant_late: u64,
-    /// The controller received the sensor sample, or computed, more than a tick late.
+    /// The controller received the sensor sample, computed, or sent the command (its next
+    /// command says so) more than half a tick late.
     pub controller_late: u64,
     /// The tick after an overrun (the plant caught up with wall time; the deadline was close).
     pub after_overrun: u64,

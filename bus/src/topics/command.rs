@@ -16,6 +16,9 @@ pub const COMMAND_FLAG_REFERENCE_HELD: u64 = 1 << 4;
 /// This command answers a newer sensor sample than the one the controller expected: it came
 /// to the samples more than a tick late and skipped the ones between (real time only).
 pub const COMMAND_FLAG_SKIPPED_LATE: u64 = 1 << 5;
+/// The controller's previous command went out more than half a tick after its stamp: the
+/// controller was stalled between stamping and sending it (real time only).
+pub const COMMAND_FLAG_PREVIOUS_SENT_LATE: u64 = 1 << 6;
 
 /// Topic `command`: the controller's answer to sensor sample k.
 ///

@@ -13,7 +13,7 @@ use bus::names::roles;
 use bus::ports::Bus;
 use bus::ports::WaitStrategy;
 use bus::rt::RtPolicy;
-use bus::topics::{CheckpointSample, COMMAND_FLAG_SKIPPED_LATE};
+use bus::topics::{CheckpointSample, COMMAND_FLAG_PREVIOUS_SENT_LATE, COMMAND_FLAG_SKIPPED_LATE};
 use bus::{CommandSample, ReferenceSample, SensorSample};
 use controller::Controller;
 
@@ -67,6 +67,7 @@ pub fn run(args: &RoleArgs) -> Result<(), String> {
     let mut pending: Option<(ReferenceSample, u64)> = None;
     let mut expected = 0u64;
     let (mut skipped, mut references_held, mut stale) = (0u64, 0u64, 0u64);
+    let mut previous_sent_late = false;
 
     while expected < end && !stop_requested() {
         // the reference is published ahead: take reference_k off the queue before sensor_k
@@ -166,6 +167,10 @@ pub fn run(args: &RoleArgs) -> Result<(), String> {
             // the logger counts the misses of the skipped ticks as this process's stall
             command.flags |= COMMAND_FLAG_SKIPPED_LATE;
         }
+        if previous_sent_late {
+            // the logger counts the previous command's miss as this process's stall
+            command.flags |= COMMAND_FLAG_PREVIOUS_SENT_LATE;
+        }
         command.sensor_received_ns = received;
         command.reference_seq = reference.seq;
         command.reference_stamp_ns = reference.stamp_ns;
@@ -175,6 +180,10 @@ pub fn run(args: &RoleArgs) -> Result<(), String> {
         command_pub
             .send_silently(&command)
             .map_err(|e| e.to_string())?;
+        // a send takes a µs: half a tick means this process was not running
+        previous_sent_late = realtime
+            && monotonic_ns().saturating_sub(command.stamp_ns)
+                > super::logger::HOST_STALL_THRESHOLD_NS;
         if setup.wait.wakes() {
             command_pub.wake().map_err(|e| e.to_string())?;
             sensor_sub.drain_wake_ups();

@@ -17,7 +17,10 @@ use super::{print_stats, stop_requested, RoleArgs};
 use bus::clock::{monotonic_ns, ClockMode};
 use bus::names::roles;
 use bus::ports::Bus;
-use bus::topics::{StatusSample, COMMAND_FLAG_SKIPPED_LATE, TRUTH_FLAG_MISS, TRUTH_FLAG_OVERRUN};
+use bus::topics::{
+    StatusSample, COMMAND_FLAG_PREVIOUS_SENT_LATE, COMMAND_FLAG_SKIPPED_LATE, TRUTH_FLAG_MISS,
+    TRUTH_FLAG_OVERRUN,
+};
 use bus::{CommandSample, ReferenceSample, SensorSample, TruthSample};
 use logger::assembler::{AssembledTick, Assembler};
 use logger::latency::LatencyFigures;
@@ -84,7 +87,7 @@ struct PreviousTick {
     sensor_stamp: u64,
     command_stamp: u64,
     jitter: u64,
-    /// The controller received the sensor sample or computed a tick late.
+    /// The controller received the sensor sample or computed half a tick late.
     controller_stalled: bool,
     /// The plant integrated this tick as an overrun.
     overrun: bool,
@@ -102,8 +105,10 @@ struct LoopFigures {
     overruns: u64,
     causes: MissCauses,
     previous: Option<PreviousTick>,
-    /// Misses whose command never came, waiting for the controller's next command to say
-    /// whether it skipped them ([`COMMAND_FLAG_SKIPPED_LATE`]).
+    /// Misses waiting for the controller's next command to say whether they were its stall:
+    /// commands that never came (did it skip them, [`COMMAND_FLAG_SKIPPED_LATE`]?) and a
+    /// command that came late for no reason seen (was it stalled between stamping and
+    /// sending it, [`COMMAND_FLAG_PREVIOUS_SENT_LATE`]?).
     unanswered: Vec<MissRecord>,
     /// Misses classified, for `misses.csv`; the caller takes them.
     misses: Vec<MissRecord>,
@@ -196,16 +201,19 @@ impl LoopFigures {
     /// that command says it skipped samples, else commands that never came. `None` at the end
     /// of the run: never answered.
     fn resolve_unanswered(&mut self, command: Option<&CommandSample>) {
-        let cause = match command {
-            Some(c) if c.flags & COMMAND_FLAG_SKIPPED_LATE != 0 => MissCause::ControllerSkipped,
-            _ => MissCause::CommandSkipped,
-        };
+        let flags = command.map_or(0, |c| c.flags);
         for i in 0..self.unanswered.len() {
-            let miss = MissRecord {
-                cause,
-                ..self.unanswered[i]
+            let miss = self.unanswered[i];
+            let cause = match miss.cause {
+                MissCause::CommandSkipped if flags & COMMAND_FLAG_SKIPPED_LATE != 0 => {
+                    MissCause::ControllerSkipped
+                }
+                MissCause::CommandLate if flags & COMMAND_FLAG_PREVIOUS_SENT_LATE != 0 => {
+                    MissCause::ControllerLate
+                }
+                provisional => provisional,
             };
-            self.count(miss);
+            self.count(MissRecord { cause, ..miss });
         }
         self.unanswered.clear();
     }
@@ -233,7 +241,10 @@ impl LoopFigures {
             self.unanswered.push(miss(MissCause::CommandSkipped));
             return;
         } else {
-            MissCause::CommandLate
+            // the pipeline's own, unless the controller's next command says it was stalled
+            // between stamping and sending this one
+            self.unanswered.push(miss(MissCause::CommandLate));
+            return;
         };
         self.count(miss(cause));
     }
@@ -418,12 +429,15 @@ pub fn run(args: &LoggerArgs) -> Result<(), String> {
                 deadline_misses: figures.deadline_misses,
                 host_stall_ticks: figures.host_stall_ticks,
                 overruns: figures.overruns,
-                // a restarted logger cannot learn what the unanswered ones were
-                causes: MissCauses {
-                    command_skipped: figures.causes.command_skipped
-                        + figures.unanswered.len() as u64,
-                    ..figures.causes
-                },
+                // a restarted logger cannot learn what the unanswered ones were: as they
+                // stand
+                causes: figures
+                    .unanswered
+                    .iter()
+                    .fold(figures.causes, |mut causes, miss| {
+                        causes.count(miss.cause);
+                        causes
+                    }),
                 lost: assembler.lost,
                 late_or_duplicate: assembler.late_or_duplicate,
                 gap_ticks,
@@ -643,6 +657,25 @@ mod tests {
         assert_eq!(t.compute_ns, Some(2_000));
         assert_eq!(t.command_sent_ns, Some(955_000 + 58_000 + 2_000));
         assert_eq!(t.next_plant_late_ns, Some(1_000));
+    }
+
+    #[test]
+    fn a_command_the_controller_says_it_sent_late_is_its_stall() {
+        let mut f = figures();
+        f.record(&tick(0, false, Some(0)));
+        // command 1 stamped on time, yet it missed: no one was seen half a tick late
+        f.record(&tick(1, false, Some(0)));
+        f.record(&tick(2, true, Some(COMMAND_FLAG_PREVIOUS_SENT_LATE)));
+        assert_eq!((f.deadline_misses, f.host_stall_ticks), (1, 1));
+        assert_eq!((f.causes.controller_late, f.causes.command_late), (1, 0));
+        assert_eq!(f.misses[0].tick, 1);
+        // without the flag it stays the pipeline's own
+        let mut f = figures();
+        f.record(&tick(0, false, Some(0)));
+        f.record(&tick(1, false, Some(0)));
+        f.record(&tick(2, true, Some(0)));
+        assert_eq!((f.causes.controller_late, f.causes.command_late), (0, 1));
+        assert_eq!(f.host_stall_ticks, 0);
     }
 
     #[test]
