@@ -21,10 +21,13 @@ pub enum WaitStrategy {
 }
 
 impl WaitStrategy {
-    /// The default hybrid margin: 130 µs. With the warm-ups, a process spins about its
-    /// margin each tick (13 % of a core at 130 µs); exp1, 20 s, fifo: sense-to-actuate p99
-    /// 80 µs at 100 µs (9 %), 29 µs at 120 µs (11.6 %), 22 µs at 150 µs (14 %).
-    pub const DEFAULT_MARGIN_NS: u64 = 130_000;
+    /// The default hybrid margin: 100 µs. With the warm-ups a process spins about its margin
+    /// each tick (9 % of a core at 100 µs). On a quiet machine a wider margin buys p99 (exp1,
+    /// 20 s, fifo: sense-to-actuate p99 80 µs at 100 µs, 29 µs at 120 µs, 22 µs at 150 µs),
+    /// but under SCHED_OTHER beside CPU hogs every µs spun is taken from the slice: 4 s of
+    /// exp1 beside two hogs missed 200–530 ticks at 130 µs, once tipping over in the climb,
+    /// against 210–290 at 100 µs and 80–110 at 30 µs.
+    pub const DEFAULT_MARGIN_NS: u64 = 100_000;
 
     pub fn name(self) -> &'static str {
         match self {
@@ -81,8 +84,8 @@ impl<T: Topic> TopicSubscriber<T> {
         self.wait_then(strategy, due_ns, give_up_ns, poll, || {}, || {})
     }
 
-    /// [`wait`](Self::wait), calling `warm_up` once before polling after the hybrid sleep (or
-    /// at once for `spin`): the moment to bring back into the cache what the answer will
+    /// [`wait`](Self::wait), calling `warm_up` once: after the hybrid sleep, or for `spin` the
+    /// default margin before `due_ns` (at once if not known): the moment to bring back into the cache what the answer will
     /// touch (a publisher's send path, [`TopicPublisher::warm`](super::TopicPublisher::warm));
     /// and `before_blocking` once if the wait is about to block on the event (after the
     /// hybrid poll window, or at once for `event`): the moment to wake the peer whose sample
@@ -105,6 +108,17 @@ impl<T: Topic> TopicSubscriber<T> {
         }
         match strategy {
             WaitStrategy::Spin => {
+                // warm up the default margin before the sample is due, so that what it
+                // brought back is still in the cache when the sample comes; at once if the
+                // time is not known
+                if let Some(due) = due_ns {
+                    let warm_at = due
+                        .saturating_sub(WaitStrategy::DEFAULT_MARGIN_NS)
+                        .min(give_up_ns);
+                    if let Some(r) = self.spin(warm_at, &mut poll) {
+                        return Some(r);
+                    }
+                }
                 warm_up();
                 self.spin(give_up_ns, &mut poll)
             }

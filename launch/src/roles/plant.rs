@@ -13,6 +13,7 @@ use crate::closed_loop::start_pose;
 use bus::clock::{monotonic_ns, ClockMode, DT_NS};
 use bus::names::roles;
 use bus::ports::{Bus, WaitStrategy};
+use bus::rt::RtPolicy;
 use bus::topics::{StatusSample, TRUTH_FLAG_MISS, TRUTH_FLAG_OVERRUN};
 use bus::{CommandSample, SensorSample, TruthSample};
 use plant::failsafe::{Mode, Rejection};
@@ -46,6 +47,7 @@ pub fn run(args: &RoleArgs) -> Result<(), String> {
     let clock = args.ready_then_t0()?;
     let (cpu0, wall0) = (bus::rt::cpu_time_s(), monotonic_ns());
     let realtime = setup.clock == ClockMode::Realtime;
+    let pre_spin = setup.rt.policy == RtPolicy::Fifo;
     let end = s.ticks();
     // lockstep: keep within half the logger's buffer of its progress
     let throttle_ticks = (setup.transport.logger_buffer() as u64) / 2;
@@ -76,9 +78,17 @@ pub fn run(args: &RoleArgs) -> Result<(), String> {
         plant.truth(&mut truth);
         let (tick_start, deadline) = if realtime {
             let deadline = clock.deadline(k);
-            // the send and the command's queue back in the cache before the deadline:
-            // sensor hop p50 / p90 2.4 / 5.5 µs without, 1.1 / 1.7 with (spin, fifo)
-            setup.wait.wait_until(deadline, || {
+            // under SCHED_FIFO, the send and the command's queue back in the cache before
+            // the deadline: sensor hop p50 / p90 2.4 / 5.5 µs without, 1.1 / 1.7 with (spin).
+            // Under SCHED_OTHER the time spun before the deadline is taken back from the
+            // plant as whole slices beside other work: exp1 for 4 s beside two CPU hogs
+            // tipped over in 3 of 21 runs with it, in none of 16 without
+            let wait = if pre_spin {
+                setup.wait
+            } else {
+                WaitStrategy::Event
+            };
+            wait.wait_until(deadline, || {
                 sensor_pub.warm();
                 command_sub.warm();
             });
