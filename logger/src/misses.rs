@@ -29,6 +29,16 @@ pub enum MissCause {
 }
 
 impl MissCause {
+    /// Every cause, in the order of `miss_causes`.
+    pub const ALL: [MissCause; 6] = [
+        MissCause::PlantLate,
+        MissCause::ControllerLate,
+        MissCause::AfterOverrun,
+        MissCause::ControllerSkipped,
+        MissCause::CommandSkipped,
+        MissCause::CommandLate,
+    ];
+
     /// The key in `miss_causes` and the `cause` column.
     pub fn name(self) -> &'static str {
         match self {
@@ -218,34 +228,19 @@ mod tests {
     #[test]
     fn counts_go_to_their_keys_and_only_two_causes_are_the_pipelines() {
         let mut c = MissCauses::default();
-        for cause in [
-            MissCause::PlantLate,
-            MissCause::ControllerLate,
-            MissCause::AfterOverrun,
-            MissCause::ControllerSkipped,
-            MissCause::CommandSkipped,
-            MissCause::CommandLate,
-            MissCause::CommandLate,
-        ] {
+        for cause in MissCause::ALL.into_iter().chain([MissCause::CommandLate]) {
             c.count(cause);
         }
         let json = serde_json::to_value(c).unwrap();
-        for cause in ["plant_late", "controller_late", "after_overrun"] {
-            assert_eq!(json[cause], 1, "{cause}");
+        for cause in MissCause::ALL.map(MissCause::name) {
+            let n = if cause == "command_late" { 2 } else { 1 };
+            assert_eq!(json[cause], n, "{cause}: {json}");
         }
-        assert_eq!(json["command_late"], 2);
-        let pipeline: Vec<_> = [
-            MissCause::PlantLate,
-            MissCause::ControllerLate,
-            MissCause::AfterOverrun,
-            MissCause::ControllerSkipped,
-            MissCause::CommandSkipped,
-            MissCause::CommandLate,
-        ]
-        .into_iter()
-        .filter(|c| !c.is_host_stall())
-        .map(MissCause::name)
-        .collect();
+        let pipeline: Vec<_> = MissCause::ALL
+            .into_iter()
+            .filter(|c| !c.is_host_stall())
+            .map(MissCause::name)
+            .collect();
         assert_eq!(pipeline, ["command_skipped", "command_late"]);
     }
 }
