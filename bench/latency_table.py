@@ -8,34 +8,33 @@ def load(name):
     p = out / name / "report.json"
     return json.loads(p.read_text()) if p.exists() else None
 
+# the 45 s runs, in table order: (wait, rt, report or None)
+runs = [(w, rt, load(f"exp1-{w}-{rt}")) for rt in ["other", "fifo"] for w in ["event", "spin", "hybrid"]]
+
 print("| wait | rt (obtained) | sense-to-actuate p50 / p90 / p99 / p99.9 / max µs | tick jitter p50 / p99 / p99.9 / max µs | misses (host stall) | overruns | lost | CPU plant / controller % | steal s |")
 print("| --- | --- | --- | --- | --- | --- | --- | --- | --- |")
-for rt in ["other", "fifo"]:
-    for wait in ["event", "spin", "hybrid"]:
-        r = load(f"exp1-{wait}-{rt}")
-        if not r:
-            print(f"| {wait} | {rt} | (no report) |"); continue
-        s, j = r["latency"]["sense_to_actuate"], r["latency"]["tick_jitter"]
-        c = r["processes"]["cpu_percent"]
-        lost = sum(r["lost_samples"].values())
-        print(f"| {wait} | {rt} ({r['settings']['rt']}) | {us(s['p50_ns'])} / {us(s['p90_ns'])} / {us(s['p99_ns'])} / {us(s['p999_ns'])} / {us(s['max_ns'])} "
-              f"| {us(j['p50_ns'])} / {us(j['p99_ns'])} / {us(j['p999_ns'])} / {us(j['max_ns'])} "
-              f"| {r['deadline_misses']} ({r['host_stall_ticks']}) | {r['overruns']} | {lost} | {c['plant']:.1f} / {c['controller']:.1f} | {r['processes']['steal_s']} |")
+for wait, rt, r in runs:
+    if not r:
+        print(f"| {wait} | {rt} | (no report) |"); continue
+    s, j = r["latency"]["sense_to_actuate"], r["latency"]["tick_jitter"]
+    c = r["processes"]["cpu_percent"]
+    lost = sum(r["lost_samples"].values())
+    print(f"| {wait} | {rt} ({r['settings']['rt']}) | {us(s['p50_ns'])} / {us(s['p90_ns'])} / {us(s['p99_ns'])} / {us(s['p999_ns'])} / {us(s['max_ns'])} "
+          f"| {us(j['p50_ns'])} / {us(j['p99_ns'])} / {us(j['p999_ns'])} / {us(j['max_ns'])} "
+          f"| {r['deadline_misses']} ({r['host_stall_ticks']}) | {r['overruns']} | {lost} | {c['plant']:.1f} / {c['controller']:.1f} | {r['processes']['steal_s']} |")
 print()
 print("Where the time goes, p50 / p90 / p99 µs; misses outside host stalls by cause:")
 print()
 print("| wait | rt | sensor hop | controller compute | command hop | outside stalls |")
 print("| --- | --- | --- | --- | --- | --- |")
-for rt in ["other", "fifo"]:
-    for wait in ["event", "spin", "hybrid"]:
-        r = load(f"exp1-{wait}-{rt}")
-        if not r:
-            continue
-        l = r["latency"]
-        f = lambda h: f"{us(h['p50_ns'])} / {us(h['p90_ns'])} / {us(h['p99_ns'])}"
-        c = r["miss_causes"]
-        outside = {k: c[k] for k in ["command_skipped", "command_late"] if c.get(k)}
-        print(f"| {wait} | {rt} | {f(l['hop']['sensor'])} | {f(l['controller_compute'])} | {f(l['hop']['command'])} | {r['deadline_misses'] - r['host_stall_ticks']} {outside or ''} |")
+for wait, rt, r in runs:
+    if not r:
+        continue
+    l = r["latency"]
+    f = lambda h: f"{us(h['p50_ns'])} / {us(h['p90_ns'])} / {us(h['p99_ns'])}"
+    c = r["miss_causes"]
+    outside = {k: c[k] for k in ["command_skipped", "command_late"] if c.get(k)}
+    print(f"| {wait} | {rt} | {f(l['hop']['sensor'])} | {f(l['controller_compute'])} | {f(l['hop']['command'])} | {r['deadline_misses'] - r['host_stall_ticks']} {outside or ''} |")
 print()
 print("| hybrid margin µs | sense-to-actuate p50 / p90 / p99 µs | CPU plant / controller % | misses |")
 print("| --- | --- | --- | --- |")

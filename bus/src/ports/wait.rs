@@ -37,6 +37,16 @@ impl WaitStrategy {
         }
     }
 
+    /// [ns] How long before a known time a waiting process stops sleeping and warms up:
+    /// the margin on `hybrid`, the default margin on `spin`; `event` never polls.
+    fn lead_ns(self) -> Option<u64> {
+        match self {
+            WaitStrategy::Event => None,
+            WaitStrategy::Spin => Some(Self::DEFAULT_MARGIN_NS),
+            WaitStrategy::Hybrid { margin_ns } => Some(margin_ns),
+        }
+    }
+
     /// True if the strategy needs the topic's event.
     pub fn wakes(self) -> bool {
         !matches!(self, WaitStrategy::Spin)
@@ -50,13 +60,9 @@ impl WaitStrategy {
     /// `warm_up` runs once between the sleep and the polling (not on `event`): the moment to
     /// bring back into the cache what the process will touch at `t_ns`.
     pub fn wait_until(self, t_ns: u64, warm_up: impl FnOnce()) {
-        let lead_ns = match self {
-            WaitStrategy::Event => {
-                sleep_until(t_ns);
-                return;
-            }
-            WaitStrategy::Spin => Self::DEFAULT_MARGIN_NS,
-            WaitStrategy::Hybrid { margin_ns } => margin_ns,
+        let Some(lead_ns) = self.lead_ns() else {
+            sleep_until(t_ns);
+            return;
         };
         let wake_at = t_ns.saturating_sub(lead_ns);
         if wake_at > monotonic_ns() {
@@ -85,9 +91,9 @@ impl<T: Topic> TopicSubscriber<T> {
     }
 
     /// [`wait`](Self::wait), calling `warm_up` once: after the hybrid sleep, or for `spin` the
-    /// default margin before `due_ns` (at once if not known): the moment to bring back into the cache what the answer will
-    /// touch (a publisher's send path, [`TopicPublisher::warm`](super::TopicPublisher::warm));
-    /// and `before_blocking` once if the wait is about to block on the event (after the
+    /// default margin before `due_ns` (at once if not known): the moment to bring back into
+    /// the cache what the answer will touch (a publisher's send path,
+    /// [`TopicPublisher::warm`](super::TopicPublisher::warm)); and `before_blocking` once if the wait is about to block on the event (after the
     /// hybrid poll window, or at once for `event`): the moment to wake the peer whose sample
     /// was sent silently.
     ///
@@ -108,13 +114,10 @@ impl<T: Topic> TopicSubscriber<T> {
         }
         match strategy {
             WaitStrategy::Spin => {
-                // warm up the default margin before the sample is due, so that what it
-                // brought back is still in the cache when the sample comes; at once if the
-                // time is not known
-                if let Some(due) = due_ns {
-                    let warm_at = due
-                        .saturating_sub(WaitStrategy::DEFAULT_MARGIN_NS)
-                        .min(give_up_ns);
+                // warm up shortly before the sample is due, so that what it brought back is
+                // still in the cache when the sample comes; at once if the time is not known
+                if let Some((due, lead)) = due_ns.zip(strategy.lead_ns()) {
+                    let warm_at = due.saturating_sub(lead).min(give_up_ns);
                     if let Some(r) = self.spin(warm_at, &mut poll) {
                         return Some(r);
                     }

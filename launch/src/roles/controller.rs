@@ -98,9 +98,10 @@ pub fn run(args: &RoleArgs) -> Result<(), String> {
                 newest
             },
             || {
-                // woken from the hybrid sleep, the other work of the host has evicted the
-                // step's code and data: a rehearsal on a copy with the last inputs brings
-                // them back (compute p50 / p90 1.3 / 3.0 µs without, 0.6 / 0.9 with)
+                // shortly before the sample is due (after the hybrid sleep, or within the
+                // spin), the host's other work has evicted the step's code and data: a
+                // rehearsal on a copy with the last inputs brings them back (hybrid compute
+                // p50 / p90 1.3 / 3.0 µs without, 0.6 / 0.9 with)
                 rehearsal.clone_from(&controller);
                 rehearsal.step(&last_sensor, &reference, &mut rehearsal_command);
                 command_pub.warm();

@@ -577,6 +577,15 @@ mod tests {
         }
     }
 
+    /// The figures after recording `ticks` in order.
+    fn fed(ticks: &[AssembledTick]) -> LoopFigures {
+        let mut f = figures();
+        for tick in ticks {
+            f.record(tick);
+        }
+        f
+    }
+
     /// Tick k as the logger assembles it: on time (1 µs jitter); `miss` flags command_{k-1}
     /// late; `command` is the flags of command_k, or no command.
     fn tick(k: u64, miss: bool, command: Option<u64>) -> AssembledTick {
@@ -635,15 +644,16 @@ mod tests {
     #[test]
     fn a_plant_starting_half_a_tick_late_is_a_host_stall_and_every_miss_is_logged_with_its_timing()
     {
-        let mut f = figures();
-        f.record(&late_tick(0, false, 1_000, 3_000));
-        // tick 1: the plant woke 955 µs late; its command came after the give-up
-        f.record(&late_tick(1, false, 955_000, 58_000));
-        f.record(&late_tick(2, true, 1_000, 3_000));
-        // tick 3: 490 µs late, and 489 µs to the controller: the command went out after
-        // the give-up with nobody half a tick late, a miss of the pipeline's own
-        f.record(&late_tick(3, false, 490_000, 489_000));
-        f.record(&late_tick(4, true, 1_000, 3_000));
+        let f = fed(&[
+            late_tick(0, false, 1_000, 3_000),
+            // tick 1: the plant woke 955 µs late; its command came after the give-up
+            late_tick(1, false, 955_000, 58_000),
+            late_tick(2, true, 1_000, 3_000),
+            // tick 3: 490 µs late, and 489 µs to the controller: the command went out after
+            // the give-up with nobody half a tick late, a miss of the pipeline's own
+            late_tick(3, false, 490_000, 489_000),
+            late_tick(4, true, 1_000, 3_000),
+        ]);
         assert_eq!((f.deadline_misses, f.host_stall_ticks), (2, 1));
         assert_eq!((f.causes.plant_late, f.causes.command_late), (1, 1));
         let ticks: Vec<_> = f.misses.iter().map(|m| (m.tick, m.cause)).collect();
@@ -661,19 +671,21 @@ mod tests {
 
     #[test]
     fn a_command_the_controller_says_it_sent_late_is_its_stall() {
-        let mut f = figures();
-        f.record(&tick(0, false, Some(0)));
-        // command 1 stamped on time, yet it missed: no one was seen half a tick late
-        f.record(&tick(1, false, Some(0)));
-        f.record(&tick(2, true, Some(COMMAND_FLAG_PREVIOUS_SENT_LATE)));
+        let f = fed(&[
+            tick(0, false, Some(0)),
+            // command 1 stamped on time, yet it missed: no one was seen half a tick late
+            tick(1, false, Some(0)),
+            tick(2, true, Some(COMMAND_FLAG_PREVIOUS_SENT_LATE)),
+        ]);
         assert_eq!((f.deadline_misses, f.host_stall_ticks), (1, 1));
         assert_eq!((f.causes.controller_late, f.causes.command_late), (1, 0));
         assert_eq!(f.misses[0].tick, 1);
         // without the flag it stays the pipeline's own
-        let mut f = figures();
-        f.record(&tick(0, false, Some(0)));
-        f.record(&tick(1, false, Some(0)));
-        f.record(&tick(2, true, Some(0)));
+        let f = fed(&[
+            tick(0, false, Some(0)),
+            tick(1, false, Some(0)),
+            tick(2, true, Some(0)),
+        ]);
         assert_eq!((f.causes.controller_late, f.causes.command_late), (0, 1));
         assert_eq!(f.host_stall_ticks, 0);
     }
@@ -681,11 +693,12 @@ mod tests {
     #[test]
     fn a_skip_the_controller_owns_up_to_is_a_host_stall_and_a_lost_command_is_not() {
         // the controller came late to sample 1 and answered 2: tick 2 flags the miss
-        let mut f = figures();
-        f.record(&tick(0, false, Some(0)));
-        f.record(&tick(1, false, None));
-        f.record(&tick(2, true, Some(COMMAND_FLAG_SKIPPED_LATE)));
-        f.record(&tick(3, false, Some(0)));
+        let f = fed(&[
+            tick(0, false, Some(0)),
+            tick(1, false, None),
+            tick(2, true, Some(COMMAND_FLAG_SKIPPED_LATE)),
+            tick(3, false, Some(0)),
+        ]);
         assert_eq!((f.deadline_misses, f.host_stall_ticks), (1, 1));
         assert_eq!(
             (f.causes.controller_skipped, f.causes.command_skipped),
@@ -693,10 +706,11 @@ mod tests {
         );
 
         // command 1 was lost on the way (a dropped sample): command 2 says nothing of a skip
-        let mut f = figures();
-        f.record(&tick(0, false, Some(0)));
-        f.record(&tick(1, false, None));
-        f.record(&tick(2, true, Some(0)));
+        let f = fed(&[
+            tick(0, false, Some(0)),
+            tick(1, false, None),
+            tick(2, true, Some(0)),
+        ]);
         assert_eq!((f.deadline_misses, f.host_stall_ticks), (1, 0));
         assert_eq!(
             (f.causes.controller_skipped, f.causes.command_skipped),
@@ -704,11 +718,12 @@ mod tests {
         );
 
         // two skipped in a row, then an answer that owns up to both
-        let mut f = figures();
-        f.record(&tick(0, false, Some(0)));
-        f.record(&tick(1, false, None));
-        f.record(&tick(2, true, None));
-        f.record(&tick(3, true, Some(COMMAND_FLAG_SKIPPED_LATE)));
+        let f = fed(&[
+            tick(0, false, Some(0)),
+            tick(1, false, None),
+            tick(2, true, None),
+            tick(3, true, Some(COMMAND_FLAG_SKIPPED_LATE)),
+        ]);
         assert_eq!((f.causes.controller_skipped, f.host_stall_ticks), (2, 2));
         let logged: Vec<_> = f.misses.iter().map(|m| (m.tick, m.cause)).collect();
         assert_eq!(
@@ -720,10 +735,11 @@ mod tests {
         );
 
         // the run ends before any answer: never came
-        let mut f = figures();
-        f.record(&tick(0, false, Some(0)));
-        f.record(&tick(1, false, None));
-        f.record(&tick(2, true, None));
+        let mut f = fed(&[
+            tick(0, false, Some(0)),
+            tick(1, false, None),
+            tick(2, true, None),
+        ]);
         f.resolve_unanswered(None);
         assert_eq!((f.causes.command_skipped, f.host_stall_ticks), (1, 0));
     }
