@@ -55,6 +55,19 @@ struct AxisLoop {
     beta: [f64; MAX_GAINS],
     /// Held at rest last tick: the next active tick engages bumplessly.
     resting: bool,
+    /// The inputs of the last [`AxisLoop::update`], replayed by [`AxisLoop::coast`]; not
+    /// checkpointed (the next tick sets them again).
+    last_update: LastUpdate,
+}
+
+/// What one tick's update of eqs. (11) and (14) was given.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+struct LastUpdate {
+    error: f64,
+    realised: f64,
+    saturated: bool,
+    /// An update happened since the last rest.
+    valid: bool,
 }
 
 impl AxisLoop {
@@ -101,6 +114,7 @@ impl AxisLoop {
             params: fixed,
             beta: [0.0; MAX_GAINS],
             resting: false,
+            last_update: LastUpdate::default(),
         };
         axis.schedule(0.0, false);
         axis
@@ -142,11 +156,32 @@ impl AxisLoop {
     fn update(&mut self, error: f64, realised: f64, saturated: bool) {
         self.compensator
             .update(error, &self.beta, realised, saturated);
+        self.last_update = LastUpdate {
+            error,
+            realised,
+            saturated,
+            valid: true,
+        };
+    }
+
+    /// Advances eqs. (11) and (14) over `ticks` ticks that had no sample, with the last
+    /// tick's inputs held: the plant held the last command meanwhile, so the reconstructor
+    /// integrates the acceleration it asked for, and the integrators the last error.
+    fn coast(&mut self, ticks: u64) {
+        let held = self.last_update;
+        if self.resting || !held.valid {
+            return;
+        }
+        for _ in 0..ticks {
+            self.compensator
+                .update(held.error, &self.beta, held.realised, held.saturated);
+        }
     }
 
     /// Held at rest (on the ground): gains follow the networks without learning.
     fn rest(&mut self, error: f64) {
         self.resting = true;
+        self.last_update = LastUpdate::default();
         self.compensator.reset();
         self.washout.reset();
         self.schedule(error, false);
@@ -170,6 +205,9 @@ pub struct Controller {
     tilt_limit: f64,
     ground_height: f64,
     guard: InputGuard,
+    /// [ticks] The longest gap [`Controller::coast`] bridges: the plant's failsafe hold,
+    /// after which the plant no longer applies the held command.
+    coast_limit: u64,
 }
 
 /// Wraps an angle difference into (−π, π].
@@ -223,6 +261,21 @@ impl Controller {
             tilt_limit: c.tilt_limit,
             ground_height: c.ground_height,
             guard: InputGuard::default(),
+            coast_limit: (scenario.plant.failsafe.hold / DT).round() as u64,
+        }
+    }
+
+    /// Ticks without a sample (skipped, dropped or late sensor samples, or a stalled
+    /// controller): advances every active loop's integral reconstructor and integrators as
+    /// if the last tick's inputs had come again, up to the plant's failsafe hold, so that
+    /// the controller's time keeps to the plant's. Without it, a gap of n ticks leaves the
+    /// compensators n ticks behind the vehicle, and the next output jumps: Exp. 1 after an
+    /// 8 ms gap asked for a roll acceleration of 127 rad/s² against 2 before it.
+    /// The networks do not learn over the gap.
+    pub fn coast(&mut self, ticks: u64) {
+        let ticks = ticks.min(self.coast_limit);
+        for axis in self.axes.iter_mut() {
+            axis.coast(ticks);
         }
     }
 
@@ -375,6 +428,106 @@ impl Controller {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use bus::topics::CHECKPOINT_CAPACITY;
+
+    /// Hovering at 1 m with adaptive gains; `hold` is the plant's failsafe hold.
+    fn hover(hold: f64) -> Scenario {
+        let text = format!(
+            r#"
+            name = "hover"
+            duration = 1.0
+            gains = "adaptive"
+            [reference]
+            xy = {{ kind = "hold", x = 0.0, y = 0.0 }}
+            z = {{ kind = "constant", value = 1.0 }}
+            [plant.failsafe]
+            hold = {hold}
+            ramp_down = 1.0
+            "#
+        );
+        Scenario::parse(&text, "hover.toml").unwrap()
+    }
+
+    /// Every evolving state, as bits (unused gain parameters are NaN).
+    fn state(c: &Controller) -> Vec<u64> {
+        let mut buf = [0.0; CHECKPOINT_CAPACITY];
+        let n = checkpoint::save(c, &mut buf).unwrap();
+        buf[..n].iter().map(|v| v.to_bits()).collect()
+    }
+
+    /// A sensor sample off the hover point, so that every loop has an error.
+    fn sensor(seq: u64, z: f64) -> SensorSample {
+        SensorSample {
+            seq,
+            measured: [0.05, -0.03, z, 0.02, -0.01, 0.03],
+            ..Default::default()
+        }
+    }
+
+    fn reference(seq: u64) -> ReferenceSample {
+        ReferenceSample {
+            seq,
+            position: [0.0, 0.0, 1.0],
+            ..Default::default()
+        }
+    }
+
+    #[test]
+    fn coast_replays_the_last_update_with_the_networks_still() {
+        let s = hover(0.1);
+        let mut c = Controller::new(&s, GainsMode::Adaptive);
+        let mut out = CommandSample::default();
+        c.step(&sensor(0, 0.98), &reference(0), &mut out);
+        let mut by_hand = c.clone();
+        for axis in by_hand.axes.iter_mut() {
+            let held = axis.last_update;
+            assert!(held.valid);
+            for _ in 0..7 {
+                axis.compensator
+                    .update(held.error, &axis.beta, held.realised, held.saturated);
+            }
+        }
+        let before = c.clone();
+        c.coast(7);
+        assert_eq!(state(&c), state(&by_hand));
+        assert_ne!(state(&c), state(&before), "coasting moved nothing");
+        for (a, b) in c.axes.iter().zip(&before.axes) {
+            assert_eq!(a.networks, b.networks, "a network learnt while coasting");
+            // eq. (11) over 7 ticks of the held acceleration
+            let moved = a.compensator.reconstructed_rate() - b.compensator.reconstructed_rate();
+            let expected = 7.0 * DT * b.last_update.realised;
+            assert!(
+                (moved - expected).abs() <= 1e-12 * (1.0 + expected.abs()),
+                "ê moved {moved}, expected {expected}"
+            );
+        }
+        c.coast(0);
+        assert_eq!(state(&c), state(&by_hand));
+    }
+
+    #[test]
+    fn coast_stops_at_the_failsafe_hold_and_leaves_resting_loops_alone() {
+        // hold 5 ms: 5 ticks at most
+        let s = hover(0.005);
+        let mut c = Controller::new(&s, GainsMode::Adaptive);
+        let mut out = CommandSample::default();
+        c.step(&sensor(0, 0.98), &reference(0), &mut out);
+        let (mut five, mut many) = (c.clone(), c.clone());
+        five.coast(5);
+        many.coast(1_000);
+        assert_eq!(state(&five), state(&many));
+        assert_ne!(state(&five), state(&c));
+
+        // on the ground with the reference on the ground: every loop rests, nothing moves
+        let mut ground = Controller::new(&s, GainsMode::Adaptive);
+        let mut on_ground = reference(0);
+        on_ground.position[2] = 0.0;
+        ground.step(&sensor(0, 0.0), &on_ground, &mut out);
+        assert_ne!(out.flags & COMMAND_FLAG_IDLE, 0);
+        let rested = state(&ground);
+        ground.coast(5);
+        assert_eq!(state(&ground), rested);
+    }
 
     #[test]
     fn wrap_angle_stays_in_half_open_interval() {

@@ -1,7 +1,7 @@
 //! The closed loop of the paper through the same libraries `quadloop sim` uses.
 
 use bus::scenario::{GainsMode, Scenario};
-use launch::closed_loop::{ClosedLoop, Tick, TickObserver};
+use launch::closed_loop::{ClosedLoop, Samples, Tick, TickObserver};
 use launch::scenarios::{built_in, BUILT_IN};
 use launch::sim::evaluate;
 
@@ -186,4 +186,54 @@ fn adaptive_gains_move_and_frozen_ones_stay() {
     ClosedLoop::new(&s, GainsMode::Frozen).run(&mut frozen);
     // Exp. 1's x network starts with equal weights: frozen, its output never changes
     assert_eq!(frozen.0[0], frozen.0[1], "frozen γ_x moved: {:?}", frozen.0);
+}
+
+/// Exp. 1 with the controller's input cut for `gap` ticks every `period` ticks from 30 s to
+/// 40 s (the plant holds the last command meanwhile, as over skipped sensor samples in real
+/// time), coasting over each gap as the controller process does. Returns the largest roll
+/// and pitch accelerations asked for in that window [rad/s²], or None if it tipped over.
+fn peak_attitude_demand_with_gaps(gap: u64, period: u64) -> Option<f64> {
+    let mut s = scenario("exp1");
+    s.duration = 41.0;
+    let mut l = ClosedLoop::new(&s, s.gains);
+    let mut samples = Samples::default();
+    let (from, to) = (30_000, 40_000);
+    let mut peak: f64 = 0.0;
+    while l.plant.tick() < s.ticks() {
+        let k = l.plant.tick();
+        if l.plant.divergence().is_some() {
+            return None;
+        }
+        let since = k.saturating_sub(from);
+        if gap > 0 && (from..to).contains(&k) && since % period > 0 && since % period <= gap {
+            l.plant.step(None);
+            if since % period == gap {
+                l.controller.coast(gap);
+            }
+            continue;
+        }
+        l.sense_and_control(&mut samples);
+        if (from..to + 1_000).contains(&k) {
+            let v = samples.command.virtual_control;
+            peak = peak.max(v[3].abs()).max(v[4].abs());
+        }
+        l.actuate(&samples);
+    }
+    Some(peak)
+}
+
+/// Gaps in the controller's input are bridged: with the compensators advanced over them
+/// (`Controller::coast`), 24 ms gaps every 100 ms during Exp. 1's vibration leave the
+/// attitude demand near that of the uncut flight (measured: 33.5 against 30.8 rad/s²);
+/// without it, the compensators fall behind the vehicle and the demand peaked at
+/// 502 rad/s², and 48 ms gaps every 60 ms tipped the vehicle over.
+#[test]
+fn gaps_in_the_controllers_input_are_coasted_over() {
+    let uncut = peak_attitude_demand_with_gaps(0, 1).expect("uncut flight tipped over");
+    let cut = peak_attitude_demand_with_gaps(24, 100).expect("tipped over with gaps");
+    eprintln!("peak attitude demand: uncut {uncut:.1}, with 24 ms gaps {cut:.1} rad/s²");
+    assert!(
+        cut < 1.5 * uncut,
+        "24 ms gaps: {cut:.1} rad/s² against {uncut:.1} uncut"
+    );
 }

@@ -1,7 +1,8 @@
 //! `quadloop controller`: command_k from sensor_k and reference_k only (it never subscribes
 //! to `truth`, so it cannot see velocities).
 //!
-//! It answers the newest sensor sample; skipped ones are counted. The reference is published
+//! It answers the newest sensor sample; skipped ones are counted, and the compensators are
+//! advanced over them with the held inputs ([`Controller::coast`]). The reference is published
 //! ahead; if reference_k has not come, the last one is held and counted.
 
 use super::{
@@ -162,6 +163,9 @@ pub fn run(args: &RoleArgs) -> Result<(), String> {
             references_held += 1;
         }
 
+        // the plant held the last command over the skipped ticks: the compensators keep
+        // to its time (Controller::coast)
+        controller.coast(skipped_now);
         controller.step(&sensor, &reference, &mut command);
         last_sensor = sensor;
         if skipped_now > 0 {
