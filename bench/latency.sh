@@ -22,7 +22,7 @@ for margin in 50 100 130 200 400; do
 done
 $q run exp1 --clock lockstep --out "$out/exp1-lockstep" > /dev/null 2>&1 || true
 for rt in "" "--fifo"; do
-  for s in spin event paced-hybrid paced-hybrid-warm paced-event; do
+  for s in spin event paced-spin paced-hybrid paced-hybrid-warm paced-event; do
     ./target/release/examples/iceoryx2_roundtrip --strategy "$s" $rt --count 20000 >> "$out/roundtrip.txt" 2>&1 || true
   done
 done

@@ -51,3 +51,19 @@ rt = out / "roundtrip.txt"
 if rt.exists():
     print("\nraw iceoryx2 round trip (bus/examples/iceoryx2_roundtrip.rs):\n")
     print(rt.read_text())
+    # the pipeline over the raw round trip of the same wait, paced at 1 kHz as the pipeline is
+    raw = {}
+    for line in rt.read_text().splitlines():
+        kv = dict(f.split("=", 1) for f in line.split() if "=" in f)
+        if "strategy" in kv:
+            raw[(kv["strategy"], kv["rt"])] = kv
+    same = {"event": "paced-event", "spin": "paced-spin", "hybrid": "paced-hybrid-warm"}
+    print("| wait | rt | sense-to-actuate / raw round trip (p50 / p90 / p99) | raw strategy |")
+    print("| --- | --- | --- | --- |")
+    for wait, rtp, r in runs:
+        k = raw.get((same[wait], rtp))
+        if not (r and k):
+            continue
+        s = r["latency"]["sense_to_actuate"]
+        ratio = lambda q: f"{s[q + '_ns'] / 1000 / float(k[q + '_us']):.2f}"
+        print(f"| {wait} | {rtp} | {ratio('p50')} / {ratio('p90')} / {ratio('p99')} | {same[wait]} |")

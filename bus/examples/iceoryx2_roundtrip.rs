@@ -2,12 +2,18 @@
 //! against the bare transport. Run without arguments it is process A; it spawns itself with
 //! `--role b` as process B.
 //!
-//! `iceoryx2_roundtrip [--strategy spin|event|paced-hybrid|paced-hybrid-warm|paced-event]
+//! `iceoryx2_roundtrip [--strategy spin|event|paced-spin|paced-hybrid|paced-hybrid-warm|paced-event]
 //!  [--count N] [--cores A,B] [--fifo] [--margin-us M]`
 //!
-//! `paced-hybrid-warm` is `paced-hybrid` with the warm-ups of `quadloop run`'s hybrid wait:
-//! A wakes a margin before its deadline, loans and drops a sample, looks at its subscriber,
-//! and polls the clock to the deadline; B loans and drops a sample after its sleep.
+//! The paced strategies are the pipeline's waits without its work, A as the plant and B as
+//! the controller, so that `quadloop run`'s sense-to-actuate over them is its overhead:
+//! - `paced-hybrid-warm` is `paced-hybrid` with the warm-ups of `quadloop run`'s hybrid wait:
+//!   under `--fifo` A wakes a margin before its deadline, loans and drops a sample, looks at
+//!   its subscriber, and polls the clock to the deadline (the plant does this only under
+//!   SCHED_FIFO, and so does A); B loans and drops a sample after its sleep.
+//! - `paced-spin` is `quadloop run --wait spin`'s: A paced at 1 kHz with the same warm-up
+//!   before each deadline under `--fifo`, B busy-polling, giving 50 µs back after each answer
+//!   under FIFO (as the controller does, so that the kernel's RT throttling never stops it).
 
 use core::time::Duration;
 use hdrhistogram::Histogram;
@@ -39,6 +45,7 @@ const _: () = assert!(core::mem::size_of::<Ping>() == 256);
 enum Strategy {
     Spin,
     Event,
+    PacedSpin,
     PacedHybrid,
     PacedHybridWarm,
     PacedEvent,
@@ -49,6 +56,7 @@ impl Strategy {
         Ok(match s {
             "spin" => Self::Spin,
             "event" => Self::Event,
+            "paced-spin" => Self::PacedSpin,
             "paced-hybrid" => Self::PacedHybrid,
             "paced-hybrid-warm" => Self::PacedHybridWarm,
             "paced-event" => Self::PacedEvent,
@@ -59,6 +67,7 @@ impl Strategy {
         match self {
             Self::Spin => "spin",
             Self::Event => "event",
+            Self::PacedSpin => "paced-spin",
             Self::PacedHybrid => "paced-hybrid",
             Self::PacedHybridWarm => "paced-hybrid-warm",
             Self::PacedEvent => "paced-event",
@@ -67,8 +76,13 @@ impl Strategy {
     fn paced(self) -> bool {
         matches!(
             self,
-            Self::PacedHybrid | Self::PacedHybridWarm | Self::PacedEvent
+            Self::PacedSpin | Self::PacedHybrid | Self::PacedHybridWarm | Self::PacedEvent
         )
+    }
+
+    /// B busy-polls for every ping.
+    fn b_spins(self) -> bool {
+        matches!(self, Self::Spin | Self::PacedSpin)
     }
 }
 
@@ -274,19 +288,21 @@ fn run_b(o: &Opts) -> Res<()> {
     let s = o.strategy;
     // every answer notifies, after the send (off the round trip); A waits on it only when
     // it falls back to the event
-    let notify = s != Strategy::Spin;
+    let notify = !s.b_spins();
     let mut next_due: Option<u64> = None; // paced-hybrid: when the next ping is due
     let mut start: Option<(u64, u64)> = None; // (cpu, wall) at seq 0
     loop {
         let bound = now_ns()
             + if s == Strategy::Spin {
                 SEC_NS
+            } else if s == Strategy::PacedSpin {
+                3 * SEC_NS
             } else {
                 5 * SEC_NS
             };
         let mut polled = false;
         let got = match (s, next_due) {
-            (Strategy::Spin, _) => p.poll_until(bound)?,
+            (Strategy::Spin | Strategy::PacedSpin, _) => p.poll_until(bound)?,
             (Strategy::PacedHybrid | Strategy::PacedHybridWarm, Some(due)) => {
                 sleep_until(due.saturating_sub(o.margin_ns));
                 if s == Strategy::PacedHybridWarm {
@@ -312,6 +328,9 @@ fn run_b(o: &Opts) -> Res<()> {
         p.send(ping.seq, ping.stamp_ns, notify || ping.seq == HELLO)?;
         if polled {
             p.listener.try_wait(|_| {})?; // drop A's notification for the polled ping
+        }
+        if s == Strategy::PacedSpin && o.fifo {
+            sleep_until(now_ns() + 50_000);
         }
         next_due = Some(match ping.seq {
             HELLO => o.t0,
@@ -367,7 +386,7 @@ fn run_a(o: &Opts) -> Res<()> {
     let mut hist = Histogram::<u64>::new(3)?;
     let (c0, w0) = (cpu_ns(), now_ns());
     for k in 0..o.count as u64 {
-        if s == Strategy::PacedHybridWarm {
+        if fifo && matches!(s, Strategy::PacedHybridWarm | Strategy::PacedSpin) {
             let due = t0 + k * PERIOD_NS;
             sleep_until(due.saturating_sub(o.margin_ns));
             p.warm();
@@ -381,12 +400,12 @@ fn run_a(o: &Opts) -> Res<()> {
         // hybrid: sent silently, as `quadloop run` does; B is woken only if it has not
         // answered within its poll window (a notification costs the sender 14–20 µs)
         let hybrid = matches!(s, Strategy::PacedHybrid | Strategy::PacedHybridWarm);
-        p.send(k, stamp, !hybrid && s != Strategy::Spin)?;
+        p.send(k, stamp, !hybrid && !s.b_spins())?;
         let deadline = stamp + SEC_NS;
         let mut woken = !hybrid;
         let rt = loop {
             let got = match s {
-                Strategy::Spin => p.poll_until(deadline)?,
+                Strategy::Spin | Strategy::PacedSpin => p.poll_until(deadline)?,
                 _ if !woken => match p.poll_until(stamp + 2 * o.margin_ns)? {
                     Some(pong) => Some(pong),
                     None => {
