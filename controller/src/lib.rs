@@ -472,12 +472,20 @@ mod tests {
         }
     }
 
+    /// A controller of [`hover`] after one tick 2 cm below the hover point.
+    fn stepped_once(hold: f64) -> Controller {
+        let mut c = Controller::new(&hover(hold), GainsMode::Adaptive);
+        c.step(
+            &sensor(0, 0.98),
+            &reference(0),
+            &mut CommandSample::default(),
+        );
+        c
+    }
+
     #[test]
     fn coast_replays_the_last_update_with_the_networks_still() {
-        let s = hover(0.1);
-        let mut c = Controller::new(&s, GainsMode::Adaptive);
-        let mut out = CommandSample::default();
-        c.step(&sensor(0, 0.98), &reference(0), &mut out);
+        let mut c = stepped_once(0.1);
         let mut by_hand = c.clone();
         for axis in by_hand.axes.iter_mut() {
             let held = axis.last_update;
@@ -508,10 +516,7 @@ mod tests {
     #[test]
     fn coast_stops_at_the_failsafe_hold_and_leaves_resting_loops_alone() {
         // hold 5 ms: 5 ticks at most
-        let s = hover(0.005);
-        let mut c = Controller::new(&s, GainsMode::Adaptive);
-        let mut out = CommandSample::default();
-        c.step(&sensor(0, 0.98), &reference(0), &mut out);
+        let c = stepped_once(0.005);
         let (mut five, mut many) = (c.clone(), c.clone());
         five.coast(5);
         many.coast(1_000);
@@ -519,7 +524,8 @@ mod tests {
         assert_ne!(state(&five), state(&c));
 
         // on the ground with the reference on the ground: every loop rests, nothing moves
-        let mut ground = Controller::new(&s, GainsMode::Adaptive);
+        let mut ground = Controller::new(&hover(0.005), GainsMode::Adaptive);
+        let mut out = CommandSample::default();
         let mut on_ground = reference(0);
         on_ground.position[2] = 0.0;
         ground.step(&sensor(0, 0.0), &on_ground, &mut out);
