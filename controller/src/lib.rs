@@ -271,12 +271,13 @@ impl Controller {
     /// the controller's time keeps to the plant's. Without it, a gap of n ticks leaves the
     /// compensators n ticks behind the vehicle, and the next output jumps: Exp. 1 after an
     /// 8 ms gap asked for a roll acceleration of 127 rad/s² against 2 before it.
-    /// The networks do not learn over the gap.
-    pub fn coast(&mut self, ticks: u64) {
+    /// The networks do not learn over the gap. Returns the ticks advanced.
+    pub fn coast(&mut self, ticks: u64) -> u64 {
         let ticks = ticks.min(self.coast_limit);
         for axis in self.axes.iter_mut() {
             axis.coast(ticks);
         }
+        ticks
     }
 
     /// One tick: command k from sensor k and reference k. Sets every field of `out` but
@@ -518,8 +519,8 @@ mod tests {
         // hold 5 ms: 5 ticks at most
         let c = stepped_once(0.005);
         let (mut five, mut many) = (c.clone(), c.clone());
-        five.coast(5);
-        many.coast(1_000);
+        assert_eq!(five.coast(5), 5);
+        assert_eq!(many.coast(1_000), 5);
         assert_eq!(state(&five), state(&many));
         assert_ne!(state(&five), state(&c));
 

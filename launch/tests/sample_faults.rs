@@ -91,6 +91,28 @@ fn dropped_commands_are_deadline_misses_and_counted_gaps() {
     assert_every_tick(&r, 7000, 3);
 }
 
+/// Dropped sensor samples: the controller answers the next one, advances its compensators
+/// over the ticks it never saw (`ticks_coasted`), and the plant holds the last command for
+/// each. Three single drops from 5.0 s and two in a row at 6.0 s: five ticks in four gaps.
+#[test]
+fn dropped_sensor_samples_are_coasted_over() {
+    let _serial = serial();
+    let dir = TempDir::new("fault-drop-sensor");
+    let s = exp1_with(
+        &dir,
+        "[[faults]]\nkind = \"drop\"\ntopic = \"sensor\"\nat = 5.0\nevery = 2\ncount = 3\n\
+         [[faults]]\nkind = \"drop\"\ntopic = \"sensor\"\nat = 6.0\nevery = 1\ncount = 2\n",
+    );
+    let r = run(&dir, "run", &s, "lockstep", "7");
+    assert_eq!(counter(&r, "plant", "fault.sensor.drop[0]"), 3);
+    assert_eq!(counter(&r, "plant", "fault.sensor.drop[1]"), 2);
+    assert_eq!(counter(&r, "controller", "sensor_samples_skipped"), 5);
+    assert_eq!(counter(&r, "controller", "ticks_coasted"), 5);
+    assert_eq!(counter(&r, "plant", "deadline_misses"), 5);
+    assert_eq!(counter(&r, "plant", "failsafe_engaged"), 0);
+    assert_every_tick(&r, 7000, 5);
+}
+
 #[test]
 fn corrupt_commands_are_rejected_and_the_last_valid_one_held() {
     let _serial = serial();
@@ -211,7 +233,11 @@ fn a_frozen_sensor_engages_the_failsafe_and_the_loop_recovers() {
     assert_eq!(counter(&r, "plant", "failsafe_engaged"), 1);
     let ramped = counter(&r, "plant", "failsafe_ticks");
     assert!((250..=320).contains(&ramped), "{ramped} ticks ramped down");
-    assert!(counter(&r, "controller", "sensor_samples_skipped") >= 300);
+    let skipped = counter(&r, "controller", "sensor_samples_skipped");
+    assert!(skipped >= 300, "{skipped} skipped");
+    // advanced over the failsafe's hold (100 ticks) of the freeze, and over any host stall
+    let coasted = counter(&r, "controller", "ticks_coasted");
+    assert!((100..=skipped).contains(&coasted), "{coasted} coasted");
     // the controller saw the frozen samples and knew them stale
     assert!(counter(&r, "controller", "stale_sensor_samples") >= 100);
     assert!(r["metrics"]["max_tilt"].as_f64().unwrap() < 0.6);

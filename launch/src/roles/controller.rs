@@ -68,6 +68,7 @@ pub fn run(args: &RoleArgs) -> Result<(), String> {
     let mut pending: Option<(ReferenceSample, u64)> = None;
     let mut expected = 0u64;
     let (mut skipped, mut references_held, mut stale) = (0u64, 0u64, 0u64);
+    let mut coasted = 0u64;
     let mut previous_sent_late = false;
 
     while expected < end && !stop_requested() {
@@ -165,7 +166,7 @@ pub fn run(args: &RoleArgs) -> Result<(), String> {
 
         // the plant held the last command over the skipped ticks: the compensators keep
         // to its time (Controller::coast)
-        controller.coast(skipped_now);
+        coasted += controller.coast(skipped_now);
         controller.step(&sensor, &reference, &mut command);
         last_sensor = sensor;
         if skipped_now > 0 {
@@ -216,6 +217,7 @@ pub fn run(args: &RoleArgs) -> Result<(), String> {
         .counters
         .insert("references_held".into(), references_held);
     stats.counters.insert("stale_sensor_samples".into(), stale);
+    stats.counters.insert("ticks_coasted".into(), coasted);
     stats.counters.insert("ticks".into(), expected);
     let guard = controller.guard_counters();
     stats
