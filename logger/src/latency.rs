@@ -152,7 +152,8 @@ pub struct LatencyFigures {
     pub tick_jitter: Figure,
     /// sensor published → received by the controller.
     pub hop_sensor: Figure,
-    /// reference published → received by the controller (published ahead, so about a tick).
+    /// reference published → received by the controller (published ahead: about the
+    /// reference lead, 16 ticks in real time).
     pub hop_reference: Figure,
     /// command published → received by the plant.
     pub hop_command: Figure,

@@ -18,6 +18,9 @@ use bus::topics::{CheckpointSample, COMMAND_FLAG_PREVIOUS_SENT_LATE, COMMAND_FLA
 use bus::{CommandSample, ReferenceSample, SensorSample};
 use controller::Controller;
 
+/// [ns] The longest a real-time controller waits for a reference that has not come.
+const REFERENCE_WAIT_NS: u64 = 200_000;
+
 pub fn run(args: &RoleArgs) -> Result<(), String> {
     let setup = args.setup(bus::rt::FIFO_PRIORITY)?;
     let s = &setup.scenario;
@@ -131,14 +134,15 @@ pub fn run(args: &RoleArgs) -> Result<(), String> {
         // reference_k: what came before, then what is queued
         let mut found = matches!(pending, Some((r, _)) if r.seq == k);
         if !found {
-            // real time: the reference is two ticks ahead, so a short wait; lockstep: it
-            // must come (determinism), bounded like every lockstep wait
-            let wait_until = monotonic_ns()
-                + if realtime {
-                    200_000
-                } else {
-                    LOCKSTEP_TIMEOUT_NS
-                };
+            // real time: the reference is 16 ticks ahead, so a short wait, and none
+            // that would take the command past half a tick after its deadline (a tick that
+            // is already late holds the last reference); lockstep: it must come
+            // (determinism), bounded like every lockstep wait
+            let wait_until = if realtime {
+                (monotonic_ns() + REFERENCE_WAIT_NS).min(clock.deadline(k) + DT_NS / 2)
+            } else {
+                monotonic_ns() + LOCKSTEP_TIMEOUT_NS
+            };
             loop {
                 while let Ok(Some(r)) = reference_sub.try_recv() {
                     if r.seq >= k {

@@ -2,9 +2,11 @@
 //! `truth` topic for the plant's progress (its sequence numbers only; no wake-up needed: it
 //! is `lead` ticks ahead), which the plant sends once the tick's command is in, so that the
 //! sensor sample on the loop's critical path has one subscriber fewer to reach; it keeps
-//! reference_{k+lead} published once truth_k is out: 3 ticks in real time (it
-//! polls every 0.5 ms), 64 in lockstep, where that lead is the back-pressure that throttles
-//! it. Restarted (`--restarted`), it starts at the tick after the plant's next truth sample.
+//! reference_{k+lead} published once truth_k is out: 16 ticks in real time (it
+//! polls every 0.5 ms; a plant that overran catches up several ticks at once, and the
+//! controller holds the last reference if the one it needs is not there: 42 held in 45 s of
+//! exp1 with a lead of 3), 64 in lockstep, where that lead is the back-pressure that
+//! throttles it. Restarted (`--restarted`), it starts at the tick after the plant's next truth sample.
 
 use super::{linger, print_stats, stop_requested, RoleArgs};
 use bus::clock::{monotonic_ns, ClockMode};
@@ -29,7 +31,7 @@ pub fn run(args: &RoleArgs) -> Result<(), String> {
     let _clock = args.ready_then_t0()?;
     let (cpu0, wall0) = (bus::rt::cpu_time_s(), monotonic_ns());
     let lead = if setup.clock == ClockMode::Realtime {
-        3
+        16
     } else {
         64
     };
