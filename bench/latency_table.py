@@ -33,8 +33,8 @@ for wait, rt, r in runs:
     l = r["latency"]
     f = lambda h: f"{us(h['p50_ns'])} / {us(h['p90_ns'])} / {us(h['p99_ns'])}"
     c = r["miss_causes"]
-    outside = {k: c[k] for k in ["command_skipped", "command_late"] if c.get(k)}
-    print(f"| {wait} | {rt} | {f(l['hop']['sensor'])} | {f(l['controller_compute'])} | {f(l['hop']['command'])} | {r['deadline_misses'] - r['host_stall_ticks']} {outside or ''} |")
+    outside = ", ".join(f"{c[k]} {k}" for k in ["command_skipped", "command_late"] if c.get(k))
+    print(f"| {wait} | {rt} | {f(l['hop']['sensor'])} | {f(l['controller_compute'])} | {f(l['hop']['command'])} | {r['deadline_misses'] - r['host_stall_ticks']}{f' ({outside})' if outside else ''} |")
 print()
 print("| hybrid margin µs | sense-to-actuate p50 / p90 / p99 µs | CPU plant / controller % | misses |")
 print("| --- | --- | --- | --- |")
