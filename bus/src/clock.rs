@@ -61,6 +61,19 @@ impl TickClock {
     pub fn deadline(&self, k: u64) -> u64 {
         self.t0_ns + k * DT_NS
     }
+
+    /// [ns] The first half-tick point t0 + k · dt + dt/2 after `now_ns`: when a process off
+    /// the loop's critical path (the reference, the logger) wakes, so that neither its
+    /// timer interrupt nor its wake-up lands near a deadline, where the plant and the
+    /// controller run.
+    #[inline]
+    pub fn next_mid_tick(&self, now_ns: u64) -> u64 {
+        let first = self.t0_ns + DT_NS / 2;
+        if now_ns < first {
+            return first;
+        }
+        first + ((now_ns - first) / DT_NS + 1) * DT_NS
+    }
 }
 
 /// How the processes keep time (DESIGN.md, "Clocks").
@@ -104,5 +117,21 @@ mod tests {
         let c = TickClock { t0_ns: 5 };
         assert_eq!(c.deadline(0), 5);
         assert_eq!(c.deadline(3), 5 + 3 * DT_NS);
+    }
+
+    #[test]
+    fn mid_ticks_are_halfway_between_deadlines_and_always_ahead() {
+        let c = TickClock { t0_ns: 1_000 };
+        let half = DT_NS / 2;
+        assert_eq!(c.next_mid_tick(0), 1_000 + half);
+        assert_eq!(c.next_mid_tick(1_000 + half - 1), 1_000 + half);
+        // a mid-tick point itself: the next one
+        assert_eq!(c.next_mid_tick(1_000 + half), 1_000 + half + DT_NS);
+        assert_eq!(c.next_mid_tick(c.deadline(7)), c.deadline(7) + half);
+        for now in [0, 999, 1_000, 123_456_789, 9 * DT_NS + 3] {
+            let t = c.next_mid_tick(now);
+            assert!(t > now && t - now <= DT_NS, "{now} → {t}");
+            assert_eq!((t - 1_000) % DT_NS, half);
+        }
     }
 }

@@ -14,7 +14,7 @@
 //! ticks it was down for reach it as gaps, counted per topic and as `logger_gap_ticks`.
 
 use super::{print_stats, stop_requested, RoleArgs};
-use bus::clock::{monotonic_ns, ClockMode};
+use bus::clock::{monotonic_ns, sleep_until, ClockMode};
 use bus::names::roles;
 use bus::ports::Bus;
 use bus::topics::{
@@ -352,13 +352,9 @@ pub fn run(args: &LoggerArgs) -> Result<(), String> {
     }
     let mut last_snapshot = ticks_recorded;
     let steal_start = bus::rt::steal_ticks();
-    let _clock = args.role.ready_then_t0()?;
+    let clock = args.role.ready_then_t0()?;
     let (cpu0, wall0) = (bus::rt::cpu_time_s(), monotonic_ns());
-    let idle = std::time::Duration::from_micros(if setup.clock == ClockMode::Realtime {
-        500
-    } else {
-        100
-    });
+    let realtime = setup.clock == ClockMode::Realtime;
 
     let mut status = StatusSample::default();
     let mut last_status = 0u64;
@@ -473,7 +469,13 @@ pub fn run(args: &LoggerArgs) -> Result<(), String> {
             continue;
         }
         if got == 0 {
-            std::thread::sleep(idle);
+            if realtime {
+                // halfway between deadlines: neither this wake-up nor its timer interrupt
+                // lands on the plant's core while the tick's samples are on their way
+                sleep_until(clock.next_mid_tick(monotonic_ns()));
+            } else {
+                std::thread::sleep(std::time::Duration::from_micros(100));
+            }
         }
     }
 

@@ -3,13 +3,13 @@
 //! is `lead` ticks ahead), which the plant sends once the tick's command is in, so that the
 //! sensor sample on the loop's critical path has one subscriber fewer to reach; it keeps
 //! reference_{k+lead} published once truth_k is out: 16 ticks in real time (it
-//! polls every 0.5 ms; a plant that overran catches up several ticks at once, and the
+//! polls once a tick, halfway between deadlines; a plant that overran catches up several ticks at once, and the
 //! controller holds the last reference if the one it needs is not there: 42 held in 45 s of
 //! exp1 with a lead of 3), 64 in lockstep, where that lead is the back-pressure that
 //! throttles it. Restarted (`--restarted`), it starts at the tick after the plant's next truth sample.
 
 use super::{linger, print_stats, stop_requested, RoleArgs};
-use bus::clock::{monotonic_ns, ClockMode};
+use bus::clock::{monotonic_ns, sleep_until, ClockMode};
 use bus::names::roles;
 use bus::ports::Bus;
 use bus::{ReferenceSample, TruthSample};
@@ -28,19 +28,11 @@ pub fn run(args: &RoleArgs) -> Result<(), String> {
     let truth_sub = bus
         .subscriber::<TruthSample>(8, false)
         .map_err(|e| e.to_string())?;
-    let _clock = args.ready_then_t0()?;
+    let clock = args.ready_then_t0()?;
     let (cpu0, wall0) = (bus::rt::cpu_time_s(), monotonic_ns());
-    let lead = if setup.clock == ClockMode::Realtime {
-        16
-    } else {
-        64
-    };
+    let realtime = setup.clock == ClockMode::Realtime;
+    let lead = if realtime { 16 } else { 64 };
     let end = s.ticks();
-    let poll = std::time::Duration::from_micros(if setup.clock == ClockMode::Realtime {
-        500
-    } else {
-        50
-    });
 
     let mut sample = ReferenceSample::default();
     let mut next = 0u64;
@@ -64,7 +56,13 @@ pub fn run(args: &RoleArgs) -> Result<(), String> {
             reference_pub.send(&sample).map_err(|e| e.to_string())?;
             next += 1;
         }
-        std::thread::sleep(poll);
+        if realtime {
+            // once a tick, halfway between deadlines, away from the plant's and the
+            // controller's critical path
+            sleep_until(clock.next_mid_tick(monotonic_ns()));
+        } else {
+            std::thread::sleep(std::time::Duration::from_micros(50));
+        }
         while let Ok(Some(truth)) = truth_sub.try_recv() {
             publish_to = (truth.seq + 1 + lead).min(end).max(publish_to);
         }
