@@ -13,8 +13,8 @@
 //! series back to that length and continues the same run from the snapshot's tick; the
 //! ticks it was down for reach it as gaps, counted per topic and as `logger_gap_ticks`.
 
-use super::{print_stats, stop_requested, RoleArgs};
-use bus::clock::{monotonic_ns, sleep_until, ClockMode};
+use super::{pause_off_critical_path, print_stats, stop_requested, RoleArgs};
+use bus::clock::{monotonic_ns, ClockMode};
 use bus::names::roles;
 use bus::ports::Bus;
 use bus::topics::{
@@ -198,8 +198,9 @@ impl LoopFigures {
     }
 
     /// The misses waiting in `unanswered`, once a command came: the controller's stall when
-    /// that command says it skipped samples, else commands that never came. `None` at the end
-    /// of the run: never answered.
+    /// that command says it skipped samples (or sent the previous command late), else they
+    /// stand as classified (commands that never came, or late). `None` at the end of the
+    /// run: they stand.
     fn resolve_unanswered(&mut self, command: Option<&CommandSample>) {
         let flags = command.map_or(0, |c| c.flags);
         for i in 0..self.unanswered.len() {
@@ -469,13 +470,10 @@ pub fn run(args: &LoggerArgs) -> Result<(), String> {
             continue;
         }
         if got == 0 {
-            if realtime {
-                // halfway between deadlines: neither this wake-up nor its timer interrupt
-                // lands on the plant's core while the tick's samples are on their way
-                sleep_until(clock.next_mid_tick(monotonic_ns()));
-            } else {
-                std::thread::sleep(std::time::Duration::from_micros(100));
-            }
+            pause_off_critical_path(
+                realtime.then_some(&clock),
+                std::time::Duration::from_micros(100),
+            );
         }
     }
 

@@ -60,6 +60,17 @@ pub fn linger() {
     }
 }
 
+/// The pause between the polls of a process off the loop's critical path (the reference,
+/// an idle logger): in real time (`clock` given) to the next half-tick point, so that
+/// neither its wake-up nor its timer interrupt lands on a core near a deadline, where the
+/// plant and the controller run ([`TickClock::next_mid_tick`]); in lockstep `lockstep_pause`.
+pub fn pause_off_critical_path(clock: Option<&TickClock>, lockstep_pause: std::time::Duration) {
+    match clock {
+        Some(clock) => bus::clock::sleep_until(clock.next_mid_tick(monotonic_ns())),
+        None => std::thread::sleep(lockstep_pause),
+    }
+}
+
 /// What a role reports at its end (one `stats <json>` line on stdout).
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 pub struct RoleStats {

@@ -1,15 +1,16 @@
 //! `quadloop reference`: publishes reference_k ahead of the plant's tick. It polls the
 //! `truth` topic for the plant's progress (its sequence numbers only; no wake-up needed: it
 //! is `lead` ticks ahead), which the plant sends once the tick's command is in, so that the
-//! sensor sample on the loop's critical path has one subscriber fewer to reach; it keeps
-//! reference_{k+lead} published once truth_k is out: 16 ticks in real time (it
-//! polls once a tick, halfway between deadlines; a plant that overran catches up several ticks at once, and the
-//! controller holds the last reference if the one it needs is not there: 42 held in 45 s of
-//! exp1 with a lead of 3), 64 in lockstep, where that lead is the back-pressure that
-//! throttles it. Restarted (`--restarted`), it starts at the tick after the plant's next truth sample.
+//! sensor sample on the loop's critical path has one subscriber fewer to reach. It keeps
+//! reference_{k+lead} published once truth_k is out: 16 ticks in real time, where it polls
+//! once a tick, halfway between deadlines (a plant that overran catches up several ticks at
+//! once, and the controller holds the last reference if the one it needs is not there: 42
+//! held in 45 s of exp1 with a lead of 3); 64 in lockstep, where that lead is the
+//! back-pressure that throttles it. Restarted (`--restarted`), it starts at the tick after
+//! the plant's next truth sample.
 
-use super::{linger, print_stats, stop_requested, RoleArgs};
-use bus::clock::{monotonic_ns, sleep_until, ClockMode};
+use super::{linger, pause_off_critical_path, print_stats, stop_requested, RoleArgs};
+use bus::clock::{monotonic_ns, ClockMode};
 use bus::names::roles;
 use bus::ports::Bus;
 use bus::{ReferenceSample, TruthSample};
@@ -56,13 +57,10 @@ pub fn run(args: &RoleArgs) -> Result<(), String> {
             reference_pub.send(&sample).map_err(|e| e.to_string())?;
             next += 1;
         }
-        if realtime {
-            // once a tick, halfway between deadlines, away from the plant's and the
-            // controller's critical path
-            sleep_until(clock.next_mid_tick(monotonic_ns()));
-        } else {
-            std::thread::sleep(std::time::Duration::from_micros(50));
-        }
+        pause_off_critical_path(
+            realtime.then_some(&clock),
+            std::time::Duration::from_micros(50),
+        );
         while let Ok(Some(truth)) = truth_sub.try_recv() {
             publish_to = (truth.seq + 1 + lead).min(end).max(publish_to);
         }
