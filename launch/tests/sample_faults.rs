@@ -230,9 +230,33 @@ fn a_frozen_sensor_engages_the_failsafe_and_the_loop_recovers() {
         frozen > 0 && frozen + overruns >= 390,
         "{frozen} frozen, {overruns} overruns"
     );
-    assert_eq!(counter(&r, "plant", "failsafe_engaged"), 1);
+    // held 0.1 s, then ramped down until the sensor came back at 5.4 s
     let ramped = counter(&r, "plant", "failsafe_ticks");
-    assert!((250..=320).contains(&ramped), "{ramped} ticks ramped down");
+    let engaged = counter(&r, "plant", "failsafe_engaged");
+    assert!(
+        engaged >= 1 && ramped >= 250,
+        "{engaged} engaged, {ramped} ramped"
+    );
+    let in_freeze = r["faults"][0]["reactions"]["failsafe_ticks"]
+        .as_u64()
+        .unwrap();
+    assert!(
+        in_freeze >= 250,
+        "{in_freeze} ticks ramped down in the freeze"
+    );
+    // a host stall of more than the hold also engages it (seen on CI's shared host, and here
+    // with two CPU hogs in 1 of 8 runs): each further engagement needs 100 more ticks
+    // without a command than the freeze's 400
+    let without_command =
+        counter(&r, "plant", "deadline_misses") + counter(&r, "plant", "overruns");
+    if engaged == 1 {
+        assert!((250..=320).contains(&ramped), "{ramped} ticks ramped down");
+    } else {
+        assert!(
+            without_command >= 390 + 100 * (engaged - 1),
+            "{engaged} engagements with {without_command} ticks without a command"
+        );
+    }
     let skipped = counter(&r, "controller", "sensor_samples_skipped");
     assert!(skipped >= 300, "{skipped} skipped");
     // advanced over the failsafe's hold (100 ticks) of the freeze, and over any host stall
