@@ -73,6 +73,29 @@ impl WaitStrategy {
     }
 }
 
+/// [ns] How long before its time [`sleep_until_warmed`] wakes to warm up: timer wake-ups
+/// here are late by 38 µs at p50 (IPC-NOTES), so that most warm-ups land just before it.
+pub const WARM_LEAD_NS: u64 = 50_000;
+
+/// Sleeps until CLOCK_MONOTONIC reaches `t_ns` in two parts: to [`WARM_LEAD_NS`] before
+/// it, then `warm_up`, then to `t_ns`. What `warm_up` touched is in the cache at `t_ns`,
+/// and nothing spins: for a process that must not spin (under SCHED_OTHER beside other
+/// work, the time spun is taken back as whole slices). If the first sleep woke past `t_ns`,
+/// it warms up and returns.
+///
+/// The plant under SCHED_OTHER (exp1, 20 s, hybrid, three interleaved pairs): sensor hop
+/// p50 / p90 1.8–2.6 / 3.7–6.3 µs with one sleep, 1.4 / 1.9–2.1 µs with this; sense-to-
+/// actuate p50 3.5–4.8 → 3.2–3.4 µs, for 2.3–3.8 → 4.9–5.6 % of a core (a second wake-up a
+/// tick). Beside two CPU hogs none of 16 runs diverged.
+pub fn sleep_until_warmed(t_ns: u64, warm_up: impl FnOnce()) {
+    let wake_at = t_ns.saturating_sub(WARM_LEAD_NS);
+    if wake_at > monotonic_ns() {
+        sleep_until(wake_at);
+    }
+    warm_up();
+    sleep_until(t_ns);
+}
+
 /// [ns] The longest a blocked wait sleeps before it looks at the samples again.
 const BLOCK_SLICE_NS: u64 = 250_000;
 
@@ -219,5 +242,26 @@ mod tests {
             strategy.wait_until(before - 1_000_000, || {});
             assert!(monotonic_ns() - before < 50_000_000, "{strategy:?}");
         }
+    }
+
+    #[test]
+    fn a_warmed_sleep_warms_up_once_shortly_before_the_time_and_returns_after_it() {
+        let t = monotonic_ns() + 2_000_000;
+        let mut warmed_at = Vec::new();
+        sleep_until_warmed(t, || warmed_at.push(monotonic_ns()));
+        let woke = monotonic_ns();
+        assert_eq!(warmed_at.len(), 1);
+        // woken the lead before t (never early), and before t unless the timer was late
+        assert!(
+            warmed_at[0] + WARM_LEAD_NS >= t,
+            "{} ns early",
+            t - warmed_at[0]
+        );
+        assert!(woke >= t && woke - t < 50_000_000, "{woke} for {t}");
+        // a time already passed: warmed, and back at once
+        let before = monotonic_ns();
+        let mut warmed = false;
+        sleep_until_warmed(before - 1_000_000, || warmed = true);
+        assert!(warmed && monotonic_ns() - before < 50_000_000);
     }
 }

@@ -78,20 +78,21 @@ pub fn run(args: &RoleArgs) -> Result<(), String> {
         plant.truth(&mut truth);
         let (tick_start, deadline) = if realtime {
             let deadline = clock.deadline(k);
-            // under SCHED_FIFO, the send and the command's queue back in the cache before
-            // the deadline: sensor hop p50 / p90 2.4 / 5.5 µs without, 1.1 / 1.7 with (spin).
-            // Under SCHED_OTHER the time spun before the deadline is taken back from the
-            // plant as whole slices beside other work: exp1 for 4 s beside two CPU hogs
-            // tipped over in 3 of 21 runs with it, in none of 16 without
-            let wait = if pre_spin {
-                setup.wait
-            } else {
-                WaitStrategy::Event
-            };
-            wait.wait_until(deadline, || {
+            // the send and the command's queue back in the cache before the deadline. Under
+            // SCHED_FIFO by polling the clock for the wait's margin: sensor hop p50 / p90
+            // 2.4 / 5.5 µs without, 1.1 / 1.7 with (spin). Under SCHED_OTHER the time spun
+            // before the deadline is taken back from the plant as whole slices beside other
+            // work (exp1 for 4 s beside two CPU hogs tipped over in 3 of 21 runs with it, in
+            // none of 16 without), so it sleeps twice instead (`sleep_until_warmed`)
+            let warm_up = || {
                 sensor_pub.warm();
                 command_sub.warm();
-            });
+            };
+            if pre_spin && setup.wait != WaitStrategy::Event {
+                setup.wait.wait_until(deadline, warm_up);
+            } else {
+                bus::ports::sleep_until_warmed(deadline, warm_up);
+            }
             (monotonic_ns(), deadline)
         } else {
             while let Ok(Some(st)) = status_sub.try_recv() {
