@@ -174,23 +174,16 @@ impl<T: Topic> TopicSubscriber<T> {
     }
 
     fn spin<R>(&self, until_ns: u64, poll: &mut impl FnMut(&Self) -> Option<R>) -> Option<R> {
-        loop {
-            if let Some(r) = poll(self) {
-                return Some(r);
-            }
-            if monotonic_ns() >= until_ns {
-                return None;
-            }
-            std::hint::spin_loop();
-        }
+        poll_until(until_ns, || poll(self))
     }
 
     fn block<R>(&self, give_up_ns: u64, poll: &mut impl FnMut(&Self) -> Option<R>) -> Option<R> {
         loop {
+            // the time before the look, as in `poll_until`
+            let now = monotonic_ns();
             if let Some(r) = poll(self) {
                 return Some(r);
             }
-            let now = monotonic_ns();
             if now >= give_up_ns {
                 return None;
             }
@@ -200,6 +193,24 @@ impl<T: Topic> TopicSubscriber<T> {
                 sleep_until(now + 50_000);
             }
         }
+    }
+}
+
+/// Busy-polls until `poll` returns Some, or CLOCK_MONOTONIC passes `until_ns`. The clock is
+/// read before each look, so a sample that came before `until_ns` is always had, even by a
+/// waiter preempted between its last look and the clock: looking first and reading the clock
+/// after turned such a stall into a miss (spin, fifo, 45 s: command_k sent 1.6 µs after the
+/// deadline, the plant off its vCPU for 1.5 ms from its last look, then past its give-up).
+fn poll_until<R>(until_ns: u64, mut poll: impl FnMut() -> Option<R>) -> Option<R> {
+    loop {
+        let now = monotonic_ns();
+        if let Some(r) = poll() {
+            return Some(r);
+        }
+        if now >= until_ns {
+            return None;
+        }
+        std::hint::spin_loop();
     }
 }
 
@@ -242,6 +253,31 @@ mod tests {
             strategy.wait_until(before - 1_000_000, || {});
             assert!(monotonic_ns() - before < 50_000_000, "{strategy:?}");
         }
+    }
+
+    #[test]
+    fn a_sample_that_came_in_time_is_had_by_a_waiter_stalled_past_its_give_up() {
+        // the first look finds nothing and is stalled past the give-up; the sample came
+        // meanwhile, before it
+        let give_up = monotonic_ns() + 1_000_000;
+        let mut looks = 0;
+        let got = poll_until(give_up, || {
+            looks += 1;
+            if looks == 1 {
+                sleep_until(give_up + 1_000_000);
+                None
+            } else {
+                Some(looks)
+            }
+        });
+        assert_eq!(got, Some(2));
+        // nothing came: given up after one look past the time
+        let mut looks = 0;
+        let got: Option<()> = poll_until(monotonic_ns() + 100_000, || {
+            looks += 1;
+            None
+        });
+        assert!(got.is_none() && looks > 1);
     }
 
     #[test]

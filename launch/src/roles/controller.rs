@@ -144,6 +144,8 @@ pub fn run(args: &RoleArgs) -> Result<(), String> {
                 monotonic_ns() + LOCKSTEP_TIMEOUT_NS
             };
             loop {
+                // the time before the look, as in every wait (bus::ports::wait)
+                let now = monotonic_ns();
                 while let Ok(Some(r)) = reference_sub.try_recv() {
                     if r.seq >= k {
                         pending = Some((r, monotonic_ns()));
@@ -151,10 +153,7 @@ pub fn run(args: &RoleArgs) -> Result<(), String> {
                     }
                 }
                 found = matches!(pending, Some((r, _)) if r.seq == k);
-                if found
-                    || matches!(pending, Some((r, _)) if r.seq > k)
-                    || monotonic_ns() > wait_until
-                {
+                if found || matches!(pending, Some((r, _)) if r.seq > k) || now > wait_until {
                     break;
                 }
                 std::hint::spin_loop();
