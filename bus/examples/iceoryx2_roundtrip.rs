@@ -3,7 +3,8 @@
 //! `--role b` as process B.
 //!
 //! `iceoryx2_roundtrip [--strategy spin|event|paced-spin|paced-hybrid|paced-hybrid-warm|paced-event]
-//!  [--count N] [--cores A,B] [--fifo] [--margin-us M]`
+//!  [--count N] [--cores A,B] [--fifo] [--margin-us M]`; the margin defaults to `quadloop
+//!  run`'s for the policy (130 µs under `--fifo`, else 100).
 //!
 //! The paced strategies are the pipeline's waits without its work, A as the plant and B as
 //! the controller, so that `quadloop run`'s sense-to-actuate over them is its overhead:
@@ -92,6 +93,7 @@ struct Opts {
     count: usize,
     cores: (usize, usize),
     fifo: bool,
+    /// [ns] The hybrid margin: `--margin-us`, else `quadloop run`'s default for the policy.
     margin_ns: u64,
     t0: u64,
     svc: String,
@@ -104,10 +106,11 @@ fn parse_opts() -> Res<Opts> {
         count: 20_000,
         cores: (0, 1),
         fifo: false,
-        margin_ns: bus::ports::WaitStrategy::DEFAULT_MARGIN_NS,
+        margin_ns: 0,
         t0: 0,
         svc: format!("quadloop/bench/rt{}", std::process::id()),
     };
+    let mut margin_us = None;
     let mut args = std::env::args().skip(1);
     while let Some(a) = args.next() {
         let mut val = || args.next().ok_or_else(|| format!("{a} needs a value"));
@@ -121,12 +124,21 @@ fn parse_opts() -> Res<Opts> {
                 o.cores = (x.parse()?, y.parse()?);
             }
             "--fifo" => o.fifo = true,
-            "--margin-us" => o.margin_ns = val()?.parse::<u64>()? * 1000,
+            "--margin-us" => margin_us = Some(val()?.parse::<u64>()?),
             "--t0" => o.t0 = val()?.parse()?,
             "--svc" => o.svc = val()?,
             _ => return Err(format!("unknown argument {a:?}").into()),
         }
     }
+    let policy = if o.fifo {
+        bus::rt::RtPolicy::Fifo
+    } else {
+        bus::rt::RtPolicy::Other
+    };
+    o.margin_ns = margin_us.map_or_else(
+        || bus::ports::WaitStrategy::default_margin_ns(policy),
+        |us| us * 1000,
+    );
     Ok(o)
 }
 

@@ -182,7 +182,7 @@ pub fn table(scenario: &Scenario, template: &RunOptions, runs: &[BenchRun]) -> S
         } else {
             obtained.join(", ")
         },
-        template.margin_us,
+        settings.map_or_else(|| "?".into(), |s| (s.hybrid_margin_ns / 1000).to_string()),
         settings.map_or_else(|| "?".into(), |s| format!("{:?}", s.cores)),
         settings.map_or("?", |s| s.host.as_str()),
         settings.map_or("?", |s| s.kernel.as_str()),

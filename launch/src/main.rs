@@ -78,9 +78,9 @@ struct RunArgs {
     #[arg(long, value_enum, default_value = "hybrid")]
     wait: WaitArg,
     /// The hybrid wait's margin before a sample is due [µs]: a waiting process wakes this
-    /// early and polls.
-    #[arg(long, default_value_t = bus::ports::WaitStrategy::DEFAULT_MARGIN_NS / 1000)]
-    margin_us: u64,
+    /// early and polls [default: 130 under SCHED_FIFO, 100 under SCHED_OTHER, as obtained].
+    #[arg(long)]
+    margin_us: Option<u64>,
     /// Scheduling policy: SCHED_OTHER, or SCHED_FIFO when permitted (falls back with a warning).
     #[arg(long, value_enum, default_value = "other")]
     rt: RtArg,
@@ -130,9 +130,9 @@ struct BenchTransportArgs {
           default_values = ["event", "spin", "hybrid"])]
     wait: Vec<WaitArg>,
     /// The hybrid wait's margin before a sample is due [µs]: a waiting process wakes this
-    /// early and polls.
-    #[arg(long, default_value_t = bus::ports::WaitStrategy::DEFAULT_MARGIN_NS / 1000)]
-    margin_us: u64,
+    /// early and polls [default: 130 under SCHED_FIFO, 100 under SCHED_OTHER, as obtained].
+    #[arg(long)]
+    margin_us: Option<u64>,
     /// Scheduling policy: SCHED_OTHER, or SCHED_FIFO when permitted (falls back with a warning).
     #[arg(long, value_enum, default_value = "other")]
     rt: RtArg,

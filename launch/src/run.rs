@@ -12,6 +12,7 @@ use bus::clock::monotonic_ns;
 use bus::faults::Fault;
 use bus::names::{roles, ServiceNames};
 use bus::ports::Bus;
+use bus::rt::RtPolicy;
 use bus::scenario::Scenario;
 use bus::topics::{CheckpointSample, StatusSample};
 use bus::transport::Transport;
@@ -36,7 +37,8 @@ pub const EXIT_DIVERGED: i32 = 3;
 pub struct RunOptions {
     pub clock: ClockArg,
     pub wait: WaitArg,
-    pub margin_us: u64,
+    /// [µs] The hybrid margin; None: each process's policy default.
+    pub margin_us: Option<u64>,
     pub rt: RtArg,
     /// Cores for plant, controller, reference, logger; see [`RunOptions::core_of`].
     pub cores: Vec<usize>,
@@ -148,8 +150,12 @@ impl Spawner<'_> {
             .arg(clock_name(opts.clock))
             .arg("--wait")
             .arg(wait_name(opts.wait))
-            .arg("--margin-us")
-            .arg(opts.margin_us.to_string())
+            .args(
+                opts.margin_us
+                    .map(|us| ["--margin-us".to_string(), us.to_string()])
+                    .into_iter()
+                    .flatten(),
+            )
             .arg("--rt")
             .arg(if opts.rt == RtArg::Fifo {
                 "fifo"
@@ -693,7 +699,15 @@ pub fn run(
     let settings = Settings {
         transport: opts.transport.name().into(),
         wait: wait_name(opts.wait).into(),
-        hybrid_margin_ns: opts.margin_us * 1000,
+        // the controller's: the process that waits for a sample it cannot know the time of
+        hybrid_margin_ns: crate::roles::resolve_margin_ns(
+            opts.margin_us,
+            if stats[1].is_some_and(|s| s.rt == "fifo") {
+                RtPolicy::Fifo
+            } else {
+                RtPolicy::Other
+            },
+        ),
         rt,
         rt_requested: if opts.rt == RtArg::Fifo {
             "fifo".into()

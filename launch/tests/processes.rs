@@ -355,3 +355,48 @@ fn two_runs_at_once_do_not_see_each_others_samples() {
         );
     }
 }
+
+/// The hybrid margin is `--margin-us` if given, else the default of the policy the processes
+/// obtained (130 µs under SCHED_FIFO, 100 µs under SCHED_OTHER), and the report says which.
+#[test]
+fn the_hybrid_margin_defaults_to_the_policy_obtained() {
+    let _serial = serial();
+    let dir = TempDir::new("margin-default");
+    for (name, extra, fifo_us, other_us) in [
+        ("other", &["--rt", "other"][..], 100, 100),
+        ("fifo", &["--rt", "fifo"][..], 130, 100),
+        ("given", &["--rt", "fifo", "--margin-us", "70"][..], 70, 70),
+    ] {
+        let out = dir.join(name);
+        let mut args = vec![
+            "run",
+            "exp3",
+            "--clock",
+            "lockstep",
+            "--duration",
+            "0.5",
+            "--no-plots",
+            "--out",
+            out.to_str().unwrap(),
+        ];
+        args.extend_from_slice(extra);
+        let o = quadloop(&args);
+        assert!(o.status.success(), "{name}: {}", text(&o.stderr));
+        let settings = &report(&out)["settings"];
+        let expected_us = if settings["rt"] == "fifo" {
+            fifo_us
+        } else {
+            other_us
+        };
+        assert_eq!(
+            settings["hybrid_margin_ns"],
+            expected_us * 1000,
+            "{name}: {settings}"
+        );
+        let md = fs::read_to_string(out.join("report.md")).unwrap();
+        assert!(
+            md.contains(&format!("hybrid margin {expected_us} µs")),
+            "{name}"
+        );
+    }
+}

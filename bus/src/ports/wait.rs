@@ -21,13 +21,27 @@ pub enum WaitStrategy {
 }
 
 impl WaitStrategy {
-    /// The default hybrid margin: 100 µs. With the warm-ups a process spins about its margin
-    /// each tick (9 % of a core at 100 µs). On a quiet machine a wider margin buys p99 (exp1,
-    /// 20 s, fifo: sense-to-actuate p99 80 µs at 100 µs, 29 µs at 120 µs, 22 µs at 150 µs),
-    /// but under SCHED_OTHER beside CPU hogs every µs spun is taken from the slice: 4 s of
-    /// exp1 beside two hogs missed 200–530 ticks at 130 µs, once tipping over in the climb,
-    /// against 210–290 at 100 µs and 80–110 at 30 µs.
+    /// The default hybrid margin under SCHED_OTHER: 100 µs. With the warm-ups a process
+    /// spins about its margin each tick (9–12 % of a core at 100 µs). A wider margin buys
+    /// p99, but under SCHED_OTHER beside CPU hogs every µs spun is taken from the slice: 4 s
+    /// of exp1 beside two hogs missed 200–530 ticks at 130 µs, once tipping over in the
+    /// climb, against 210–290 at 100 µs and 80–110 at 30 µs.
     pub const DEFAULT_MARGIN_NS: u64 = 100_000;
+
+    /// The default hybrid margin under SCHED_FIFO: 130 µs. Other work cannot take a FIFO
+    /// process's time, so the wider margin costs only CPU: exp1, 20 s, four interleaved
+    /// triples, sense-to-actuate p99 63.9 / 43.1 / 53.2 / 65.6 µs at 100 µs, 44.4 / 13.8 /
+    /// 38.0 / 17.4 at 130 µs (11.7–12.2 % of a core each for the plant and the controller,
+    /// against 8.7–9.7 %), 37.3 / 17.5 / 72.6 / 17.6 at 160 µs (15 %).
+    pub const DEFAULT_MARGIN_FIFO_NS: u64 = 130_000;
+
+    /// The default hybrid margin for a process running under `policy` (the one obtained).
+    pub fn default_margin_ns(policy: crate::rt::RtPolicy) -> u64 {
+        match policy {
+            crate::rt::RtPolicy::Fifo => Self::DEFAULT_MARGIN_FIFO_NS,
+            crate::rt::RtPolicy::Other => Self::DEFAULT_MARGIN_NS,
+        }
+    }
 
     pub fn name(self) -> &'static str {
         match self {

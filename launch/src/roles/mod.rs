@@ -159,9 +159,9 @@ pub struct RoleArgs {
     #[arg(long, value_enum, default_value = "hybrid")]
     pub wait: WaitArg,
     /// The hybrid wait's margin before a sample is due [µs]: a waiting process wakes this
-    /// early and polls.
-    #[arg(long, default_value_t = bus::ports::WaitStrategy::DEFAULT_MARGIN_NS / 1000)]
-    pub margin_us: u64,
+    /// early and polls [default: 130 under SCHED_FIFO, 100 under SCHED_OTHER, as obtained].
+    #[arg(long)]
+    pub margin_us: Option<u64>,
     #[arg(long, value_enum, default_value = "other")]
     pub rt: RtArg,
     /// What carries the samples.
@@ -180,6 +180,12 @@ pub struct RoleArgs {
     /// Joining a run already under way (the launcher restarted this process).
     #[arg(long)]
     pub restarted: bool,
+}
+
+/// [ns] The hybrid margin a process under `obtained` waits with: `--margin-us` if given,
+/// else the policy's default ([`WaitStrategy::default_margin_ns`]).
+pub fn resolve_margin_ns(margin_us: Option<u64>, obtained: RtPolicy) -> u64 {
+    margin_us.map_or_else(|| WaitStrategy::default_margin_ns(obtained), |us| us * 1000)
 }
 
 /// A role's settings, parsed.
@@ -220,18 +226,18 @@ impl RoleArgs {
             ClockArg::Realtime => ClockMode::Realtime,
             ClockArg::Lockstep => ClockMode::Lockstep,
         };
-        let wait = match self.wait {
-            WaitArg::Event => WaitStrategy::Event,
-            WaitArg::Spin => WaitStrategy::Spin,
-            WaitArg::Hybrid => WaitStrategy::Hybrid {
-                margin_ns: self.margin_us * 1000,
-            },
-        };
         let policy = match self.rt {
             RtArg::Other => RtPolicy::Other,
             RtArg::Fifo => RtPolicy::Fifo,
         };
         let rt = bus::rt::setup(policy, priority, self.core);
+        let wait = match self.wait {
+            WaitArg::Event => WaitStrategy::Event,
+            WaitArg::Spin => WaitStrategy::Spin,
+            WaitArg::Hybrid => WaitStrategy::Hybrid {
+                margin_ns: resolve_margin_ns(self.margin_us, rt.policy),
+            },
+        };
         Ok(RoleSetup {
             scenario,
             names,
