@@ -18,7 +18,7 @@ mod wait;
 pub use crate::transport::Transport;
 pub use iox::{remove_dead_nodes, Ipc};
 pub use topic::Topic;
-pub use wait::{sleep_until_warmed, WaitStrategy, WARM_LEAD_NS};
+pub use wait::{sleep_until_warmed, WaitStrategy};
 
 use crate::faults::Fault;
 use crate::names::ServiceNames;

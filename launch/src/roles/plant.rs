@@ -83,7 +83,8 @@ pub fn run(args: &RoleArgs) -> Result<(), String> {
             // 2.4 / 5.5 µs without, 1.1 / 1.7 with (spin). Under SCHED_OTHER the time spun
             // before the deadline is taken back from the plant as whole slices beside other
             // work (exp1 for 4 s beside two CPU hogs tipped over in 3 of 21 runs with it, in
-            // none of 16 without), so it sleeps twice instead (`sleep_until_warmed`)
+            // none of 16 without), so it sleeps twice instead (`sleep_until_warmed`), as it
+            // does on `event`, which never polls
             let warm_up = || {
                 sensor_pub.warm();
                 command_sub.warm();
