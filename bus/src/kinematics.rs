@@ -1,8 +1,8 @@
-//! The Euler-rate map shared by plant and controller (PAPER-NOTES 2 and 9).
+//! The Euler-rate map shared by plant and controller (docs/paper-notes.md 2 and 9).
 
 use nalgebra::Matrix3;
 
-/// W(η) of PAPER-NOTES 2: body angular velocity ω = W(η) η̇ for roll φ, pitch θ
+/// W(η) of docs/paper-notes.md 2: body angular velocity ω = W(η) η̇ for roll φ, pitch θ
 /// (yaw does not enter). `sin_cos` are (sin φ, cos φ, sin θ, cos θ).
 ///
 /// W = [[1, 0, −sθ], [0, cφ, sφ cθ], [0, −sφ, cφ cθ]].

@@ -17,7 +17,7 @@ pub struct VehicleParams {
     pub mass: f64,
     /// [m] arm length l, rotor axis to centre of mass (eq. 1).
     pub arm: f64,
-    /// [kg m²] principal moments of inertia (J_x, J_y, J_z) of Table 1, I = diag(..) in PAPER-NOTES 2.
+    /// [kg m²] principal moments of inertia (J_x, J_y, J_z) of Table 1, I = diag(..) in docs/paper-notes.md 2.
     #[serde(deserialize_with = "crate::exact::array")]
     pub inertia: [f64; 3],
 }
@@ -34,7 +34,7 @@ impl Default for VehicleParams {
 }
 
 /// Rotor constants for eq. (1) (scenario key `[rotors]`). The paper gives none
-/// (PAPER-NOTES, "Conventions"); these are sized for the built-in scenarios' vehicles
+/// (docs/paper-notes.md, "Conventions"); these are sized for the built-in scenarios' vehicles
 /// (l = 0.25 m, Table 1) and for the demands the scenarios' controllers make.
 ///
 /// - Thrust F_i = k_thrust ω_i², drag torque τ_Mi = spin_i k_drag ω_i². From the propeller
@@ -56,7 +56,7 @@ impl Default for VehicleParams {
 ///   thrust u, roll (or pitch) torque at most (u/2) l, 1.2 N m at Table 1's hover; yaw at
 ///   most (k_drag/k_thrust) u, 0.15 N m at that hover. Exp. 4's gusts (eq. 46, Table 5)
 ///   reach 1.6 N m in roll and 1.5 N m in pitch and average 2.2 N m in yaw, so Exp. 4
-///   cannot be flown through rotors (PAPER-NOTES, "Actuator authority"); it needs `ideal`.
+///   cannot be flown through rotors (docs/paper-notes.md, "Actuator authority"); it needs `ideal`.
 /// - First-order motor lag, time constant 5 ms. That is faster than a hobby motor with a
 ///   10-inch propeller (20–50 ms), because the scenarios' attitude gains demand it: their
 ///   loops put the five poles of eq. (34) at −γ (γ = 24, adaptive up to 40), and a lag τ

@@ -161,6 +161,25 @@ pub struct ReferenceSpec {
     /// ψ*; default: regulation about 0 rad.
     #[serde(default = "ScalarReference::zero")]
     pub psi: ScalarReference,
+    /// The clock the plane path runs on; default: simulated time itself.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub path_clock: Option<PathClock>,
+}
+
+/// When the plane path (x*, y*) moves: its own time stands at 0 until `start`, speeds up to
+/// simulated time over `ease` seconds, runs with it, slows down over the `ease` seconds
+/// before `stop` and stands from `stop` on. Lets a scenario fly its path only while the
+/// vehicle is in the air (the `-ground` scenarios); the `reference` crate's `path_clock`.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PathClock {
+    /// [s] simulated time at which the path starts to move.
+    pub start: f64,
+    /// [s] simulated time from which the path stands still.
+    pub stop: f64,
+    /// [s] how long the path takes to speed up and to slow down (0: at once).
+    #[serde(default)]
+    pub ease: f64,
 }
 
 /// A reference for one coordinate (z* or ψ*).
@@ -240,6 +259,11 @@ pub struct ControllerSpec {
     pub tilt_limit: f64,
     /// [m] below this measured height the vehicle counts as on the ground (anti-windup).
     pub ground_height: f64,
+    /// Whether the loops rest while the vehicle is on the ground (below `ground_height`);
+    /// unset: as `plant.ground` says. `false` runs every loop from t = 0, as the paper flies
+    /// its experiments without a ground (Section 4.1); see [`Scenario::ground_rest`].
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub ground_rest: Option<bool>,
     /// [rad/s] corner of the washout that turns the reconstructor ê into the networks' rate
     /// input (module `bsann` of the `controller` crate).
     pub rate_washout: f64,
@@ -254,12 +278,13 @@ pub struct ControllerSpec {
 impl Default for ControllerSpec {
     /// Position γ = 2, height γ = 3, attitude γ = 24: the attitude loop 12 times faster than
     /// the position loop; with the networks' bounds [γ/2, 2γ] the slowest attitude γ (12)
-    /// is still 3 times the fastest position γ (4), the limit of PAPER-NOTES.
+    /// is still 3 times the fastest position γ (4), the limit of docs/paper-notes.md.
     fn default() -> Self {
         Self {
             taylor_order: 1,
             tilt_limit: 0.6,
             ground_height: 0.02,
+            ground_rest: None,
             rate_washout: 1.0,
             x: AxisGains::binomial(2.0, 1.0),
             y: AxisGains::binomial(2.0, 1.0),
@@ -297,7 +322,7 @@ pub enum Polynomial {
     /// (s + γ)^(r+4), eqs. (16)–(17); (34) for r = 1. Parameters: [γ].
     #[default]
     Binomial,
-    /// (s² + 2ζ_c ω_c s + ω_c²)² (s + P_c), eq. (45) (PAPER-NOTES 7); r = 1 only.
+    /// (s² + 2ζ_c ω_c s + ω_c²)² (s + P_c), eq. (45) (docs/paper-notes.md 7); r = 1 only.
     /// Parameters: [ζ_c, ω_c, P_c].
     Pair,
 }
@@ -545,7 +570,9 @@ pub struct ScenarioError {
 impl Scenario {
     /// Parses and validates a scenario; `origin` names the file in errors.
     pub fn parse(text: &str, origin: &str) -> Result<Scenario, ScenarioError> {
-        let scenario: Scenario = parse_toml(text, origin)?;
+        let mut scenario: Scenario = parse_toml(text, origin)?;
+        // written out as it resolves, so that the run directory's copy says it
+        scenario.controller.ground_rest = Some(scenario.ground_rest());
         scenario
             .validate()
             .map_err(|(field, message)| ScenarioError {
@@ -554,6 +581,14 @@ impl Scenario {
                 message,
             })?;
         Ok(scenario)
+    }
+
+    /// The scenario as TOML, every default filled in (the run directory's copy).
+    /// Whether the controller holds its loops at rest on the ground: `controller.ground_rest`,
+    /// or, where it is unset, `plant.ground` (a vehicle without ground contact never stands on
+    /// one, and a loop resting at z = 0 would let it fall).
+    pub fn ground_rest(&self) -> bool {
+        self.controller.ground_rest.unwrap_or(self.plant.ground)
     }
 
     /// The scenario as TOML, every default filled in (the run directory's copy).
@@ -618,6 +653,9 @@ impl Scenario {
         v.scalar_reference("reference.z", &self.reference.z);
         v.scalar_reference("reference.psi", &self.reference.psi);
         v.plane_reference("reference.xy", &self.reference.xy);
+        if let Some(clock) = &self.reference.path_clock {
+            v.path_clock("reference.path_clock", clock);
+        }
         v.controller(&self.controller);
         for (i, d) in self.disturbances.iter().enumerate() {
             let field = format!("disturbances[{i}]");
@@ -776,6 +814,22 @@ impl Validator {
         }
     }
 
+    fn path_clock(&mut self, field: &str, c: &PathClock) {
+        self.range(&format!("{field}.start"), c.start, 0.0, 86_400.0);
+        self.range(&format!("{field}.ease"), c.ease, 0.0, 3_600.0);
+        self.range(&format!("{field}.stop"), c.stop, 0.0, 86_400.0);
+        if c.stop < c.start + 2.0 * c.ease {
+            self.fail(
+                &format!("{field}.stop"),
+                format!(
+                    "{} leaves no room to speed up and slow down: it must be at least start + 2 ease = {}",
+                    c.stop,
+                    c.start + 2.0 * c.ease
+                ),
+            );
+        }
+    }
+
     fn plane_reference(&mut self, field: &str, r: &PlaneReference) {
         match r {
             PlaneReference::Hold { x, y } => {
@@ -911,7 +965,7 @@ impl Validator {
             self.networks(&f, gains.polynomial, &gains.networks);
         }
         // The cascade of eq. (8): the attitude loop must be clearly faster than the
-        // position loop (PAPER-NOTES: limit near γ_attitude ≈ 3 γ_position). Every γ a
+        // position loop (docs/paper-notes.md: limit near γ_attitude ≈ 3 γ_position). Every γ a
         // binomial axis can take counts: its fixed value and its network's bounds.
         let candidates = |names: [&'static str; 2], pick_upper: bool| {
             let mut out: Vec<(String, f64)> = Vec::new();

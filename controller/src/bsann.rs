@@ -1,5 +1,5 @@
 //! The B-spline artificial neural network (Bs-ANN) that computes one gain-map parameter,
-//! eqs. (27)–(28), with the design decisions the paper leaves open (PAPER-NOTES, "Bs-ANN").
+//! eqs. (27)–(28), with the design decisions the paper leaves open (docs/paper-notes.md, "Bs-ANN").
 //!
 //! **Inputs.** The magnitude of the tracking error |e| and of its rate |ė̂|. The rate is
 //! the integral reconstructor ê of eq. (11) passed through a washout of order r + 2,
@@ -20,7 +20,7 @@
 //! **Output.** `identity`: p = clamp(y, lo, hi); `logistic`: p = lo + (hi − lo)/(1 + e^(−y))
 //! (for PSO weights in [−5, 5], Exp. 3). The bounds keep each closed-loop polynomial
 //! Hurwitz (ζ, ω, P, γ > 0) and the scenario check keeps the attitude γ at least three
-//! times the position γ (PAPER-NOTES, cascade).
+//! times the position γ (docs/paper-notes.md, cascade).
 //!
 //! **Smoothing.** The parameter reaches the gain map through a first-order low-pass of
 //! time constant `smoothing`: gains that follow |e| instantly modulate the loop at its own

@@ -2,7 +2,7 @@
 //!
 //! The error dynamics are simplified to ë_μ = v_μ + ξ_μ(t) (eq. 9), ξ_μ a Taylor polynomial of
 //! order r (eq. 10). The integral reconstructor (eq. 11) ê_μ = ∫ v_μ dt estimates the rate of
-//! e_μ up to a polynomial of degree r + 1 (eq. 12, which relates ê to ė: PAPER-NOTES 8). The
+//! e_μ up to a polynomial of degree r + 1 (eq. 12, which relates ê to ė: docs/paper-notes.md 8). The
 //! controller of eqs. (13)–(14),
 //!
 //!   v = −β_{r+3} ê − β_{r+2} e − δ_{r+1},

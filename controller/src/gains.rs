@@ -1,9 +1,9 @@
 //! Gain maps: from the parameters of a Hurwitz polynomial to the compensator gains β_k.
 //!
 //! - eqs. (16)–(17): (s + γ)^(r+4), β_k = C(r+4, k) γ^(r+4−k); eq. (34) is r = 1
-//!   (with eq. 33 read as (s + γ)^5, PAPER-NOTES 4);
+//!   (with eq. 33 read as (s + γ)^5, docs/paper-notes.md 4);
 //! - eq. (45): the degree-5 polynomial (s² + 2ζ_c ω_c s + ω_c²)² (s + P_c), whose gains
-//!   eq. (45) prints (eq. 44 is printed with degree 3, PAPER-NOTES 7).
+//!   eq. (45) prints (eq. 44 is printed with degree 3, docs/paper-notes.md 7).
 //!
 //! References: Yañez-Badillo et al., Mathematics 2021, 9(19), 2367, Section 3.
 

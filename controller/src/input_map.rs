@@ -1,7 +1,7 @@
 //! Eq. (26): from the virtual controls v_μ to thrust u and generalised torques τ_η.
 //!
 //! The torques are in the generalised (Euler-angle) coordinates of eq. (5), as the plant's
-//! torque input (PAPER-NOTES 9).
+//! torque input (docs/paper-notes.md 9).
 //!
 //! References: Yañez-Badillo et al., Mathematics 2021, 9(19), 2367, eq. (26).
 

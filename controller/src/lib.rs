@@ -12,7 +12,9 @@
 //! The controller sees only the measured positions and angles of the `sensor` topic and the
 //! `reference` topic: it never depends on the plant and never sees velocities.
 //!
-//! **Ground (anti-windup).** Below `ground_height` the vehicle is on the ground. If the
+//! **Ground (anti-windup).** Below `ground_height` the vehicle is on the ground (only where
+//! the scenario's `ground_rest` holds; without it every loop runs from t = 0, as in the
+//! paper's experiments, which have no ground). If the
 //! height reference is below it too, nothing is asked: every compensator is held at rest,
 //! learning pauses, and the motors idle (u = 0). If the height reference rises, the height
 //! loop runs (it must build up thrust to lift off) and so do the attitude loops (so that a
@@ -203,6 +205,8 @@ pub struct Controller {
     /// `fidelity = "rotors"`: the loops integrate what the mixer realises (anti-windup).
     rotor_feedback: bool,
     tilt_limit: f64,
+    /// Below this measured height [m] the vehicle is on the ground; `-inf` when the loops
+    /// never rest (`Scenario::ground_rest` false).
     ground_height: f64,
     guard: InputGuard,
     /// [ticks] The longest gap [`Controller::coast`] bridges: the plant's failsafe hold,
@@ -259,7 +263,11 @@ impl Controller {
             rotors: scenario.rotors,
             rotor_feedback: scenario.fidelity == bus::scenario::Fidelity::Rotors,
             tilt_limit: c.tilt_limit,
-            ground_height: c.ground_height,
+            ground_height: if scenario.ground_rest() {
+                c.ground_height
+            } else {
+                f64::NEG_INFINITY
+            },
             guard: InputGuard::default(),
             coast_limit: (scenario.plant.failsafe.hold / DT).round() as u64,
         }

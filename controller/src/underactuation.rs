@@ -1,5 +1,5 @@
 //! Eq. (8): the attitude references θ*, φ* that turn the virtual controls v_x, v_y into a
-//! thrust direction, bounded by a tilt limit (PAPER-NOTES: eq. (8) needs
+//! thrust direction, bounded by a tilt limit (docs/paper-notes.md: eq. (8) needs
 //! |m v_x / u| ≤ 1 and |m v_y / (u cos θ)| ≤ 1).
 //!
 //! References: Yañez-Badillo et al., Mathematics 2021, 9(19), 2367, eq. (8).

@@ -106,6 +106,28 @@ pub fn evaluate(scenario: &Scenario) -> Report {
     build_report(scenario, &recorder, &result)
 }
 
+/// As [`evaluate`], with `also` shown every tick after the report's recorder (it cannot
+/// stop the run).
+pub fn evaluate_with(scenario: &Scenario, also: &mut impl TickObserver) -> Report {
+    struct Both<'a, O> {
+        recorder: Recorder<std::io::Sink>,
+        also: &'a mut O,
+    }
+    impl<O: TickObserver> TickObserver for Both<'_, O> {
+        fn record(&mut self, tick: &Tick<'_>) -> bool {
+            let go_on = self.recorder.record(tick);
+            self.also.record(tick);
+            go_on
+        }
+    }
+    let mut both = Both {
+        recorder: Recorder::new(scenario, None),
+        also,
+    };
+    let result = ClosedLoop::new(scenario, scenario.gains).run(&mut both);
+    build_report(scenario, &both.recorder, &result)
+}
+
 fn build_report<W: std::io::Write>(
     scenario: &Scenario,
     recorder: &Recorder<W>,

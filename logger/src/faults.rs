@@ -383,7 +383,7 @@ impl FaultTracker {
         let t = bus::tick_time(k);
         let e = tracking_errors(truth, reference, command);
         let error = (e[0] * e[0] + e[1] * e[1] + e[2] * e[2]).sqrt();
-        let cos_tilt = (truth.position[3].cos() * truth.position[4].cos()).clamp(-1.0, 1.0);
+        let cos_tilt = crate::metrics::cos_tilt(truth);
         for (_, acc) in &mut self.faults {
             acc.record(t, error, cos_tilt, truth.flags, command.flags);
         }
@@ -407,7 +407,7 @@ impl FaultTracker {
             .map(|i| (truth.position[i] - reference.position[i]).powi(2))
             .sum::<f64>()
             .sqrt();
-        let cos_tilt = (truth.position[3].cos() * truth.position[4].cos()).clamp(-1.0, 1.0);
+        let cos_tilt = crate::metrics::cos_tilt(truth);
         for (_, acc) in &mut self.faults {
             acc.record(t, error, cos_tilt, truth.flags, 0);
         }

@@ -5,7 +5,7 @@
 //!
 //! - eq. (7), the tracking errors e_μ = μ − μ*, here from the true state ([`tracking_errors`]);
 //! - eq. (41), the objective f_o = ε (M_p + ITAE) + κ ISCI ([`MetricsSummary::f_o`]);
-//! - eq. (42), ITAE = ∫ t |e| dt, as PAPER-NOTES 5 reads it and not the t |e|² of
+//! - eq. (42), ITAE = ∫ t |e| dt, as docs/paper-notes.md 5 reads it and not the t |e|² of
 //!   Algorithm 1, line 11 ([`MetricsSummary::itae`]); ITSE = ∫ t e² dt is reported beside it
 //!   ([`MetricsSummary::itse`]);
 //! - eq. (43), ISCI = ∫ u² dt, and the same integral of each torque ([`MetricsSummary::isci`]);
@@ -120,11 +120,11 @@ impl EffortFigures {
 /// With no tick recorded every figure is 0.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct MetricsSummary {
-    /// Eq. (42): ITAE = ∫ t |e_μ| dt per axis [m s² or rad s²]; PAPER-NOTES 5 keeps the
+    /// Eq. (42): ITAE = ∫ t |e_μ| dt per axis [m s² or rad s²]; docs/paper-notes.md 5 keeps the
     /// |e| of eq. (42) over the |e|² of Algorithm 1, line 11.
     pub itae: AxisFigures,
     /// [m² s² or rad² s²] ITSE = ∫ t e_μ² dt per axis: Algorithm 1, line 11's index, under
-    /// its own name (PAPER-NOTES 5).
+    /// its own name (docs/paper-notes.md 5).
     pub itse: AxisFigures,
     /// [m or rad] √(mean over ticks of e_μ²) per axis.
     pub rms_error: AxisFigures,
@@ -265,9 +265,7 @@ impl Metrics {
         self.z_ref_max = sticky_max(self.z_ref_max, z_ref);
         self.z_max = sticky_max(self.z_max, z);
 
-        let cos_tilt =
-            truth.position[Axis::Phi.index()].cos() * truth.position[Axis::Theta.index()].cos();
-        self.min_cos_tilt = sticky_min(self.min_cos_tilt, cos_tilt.clamp(-1.0, 1.0));
+        self.min_cos_tilt = sticky_min(self.min_cos_tilt, cos_tilt(truth));
 
         self.ticks += 1;
     }
@@ -322,6 +320,15 @@ impl Metrics {
         };
         100.0 * excess / span
     }
+}
+
+/// [-] cos of the tilt, cos φ cos θ of the true attitude, clamped to [−1, 1]: the tilt
+/// acos(cos φ cos θ) is the angle between the body z axis and the vertical, eq. (4)'s thrust
+/// direction against the world z axis, and `metrics.max_tilt` is its largest value.
+#[inline]
+pub fn cos_tilt(truth: &TruthSample) -> f64 {
+    (truth.position[Axis::Phi.index()].cos() * truth.position[Axis::Theta.index()].cos())
+        .clamp(-1.0, 1.0)
 }
 
 /// max(m, v) that keeps a NaN once one is seen (f64::max would drop it).

@@ -262,7 +262,7 @@ pub fn vibration(amplitude: f64, omega: f64, phase: f64, t: f64) -> f64 {
 /// u_r = u / (1 − ρ (r / 4 z_r)²) from eq. (36).
 ///
 /// z_r is the rotor's height above the ground: the paper's z_r = 0.1 m is read as the rotor
-/// height when the vehicle stands on the ground, so z_r = z + 0.1 m (PAPER-NOTES). The
+/// height when the vehicle stands on the ground, so z_r = z + 0.1 m (docs/paper-notes.md). The
 /// scenario check keeps ρ (r / 4 z_r)² below 0.9 at z = 0; z_r is not allowed below the
 /// standing height, so the ratio never grows past that.
 #[inline]

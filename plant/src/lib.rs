@@ -1,7 +1,7 @@
 //! The plant: the paper's non-linear quadrotor with its disturbances, stepped one 1 ms tick
 //! at a time with the command held over the tick.
 //!
-//! - [`rigid_body`]: eqs. (4)–(6), corrected by PAPER-NOTES 2–3;
+//! - [`rigid_body`]: eqs. (4)–(6), corrected by docs/paper-notes.md 2–3;
 //! - [`actuators`]: eq. (1) and the motor lag of the `rotors` fidelity;
 //! - [`disturbances`]: eqs. (32), (35)–(40), (46), (48)–(49);
 //! - [`faults`]: the scenario's sensor and actuator faults;
@@ -12,7 +12,7 @@
 //! `rotors` applies the commanded rotor speeds through motor lag and eq. (1), the body
 //! torques entering eq. (5) as τ_η = Wᵀ τ_b.
 //!
-//! Ground contact (PAPER-NOTES, "Ground"): the vehicle starts resting on the ground when
+//! Ground contact (docs/paper-notes.md, "Ground"): the vehicle starts resting on the ground when
 //! its start height is 0. While it rests, its pose is held (the landing gear takes
 //! torques and friction holds it in place) until the net upward force is positive. When
 //! it comes down to z < 0 it lands: z = 0, level (φ = θ = 0), every velocity zero.
@@ -470,7 +470,7 @@ mod tests {
         z = { kind = "constant", value = 1.0 }
     "#;
 
-    /// Torque-free rotation conserves ½ η̇ᵀ J η̇ (PAPER-NOTES 3), to RK4 accuracy.
+    /// Torque-free rotation conserves ½ η̇ᵀ J η̇ (docs/paper-notes.md 3), to RK4 accuracy.
     #[test]
     fn torque_free_rotation_conserves_energy() {
         let s = scenario(HOVER);

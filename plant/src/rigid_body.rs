@@ -1,8 +1,8 @@
 //! The rigid body of Section 2: translation eq. (4), rotation eq. (5) with J(η) and
-//! C(η, η̇) of eq. (6) as corrected by PAPER-NOTES 2–3.
+//! C(η, η̇) of eq. (6) as corrected by docs/paper-notes.md 2–3.
 //!
 //! The torque input τ_η is in generalised (Euler-angle) coordinates, as eq. (5) is written
-//! (PAPER-NOTES 9); body-frame torques τ_b from eq. (1) enter as τ_η = W(η)ᵀ τ_b.
+//! (docs/paper-notes.md 9); body-frame torques τ_b from eq. (1) enter as τ_η = W(η)ᵀ τ_b.
 //!
 //! References: Yañez-Badillo et al., Mathematics 2021, 9(19), 2367, Section 2.
 
@@ -26,7 +26,7 @@ pub struct BodyInput {
 }
 
 /// Eq. (4): world-frame acceleration λ̈ for thrust u at roll φ and pitch θ. Thrust direction
-/// (−sθ, cθ sφ, cθ cφ), yaw does not enter (Castillo et al.'s model, PAPER-NOTES).
+/// (−sθ, cθ sφ, cθ cφ), yaw does not enter (Castillo et al.'s model, docs/paper-notes.md).
 #[inline]
 pub fn translational_acceleration(
     sphi: f64,
@@ -44,7 +44,7 @@ pub fn translational_acceleration(
     )
 }
 
-/// Eq. (6), corrected (PAPER-NOTES 2): J(η) = W(η)ᵀ I W(η), I = diag(I_x, I_y, I_z).
+/// Eq. (6), corrected (docs/paper-notes.md 2): J(η) = W(η)ᵀ I W(η), I = diag(I_x, I_y, I_z).
 pub fn inertia_matrix(eta: &Vector3<f64>, inertia: &Vector3<f64>) -> Matrix3<f64> {
     let (sphi, cphi) = eta.x.sin_cos();
     let (stheta, ctheta) = eta.y.sin_cos();
@@ -65,7 +65,7 @@ pub fn rotational_energy(
 }
 
 /// Eq. (5): η̈ = J⁻¹ (τ_η − C(η, η̇) η̇ + ξ_η), with the Coriolis/centrifugal term derived
-/// from J itself (PAPER-NOTES 3): C η̇ = J̇ η̇ − ½ ∇_η(η̇ᵀ J η̇), so J̇ − 2C is skew.
+/// from J itself (docs/paper-notes.md 3): C η̇ = J̇ η̇ − ½ ∇_η(η̇ᵀ J η̇), so J̇ − 2C is skew.
 ///
 /// With ω = W η̇ and W_φ = ∂W/∂φ, W_θ = ∂W/∂θ (W does not depend on ψ):
 /// J̇ η̇ = Ẇᵀ I ω + Wᵀ I Ẇ η̇ and ½ ∂(η̇ᵀ J η̇)/∂η_i = (W_i η̇)ᵀ I ω.

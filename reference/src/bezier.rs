@@ -1,5 +1,5 @@
 //! Bézier building blocks of section 4.1: the transition polynomial of eq. (30), as
-//! corrected in `PAPER-NOTES.md` item 1, with its analytic derivatives, and the cubic
+//! corrected in `docs/paper-notes.md` item 1, with its analytic derivatives, and the cubic
 //! Bézier curve on the plane of eq. (31).
 //!
 //! - (30): B(τ) = τ⁵ (252 − 1050 τ + 1800 τ² − 1575 τ³ + 700 τ⁴ − 126 τ⁵), τ clamped to
@@ -35,7 +35,7 @@ pub fn unit_parameter(t: f64, t1: f64, t2: f64) -> f64 {
     ((t - t1) / (t2 - t1)).clamp(0.0, 1.0)
 }
 
-/// Eq. (30), in the form `PAPER-NOTES.md` item 1 corrects it to (the paper prints
+/// Eq. (30), in the form `docs/paper-notes.md` item 1 corrects it to (the paper prints
 /// Σ r_k τ^k, which does not go from 0 to 1):
 /// B(τ) = τ⁵ (252 − 1050 τ + 1800 τ² − 1575 τ³ + 700 τ⁴ − 126 τ⁵), τ clamped to [0, 1].
 ///
@@ -91,6 +91,18 @@ pub fn transition_derivative(tau: f64, order: u32) -> f64 {
     acc * tau.powi((lowest - order) as i32)
 }
 
+/// [-] ∫₀^τ B(s) ds of the transition [`transition`], τ clamped to [0, 1]; 6/11 at τ = 1
+/// (B′ is the Beta(5, 6) density, whose mean is 5/11). Used by [`crate::path_clock`].
+pub fn transition_integral(tau: f64) -> f64 {
+    let s = tau.clamp(0.0, 1.0);
+    // Σ c_k s^(k+1) / (k+1), Horner from the highest power
+    let mut acc = 0.0;
+    for k in (LOWEST_POWER..=DEGREE).rev() {
+        acc = acc * s + COEFFICIENTS[(k - LOWEST_POWER) as usize] / f64::from(k + 1);
+    }
+    acc * s.powi(LOWEST_POWER as i32 + 1)
+}
+
 /// k (k − 1) … (k − n + 1), exact in f64 for the small k and n used here.
 fn falling_factorial(k: u32, n: u32) -> f64 {
     (k + 1 - n..=k).map(f64::from).product()
@@ -123,13 +135,31 @@ mod tests {
     /// Interior points used by several tests.
     const INTERIOR: [f64; 7] = [0.05, 0.2, 0.35, 0.5, 0.65, 0.8, 0.95];
 
+    /// The integral against the trapezoidal rule, and its value at 1.
+    #[test]
+    fn transition_integral_integrates_the_transition() {
+        assert_eq!(transition_integral(0.0), 0.0);
+        assert!((transition_integral(1.0) - 6.0 / 11.0).abs() < 1e-13);
+        assert_eq!(transition_integral(2.0), transition_integral(1.0));
+        let n = 100_000;
+        let mut sum = 0.0;
+        for i in 0..n {
+            let (a, b) = (f64::from(i) / f64::from(n), f64::from(i + 1) / f64::from(n));
+            sum += 0.5 * (transition(a) + transition(b)) * (b - a);
+            if (i + 1) % 10_000 == 0 {
+                let got = transition_integral(b);
+                assert!((got - sum).abs() < 1e-9, "τ = {b}: {got} vs {sum}");
+            }
+        }
+    }
+
     #[test]
     fn transition_goes_from_zero_to_one() {
         assert_eq!(transition(0.0), 0.0);
         assert_eq!(transition(1.0), 1.0);
     }
 
-    /// The Bernstein evaluation is the polynomial of PAPER-NOTES item 1.
+    /// The Bernstein evaluation is the polynomial of docs/paper-notes.md item 1.
     #[test]
     fn transition_equals_corrected_monomial_form() {
         for i in 0..=1000 {

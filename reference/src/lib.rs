@@ -7,11 +7,12 @@
 //! Equations (section 4 of the paper):
 //!
 //! - (29), (52): take-off and landing profiles for z* ([`scalar`]);
-//! - (30): the smooth transition B(τ), in the form `PAPER-NOTES.md` item 1 corrects it to,
+//! - (30): the smooth transition B(τ), in the form `docs/paper-notes.md` item 1 corrects it to,
 //!   with its derivatives ([`bezier`]);
 //! - (31) with Table 2: Exp. 1's cubic Bézier path on the plane ([`bezier`], [`plane`]);
-//!   its last segment's end point is held (PAPER-NOTES, "Table 2, segment 4");
-//! - (47), (50)–(51): the polar curves of Exps. 4 and 5 ([`plane`]).
+//!   its last segment's end point is held (docs/paper-notes.md, "Table 2, segment 4");
+//! - (47), (50)–(51): the polar curves of Exps. 4 and 5 ([`plane`]);
+//! - the plane path's own clock, eased in and out with eq. (30) ([`path_clock`]).
 //!
 //! # References
 //!
@@ -20,14 +21,18 @@
 //! 2367, sections 4.1–4.5.
 
 pub mod bezier;
+pub mod path_clock;
 pub mod plane;
 pub mod scalar;
 
-pub use bezier::{bezier_point, transition, transition_derivative, unit_parameter};
+pub use bezier::{
+    bezier_point, transition, transition_derivative, transition_integral, unit_parameter,
+};
+pub use path_clock::path_time;
 pub use plane::{path_point, plane_at, polar_point};
 pub use scalar::{profile_at, scalar_at};
 
-use bus::scenario::{PlaneReference, ReferenceSpec, ScalarReference};
+use bus::scenario::{PathClock, PlaneReference, ReferenceSpec, ScalarReference};
 
 /// The reference of one run: (x*, y*) on the plane, z* and ψ*.
 ///
@@ -41,6 +46,8 @@ pub struct ReferenceGenerator {
     z: ScalarReference,
     /// ψ*.
     psi: ScalarReference,
+    /// The plane path's clock, if it has its own.
+    path_clock: Option<PathClock>,
 }
 
 impl ReferenceGenerator {
@@ -60,13 +67,15 @@ impl ReferenceGenerator {
             xy: spec.xy.clone(),
             z: spec.z.clone(),
             psi: spec.psi.clone(),
+            path_clock: spec.path_clock,
         }
     }
 
     /// \[m\] (x*, y*, z*) in the world frame and \[rad\] ψ* at time `t` \[s\].
     #[inline]
     pub fn at(&self, t: f64) -> ([f64; 3], f64) {
-        let [x, y] = plane_at(&self.xy, t);
+        let path_t = self.path_clock.as_ref().map_or(t, |c| path_time(c, t));
+        let [x, y] = plane_at(&self.xy, path_t);
         let z = scalar_at(&self.z, t);
         let psi = scalar_at(&self.psi, t);
         ([x, y, z], psi)
@@ -120,6 +129,7 @@ mod tests {
                 ],
             },
             psi: ScalarReference::Constant { value: 0.0 },
+            path_clock: None,
         }
     }
 

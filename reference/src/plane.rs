@@ -2,7 +2,7 @@
 //! Table 2, or a polar curve (eqs. (47) and (50)–(51)).
 //!
 //! - (31) with Table 2: Exp. 1's navigation path, four segments, the last one held at its
-//!   end point (PAPER-NOTES, "Table 2, segment 4") ([`path_point`]);
+//!   end point (docs/paper-notes.md, "Table 2, segment 4") ([`path_point`]);
 //! - (47): Exp. 4's curve, x* = 5 cos T + cos 3T cos T, y* = 5 sin T + cos 3T sin T,
 //!   T = 0.1 t ([`polar_point`]);
 //! - (50)–(51): Exp. 5's curve, r = 5 + 0.2 cos t, T = t/6 ([`polar_point`]).
@@ -35,7 +35,7 @@ pub fn plane_at(reference: &PlaneReference, t: f64) -> [f64; 2] {
     }
 }
 
-/// Table 2 (PAPER-NOTES, "Table 2, segment 4"): a chain of eq. (31) segments. Segment i is
+/// Table 2 (docs/paper-notes.md, "Table 2, segment 4"): a chain of eq. (31) segments. Segment i is
 /// active for t in [t1_i, t1_{i+1}) with 𝒯 = clamp((t − t1_i)/(t2_i − t1_i), 0, 1), so a
 /// segment's end point is held until the next one starts and the last one's end point is
 /// held for ever; before the first segment, its start point.
@@ -194,7 +194,7 @@ mod tests {
             let p = plane_at(&curve, t);
             assert!(distance(p, [x, y]) < 1e-12, "t = {t}: {p:?} vs ({x}, {y})");
         }
-        // x*(0) = 6 m (PAPER-NOTES, "Initial conditions").
+        // x*(0) = 6 m (docs/paper-notes.md, "Initial conditions").
         assert_eq!(plane_at(&curve, 0.0), [6.0, 0.0]);
     }
 
@@ -218,7 +218,7 @@ mod tests {
                 "t = {t}: {p:?} vs {expected:?}"
             );
         }
-        // x*(0) = 5.2 m about the centre (PAPER-NOTES, "Initial conditions").
+        // x*(0) = 5.2 m about the centre (docs/paper-notes.md, "Initial conditions").
         assert_eq!(plane_at(&curve, 0.0), [6.2, -2.0]);
     }
 }

@@ -60,7 +60,7 @@ pub fn profile_at(start: f64, moves: &[Move], t: f64) -> f64 {
 mod tests {
     use super::*;
 
-    /// Eq. (29) with Exp. 1's numbers: Γ₀ = 0, Γ_m = 2 m (PAPER-NOTES 6), T = 1, 3, 37, 40 s.
+    /// Eq. (29) with Exp. 1's numbers: Γ₀ = 0, Γ_m = 2 m (docs/paper-notes.md 6), T = 1, 3, 37, 40 s.
     fn exp1_profile() -> ScalarReference {
         ScalarReference::Profile {
             start: 0.0,

@@ -44,6 +44,7 @@ fn specs() -> Vec<ReferenceSpec> {
                 to: 0.3,
                 at: 5.0,
             },
+            path_clock: None,
         },
         ReferenceSpec {
             xy: PlaneReference::Polar {
@@ -55,6 +56,7 @@ fn specs() -> Vec<ReferenceSpec> {
             },
             z: ScalarReference::Constant { value: 1.0 },
             psi: ScalarReference::Constant { value: 0.0 },
+            path_clock: None,
         },
         ReferenceSpec {
             xy: PlaneReference::Hold { x: 1.0, y: 2.0 },
@@ -64,6 +66,7 @@ fn specs() -> Vec<ReferenceSpec> {
                 at: 2.0,
             },
             psi: ScalarReference::Constant { value: 0.0 },
+            path_clock: None,
         },
     ]
 }

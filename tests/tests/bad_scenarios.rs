@@ -152,7 +152,7 @@ fn unknown_keys_are_rejected_with_their_path() {
             "top-level key written after [reference] lands in it",
             with_tail("fidelity = \"rotors\""),
             "reference.fidelity",
-            Line("bad.toml: reference.fidelity: unknown field `fidelity`, expected one of `xy`, `z`, `psi`"),
+            Line("bad.toml: reference.fidelity: unknown field `fidelity`, expected one of `xy`, `z`, `psi`, `path_clock`"),
         ),
         case(
             "unknown key in [controller.z]",
