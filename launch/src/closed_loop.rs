@@ -42,7 +42,7 @@ pub struct LoopResult {
 
 /// The vehicle's initial pose (x, y, z, φ, θ, ψ): the scenario's `[start]`, defaulting to
 /// the reference at t = 0 on the plane and in yaw, and to the ground (z = 0) in height
-/// (PAPER-NOTES, "Initial conditions").
+/// (docs/paper-notes.md, "Initial conditions").
 pub fn start_pose(scenario: &Scenario, reference: &ReferenceGenerator) -> [f64; 6] {
     let (p, yaw) = reference.at(0.0);
     let s = &scenario.start;

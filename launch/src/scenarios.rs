@@ -15,6 +15,18 @@ pub const BUILT_IN: &[(&str, &str)] = &[
     ("exp3", include_str!("../../scenarios/exp3.toml")),
     ("exp4", include_str!("../../scenarios/exp4.toml")),
     ("exp5", include_str!("../../scenarios/exp5.toml")),
+    (
+        "exp1-ground",
+        include_str!("../../scenarios/exp1-ground.toml"),
+    ),
+    (
+        "exp4-ground",
+        include_str!("../../scenarios/exp4-ground.toml"),
+    ),
+    (
+        "exp5-ground",
+        include_str!("../../scenarios/exp5-ground.toml"),
+    ),
 ];
 
 /// The default scenario of `quadloop sim` and `quadloop run`.

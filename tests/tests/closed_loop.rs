@@ -41,10 +41,11 @@ fn hover_for_ten_seconds_costs_m_g_squared_times_ten() {
     assert_eq!(report.ticks, 10_000);
 }
 
-/// Every built-in scenario flies to its end in every gain mode, without tipping over, with
-/// RMS tracking errors under 0.3 m and no error above 2.5 m (the vehicles of Exps. 4 and 5
-/// wait up to 1.6 m off the moving path's start until take-off, and Exp. 3's step
-/// overshoots strongly without reference derivatives: PAPER-NOTES).
+/// Every built-in scenario flies to its end in every gain mode, frozen too (which the
+/// README's table leaves out), without tipping over and with finite figures. The tracking
+/// itself is pinned to the README's table by `experiments_table.rs`; the loose bounds here
+/// (2.5 m, 0.3 m RMS) only catch a frozen run gone astray (Exp. 3's step overshoots
+/// strongly without reference derivatives: docs/paper-notes.md).
 #[test]
 fn every_built_in_scenario_runs_stable_in_every_gain_mode() {
     for (name, _) in BUILT_IN {

@@ -99,12 +99,15 @@ fn beyond_full_thrust_the_roll_and_pitch_torques_are_kept() {
 }
 
 /// The scenarios `rotors` cannot fly, and why.
-const NOT_THROUGH_ROTORS: [(&str, &str); 1] = [(
-    "exp4",
-    "its gust torques (eq. 46, Table 5: 1.6 N m roll, 1.5 N m pitch, 2.2 N m mean yaw) \
+const NOT_THROUGH_ROTORS: [(&str, &str); 2] = [
+    (
+        "exp4",
+        "its gust torques (eq. 46, Table 5: 1.6 N m roll, 1.5 N m pitch, 2.2 N m mean yaw) \
          exceed what four rotors give at hover, (u/2) l = 1.2 N m and \
          (k_drag/k_thrust) u = 0.15 N m, whatever the rotor constants (bus::RotorParams)",
-)];
+    ),
+    ("exp4-ground", "the same gusts as exp4"),
+];
 
 fn run(name: &str, gains: GainsMode, fidelity: Fidelity) -> (Scenario, Report) {
     let mut s = built_in(name).unwrap().unwrap();
