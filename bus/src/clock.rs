@@ -1,5 +1,5 @@
 //! The tick clock: CLOCK_MONOTONIC nanoseconds, comparable across the processes of one host,
-//! and absolute sleeps to the deadlines t0 + k · dt (DESIGN.md, "Time").
+//! and absolute sleeps to the deadlines t0 + k · dt (docs/design.md, "Time").
 
 /// [ns] The tick period, 1 ms.
 pub const DT_NS: u64 = 1_000_000;
@@ -76,7 +76,7 @@ impl TickClock {
     }
 }
 
-/// How the processes keep time (DESIGN.md, "Clocks").
+/// How the processes keep time (docs/design.md, "Clocks").
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum ClockMode {
     /// Absolute deadlines t0 + k · dt.

@@ -1,5 +1,5 @@
 //! The fault plan of a scenario (`[[faults]]`, docs/scenarios.md): what goes wrong, when,
-//! and for how long, injected outside the controller's logic (DESIGN.md, invariant I5).
+//! and for how long, injected outside the controller's logic (docs/design.md, invariant I5).
 //!
 //! Four families, each applied by the part of the system that owns it:
 //! - process faults (`kill`, `stall`): the launcher, on the real PIDs;
@@ -251,7 +251,7 @@ pub enum FaultTopic {
 }
 
 impl FaultTopic {
-    /// The topic name (DESIGN.md, "Topics").
+    /// The topic name (docs/design.md, "Topics").
     pub const fn name(self) -> &'static str {
         match self {
             FaultTopic::Sensor => "sensor",

@@ -14,7 +14,7 @@
 //! - [`clock`]: CLOCK_MONOTONIC, absolute sleeps, the tick schedule;
 //! - [`rt`]: affinity, SCHED_FIFO, mlockall, timer slack.
 //!
-//! Every other crate depends on this one and on nothing beside it (DESIGN.md).
+//! Every other crate depends on this one and on nothing beside it (docs/design.md).
 
 pub mod alloc_count;
 pub mod axis;
@@ -36,7 +36,7 @@ pub use axis::{Axis, AXES, NUM_AXES};
 pub use params::{RotorParams, VehicleParams, NUM_ROTORS};
 pub use topics::{CommandSample, ReferenceSample, SensorSample, TruthSample};
 
-/// [s] The tick: every process advances by one 1 ms step (DESIGN.md, "Time").
+/// [s] The tick: every process advances by one 1 ms step (docs/design.md, "Time").
 pub const DT: f64 = 1e-3;
 
 /// [m/s²] Standard gravity, Table 1.

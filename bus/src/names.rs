@@ -6,7 +6,7 @@
 /// The project's root of every service name.
 pub const ROOT: &str = "quadloop";
 
-/// The processes that open ports, as their ports name them: the subscribers of DESIGN.md's
+/// The processes that open ports, as their ports name them: the subscribers of docs/design.md's
 /// topic table ([`crate::ports::Topic::SUBSCRIBERS`]).
 pub mod roles {
     pub const PLANT: &str = "plant";

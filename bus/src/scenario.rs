@@ -69,7 +69,7 @@ impl Fidelity {
     }
 }
 
-/// Where the gain-map parameters come from (DESIGN.md, shared flags).
+/// Where the gain-map parameters come from (docs/design.md, shared flags).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum GainsMode {

@@ -1,4 +1,4 @@
-//! The sample-fault shim of a publishing port: invariant I5 of DESIGN.md. Sample faults
+//! The sample-fault shim of a publishing port: invariant I5 of docs/design.md. Sample faults
 //! (`drop`, `delay`, `duplicate`, `reorder`, `corrupt`, `freeze` of [`crate::faults`]) are
 //! applied between a process and the bus, so the processes' logic is never told.
 //!

@@ -1,5 +1,5 @@
 //! Which transport carries a run's samples (`--transport`): iceoryx2 shared memory, the
-//! design's (DESIGN.md, "Topics"), or Unix domain sockets, to compare against (issue 6).
+//! design's (docs/design.md, "Topics"), or Unix domain sockets, to compare against (issue 6).
 //! Both carry the very same fixed-size `#[repr(C)]` sample bytes, and both wait in the same
 //! strategies ([`crate::ports::WaitStrategy`]); what differs is below the ports.
 

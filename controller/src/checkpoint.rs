@@ -6,7 +6,7 @@
 //! controller builds it from the same scenario, and [`restore`] checks the length matches.
 //!
 //! The controller publishes its state every tick (`bus::topics::CheckpointSample`), the
-//! launcher keeps the newest copy (a process that survives the controller, DESIGN.md I3)
+//! launcher keeps the newest copy (a process that survives the controller, docs/design.md I3)
 //! and hands it to the restarted controller.
 
 use crate::Controller;

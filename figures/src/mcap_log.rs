@@ -35,7 +35,7 @@ use std::fs::{self, File};
 use std::io::BufWriter;
 use std::path::{Path, PathBuf};
 
-/// A channel of `timeseries.mcap`: one topic of the loop (DESIGN.md, "Topics").
+/// A channel of `timeseries.mcap`: one topic of the loop (docs/design.md, "Topics").
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum Topic {
     /// `/sensor`: the measured q.

@@ -1,4 +1,4 @@
-//! The in-process closed loop: the tick order written once (DESIGN.md, "Time"), shared by
+//! The in-process closed loop: the tick order written once (docs/design.md, "Time"), shared by
 //! `quadloop sim`, the PSO tuner and the tests.
 //!
 //! At tick k: the reference generator fills reference_k; the plant publishes sensor_k and

@@ -1,4 +1,4 @@
-//! The run directory (DESIGN.md, "Run directory"): created first, filled as the run goes,
+//! The run directory (docs/design.md, "Run directory"): created first, filled as the run goes,
 //! completed by `report.json`, written last and atomically.
 
 use logger::report::Report;

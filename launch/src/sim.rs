@@ -15,7 +15,7 @@ use std::path::PathBuf;
 /// The version written into reports: crate version + git commit.
 pub const VERSION: &str = concat!(env!("CARGO_PKG_VERSION"), "+", env!("QUADLOOP_GIT_COMMIT"));
 
-/// Command-line overrides shared by `sim` and `run` (DESIGN.md, shared flags).
+/// Command-line overrides shared by `sim` and `run` (docs/design.md, shared flags).
 #[derive(Debug, Clone, Default)]
 pub struct Overrides {
     pub duration: Option<f64>,

@@ -1,4 +1,4 @@
-//! Sample faults (DESIGN.md I5) injected into real processes by the shim in the publishing
+//! Sample faults (docs/design.md I5) injected into real processes by the shim in the publishing
 //! port: each kind, with the counters that must account for it and the behaviour the
 //! processes must show (plant rejects and holds, controller holds, failsafe engages, the
 //! logger counts every gap). Lockstep where timing does not matter (each missing command

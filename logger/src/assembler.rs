@@ -192,7 +192,7 @@ impl Assembler {
             return None;
         }
         if !complete {
-            // an overrun tick has no sensor or command by design (DESIGN.md, "Clocks")
+            // an overrun tick has no sensor or command by design (docs/design.md, "Clocks")
             let overrun = tick
                 .truth
                 .is_some_and(|t| t.flags & TRUTH_FLAG_OVERRUN != 0);

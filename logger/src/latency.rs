@@ -1,5 +1,5 @@
 //! Loop latency and jitter with HdrHistogram (ns, 3 significant digits), the figures of
-//! DESIGN.md "What the logger measures": sense-to-actuate, per-hop latency, controller
+//! docs/design.md "What the logger measures": sense-to-actuate, per-hop latency, controller
 //! compute, tick jitter.
 //!
 //! Histograms are sized when built (1 ns to 100 s) and never resize, so recording does not

@@ -1,7 +1,7 @@
 //! The logger's library: metrics, the run report and the time series.
 //!
 //! - [`metrics`]: the performance indexes of Section 4.3 (eqs. 41–43) and the error and
-//!   effort figures of `report.json`'s `metrics` object (DESIGN.md), accumulated tick by
+//!   effort figures of `report.json`'s `metrics` object (docs/design.md), accumulated tick by
 //!   tick without allocating;
 //! - [`assembler`]: joins the four topics back into ticks, counting every lost sample;
 //! - [`faults`]: the `faults` section of the report: per fault of the plan, detection,
@@ -10,7 +10,7 @@
 //! - [`misses`]: `misses.csv`, a row per deadline miss with where its time went;
 //! - [`recorder`]: metrics, counters and time series of every tick, shared by `sim` and
 //!   the logger process;
-//! - [`report`]: `report.json` (DESIGN.md's contract) and `report.md`;
+//! - [`report`]: `report.json` (docs/design.md's contract) and `report.md`;
 //! - [`timeseries`]: `timeseries.csv`, one row a tick.
 //!
 //! # References

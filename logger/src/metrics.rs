@@ -1,4 +1,4 @@
-//! The performance figures of a run: the `metrics` object of `report.json` (DESIGN.md,
+//! The performance figures of a run: the `metrics` object of `report.json` (docs/design.md,
 //! "`report.json`: the stable contract").
 //!
 //! Implements, from Section 4.3 of the paper:

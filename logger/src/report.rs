@@ -1,4 +1,4 @@
-//! The run's report: `report.json` (the stable contract of DESIGN.md) and `report.md`.
+//! The run's report: `report.json` (the stable contract of docs/design.md) and `report.md`.
 
 use crate::assembler::LostSamples;
 use crate::faults::FaultOutcome;
@@ -62,7 +62,7 @@ pub struct Counters {
     pub nonfinite_command_ticks: u64,
 }
 
-/// `report.json`. Keys are a contract (DESIGN.md): add, never rename.
+/// `report.json`. Keys are a contract (docs/design.md): add, never rename.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Report {
     pub schema_version: u32,

@@ -1,7 +1,7 @@
 //! The faults the plant applies (the scenario's `[[faults]]`, `bus::faults`): sensor faults
 //! in its sensor model and actuator faults in its rotor model, so that `quadloop sim` and
 //! every clock of `quadloop run` hit the same ticks with the same numbers. The controller
-//! is not told (DESIGN.md, I5).
+//! is not told (docs/design.md, I5).
 //!
 //! - `sensor-noise`: N(0, σ²) added to the channel, a ChaCha8 stream per fault seeded from
 //!   the scenario seed and the fault's index, one draw a tick (reproducible);

@@ -1,4 +1,4 @@
-//! The topics: each sample type with its name, its subscribers (DESIGN.md's topic table),
+//! The topics: each sample type with its name, its subscribers (docs/design.md's topic table),
 //! what faults may hit in it and what its subscribers may hold.
 
 use super::LOGGER_BUFFER;
@@ -13,9 +13,9 @@ use std::fmt::Debug;
 /// pattern of its size is a valid value: what the `uds` transport relies on when it reads
 /// a packet of exactly that size into one.
 pub trait Topic: ZeroCopySend + Copy + Debug + Default + 'static {
-    /// The topic (DESIGN.md, "Topics").
+    /// The topic (docs/design.md, "Topics").
     const NAME: &'static str;
-    /// The roles that subscribe to it ([`crate::names::roles`]), DESIGN.md's topic table
+    /// The roles that subscribe to it ([`crate::names::roles`]), docs/design.md's topic table
     /// plus the reference (which follows the plant's progress on `sensor`) and the launcher.
     /// iceoryx2 needs no such list (a subscriber finds the service); a `uds` publisher sends
     /// each sample to each of these.

@@ -5,7 +5,7 @@
 //!
 //! Each subscriber listens on a SOCK_SEQPACKET socket in the abstract namespace, named after
 //! the run, the topic and its role ([`ServiceNames::socket`]). A topic's publisher holds one
-//! connection to each of the topic's subscribers ([`Topic::SUBSCRIBERS`], DESIGN.md's topic
+//! connection to each of the topic's subscribers ([`Topic::SUBSCRIBERS`], docs/design.md's topic
 //! table) and sends every sample down each: one packet a sample and subscriber. It connects
 //! when opened, and again at a send for a subscriber not there yet (the processes of a run
 //! open their ports in any order) or gone. Abstract names vanish with their socket, so a run

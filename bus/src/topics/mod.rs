@@ -1,4 +1,4 @@
-//! The samples of the four topics (DESIGN.md, "Topics"), one file each.
+//! The samples of the four topics (docs/design.md, "Topics"), one file each.
 //!
 //! Every sample is `#[repr(C)]`, `Copy`, fixed size and made of numbers and fixed arrays
 //! only, so it can live in shared memory as it is. Every sample starts with `seq` (the tick
