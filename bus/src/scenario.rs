@@ -583,7 +583,6 @@ impl Scenario {
         Ok(scenario)
     }
 
-    /// The scenario as TOML, every default filled in (the run directory's copy).
     /// Whether the controller holds its loops at rest on the ground: `controller.ground_rest`,
     /// or, where it is unset, `plant.ground` (a vehicle without ground contact never stands on
     /// one, and a loop resting at z = 0 would let it fall).

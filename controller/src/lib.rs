@@ -544,6 +544,45 @@ mod tests {
         assert_eq!(state(&ground), rested);
     }
 
+    /// On the ground with z* on the ground: every loop rests and the motors idle where the
+    /// loops rest on the ground (`plant.ground`, by default); without a ground (the paper's
+    /// set-up) every loop runs, the lateral ones too.
+    #[test]
+    fn loops_rest_on_the_ground_only_where_the_scenario_has_one() {
+        let on_the_ground = |text: &str| {
+            let s = Scenario::parse(text, "ground.toml").unwrap();
+            let mut c = Controller::new(&s, GainsMode::Fixed);
+            let mut out = CommandSample::default();
+            let mut r = reference(0);
+            r.position = [0.3, 0.0, 0.0];
+            c.step(&sensor(0, 0.0), &r, &mut out);
+            out
+        };
+        let base = "name = \"g\"\nduration = 1.0\n[reference]\nxy = { kind = \"hold\", x = 0.3, y = 0.0 }\nz = { kind = \"constant\", value = 0.0 }\n";
+        for text in [
+            base.to_string(),
+            format!("{base}[controller]\nground_rest = true\n"),
+        ] {
+            let out = on_the_ground(&text);
+            assert_ne!(out.flags & COMMAND_FLAG_IDLE, 0, "{text}");
+            assert_eq!((out.thrust, out.virtual_control), (0.0, [0.0; NUM_AXES]));
+        }
+        for text in [
+            format!("{base}[plant]\nground = false\n"),
+            format!("{base}[controller]\nground_rest = false\n"),
+        ] {
+            let out = on_the_ground(&text);
+            assert_eq!(out.flags & COMMAND_FLAG_IDLE, 0, "{text}");
+            assert!(out.thrust > 0.0, "{text}");
+            // 0.25 m behind in x: the x loop asks to move on at once
+            assert!(
+                out.virtual_control[0] > 0.0,
+                "{text}: {:?}",
+                out.virtual_control
+            );
+        }
+    }
+
     #[test]
     fn wrap_angle_stays_in_half_open_interval() {
         use std::f64::consts::PI;

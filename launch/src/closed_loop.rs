@@ -28,6 +28,14 @@ pub trait TickObserver {
     fn record(&mut self, tick: &Tick<'_>) -> bool;
 }
 
+/// No observer: the run only ends at its last tick or when the plant is lost.
+impl TickObserver for () {
+    #[inline]
+    fn record(&mut self, _tick: &Tick<'_>) -> bool {
+        true
+    }
+}
+
 /// How a closed-loop run ended.
 #[derive(Debug, Clone, PartialEq)]
 pub struct LoopResult {

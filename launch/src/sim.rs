@@ -101,9 +101,7 @@ impl<W: std::io::Write> TickObserver for Recorder<W> {
 
 /// Runs `scenario` in-process and returns its report, without writing anything.
 pub fn evaluate(scenario: &Scenario) -> Report {
-    let mut recorder = Recorder::<std::io::Sink>::new(scenario, None);
-    let result = ClosedLoop::new(scenario, scenario.gains).run(&mut recorder);
-    build_report(scenario, &recorder, &result)
+    evaluate_with(scenario, &mut ())
 }
 
 /// As [`evaluate`], with `also` shown every tick after the report's recorder (it cannot

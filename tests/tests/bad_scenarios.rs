@@ -155,6 +155,12 @@ fn unknown_keys_are_rejected_with_their_path() {
             Line("bad.toml: reference.fidelity: unknown field `fidelity`, expected one of `xy`, `z`, `psi`, `path_clock`"),
         ),
         case(
+            "unknown key in [reference.path_clock]",
+            with_tail("[reference.path_clock]\nstart = 1.0\nstop = 4.0\nspeed = 2.0"),
+            "reference.path_clock.speed",
+            Line("bad.toml: reference.path_clock.speed: unknown field `speed`, expected one of `start`, `stop`, `ease`"),
+        ),
+        case(
             "unknown key in [controller.z]",
             with_tail("[controller.z]\nfixed = [3.0]\nnetworks = [{}]\nextra = 1"),
             "controller.z.extra",
@@ -706,6 +712,30 @@ fn out_of_range_values_are_rejected_with_the_value() {
             with_tail("[objective]\nepsilon = -0.5"),
             "objective.epsilon",
             Line("bad.toml: objective.epsilon: -0.5 is out of range [0, 1000000]"),
+        ),
+        case(
+            "path_clock.ease negative",
+            with_tail("[reference.path_clock]\nstart = 1.0\nstop = 4.0\nease = -1.0"),
+            "reference.path_clock.ease",
+            Line("bad.toml: reference.path_clock.ease: -1 is out of range [0, 3600]"),
+        ),
+        case(
+            "path_clock.stop before start",
+            with_tail("[reference.path_clock]\nstart = 3.0\nstop = 2.0"),
+            "reference.path_clock.stop",
+            Line("bad.toml: reference.path_clock.stop: 2 leaves no room to speed up and slow down: it must be at least start + 2 ease = 3"),
+        ),
+        case(
+            "path_clock.stop inside the two eases",
+            with_tail("[reference.path_clock]\nstart = 3.0\nstop = 6.0\nease = 2.0"),
+            "reference.path_clock.stop",
+            Line("bad.toml: reference.path_clock.stop: 6 leaves no room to speed up and slow down: it must be at least start + 2 ease = 7"),
+        ),
+        case(
+            "path_clock.start nan",
+            with_tail("[reference.path_clock]\nstart = nan\nstop = 6.0"),
+            "reference.path_clock.start",
+            Line("bad.toml: reference.path_clock.start: NaN is out of range [0, 86400]"),
         ),
     ]);
 }
