@@ -97,6 +97,11 @@ struct PreviousTick {
     timing: MissTiming,
 }
 
+/// [ticks] The most misses that wait for an answer: a controller that stays silent longer
+/// (killed for good, stalled) has them stand as classified, "never came", so that the list
+/// stays within what it was given when built and a tick never allocates.
+const MAX_UNANSWERED: usize = 1024;
+
 /// Latency, misses and stalls from the ticks as they come.
 struct LoopFigures {
     latency: LatencyFigures,
@@ -108,7 +113,7 @@ struct LoopFigures {
     /// Misses waiting for the controller's next command to say whether they were its stall:
     /// commands that never came (did it skip them, [`COMMAND_FLAG_SKIPPED_LATE`]?) and a
     /// command that came late for no reason seen (was it stalled between stamping and
-    /// sending it, [`COMMAND_FLAG_PREVIOUS_SENT_LATE`]?).
+    /// sending it, [`COMMAND_FLAG_PREVIOUS_SENT_LATE`]?). At most [`MAX_UNANSWERED`].
     unanswered: Vec<MissRecord>,
     /// Misses classified, for `misses.csv`; the caller takes them.
     misses: Vec<MissRecord>,
@@ -231,6 +236,9 @@ impl LoopFigures {
                 ..p.map(|p| p.timing).unwrap_or_default()
             },
         };
+        if self.unanswered.len() >= MAX_UNANSWERED {
+            self.resolve_unanswered(None);
+        }
         let cause = if jitter.max(p.map_or(0, |p| p.jitter)) > HOST_STALL_THRESHOLD_NS {
             MissCause::PlantLate
         } else if p.is_some_and(|p| p.controller_stalled) {
@@ -326,7 +334,7 @@ pub fn run(args: &LoggerArgs) -> Result<(), String> {
         overruns: 0,
         causes: MissCauses::default(),
         previous: None,
-        unanswered: Vec::with_capacity(1024),
+        unanswered: Vec::with_capacity(MAX_UNANSWERED),
         misses: Vec::with_capacity(1024),
     };
     let end = s.ticks();
@@ -742,5 +750,27 @@ mod tests {
         ]);
         f.resolve_unanswered(None);
         assert_eq!((f.causes.command_skipped, f.host_stall_ticks), (1, 0));
+    }
+
+    /// A controller gone for good: one miss a tick, none answered. The waiting list stays
+    /// within its bound, and every miss is still counted once.
+    #[test]
+    fn misses_without_an_answer_stay_bounded_and_every_one_is_counted() {
+        let mut f = figures();
+        f.record(&tick(0, false, Some(0)));
+        let silent = 10 * MAX_UNANSWERED as u64;
+        for k in 1..=silent {
+            f.record(&tick(k, k > 1, None));
+            assert!(
+                f.unanswered.len() <= MAX_UNANSWERED,
+                "tick {k}: {}",
+                f.unanswered.len()
+            );
+        }
+        f.resolve_unanswered(None);
+        assert_eq!(f.deadline_misses, silent - 1);
+        assert_eq!(f.causes.command_skipped, silent - 1);
+        assert_eq!(f.misses.len() as u64, silent - 1);
+        assert!(f.unanswered.is_empty());
     }
 }
