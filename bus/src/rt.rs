@@ -84,14 +84,21 @@ pub fn setup(policy: RtPolicy, priority: i32, core: Option<usize>) -> RtOutcome 
 }
 
 /// Makes this process receive SIGKILL when its parent dies (PR_SET_PDEATHSIG), so that no
-/// child of a dead launcher keeps spinning. Async-signal-safe: usable between fork and exec.
-pub fn die_with_parent() -> std::io::Result<()> {
+/// child of a dead launcher keeps spinning. `parent` is the pid of the process that started
+/// this one (the launcher's `std::process::id()`, taken before the fork): a parent that died
+/// before the call sends no signal, so the child checks `getppid()` afterwards and fails
+/// with ESRCH when its parent is not `parent` any more. Async-signal-safe and allocation-free:
+/// usable between fork and exec, where an error makes the spawn fail.
+pub fn die_with_parent(parent: u32) -> std::io::Result<()> {
     // SAFETY: prctl(PR_SET_PDEATHSIG) takes a signal number.
-    if unsafe { libc::prctl(libc::PR_SET_PDEATHSIG, libc::SIGKILL as libc::c_ulong) } == 0 {
-        Ok(())
-    } else {
-        Err(std::io::Error::last_os_error())
+    if unsafe { libc::prctl(libc::PR_SET_PDEATHSIG, libc::SIGKILL as libc::c_ulong) } != 0 {
+        return Err(std::io::Error::last_os_error());
     }
+    // SAFETY: getppid has no preconditions and cannot fail.
+    if unsafe { libc::getppid() } as u32 != parent {
+        return Err(std::io::Error::from_raw_os_error(libc::ESRCH));
+    }
+    Ok(())
 }
 
 /// [s] CPU time (user + system) this process has used.
@@ -110,4 +117,30 @@ pub fn steal_ticks() -> Option<u64> {
     let cpu = stat.lines().find(|l| l.starts_with("cpu "))?;
     // cpu user nice system idle iowait irq softirq steal ...
     cpu.split_whitespace().nth(8)?.parse().ok()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::os::unix::process::CommandExt;
+    use std::process::Command;
+
+    /// A child whose parent is the one it was told of starts; one told of another parent
+    /// (as after the launcher died before the child's prctl) refuses to.
+    #[test]
+    fn die_with_parent_refuses_a_child_whose_parent_is_gone() {
+        let me = std::process::id();
+        let mut good = Command::new("true");
+        // SAFETY: die_with_parent is async-signal-safe.
+        unsafe { good.pre_exec(move || die_with_parent(me)) };
+        assert!(good.status().unwrap().success());
+
+        let mut orphan = Command::new("true");
+        // SAFETY: as above.
+        unsafe { orphan.pre_exec(move || die_with_parent(me + 1)) };
+        let err = orphan
+            .spawn()
+            .expect_err("a child of another parent started");
+        assert_eq!(err.raw_os_error(), Some(libc::ESRCH), "{err}");
+    }
 }

@@ -177,9 +177,10 @@ impl Spawner<'_> {
         cmd.stdin(Stdio::piped())
             .stdout(Stdio::piped())
             .stderr(Stdio::inherit());
-        // SAFETY: prctl is async-signal-safe, as pre_exec requires.
+        let launcher = std::process::id();
+        // SAFETY: prctl and getppid are async-signal-safe, as pre_exec requires.
         unsafe {
-            cmd.pre_exec(bus::rt::die_with_parent);
+            cmd.pre_exec(move || bus::rt::die_with_parent(launcher));
         }
         let mut child = cmd
             .spawn()
