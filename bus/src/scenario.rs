@@ -604,15 +604,8 @@ impl Scenario {
     pub fn validate(&self) -> Result<(), (String, String)> {
         let mut v = Validator::default();
         v.range("duration", self.duration, 1e-3, 86_400.0);
-        if self.seed > i64::MAX as u64 {
-            v.fail(
-                "seed",
-                format!(
-                    "{} is out of range [0, {}] (a TOML integer)",
-                    self.seed,
-                    i64::MAX
-                ),
-            );
+        if let Err(message) = check_seed(self.seed) {
+            v.fail("seed", message);
         }
         v.nonempty("name", &self.name);
         let veh = &self.vehicle;
@@ -689,6 +682,18 @@ impl Scenario {
             None => Ok(()),
         }
     }
+}
+
+/// A seed must fit a TOML integer (i64), since scenario and weights files write it out;
+/// the error is the message with the value.
+pub fn check_seed(seed: u64) -> Result<(), String> {
+    if seed > i64::MAX as u64 {
+        return Err(format!(
+            "{seed} is out of range [0, {}] (a TOML integer)",
+            i64::MAX
+        ));
+    }
+    Ok(())
 }
 
 /// a > b, false when either is NaN (so `!greater(..)` rejects NaN).

@@ -40,6 +40,10 @@ pub fn main(args: &TuneArgs) -> ExitCode {
             Err(e) => return usage(e),
         }
     }
+    // the weights file writes the seed out: refuse one it cannot hold before the search
+    if let Err(message) = bus::scenario::check_seed(args.seed) {
+        return usage(format!("command line: --seed: {message}"));
+    }
     let [lo, hi] = args.bounds[..] else {
         return usage(format!(
             "command line: --bounds: {} value(s) given, 2 needed (LO,HI)",

@@ -307,6 +307,33 @@ fn sim_rejects_a_seed_toml_cannot_hold() {
     );
 }
 
+/// The same seed for the swarm: refused before the search, not after it, when the weights
+/// file is written (it ran the whole search, then panicked with exit 101).
+#[test]
+fn tune_rejects_a_seed_toml_cannot_hold_before_it_searches() {
+    let dir = TempDir::new("tune-seed-too-large");
+    let out = dir.path().join("w.toml");
+    let o = quadloop(
+        &[
+            "tune",
+            "exp3",
+            "--seed",
+            "18446744073709551615",
+            "--out",
+            out.to_str().unwrap(),
+        ],
+        dir.path(),
+    );
+    let stderr = text(&o.stderr);
+    assert_eq!(o.status.code(), Some(EXIT_USAGE), "{stderr}");
+    assert_eq!(
+        stderr.trim_end(),
+        "quadloop: error: command line: --seed: 18446744073709551615 is out of range \
+         [0, 9223372036854775807] (a TOML integer)"
+    );
+    assert!(!out.exists(), "a weights file was written");
+}
+
 #[test]
 fn sim_of_exp3_for_one_second_writes_a_complete_run_directory() {
     let dir = TempDir::new("exp3-ok");
