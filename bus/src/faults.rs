@@ -549,13 +549,7 @@ impl Fault {
 }
 
 fn range(field: &str, value: f64, lo: f64, hi: f64) -> Result<(), (String, String)> {
-    if !value.is_finite() || value < lo || value > hi {
-        return Err((
-            field.into(),
-            format!("{value} is out of range [{lo}, {hi}]"),
-        ));
-    }
-    Ok(())
+    crate::number::check_range(value, lo, hi).map_err(|message| (field.into(), message))
 }
 
 fn rotor_index(rotor: u32, fidelity_has_rotors: bool) -> Result<(), (String, String)> {

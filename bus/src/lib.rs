@@ -23,6 +23,7 @@ pub mod exact;
 pub mod faults;
 pub mod kinematics;
 pub mod names;
+pub mod number;
 pub mod params;
 pub mod ports;
 pub mod rt;

@@ -4,6 +4,7 @@
 //! of range; both answer with one line that names the file, the field and the value.
 
 use crate::faults::Fault;
+use crate::number::Short;
 use crate::params::{RotorParams, VehicleParams};
 use serde::{Deserialize, Serialize};
 use std::fmt;
@@ -624,7 +625,8 @@ impl Scenario {
                 "rotors.omega_max",
                 format!(
                     "{} must be above omega_min = {}",
-                    rot.omega_max, rot.omega_min
+                    Short(rot.omega_max),
+                    Short(rot.omega_min)
                 ),
             );
         }
@@ -750,8 +752,8 @@ impl Validator {
     }
 
     fn range(&mut self, field: &str, value: f64, lo: f64, hi: f64) {
-        if !value.is_finite() || value < lo || value > hi {
-            self.fail(field, format!("{value} is out of range [{lo}, {hi}]"));
+        if let Err(message) = crate::number::check_range(value, lo, hi) {
+            self.fail(field, message);
         }
     }
 
@@ -783,7 +785,7 @@ impl Validator {
         if !greater(t2, t1) || !t2.is_finite() {
             self.fail(
                 &format!("{field}.t2"),
-                format!("{t2} must be after t1 = {t1}"),
+                format!("{} must be after t1 = {}", Short(t2), Short(t1)),
             );
         }
     }
@@ -827,8 +829,8 @@ impl Validator {
                 &format!("{field}.stop"),
                 format!(
                     "{} leaves no room to speed up and slow down: it must be at least start + 2 ease = {}",
-                    c.stop,
-                    c.start + 2.0 * c.ease
+                    Short(c.stop),
+                    Short(c.start + 2.0 * c.ease)
                 ),
             );
         }
@@ -930,7 +932,8 @@ impl Validator {
                 &format!("{nf}.bounds[1]"),
                 format!(
                     "{} must be above bounds[0] = {} and at most 1000",
-                    net.bounds[1], net.bounds[0]
+                    Short(net.bounds[1]),
+                    Short(net.bounds[0])
                 ),
             );
         }
@@ -1020,7 +1023,7 @@ impl Validator {
         if !greater(end, start) {
             self.fail(
                 &format!("{field}.end"),
-                format!("{end} must be after start = {start}"),
+                format!("{} must be after start = {}", Short(end), Short(start)),
             );
         }
         match d {

@@ -312,7 +312,7 @@ mod tests {
         let nan = text.replacen("weights = [0.25,", "weights = [nan,", 1);
         assert_eq!(
             err(&nan),
-            "w.toml: controller.z.networks[1].weights[0]: NaN is out of range [-1000000, 1000000]"
+            "w.toml: controller.z.networks[1].weights[0]: NaN is out of range [-1e6, 1e6]"
         );
         let short = text.replacen("weights = [0.25, -1.5, 3.0, 4.75]", "weights = [0.25]", 1);
         assert!(

@@ -203,7 +203,8 @@ fn sim_rejects_an_out_of_range_duration_flag() {
     let dir = TempDir::new("duration-range");
     for (value, shown) in [
         ("0", "0"),
-        ("1e9", "1000000000"),
+        ("1e9", "1e9"),
+        ("1e308", "1e308"),
         ("nan", "NaN"),
         ("inf", "inf"),
     ] {
@@ -211,7 +212,7 @@ fn sim_rejects_an_out_of_range_duration_flag() {
         assert_eq!(
             line,
             format!(
-                "quadloop: error: command line: --duration: {shown} is out of range [0.001, 86400]"
+                "quadloop: error: command line: --duration: {shown} is out of range [1e-3, 86400]"
             )
         );
     }
@@ -219,7 +220,7 @@ fn sim_rejects_an_out_of_range_duration_flag() {
     let line = sim_rejects(&dir, "exp3", &["--duration=-1"]);
     assert_eq!(
         line,
-        "quadloop: error: command line: --duration: -1 is out of range [0.001, 86400]"
+        "quadloop: error: command line: --duration: -1 is out of range [1e-3, 86400]"
     );
 }
 

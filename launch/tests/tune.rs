@@ -194,7 +194,7 @@ fn a_malformed_weights_file_is_refused_with_its_field_and_value() {
     assert_eq!(
         line,
         format!(
-            "quadloop: error: {path}: controller.z.networks[0].weights[0]: inf is out of range [-1000000, 1000000]"
+            "quadloop: error: {path}: controller.z.networks[0].weights[0]: inf is out of range [-1e6, 1e6]"
         )
     );
     let (path, line) = sim("typo.toml", &text.replacen("[pso]", "[psoo]", 1));

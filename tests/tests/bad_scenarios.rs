@@ -427,13 +427,13 @@ fn toml_syntax_errors_give_line_and_column() {
 #[test]
 fn out_of_range_values_are_rejected_with_the_value() {
     check_all(&[
-        case("duration 0", with_duration("0"), "duration", Line("bad.toml: duration: 0 is out of range [0.001, 86400]")),
-        case("duration -1", with_duration("-1"), "duration", Line("bad.toml: duration: -1 is out of range [0.001, 86400]")),
+        case("duration 0", with_duration("0"), "duration", Line("bad.toml: duration: 0 is out of range [1e-3, 86400]")),
+        case("duration -1", with_duration("-1"), "duration", Line("bad.toml: duration: -1 is out of range [1e-3, 86400]")),
         case(
             "duration 1e9",
             with_duration("1e9"),
             "duration",
-            Line("bad.toml: duration: 1000000000 is out of range [0.001, 86400]"),
+            Line("bad.toml: duration: 1e9 is out of range [1e-3, 86400]"),
         ),
         case(
             "empty name",
@@ -457,7 +457,7 @@ fn out_of_range_values_are_rejected_with_the_value() {
             "vehicle.inertia[2] 0",
             with_tail("[vehicle]\ninertia = [0.01, 0.01, 0.0]"),
             "vehicle.inertia[2]",
-            Line("bad.toml: vehicle.inertia[2]: 0 is out of range [0.000001, 100]"),
+            Line("bad.toml: vehicle.inertia[2]: 0 is out of range [1e-6, 100]"),
         ),
         case(
             "rotors.omega_max below omega_min",
@@ -483,7 +483,7 @@ fn out_of_range_values_are_rejected_with_the_value() {
             "plant.substeps",
             Line("bad.toml: plant.substeps: 65 is out of range [1, 64]"),
         ),
-        case("start.z below ground", with_tail("[start]\nz = -1.0"), "start.z", Line("bad.toml: start.z: -1 is out of range [0, 10000]")),
+        case("start.z below ground", with_tail("[start]\nz = -1.0"), "start.z", Line("bad.toml: start.z: -1 is out of range [0, 1e4]")),
         case(
             "controller.taylor_order 7",
             with_tail("[controller]\ntaylor_order = 7"),
@@ -506,7 +506,7 @@ fn out_of_range_values_are_rejected_with_the_value() {
             "controller.rate_washout 0",
             with_tail("[controller]\nrate_washout = 0.0"),
             "controller.rate_washout",
-            Line("bad.toml: controller.rate_washout: 0 is out of range [0.001, 100]"),
+            Line("bad.toml: controller.rate_washout: 0 is out of range [1e-3, 100]"),
         ),
         case(
             "pair polynomial with taylor_order 2",
@@ -542,7 +542,7 @@ fn out_of_range_values_are_rejected_with_the_value() {
             "fixed γ 0",
             with_tail("[controller.z]\nfixed = [0.0]\nnetworks = [{}]"),
             "controller.z.fixed[0]",
-            Line("bad.toml: controller.z.fixed[0]: 0 is out of range [0.001, 1000]"),
+            Line("bad.toml: controller.z.fixed[0]: 0 is out of range [1e-3, 1e3]"),
         ),
         case(
             "network bounds reversed",
@@ -554,7 +554,7 @@ fn out_of_range_values_are_rejected_with_the_value() {
             "network lower bound 0",
             with_tail("[controller.z]\nfixed = [3.0]\nnetworks = [{ bounds = [0.0, 2.0] }]"),
             "controller.z.networks[0].bounds[0]",
-            Line("bad.toml: controller.z.networks[0].bounds[0]: 0 is out of range [0.001, 1000]"),
+            Line("bad.toml: controller.z.networks[0].bounds[0]: 0 is out of range [1e-3, 1e3]"),
         ),
         case(
             "learning rate 2",
@@ -566,7 +566,7 @@ fn out_of_range_values_are_rejected_with_the_value() {
             "input range 0",
             with_tail("[controller.z]\nfixed = [3.0]\nnetworks = [{ input_range = [0.2, 0.0] }]"),
             "controller.z.networks[0].input_range[1]",
-            Line("bad.toml: controller.z.networks[0].input_range[1]: 0 is out of range [0.000000001, 1000000]"),
+            Line("bad.toml: controller.z.networks[0].input_range[1]: 0 is out of range [1e-9, 1e6]"),
         ),
         case(
             "profile move with t2 = t1",
@@ -620,19 +620,19 @@ fn out_of_range_values_are_rejected_with_the_value() {
             "polar radius negative",
             with_reference("xy = { kind = \"polar\", radius = -1.0, rate = 0.1 }\nz = { kind = \"constant\", value = 1.0 }"),
             "reference.xy.radius",
-            Line("bad.toml: reference.xy.radius: -1 is out of range [0, 10000]"),
+            Line("bad.toml: reference.xy.radius: -1 is out of range [0, 1e4]"),
         ),
         case(
             "step at negative time",
             with_reference("xy = { kind = \"hold\", x = 0.0, y = 0.0 }\nz = { kind = \"step\", from = 0.0, to = 1.0, at = -1.0 }"),
             "reference.z.at",
-            Line("bad.toml: reference.z.at: -1 is out of range [0, 1000000]"),
+            Line("bad.toml: reference.z.at: -1 is out of range [0, 1e6]"),
         ),
         case(
             "yaw constant 1e7",
             with_tail("[reference.psi]\nkind = \"constant\"\nvalue = 1e7"),
             "reference.psi.value",
-            Line("bad.toml: reference.psi.value: 10000000 is out of range [-1000000, 1000000]"),
+            Line("bad.toml: reference.psi.value: 1e7 is out of range [-1e6, 1e6]"),
         ),
         case(
             "ground-effect rho 15: ρ (r / 4 z_r)² too large",
@@ -690,13 +690,13 @@ fn out_of_range_values_are_rejected_with_the_value() {
             "disturbance starting before 0",
             with_tail("[[disturbances]]\nkind = \"vibration\"\nstart = -1.0\namplitude = [1.0, 1.0, 1.0]\nomega = [1.0, 1.0, 1.0]"),
             "disturbances[0].start",
-            Line("bad.toml: disturbances[0].start: -1 is out of range [0, 1000000]"),
+            Line("bad.toml: disturbances[0].start: -1 is out of range [0, 1e6]"),
         ),
         case(
             "vibration omega negative",
             with_tail("[[disturbances]]\nkind = \"vibration\"\namplitude = [1.0, 1.0, 1.0]\nomega = [1.0, -1.0, 1.0]"),
             "disturbances[0].omega[1]",
-            Line("bad.toml: disturbances[0].omega[1]: -1 is out of range [0, 10000]"),
+            Line("bad.toml: disturbances[0].omega[1]: -1 is out of range [0, 1e4]"),
         ),
         case(
             "second disturbance bad",
@@ -705,13 +705,13 @@ fn out_of_range_values_are_rejected_with_the_value() {
                  [[disturbances]]\nkind = \"mass-variation\"\na = 1.0\nb = 0.0\nc = 2.0\nd = 0.5\nsigma = 0.0\nswitch_time = 1.5",
             ),
             "disturbances[1].sigma",
-            Line("bad.toml: disturbances[1].sigma: 0 is out of range [0.001, 1000]"),
+            Line("bad.toml: disturbances[1].sigma: 0 is out of range [1e-3, 1e3]"),
         ),
         case(
             "objective.epsilon negative",
             with_tail("[objective]\nepsilon = -0.5"),
             "objective.epsilon",
-            Line("bad.toml: objective.epsilon: -0.5 is out of range [0, 1000000]"),
+            Line("bad.toml: objective.epsilon: -0.5 is out of range [0, 1e6]"),
         ),
         case(
             "path_clock.ease negative",
@@ -791,10 +791,10 @@ fn cascade_violations_are_rejected() {
 #[test]
 fn nan_and_inf_are_rejected_wherever_a_float_is_checked() {
     check_all(&[
-        case("duration nan", with_duration("nan"), "duration", Line("bad.toml: duration: NaN is out of range [0.001, 86400]")),
-        case("duration inf", with_duration("inf"), "duration", Line("bad.toml: duration: inf is out of range [0.001, 86400]")),
-        case("duration -inf", with_duration("-inf"), "duration", Line("bad.toml: duration: -inf is out of range [0.001, 86400]")),
-        case("duration +nan", with_duration("+nan"), "duration", Line("bad.toml: duration: NaN is out of range [0.001, 86400]")),
+        case("duration nan", with_duration("nan"), "duration", Line("bad.toml: duration: NaN is out of range [1e-3, 86400]")),
+        case("duration inf", with_duration("inf"), "duration", Line("bad.toml: duration: inf is out of range [1e-3, 86400]")),
+        case("duration -inf", with_duration("-inf"), "duration", Line("bad.toml: duration: -inf is out of range [1e-3, 86400]")),
+        case("duration +nan", with_duration("+nan"), "duration", Line("bad.toml: duration: NaN is out of range [1e-3, 86400]")),
         case(
             "vehicle.mass -inf",
             with_tail("[vehicle]\nmass = -inf"),
@@ -806,20 +806,20 @@ fn nan_and_inf_are_rejected_wherever_a_float_is_checked() {
             "rotors.omega_max inf",
             with_tail("[rotors]\nomega_max = inf"),
             "rotors.omega_max",
-            Line("bad.toml: rotors.omega_max: inf is out of range [0, 100000]"),
+            Line("bad.toml: rotors.omega_max: inf is out of range [0, 1e5]"),
         ),
-        case("start.x nan", with_tail("[start]\nx = nan"), "start.x", Line("bad.toml: start.x: NaN is out of range [-10000, 10000]")),
+        case("start.x nan", with_tail("[start]\nx = nan"), "start.x", Line("bad.toml: start.x: NaN is out of range [-1e4, 1e4]")),
         case(
             "hold x nan",
             with_reference("xy = { kind = \"hold\", x = nan, y = 0.0 }\nz = { kind = \"constant\", value = 1.0 }"),
             "reference.xy.x",
-            Line("bad.toml: reference.xy.x: NaN is out of range [-1000000, 1000000]"),
+            Line("bad.toml: reference.xy.x: NaN is out of range [-1e6, 1e6]"),
         ),
         case(
             "constant z inf",
             with_reference("xy = { kind = \"hold\", x = 0.0, y = 0.0 }\nz = { kind = \"constant\", value = inf }"),
             "reference.z.value",
-            Line("bad.toml: reference.z.value: inf is out of range [-1000000, 1000000]"),
+            Line("bad.toml: reference.z.value: inf is out of range [-1e6, 1e6]"),
         ),
         case(
             "profile move t2 inf",
@@ -837,7 +837,7 @@ fn nan_and_inf_are_rejected_wherever_a_float_is_checked() {
                  z = { kind = \"constant\", value = 1.0 }",
             ),
             "reference.xy.segments[0].points[1][1]",
-            Line("bad.toml: reference.xy.segments[0].points[1][1]: NaN is out of range [-1000000, 1000000]"),
+            Line("bad.toml: reference.xy.segments[0].points[1][1]: NaN is out of range [-1e6, 1e6]"),
         ),
         case(
             "polar rate nan",
@@ -849,13 +849,13 @@ fn nan_and_inf_are_rejected_wherever_a_float_is_checked() {
             "fixed γ inf",
             with_tail("[controller.z]\nfixed = [inf]\nnetworks = [{}]"),
             "controller.z.fixed[0]",
-            Line("bad.toml: controller.z.fixed[0]: inf is out of range [0.001, 1000]"),
+            Line("bad.toml: controller.z.fixed[0]: inf is out of range [1e-3, 1e3]"),
         ),
         case(
             "network weight nan",
             with_tail("[controller.z]\nfixed = [3.0]\nnetworks = [{ weights = [nan, 1.0, 1.0, 1.0] }]"),
             "controller.z.networks[0].weights[0]",
-            Line("bad.toml: controller.z.networks[0].weights[0]: NaN is out of range [-1000000, 1000000]"),
+            Line("bad.toml: controller.z.networks[0].weights[0]: NaN is out of range [-1e6, 1e6]"),
         ),
         case(
             "network upper bound nan",
@@ -867,31 +867,31 @@ fn nan_and_inf_are_rejected_wherever_a_float_is_checked() {
             "disturbance start nan",
             with_tail("[[disturbances]]\nkind = \"vibration\"\nstart = nan\namplitude = [1.0, 1.0, 1.0]\nomega = [1.0, 1.0, 1.0]"),
             "disturbances[0].start",
-            Line("bad.toml: disturbances[0].start: NaN is out of range [0, 1000000]"),
+            Line("bad.toml: disturbances[0].start: NaN is out of range [0, 1e6]"),
         ),
         case(
             "vibration phase inf",
             with_tail("[[disturbances]]\nkind = \"vibration\"\namplitude = [1.0, 1.0, 1.0]\nomega = [1.0, 1.0, 1.0]\nphase = [0.0, 0.0, inf]"),
             "disturbances[0].phase[2]",
-            Line("bad.toml: disturbances[0].phase[2]: inf is out of range [-1000000, 1000000]"),
+            Line("bad.toml: disturbances[0].phase[2]: inf is out of range [-1e6, 1e6]"),
         ),
         case(
             "ground-effect rotor height nan",
             with_tail("[[disturbances]]\nkind = \"ground-effect\"\nrho = 10.0\nrotor_radius = 0.1\nrotor_height = nan"),
             "disturbances[0].rotor_height",
-            Line("bad.toml: disturbances[0].rotor_height: NaN is out of range [0.001, 10]"),
+            Line("bad.toml: disturbances[0].rotor_height: NaN is out of range [1e-3, 10]"),
         ),
         case(
             "mass-variation switch time inf",
             with_tail("[[disturbances]]\nkind = \"mass-variation\"\na = 1.0\nb = 0.0\nc = 2.0\nd = 0.5\nsigma = 0.4\nswitch_time = inf"),
             "disturbances[0].switch_time",
-            Line("bad.toml: disturbances[0].switch_time: inf is out of range [-1000000, 1000000]"),
+            Line("bad.toml: disturbances[0].switch_time: inf is out of range [-1e6, 1e6]"),
         ),
         case(
             "objective.kappa inf",
             with_tail("[objective]\nkappa = inf"),
             "objective.kappa",
-            Line("bad.toml: objective.kappa: inf is out of range [0, 1000000]"),
+            Line("bad.toml: objective.kappa: inf is out of range [0, 1e6]"),
         ),
     ]);
 }
