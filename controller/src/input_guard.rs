@@ -7,9 +7,12 @@
 //! [`MAX_RATE`] · (ticks since its last valid value) of that value: no vehicle this
 //! controller flies moves 1 m or turns 1 rad in 10 ms, so a larger jump is a corrupt
 //! sample, not motion. An invalid channel is replaced by its last valid value (a
-//! zero-order hold) and counted; so is an invalid reference. The bound grows with the
-//! ticks held, so a channel that comes back after a dropout is accepted again even if the
-//! vehicle moved meanwhile.
+//! zero-order hold) and counted. The bound grows with the ticks held, so a channel that
+//! comes back after a dropout is accepted again even if the vehicle moved meanwhile.
+//!
+//! A reference is valid if every value is finite and within ±[`MAX_MAGNITUDE`]; it has no
+//! rate bound, since a planned reference may step (Exp. 3's take-off is a 1 m step at
+//! t = 0). An invalid one is replaced by the last valid reference and counted.
 
 use bus::{ReferenceSample, SensorSample};
 
@@ -194,6 +197,25 @@ mod tests {
             ..good
         };
         assert_eq!(g.reference(&bad), (([1.0, 2.0, 3.0], 0.5), true));
+        assert_eq!(g.counters().references_invalid, 1);
+    }
+
+    /// A reference may step, faster than [`MAX_RATE`] allows a measurement to move: only
+    /// its magnitude is bounded.
+    #[test]
+    fn a_reference_that_steps_is_let_through_and_one_out_of_range_is_held() {
+        let mut g = InputGuard::default();
+        let at = |z: f64| ReferenceSample {
+            position: [0.0, 0.0, z],
+            ..Default::default()
+        };
+        assert_eq!(g.reference(&at(0.0)), (([0.0; 3], 0.0), false));
+        // 5 m in one tick: 5000 m/s
+        assert_eq!(g.reference(&at(5.0)), (([0.0, 0.0, 5.0], 0.0), false));
+        assert_eq!(
+            g.reference(&at(2.0 * MAX_MAGNITUDE)),
+            (([0.0, 0.0, 5.0], 0.0), true)
+        );
         assert_eq!(g.counters().references_invalid, 1);
     }
 }
