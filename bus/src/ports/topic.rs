@@ -9,10 +9,15 @@ use std::fmt::Debug;
 
 /// A sample type with its topic name.
 ///
-/// Every sample is numbers and fixed arrays of numbers only (`bus::topics`), so any byte
-/// pattern of its size is a valid value: what the `uds` transport relies on when it reads
-/// a packet of exactly that size into one.
-pub trait Topic: ZeroCopySend + Copy + Debug + Default + 'static {
+/// # Safety
+///
+/// An implementing type must be `#[repr(C)]`, made of fixed-width integers, `f64`s and
+/// fixed arrays of them only, with no padding byte anywhere: then every byte of a value is
+/// initialised and every byte pattern of its size is a valid value. The `uds` transport
+/// relies on both: it sends a sample's bytes as they are and reads a packet of exactly that
+/// size into one (`MaybeUninit::assume_init`). The sample types of `bus::topics` keep the
+/// contract, and their sizes and alignments are pinned by tests there.
+pub unsafe trait Topic: ZeroCopySend + Copy + Debug + Default + 'static {
     /// The topic (docs/design.md, "Topics").
     const NAME: &'static str;
     /// The roles that subscribe to it ([`crate::names::roles`]), docs/design.md's topic table
@@ -46,7 +51,8 @@ macro_rules! topic {
         topic! { $t, $name, $to, $fault, |$s, $i| $field, history = 0 }
     };
     ($t:ty, $name:literal, $to:expr, $fault:ident, |$s:ident, $i:ident| $field:expr, history = $h:literal) => {
-        impl Topic for $t {
+        // SAFETY: the types of `crate::topics` keep the layout contract of `Topic`.
+        unsafe impl Topic for $t {
             const NAME: &'static str = $name;
             const SUBSCRIBERS: &'static [&'static str] = &$to;
             const HISTORY: usize = $h;
@@ -63,7 +69,8 @@ macro_rules! topic {
         }
     };
     ($t:ty, $name:literal, $to:expr) => {
-        impl Topic for $t {
+        // SAFETY: the types of `crate::topics` keep the layout contract of `Topic`.
+        unsafe impl Topic for $t {
             const NAME: &'static str = $name;
             const SUBSCRIBERS: &'static [&'static str] = &$to;
             const FAULT_TOPIC: Option<FaultTopic> = None;
@@ -91,7 +98,8 @@ topic! { crate::CommandSample, "command", [PLANT, LOGGER], Command, |s, i| match
 topic! { crate::topics::StatusSample, "status", [PLANT, LAUNCHER] }
 
 /// Only the newest checkpoint matters, and each is 4 KiB.
-impl Topic for crate::topics::CheckpointSample {
+// SAFETY: `#[repr(C)]` numbers and an f64 array without padding (`crate::topics`).
+unsafe impl Topic for crate::topics::CheckpointSample {
     const NAME: &'static str = "checkpoint";
     const SUBSCRIBERS: &'static [&'static str] = &[LAUNCHER];
     const FAULT_TOPIC: Option<FaultTopic> = None;

@@ -364,7 +364,7 @@ impl<T: Topic> UdsSubscriber<T> {
             };
             if n == size_of::<T>() as isize {
                 // SAFETY: a whole T's bytes were written, and every byte pattern of a sample
-                // is a valid one (numbers and arrays of numbers only: `Topic`'s docs).
+                // is a valid one (the safety contract of the unsafe trait `Topic`).
                 return Some(unsafe { value.assume_init() });
             }
             if n > 0 {
