@@ -11,6 +11,7 @@
 
 use crate::pso::{self, OnIteration, Swarm};
 use crate::sim::{evaluate, VERSION};
+use bus::number::Short;
 use bus::scenario::{GainsMode, Scenario};
 use bus::weights::{AxisNetworks, AxisTables, Figures, PsoRecord, TuneFigures, WeightsFile};
 use bus::Axis;
@@ -113,7 +114,32 @@ fn prepared(scenario: &Scenario, opts: &TuneOptions) -> Result<Scenario, String>
     s.gains = opts.gains;
     s.validate()
         .map_err(|(f, m)| format!("{}: {f}: {m}", scenario.name))?;
+    start_inside_bounds(&s, opts)?;
     Ok(s)
+}
+
+/// The swarm searches inside `--bounds` only, and the result is never worse than the start
+/// only if the start is a point it searches: a start weight outside the box is refused
+/// (the swarm would clamp it, and the start would be scored where no particle is).
+fn start_inside_bounds(scenario: &Scenario, opts: &TuneOptions) -> Result<(), String> {
+    let [lo, hi] = opts.swarm.bounds;
+    let all = scenario.controller.axes();
+    for a in &opts.axes {
+        for (n, net) in all[a.index()].networks.iter().enumerate() {
+            for (i, w) in net.weights.iter().enumerate() {
+                if !(lo..=hi).contains(w) {
+                    return Err(format!(
+                        "command line: --bounds: controller.{}.networks[{n}].weights[{i}] = {} starts outside [{}, {}]: widen --bounds or start from weights inside them (--weights)",
+                        a.name(),
+                        Short(*w),
+                        Short(lo),
+                        Short(hi)
+                    ));
+                }
+            }
+        }
+    }
+    Ok(())
 }
 
 /// Searches the networks' weights of `opts.axes` and returns the weights file.
@@ -248,6 +274,26 @@ mod tests {
             fell.cost > DIVERGED_PENALTY && fell.cost < 2.0 * DIVERGED_PENALTY,
             "{fell:?}"
         );
+    }
+
+    /// Exp. 1's height network starts at weights 3: inside the paper's [−5, 5], outside
+    /// [−2, 2], where the swarm could not search from it.
+    #[test]
+    fn a_start_outside_the_bounds_is_refused() {
+        let s = scenarios::built_in("exp1").unwrap().unwrap();
+        let mut opts = TuneOptions {
+            swarm: Swarm::paper(1),
+            axes: vec![Axis::Z],
+            gains: GainsMode::Frozen,
+        };
+        opts.swarm.bounds = [-2.0, 2.0];
+        let e = tune(&s, &opts, Arc::new(Quiet)).unwrap_err();
+        assert_eq!(
+            e,
+            "command line: --bounds: controller.z.networks[0].weights[0] = 3 starts outside [-2, 2]: widen --bounds or start from weights inside them (--weights)"
+        );
+        opts.swarm.bounds = [-5.0, 5.0];
+        assert!(prepared(&s, &opts).is_ok());
     }
 
     #[test]
