@@ -12,18 +12,31 @@ const EXIT_USAGE: i32 = 2;
 
 /// `quadloop tune exp3` with a small swarm into `out`; returns stdout.
 fn short_tune(out: &Path, seed: &str) -> String {
-    let o = quadloop(&[
-        "tune",
-        "exp3",
-        "--particles",
-        "6",
-        "--iterations",
-        "3",
-        "--seed",
-        seed,
-        "--out",
-        out.to_str().unwrap(),
-    ]);
+    short_tune_on(out, seed, None)
+}
+
+/// As [`short_tune`], the swarm evaluated on `threads` threads (rayon's pool) where given.
+fn short_tune_on(out: &Path, seed: &str, threads: Option<usize>) -> String {
+    let mut command = std::process::Command::new(common::BIN);
+    if let Some(n) = threads {
+        command.env("RAYON_NUM_THREADS", n.to_string());
+    }
+    let o = command
+        .stdin(std::process::Stdio::null())
+        .args([
+            "tune",
+            "exp3",
+            "--particles",
+            "6",
+            "--iterations",
+            "3",
+            "--seed",
+            seed,
+            "--out",
+            out.to_str().unwrap(),
+        ])
+        .output()
+        .unwrap();
     assert!(
         o.status.success(),
         "tune: {:?}\n{}\n{}",
@@ -99,13 +112,15 @@ fn a_tuned_file_flies_in_sim_to_the_figures_it_states() {
     );
 }
 
+/// The same seed gives the same weights bit for bit on any number of cores: one run on one
+/// thread, one on two.
 #[test]
 fn the_same_seed_tunes_the_same_weights() {
     let _serial = serial();
     let dir = TempDir::new("tune-seed");
     let (a, b, c) = (dir.join("a.toml"), dir.join("b.toml"), dir.join("c.toml"));
-    short_tune(&a, "7");
-    short_tune(&b, "7");
+    short_tune_on(&a, "7", Some(1));
+    short_tune_on(&b, "7", Some(2));
     short_tune(&c, "8");
     let (a, b, c) = (toml_of(&a), toml_of(&b), toml_of(&c));
     assert_eq!(a["controller"], b["controller"]);
