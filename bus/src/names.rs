@@ -17,9 +17,10 @@ pub mod roles {
     pub const LAUNCHER: &str = "launcher";
 }
 
-/// [bytes] The longest name of a socket in the abstract namespace (`sun_path` less its
-/// leading NUL).
-pub const MAX_SOCKET_NAME: usize = 107;
+/// [bytes] The longest directory name of a run's Unix sockets ([`ServiceNames::socket_dir`]);
+/// with the user's socket root and the longest file name it keeps a socket's path within
+/// `sun_path` (107 bytes and a NUL).
+pub const MAX_SOCKET_DIR: usize = 48;
 
 /// The names of one run's services.
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -59,19 +60,23 @@ impl ServiceNames {
         format!("{ROOT}/{}/{topic}/wake", self.run)
     }
 
-    /// The abstract-namespace Unix socket on which `role` receives `topic` (`--transport
-    /// uds`): `quadloop/<run id>/<topic>/<role>`, at most [`MAX_SOCKET_NAME`] bytes. A run id
-    /// too long for that is replaced by its FNV-1a hash in hex, which still keeps two runs
-    /// apart (I4).
-    pub fn socket(&self, topic: &str, role: &str) -> String {
-        let name = format!("{ROOT}/{}/{topic}/{role}", self.run);
-        if name.len() <= MAX_SOCKET_NAME {
-            return name;
+    /// The directory, under the user's private socket root, of this run's Unix sockets
+    /// (`--transport uds`, `ports/uds.rs`): the run id, or, for a run id longer than
+    /// [`MAX_SOCKET_DIR`], its FNV-1a hash in hex, which still keeps two runs apart (I4).
+    pub fn socket_dir(&self) -> String {
+        if self.run.len() <= MAX_SOCKET_DIR {
+            return self.run.clone();
         }
         let hash = self.run.bytes().fold(0xcbf2_9ce4_8422_2325u64, |h, b| {
             (h ^ u64::from(b)).wrapping_mul(0x0000_0100_0000_01b3)
         });
-        format!("{ROOT}/{hash:016x}/{topic}/{role}")
+        format!("{hash:016x}")
+    }
+
+    /// The socket file, in [`socket_dir`](Self::socket_dir), on which `role` receives
+    /// `topic`: `<topic>.<role>`.
+    pub fn socket_file(&self, topic: &str, role: &str) -> String {
+        format!("{topic}.{role}")
     }
 }
 
@@ -93,20 +98,15 @@ mod tests {
     }
 
     #[test]
-    fn socket_names_carry_the_run_and_fit_the_abstract_namespace() {
+    fn socket_names_carry_the_run_and_stay_short() {
         let n = ServiceNames::new("exp1-42").unwrap();
-        assert_eq!(
-            n.socket("sensor", roles::LOGGER),
-            "quadloop/exp1-42/sensor/logger"
-        );
+        assert_eq!(n.socket_dir(), "exp1-42");
+        assert_eq!(n.socket_file("sensor", roles::LOGGER), "sensor.logger");
         let long_a = ServiceNames::new(&"a".repeat(200)).unwrap();
         let long_b = ServiceNames::new(&format!("{}b", "a".repeat(199))).unwrap();
-        let (a, b) = (
-            long_a.socket("checkpoint", roles::CONTROLLER),
-            long_b.socket("checkpoint", roles::CONTROLLER),
-        );
+        let (a, b) = (long_a.socket_dir(), long_b.socket_dir());
         assert!(
-            a.len() <= MAX_SOCKET_NAME && b.len() <= MAX_SOCKET_NAME,
+            a.len() <= MAX_SOCKET_DIR && b.len() <= MAX_SOCKET_DIR,
             "{a}"
         );
         assert_ne!(a, b);

@@ -18,6 +18,7 @@ mod wait;
 pub use crate::transport::Transport;
 pub use iox::{remove_dead_nodes, Ipc};
 pub use topic::Topic;
+pub use uds::{create_socket_dir, remove_socket_dir, socket_dir, Peer};
 pub use wait::{sleep_until_warmed, WaitStrategy};
 
 use crate::faults::Fault;
@@ -64,7 +65,7 @@ impl Bus {
     ) -> Result<Self, BusError> {
         let port = match transport {
             Transport::Iceoryx2 => BusPort::Iceoryx2(iox::IoxBus::open(names, role)?),
-            Transport::Uds => BusPort::Uds(uds::UdsBus::open(names, role)),
+            Transport::Uds => BusPort::Uds(uds::UdsBus::open(names, role)?),
         };
         Ok(Self { port })
     }
@@ -155,7 +156,18 @@ impl<T: Topic> TopicPublisher<T> {
             PublisherPort::Uds(p) => p
                 .dropped()
                 .map(|(to, n)| (format!("uds_dropped.{}.{to}", T::NAME), n))
+                .chain([(format!("uds_refused.{}", T::NAME), p.refused().0)])
                 .collect(),
+        }
+    }
+
+    /// The first peers the transport refused at this publisher (uds: a listener at a
+    /// subscriber's path that is not of the run), as `uds: <topic>: refused pid P uid U`
+    /// lines; all of them are counted in [`transport_counters`](Self::transport_counters).
+    pub fn refused_peers(&self) -> Vec<String> {
+        match &self.port {
+            PublisherPort::Iceoryx2(_) => Vec::new(),
+            PublisherPort::Uds(p) => refusal_lines(T::NAME, "listener", &p.refused().1),
         }
     }
 
@@ -262,6 +274,25 @@ impl<T: Topic> TopicSubscriber<T> {
         }
     }
 
+    /// What the transport counted at this subscriber: on uds, the peers refused at its
+    /// socket (`uds_refused.<topic>`: not of the run); nothing on iceoryx2. For the role's
+    /// exit stats.
+    pub fn transport_counters(&self) -> Vec<(String, u64)> {
+        match &self.port {
+            SubscriberPort::Iceoryx2(_) => Vec::new(),
+            SubscriberPort::Uds(s) => vec![(format!("uds_refused.{}", T::NAME), s.refused().0)],
+        }
+    }
+
+    /// The first peers refused at this subscriber's socket, as
+    /// [`TopicPublisher::refused_peers`] gives them.
+    pub fn refused_peers(&self) -> Vec<String> {
+        match &self.port {
+            SubscriberPort::Iceoryx2(_) => Vec::new(),
+            SubscriberPort::Uds(s) => refusal_lines(T::NAME, "peer", &s.refused().1),
+        }
+    }
+
     /// Looks at the queue without taking anything (iceoryx2; uds: nothing), so that the
     /// next read finds it in the cache; see [`TopicPublisher::warm`].
     #[inline]
@@ -295,4 +326,12 @@ impl<T: Topic> TopicSubscriber<T> {
             }
         }
     }
+}
+
+/// `uds: <topic>: refused <what> pid P uid U`, one line a peer.
+fn refusal_lines(topic: &str, what: &str, peers: &[uds::Peer]) -> Vec<String> {
+    peers
+        .iter()
+        .map(|p| format!("uds: {topic}: refused {what} pid {} uid {}", p.pid, p.uid))
+        .collect()
 }

@@ -630,7 +630,30 @@ pub fn run(
         }
     }
     let wall_time_s = (monotonic_ns() - loop_start) as f64 * 1e-9;
+    let mut launcher_ports = RoleStats {
+        role: roles::LAUNCHER.into(),
+        ..RoleStats::default()
+    };
+    if let Ok((_, status, checkpoints)) = &live_status {
+        launcher_ports.add_transport(status.transport_counters(), status.refused_peers());
+        launcher_ports.add_transport(
+            checkpoints.transport_counters(),
+            checkpoints.refused_peers(),
+        );
+    }
     drop(live_status);
+    let refused_peers = log_refused_peers(
+        &mut events,
+        processes
+            .iter()
+            .filter_map(|p| p.stats.as_ref())
+            .chain([&launcher_ports]),
+    );
+    if opts.transport == Transport::Uds {
+        if let Err(e) = bus::ports::remove_socket_dir(&names) {
+            events.add(format!("uds: the socket directory stays: {e}"));
+        }
+    }
 
     let measurements: Option<Measurements> = std::fs::read_to_string(dir.file("measurements.json"))
         .ok()
@@ -751,6 +774,8 @@ pub fn run(
         lost_samples: m.map(|m| m.lost_samples),
         faults: m.map(|m| m.faults.clone()).unwrap_or_default(),
         logger_gap_ticks: m.and_then(|m| (m.logger_restarts > 0).then_some(m.logger_gap_ticks)),
+        tick_accounting: m.map(|m| m.tick_accounting),
+        refused_peers: (opts.transport == Transport::Uds).then_some(refused_peers),
         processes: Some(ProcessFigures {
             cpu_percent: CpuPercent {
                 plant: cpu(0),
@@ -770,6 +795,35 @@ pub fn run(
     };
     dir.complete(&report, opts.plots).map_err(io)?;
     Ok((report, dir.path().to_path_buf()))
+}
+
+/// Writes the peers the ports refused (uds) into `events.log`, one line each as the roles
+/// kept them and a total; returns the total of every role's `uds_refused.*` counters.
+fn log_refused_peers<'a>(events: &mut Events, stats: impl Iterator<Item = &'a RoleStats>) -> u64 {
+    let mut total = 0;
+    for s in stats {
+        let count: u64 = s
+            .counters
+            .iter()
+            .filter(|(k, _)| k.starts_with("uds_refused."))
+            .map(|(_, n)| n)
+            .sum();
+        for line in &s.refused_peers {
+            events.add(format!("security: {}: {line}", s.role));
+        }
+        if count > s.refused_peers.len() as u64 {
+            events.add(format!(
+                "security: {}: {} more refused peer(s), counted, not listed",
+                s.role,
+                count - s.refused_peers.len() as u64
+            ));
+        }
+        total += count;
+    }
+    if total > 0 {
+        events.add(format!("security: {total} peer(s) not of the run refused"));
+    }
+    total
 }
 
 pub fn clock_name(c: ClockArg) -> &'static str {

@@ -6,7 +6,7 @@ use bus::scenario::{Fidelity, GainsMode, Scenario};
 use bus::weights::WeightsFile;
 use logger::faults::FaultTracker;
 use logger::recorder::TickRecorder;
-use logger::report::{Report, SCHEMA_VERSION};
+use logger::report::{Report, TickAccounting, SCHEMA_VERSION};
 use logger::timeseries::TimeseriesWriter;
 use std::fs::File;
 use std::io::BufWriter;
@@ -154,6 +154,11 @@ fn build_report<W: std::io::Write>(
         overruns: None,
         lost_samples: None,
         logger_gap_ticks: None,
+        tick_accounting: Some(TickAccounting {
+            recorded: recorder.ticks.recorded,
+            ..TickAccounting::default()
+        }),
+        refused_peers: None,
         processes: None,
         faults: recorder.ticks.faults.outcomes(),
     }

@@ -29,6 +29,32 @@ impl LostSamples {
     }
 }
 
+/// Where every tick handed out went, `report.json`'s `tick_accounting` (docs/design.md,
+/// "Every tick accounted for"): each tick is in exactly one of these, so they add up to the
+/// ticks handed out.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub struct TickAccounting {
+    /// All four samples came: a row of `timeseries.csv`, in the metrics.
+    pub recorded: u64,
+    /// Integrated by a plant that fell behind the clock (an overrun): no sensor sample and
+    /// no command, by design.
+    pub overrun: u64,
+    /// The controller sent no command for it (it skipped a late sensor sample, or was
+    /// stalled or dead): the plant held the last one, a deadline miss.
+    pub no_command: u64,
+    /// A sample of it was lost on the way (each one counted in `lost_samples`).
+    pub lost: u64,
+    /// Incomplete because the logger was down (restarted) when its samples went by.
+    pub logger_gap: u64,
+}
+
+impl TickAccounting {
+    /// The ticks accounted for.
+    pub fn total(&self) -> u64 {
+        self.recorded + self.overrun + self.no_command + self.lost + self.logger_gap
+    }
+}
+
 /// One tick's samples; a missing one is None.
 #[derive(Debug, Clone, Copy, Default)]
 pub struct AssembledTick {
@@ -71,6 +97,11 @@ pub struct Assembler {
     pub lost: LostSamples,
     /// Samples that came for a tick already handed out, or twice.
     pub late_or_duplicate: u64,
+    /// Where the ticks handed out went.
+    pub accounting: TickAccounting,
+    /// Ticks before this one that are incomplete were missed by a restarted logger
+    /// ([`TickAccounting::logger_gap`]).
+    pub gap_until: u64,
 }
 
 impl Assembler {
@@ -88,6 +119,8 @@ impl Assembler {
             closed: false,
             lost: LostSamples::default(),
             late_or_duplicate: 0,
+            accounting: TickAccounting::default(),
+            gap_until: 0,
         }
     }
 
@@ -191,6 +224,8 @@ impl Assembler {
         if !(complete || overtaken || (flush && produced)) {
             return None;
         }
+        let lost_before = self.lost.total();
+        let mut overrun_or_missed = (false, false);
         if !complete {
             // an overrun tick has no sensor or command by design (docs/design.md, "Clocks")
             let overrun = tick
@@ -211,7 +246,17 @@ impl Assembler {
                 self.lost.sensor += u64::from(tick.sensor.is_none());
                 self.lost.command += u64::from(tick.command.is_none() && !missed);
             }
+            overrun_or_missed = (overrun, missed);
         }
+        let a = &mut self.accounting;
+        let counter = match overrun_or_missed {
+            _ if complete => &mut a.recorded,
+            _ if k < self.gap_until => &mut a.logger_gap,
+            _ if self.lost.total() > lost_before => &mut a.lost,
+            (true, _) => &mut a.overrun,
+            _ => &mut a.no_command,
+        };
+        *counter += 1;
         self.slots[idx].k = u64::MAX;
         self.next += 1;
         Some(tick)
@@ -349,5 +394,53 @@ mod tests {
         });
         assert!(a.closed);
         assert_eq!(a.late_or_duplicate, 3);
+    }
+
+    /// Every tick handed out lands in exactly one account, so they add up to the ticks.
+    #[test]
+    fn every_tick_is_accounted_for_once() {
+        let mut a = Assembler::new(0, 100);
+        a.gap_until = 2;
+        let truth = |k, flags| TruthSample {
+            seq: k,
+            flags,
+            ..Default::default()
+        };
+        // 0: only its truth came (the logger was down); 1: complete though in the gap
+        a.push_truth(truth(0, 0));
+        push_all(&mut a, 1, "");
+        // 2: recorded; 3: overrun (no sensor, no command); 4: the controller skipped it,
+        // so truth_5 flags the miss; 5: its reference was lost
+        push_all(&mut a, 2, "");
+        a.push_truth(truth(3, TRUTH_FLAG_OVERRUN));
+        a.push_reference(ReferenceSample {
+            seq: 3,
+            ..Default::default()
+        });
+        push_all(&mut a, 4, "command");
+        push_all(&mut a, 5, "reference");
+        a.slot(5).unwrap().truth = Some(truth(5, TRUTH_FLAG_MISS));
+        push_all(&mut a, 6, "");
+        while a.pop(true).is_some() {}
+        assert_eq!(
+            a.accounting,
+            TickAccounting {
+                recorded: 3,
+                overrun: 1,
+                no_command: 1,
+                lost: 1,
+                logger_gap: 1,
+            }
+        );
+        assert_eq!(a.accounting.total(), a.next_tick());
+        assert_eq!(
+            a.lost,
+            LostSamples {
+                sensor: 1,
+                truth: 0,
+                reference: 2,
+                command: 1
+            }
+        );
     }
 }

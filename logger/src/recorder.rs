@@ -20,6 +20,8 @@ pub struct TickRecorder<W: Write> {
     /// One accumulator per fault of the scenario's plan (`report.json`'s `faults`).
     pub faults: FaultTracker,
     pub timeseries: Option<TimeseriesWriter<W>>,
+    /// Ticks recorded into the metrics (every one, whatever the time series keeps).
+    pub recorded: u64,
 }
 
 impl<W: Write> TickRecorder<W> {
@@ -29,6 +31,7 @@ impl<W: Write> TickRecorder<W> {
             counters: Counters::default(),
             faults: FaultTracker::new(&scenario.faults),
             timeseries,
+            recorded: 0,
         }
     }
 
@@ -42,6 +45,7 @@ impl<W: Write> TickRecorder<W> {
         reference: &ReferenceSample,
         command: &CommandSample,
     ) -> csv::Result<()> {
+        self.recorded += 1;
         self.metrics.record(k, truth, reference, command);
         self.faults.record(k, truth, reference, command);
         let c = &mut self.counters;

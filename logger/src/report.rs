@@ -1,6 +1,6 @@
 //! The run's report: `report.json` (the stable contract of docs/design.md) and `report.md`.
 
-use crate::assembler::LostSamples;
+pub use crate::assembler::{LostSamples, TickAccounting};
 use crate::faults::FaultOutcome;
 use crate::latency::{LatencySummary, Summary};
 use crate::metrics::MetricsSummary;
@@ -109,6 +109,15 @@ pub struct Report {
     /// samples are in `lost_samples` too).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub logger_gap_ticks: Option<u64>,
+    /// Where every tick went: recorded, overrun, without a command, lost, in a logger gap;
+    /// the fields add up to `ticks` (runs: from the logger; sim: every tick recorded).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub tick_accounting: Option<TickAccounting>,
+    /// Runs on `--transport uds` only: connections refused because the process on the other
+    /// end was not of the run (each role's `uds_refused.<topic>` counters, and the first
+    /// peers by pid and uid in `events.log`). iceoryx2 leaves this to file permissions.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub refused_peers: Option<u64>,
     /// Runs only: CPU, steal time and other figures of the processes.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub processes: Option<ProcessFigures>,
@@ -147,6 +156,9 @@ pub struct Measurements {
     /// Ticks the restarted logger was down for.
     #[serde(default)]
     pub logger_gap_ticks: u64,
+    /// Where each tick handed out went.
+    #[serde(default)]
+    pub tick_accounting: TickAccounting,
 }
 
 /// Where the time went for each deadline miss; the first three and `controller_skipped` are
@@ -471,6 +483,8 @@ mod tests {
             overruns: None,
             lost_samples: None,
             logger_gap_ticks: None,
+            tick_accounting: None,
+            refused_peers: None,
             processes: None,
             faults,
         }

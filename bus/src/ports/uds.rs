@@ -3,14 +3,30 @@
 //!
 //! # Fan-out
 //!
-//! Each subscriber listens on a SOCK_SEQPACKET socket in the abstract namespace, named after
-//! the run, the topic and its role ([`ServiceNames::socket`]). A topic's publisher holds one
-//! connection to each of the topic's subscribers ([`Topic::SUBSCRIBERS`], docs/design.md's topic
-//! table) and sends every sample down each: one packet a sample and subscriber. It connects
-//! when opened, and again at a send for a subscriber not there yet (the processes of a run
-//! open their ports in any order) or gone. Abstract names vanish with their socket, so a run
-//! leaves nothing behind even when killed (I3), and the run id in the name keeps two runs
-//! apart (I4).
+//! Each subscriber listens on a SOCK_SEQPACKET socket of its own, a file named after the
+//! topic and its role in the run's socket directory ([`socket_dir`]). A topic's publisher
+//! holds one connection to each of the topic's subscribers ([`Topic::SUBSCRIBERS`],
+//! docs/design.md's topic table) and sends every sample down each: one packet a sample and
+//! subscriber. It connects when opened, and again at a send for a subscriber not there yet
+//! (the processes of a run open their ports in any order) or gone. The run id in the
+//! directory's name keeps two runs apart (I4).
+//!
+//! # Only the run's own processes (docs/design.md, "Who is in the loop")
+//!
+//! - The sockets are files in `<root>/<run>/`, where the root is `$XDG_RUNTIME_DIR/quadloop`
+//!   or else `/tmp/quadloop-<uid>`. Both directories are made mode 0700 and are refused
+//!   unless they are real directories of this user with no access for others, so another
+//!   user can neither connect to a socket of the run nor bind its name first.
+//! - Both ends check who is on the other end ([`RunPeers`]): the same user, and either
+//!   this process, the run's launcher or a process the launcher started. That keeps out an
+//!   unrelated process of the same user.
+//! - A subscriber accepts every waiting connection at each poll, also while its publisher
+//!   is connected: a refused peer is closed at once (it reads EOF), so it neither waits in
+//!   the listen backlog nor holds the socket. Every refusal is counted
+//!   ([`UdsSubscriber::refused`], [`UdsPublisher::refused`]) and the first
+//!   [`KEPT_REFUSALS`] peers are kept by pid and uid for the run's report.
+//! - The launcher removes the run's directory at its end; a subscriber removes its socket
+//!   file when dropped, and the directory once it is empty.
 //!
 //! Why packets on a connection rather than datagrams to a bound address: the kernel caps an
 //! unconnected datagram socket's receive queue at `net.unix.max_dgram_qlen` packets (10 by
@@ -30,21 +46,25 @@
 //!
 //! # Waiting
 //!
-//! The packet is its own wake-up: a blocked wait ppolls the subscriber's socket (the
-//! connection, or the listening socket until a publisher has connected), so there is no
-//! separate notification to send or to drain. Polling is a non-blocking `recv` each time.
+//! The packet is its own wake-up: a blocked wait ppolls the subscriber's connection and its
+//! listening socket, so there is no separate notification to send or to drain. Polling is
+//! a non-blocking `accept4` and `recv` each time.
 //!
 //! Not carried: history for late subscribers (`Topic::HISTORY`) and more than one
-//! publisher at a time per subscriber; a subscriber takes the next connection once its
-//! publisher hung up.
+//! publisher at a time per subscriber; a subscriber takes the next connection of the run
+//! once its publisher hung up.
 
-use super::wait::ppoll_readable;
+use super::wait::ppoll_any_readable;
 use super::{BusError, Topic};
-use crate::names::{ServiceNames, MAX_SOCKET_NAME};
+use crate::names::{roles, ServiceNames};
 use std::cell::Cell;
+use std::ffi::CString;
 use std::marker::PhantomData;
 use std::mem::{size_of, MaybeUninit};
 use std::os::fd::{AsRawFd, FromRawFd, OwnedFd, RawFd};
+use std::os::unix::ffi::OsStrExt;
+use std::os::unix::fs::{DirBuilderExt, MetadataExt};
+use std::path::{Path, PathBuf};
 
 /// [bytes] The send buffer each connection asks for; the kernel caps it at
 /// `net.core.wmem_max` and doubles it.
@@ -53,6 +73,16 @@ pub const SEND_BUFFER: libc::c_int = 1 << 20;
 /// Connections a subscriber's listening socket queues before it accepts one.
 const BACKLOG: libc::c_int = 4;
 
+/// Waiting connections a subscriber accepts at one poll at the most: the backlog, and a few
+/// that came while it was emptied; the next poll takes the rest.
+const ACCEPTS_PER_POLL: usize = BACKLOG as usize + 4;
+
+/// Refused peers kept by pid and uid for the report; all of them are counted.
+pub const KEPT_REFUSALS: usize = 4;
+
+/// [bytes] The longest socket path (`sun_path` less its NUL).
+const MAX_SOCKET_PATH: usize = 107;
+
 /// No descriptor.
 const NONE: RawFd = -1;
 
@@ -60,7 +90,68 @@ fn errno() -> i32 {
     std::io::Error::last_os_error().raw_os_error().unwrap_or(0)
 }
 
-/// An abstract-namespace address.
+/// The user's root of socket directories: `$XDG_RUNTIME_DIR/quadloop` where that is set to
+/// an absolute path, else `/tmp/quadloop-<uid>`.
+fn socket_root() -> PathBuf {
+    match std::env::var_os("XDG_RUNTIME_DIR").map(PathBuf::from) {
+        Some(dir) if dir.is_absolute() => dir.join("quadloop"),
+        // SAFETY: geteuid cannot fail.
+        _ => PathBuf::from(format!("/tmp/quadloop-{}", unsafe { libc::geteuid() })),
+    }
+}
+
+/// The directory of the run's sockets (module docs): `<root>/<run>`.
+pub fn socket_dir(names: &ServiceNames) -> PathBuf {
+    socket_root().join(names.socket_dir())
+}
+
+/// Makes `dir` mode 0700 if it is not there, then checks that it is a directory (not a
+/// link) of this user with no access for anyone else.
+fn ensure_private_dir(dir: &Path) -> Result<(), BusError> {
+    let at = |e: String| BusError(format!("uds: {}: {e}", dir.display()));
+    match std::fs::DirBuilder::new().mode(0o700).create(dir) {
+        Ok(()) => {}
+        Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => {}
+        Err(e) => return Err(at(format!("cannot create the socket directory: {e}"))),
+    }
+    let meta = std::fs::symlink_metadata(dir).map_err(|e| at(e.to_string()))?;
+    // SAFETY: geteuid cannot fail.
+    let me = unsafe { libc::geteuid() };
+    if !meta.file_type().is_dir() || meta.uid() != me || meta.mode() & 0o077 != 0 {
+        return Err(at(format!(
+            "not a private directory of uid {me} (a {}, uid {}, mode {:o}): refusing it; \
+             remove it or set XDG_RUNTIME_DIR",
+            if meta.file_type().is_dir() {
+                "directory"
+            } else {
+                "non-directory"
+            },
+            meta.uid(),
+            meta.mode() & 0o7777
+        )));
+    }
+    Ok(())
+}
+
+/// Makes the run's socket directory (and the user's root) private, as the module docs say;
+/// each process of a run does so when it opens the bus, whichever comes first.
+pub fn create_socket_dir(names: &ServiceNames) -> Result<PathBuf, BusError> {
+    ensure_private_dir(&socket_root())?;
+    let dir = socket_dir(names);
+    ensure_private_dir(&dir)?;
+    Ok(dir)
+}
+
+/// Removes the run's socket directory and what is left in it (the launcher, at the run's
+/// end: sockets of processes killed without a drop). Nothing there is not an error.
+pub fn remove_socket_dir(names: &ServiceNames) -> std::io::Result<()> {
+    match std::fs::remove_dir_all(socket_dir(names)) {
+        Err(e) if e.kind() != std::io::ErrorKind::NotFound => Err(e),
+        _ => Ok(()),
+    }
+}
+
+/// A socket file's address.
 #[derive(Clone, Copy)]
 struct Address {
     addr: libc::sockaddr_un,
@@ -68,20 +159,22 @@ struct Address {
 }
 
 impl Address {
-    fn abstract_name(name: &str) -> Result<Self, BusError> {
-        if name.len() > MAX_SOCKET_NAME {
+    fn path(path: &Path) -> Result<Self, BusError> {
+        let bytes = path.as_os_str().as_bytes();
+        if bytes.len() > MAX_SOCKET_PATH {
             return Err(BusError(format!(
-                "uds: socket name {name:?}: longer than {MAX_SOCKET_NAME} bytes"
+                "uds: {}: a socket path longer than {MAX_SOCKET_PATH} bytes; set \
+                 XDG_RUNTIME_DIR to a shorter directory",
+                path.display()
             )));
         }
         // SAFETY: sockaddr_un is plain old data; all zeroes is a valid (empty) address.
         let mut addr: libc::sockaddr_un = unsafe { std::mem::zeroed() };
         addr.sun_family = libc::AF_UNIX as libc::sa_family_t;
-        // sun_path[0] stays NUL: the abstract namespace
-        for (dst, src) in addr.sun_path[1..].iter_mut().zip(name.bytes()) {
-            *dst = src as libc::c_char;
+        for (dst, src) in addr.sun_path.iter_mut().zip(bytes) {
+            *dst = *src as libc::c_char;
         }
-        let len = std::mem::offset_of!(libc::sockaddr_un, sun_path) + 1 + name.len();
+        let len = std::mem::offset_of!(libc::sockaddr_un, sun_path) + bytes.len() + 1;
         Ok(Self {
             addr,
             len: len as libc::socklen_t,
@@ -117,22 +210,152 @@ fn close(fd: RawFd) {
     }
 }
 
-/// One process's side of a run on uds: its names and its role.
+/// The process on the other end of a connection, as the kernel saw it connect
+/// (SO_PEERCRED).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct Peer {
+    pub pid: u32,
+    pub uid: u32,
+}
+
+impl Peer {
+    /// The peer of connected socket `fd`.
+    fn of(fd: RawFd) -> Option<Peer> {
+        // SAFETY: ucred is plain old data; all zeroes is valid.
+        let mut cred: libc::ucred = unsafe { std::mem::zeroed() };
+        let mut len = size_of::<libc::ucred>() as libc::socklen_t;
+        // SAFETY: a valid socket, and a ucred-sized buffer with its length.
+        let rc = unsafe {
+            libc::getsockopt(
+                fd,
+                libc::SOL_SOCKET,
+                libc::SO_PEERCRED,
+                (&mut cred as *mut libc::ucred).cast(),
+                &mut len,
+            )
+        };
+        (rc == 0).then_some(Peer {
+            pid: cred.pid as u32,
+            uid: cred.uid,
+        })
+    }
+}
+
+/// The parent of process `pid` (field 4 of `/proc/<pid>/stat`), read without allocating;
+/// None if it is gone or unreadable.
+fn parent_of(pid: u32) -> Option<u32> {
+    let mut path = [0u8; 32];
+    let mut w = std::io::Cursor::new(&mut path[..]);
+    std::io::Write::write_fmt(&mut w, format_args!("/proc/{pid}/stat\0")).ok()?;
+    let mut text = [0u8; 512];
+    // SAFETY: a NUL-terminated path in a stack buffer; the descriptor is closed below.
+    let fd = unsafe { libc::open(path.as_ptr().cast(), libc::O_RDONLY | libc::O_CLOEXEC) };
+    if fd < 0 {
+        return None;
+    }
+    // SAFETY: a valid descriptor and a buffer of that length.
+    let n = unsafe { libc::read(fd, text.as_mut_ptr().cast(), text.len()) };
+    close(fd);
+    let text = &text[..usize::try_from(n).ok()?];
+    // "<pid> (<comm>) <state> <ppid> …": comm may hold ')' and spaces, so from the last ')'
+    let after = &text[text.iter().rposition(|b| *b == b')')? + 1..];
+    let mut fields = after.split(|b| *b == b' ').filter(|f| !f.is_empty());
+    let ppid = fields.nth(1)?;
+    std::str::from_utf8(ppid).ok()?.parse().ok()
+}
+
+/// Who may be on the other end of this process's sockets (module docs): its own user, and
+/// itself, the run's launcher (`leader`) or a child of the launcher.
+#[derive(Debug, Clone, Copy)]
+pub(super) struct RunPeers {
+    uid: u32,
+    me: u32,
+    leader: u32,
+}
+
+impl RunPeers {
+    /// The peers of a process of `role`: the launcher leads its own run; every other role
+    /// was started by the launcher (or, started by hand, by one shell), its parent.
+    fn of_role(role: &str) -> Self {
+        // SAFETY: geteuid, getpid and getppid cannot fail.
+        let (uid, me, parent) = unsafe { (libc::geteuid(), libc::getpid(), libc::getppid()) };
+        Self {
+            uid,
+            me: me as u32,
+            leader: if role == roles::LAUNCHER { me } else { parent } as u32,
+        }
+    }
+
+    /// Ok if the peer of connected socket `fd` is one of the run's, else who it is.
+    fn admit(&self, fd: RawFd) -> Result<(), Peer> {
+        let peer = Peer::of(fd).unwrap_or(Peer {
+            pid: 0,
+            uid: u32::MAX,
+        });
+        let of_run = peer.pid == self.me
+            || peer.pid == self.leader
+            || parent_of(peer.pid) == Some(self.leader);
+        if peer.uid == self.uid && of_run {
+            Ok(())
+        } else {
+            Err(peer)
+        }
+    }
+}
+
+/// The peers a port refused: how many, and the first [`KEPT_REFUSALS`] of them.
+#[derive(Default)]
+struct Refusals {
+    count: Cell<u64>,
+    first: Cell<[Peer; KEPT_REFUSALS]>,
+}
+
+impl Refusals {
+    fn add(&self, peer: Peer) {
+        let n = self.count.get();
+        if (n as usize) < KEPT_REFUSALS {
+            let mut first = self.first.get();
+            first[n as usize] = peer;
+            self.first.set(first);
+        }
+        self.count.set(n + 1);
+    }
+
+    /// (count, the first peers refused).
+    fn get(&self) -> (u64, Vec<Peer>) {
+        let n = self.count.get();
+        let kept = (n as usize).min(KEPT_REFUSALS);
+        (n, self.first.get()[..kept].to_vec())
+    }
+}
+
+/// One process's side of a run on uds: its names, its role and who may be its peers.
 pub(super) struct UdsBus {
     names: ServiceNames,
     role: String,
+    dir: PathBuf,
+    peers: RunPeers,
 }
 
 impl UdsBus {
-    pub(super) fn open(names: ServiceNames, role: &str) -> Self {
-        Self {
+    /// Opens the run for `role`, making the run's socket directory private if no other
+    /// process of the run has yet.
+    pub(super) fn open(names: ServiceNames, role: &str) -> Result<Self, BusError> {
+        let dir = create_socket_dir(&names)?;
+        Ok(Self {
             names,
             role: role.to_string(),
-        }
+            dir,
+            peers: RunPeers::of_role(role),
+        })
     }
 
     pub(super) fn names(&self) -> &ServiceNames {
         &self.names
+    }
+
+    fn socket_path(&self, topic: &str, role: &str) -> PathBuf {
+        self.dir.join(self.names.socket_file(topic, role))
     }
 
     /// A publisher of T with a connection to each of [`Topic::SUBSCRIBERS`], made now for
@@ -143,23 +366,27 @@ impl UdsBus {
             .map(|role| {
                 Ok(Destination {
                     role,
-                    address: Address::abstract_name(&self.names.socket(T::NAME, role))?,
+                    address: Address::path(&self.socket_path(T::NAME, role))?,
+                    peers: self.peers,
                     fd: Cell::new(NONE),
                     connected: Cell::new(false),
                     dropped: Cell::new(0),
+                    last_refused: Cell::new(None),
                 })
             })
             .collect::<Result<Vec<_>, BusError>>()?;
-        for d in &destinations {
-            d.connect();
-        }
-        Ok(UdsPublisher {
+        let publisher = UdsPublisher {
             destinations,
+            refused: Refusals::default(),
             _topic: PhantomData,
-        })
+        };
+        for d in &publisher.destinations {
+            d.connect(&publisher.refused);
+        }
+        Ok(publisher)
     }
 
-    /// A subscriber of T, listening at its name for the topic's publisher.
+    /// A subscriber of T, listening at its socket file for the topic's publisher.
     pub(super) fn subscriber<T: Topic>(&self) -> Result<UdsSubscriber<T>, BusError> {
         let what = |e: String| BusError(format!("uds: {}: {e}", T::NAME));
         if !T::SUBSCRIBERS.contains(&self.role.as_str()) {
@@ -169,8 +396,8 @@ impl UdsBus {
                 T::SUBSCRIBERS.join(", ")
             )));
         }
-        let name = self.names.socket(T::NAME, &self.role);
-        let address = Address::abstract_name(&name)?;
+        let path = self.socket_path(T::NAME, &self.role);
+        let address = Address::path(&path)?;
         let fd = seqpacket_socket()
             .map_err(|e| what(format!("socket: {}", std::io::Error::from_raw_os_error(e))))?;
         // SAFETY: a fresh descriptor, owned from here on.
@@ -178,16 +405,24 @@ impl UdsBus {
         // SAFETY: a valid socket and address.
         if unsafe { libc::bind(fd, address.as_ptr(), address.len) } != 0 {
             let e = std::io::Error::last_os_error();
-            return Err(what(format!("binding @{name}: {e}")));
+            return Err(what(format!("binding {}: {e}", path.display())));
         }
+        let c_path = CString::new(path.as_os_str().as_bytes()).expect("no NUL in a run path");
         // SAFETY: a bound socket.
         if unsafe { libc::listen(fd, BACKLOG) } != 0 {
             let e = std::io::Error::last_os_error();
-            return Err(what(format!("listening on @{name}: {e}")));
+            // SAFETY: the NUL-terminated path just bound.
+            unsafe { libc::unlink(c_path.as_ptr()) };
+            return Err(what(format!("listening on {}: {e}", path.display())));
         }
         Ok(UdsSubscriber {
             listener,
+            path: c_path,
+            dir: CString::new(self.dir.as_os_str().as_bytes()).expect("no NUL in a run path"),
+            peers: self.peers,
             connection: Cell::new(NONE),
+            pending: Cell::new(NONE),
+            refused: Refusals::default(),
             _topic: PhantomData,
         })
     }
@@ -197,18 +432,22 @@ impl UdsBus {
 struct Destination {
     role: &'static str,
     address: Address,
+    peers: RunPeers,
     /// The socket, connected or not yet; [`NONE`] before the first try or after a hang-up.
     fd: Cell<RawFd>,
     connected: Cell<bool>,
     /// Samples not delivered to it.
     dropped: Cell<u64>,
+    /// The listener last refused, so that one squatter retried at every send counts once.
+    last_refused: Cell<Option<Peer>>,
 }
 
 impl Destination {
-    /// Connects if not yet connected; true when connected. A subscriber not listening yet
+    /// Connects if not yet connected, to a listener of the run only (any other is hung up
+    /// on and counted in `refused`); true when connected. A subscriber not listening yet
     /// fails at once (ECONNREFUSED), never blocks.
     #[inline]
-    fn connect(&self) -> bool {
+    fn connect(&self, refused: &Refusals) -> bool {
         if self.connected.get() {
             return true;
         }
@@ -232,8 +471,17 @@ impl Destination {
         }
         // SAFETY: a valid socket and address.
         let rc = unsafe { libc::connect(self.fd.get(), self.address.as_ptr(), self.address.len) };
-        if rc == 0 || errno() == libc::EISCONN {
-            self.connected.set(true);
+        if rc != 0 && errno() != libc::EISCONN {
+            return false;
+        }
+        match self.peers.admit(self.fd.get()) {
+            Ok(()) => self.connected.set(true),
+            Err(peer) => {
+                if self.last_refused.replace(Some(peer)) != Some(peer) {
+                    refused.add(peer);
+                }
+                self.hang_up();
+            }
         }
         self.connected.get()
     }
@@ -246,8 +494,8 @@ impl Destination {
 
     /// Sends `bytes` as one packet, or drops and counts it.
     #[inline]
-    fn send(&self, bytes: *const libc::c_void, len: usize) {
-        if !self.connect() {
+    fn send(&self, bytes: *const libc::c_void, len: usize, refused: &Refusals) {
+        if !self.connect(refused) {
             self.dropped.set(self.dropped.get() + 1);
             return;
         }
@@ -280,6 +528,8 @@ impl Destination {
 /// Sends each sample to every subscriber of its topic (module docs: fan-out).
 pub(super) struct UdsPublisher<T: Topic> {
     destinations: Vec<Destination>,
+    /// Listeners not of the run that it found at a subscriber's socket path.
+    refused: Refusals,
     _topic: PhantomData<fn(T)>,
 }
 
@@ -290,13 +540,19 @@ impl<T: Topic> UdsPublisher<T> {
     pub(super) fn write(&self, value: &T) {
         let bytes = (value as *const T).cast::<libc::c_void>();
         for d in &self.destinations {
-            d.send(bytes, size_of::<T>());
+            d.send(bytes, size_of::<T>(), &self.refused);
         }
     }
 
     /// (subscriber role, samples dropped for it), in [`Topic::SUBSCRIBERS`] order.
     pub(super) fn dropped(&self) -> impl Iterator<Item = (&'static str, u64)> + '_ {
         self.destinations.iter().map(|d| (d.role, d.dropped.get()))
+    }
+
+    /// Listeners refused at a subscriber's path (one retried squatter counts once), and the
+    /// first [`KEPT_REFUSALS`] of them.
+    pub(super) fn refused(&self) -> (u64, Vec<Peer>) {
+        self.refused.get()
     }
 }
 
@@ -311,43 +567,55 @@ impl<T: Topic> Drop for UdsPublisher<T> {
 /// Receives a topic on its own listening socket (module docs).
 pub(super) struct UdsSubscriber<T: Topic> {
     listener: OwnedFd,
+    /// The socket file, removed at drop, and the run's directory, removed if then empty.
+    path: CString,
+    dir: CString,
+    peers: RunPeers,
     /// The publisher's accepted connection; [`NONE`] before it connected or after it hung up.
     connection: Cell<RawFd>,
+    /// A second connection of the run, taken once the first hangs up; [`NONE`] if none.
+    pending: Cell<RawFd>,
+    refused: Refusals,
     _topic: PhantomData<fn() -> T>,
 }
 
 impl<T: Topic> UdsSubscriber<T> {
-    /// The connection, accepting a waiting one if there is none yet; [`NONE`] if none.
+    /// Accepts what waits at the listening socket: a peer of the run becomes the connection
+    /// (or the pending one, the newest kept), any other is closed at once and counted.
     #[inline]
-    fn connection(&self) -> RawFd {
-        let c = self.connection.get();
-        if c != NONE {
-            return c;
-        }
-        // SAFETY: a listening non-blocking socket; no peer address wanted.
-        let fd = unsafe {
-            libc::accept4(
-                self.listener.as_raw_fd(),
-                std::ptr::null_mut(),
-                std::ptr::null_mut(),
-                libc::SOCK_NONBLOCK | libc::SOCK_CLOEXEC,
-            )
-        };
-        if fd >= 0 {
-            self.connection.set(fd);
-            fd
-        } else {
-            NONE
+    fn admit_waiting(&self) {
+        for _ in 0..ACCEPTS_PER_POLL {
+            // SAFETY: a listening non-blocking socket; no peer address wanted.
+            let fd = unsafe {
+                libc::accept4(
+                    self.listener.as_raw_fd(),
+                    std::ptr::null_mut(),
+                    std::ptr::null_mut(),
+                    libc::SOCK_NONBLOCK | libc::SOCK_CLOEXEC,
+                )
+            };
+            if fd < 0 {
+                return;
+            }
+            match self.peers.admit(fd) {
+                Ok(()) if self.connection.get() == NONE => self.connection.set(fd),
+                Ok(()) => close(self.pending.replace(fd)),
+                Err(peer) => {
+                    self.refused.add(peer);
+                    close(fd);
+                }
+            }
         }
     }
 
-    /// The next unread sample, if any: one non-blocking `recv`. A packet of another size
-    /// (no publisher of this topic sends one) is skipped; a hung-up publisher is let go, and
-    /// the next connection taken.
+    /// The next unread sample, if any: one non-blocking `recv`, after the waiting
+    /// connections are seen to. A packet of another size (no publisher of this topic sends
+    /// one) is skipped; a hung-up publisher is let go, and the pending connection taken.
     #[inline]
     pub(super) fn try_recv(&self) -> Option<T> {
+        self.admit_waiting();
         loop {
-            let fd = self.connection();
+            let fd = self.connection.get();
             if fd == NONE {
                 return None;
             }
@@ -378,26 +646,35 @@ impl<T: Topic> UdsSubscriber<T> {
                 }
             }
             // 0: the publisher hung up (its queued packets came first); or the connection
-            // broke: listen for the next one
-            close(self.connection.replace(NONE));
+            // broke: take the pending one, if any
+            close(self.connection.replace(self.pending.replace(NONE)));
         }
     }
 
-    /// Blocks until a packet (or a publisher's connection, or its hang-up) is there, or
-    /// `timeout_ns` passed.
+    /// Blocks until a packet, a connection or a hang-up is there, or `timeout_ns` passed.
     #[inline]
     pub(super) fn block_once(&self, timeout_ns: u64) {
-        let fd = match self.connection() {
-            NONE => self.listener.as_raw_fd(),
-            fd => fd,
-        };
-        ppoll_readable(fd, timeout_ns);
+        ppoll_any_readable(
+            [self.listener.as_raw_fd(), self.connection.get()],
+            timeout_ns,
+        );
+    }
+
+    /// Peers refused at the listening socket, and the first [`KEPT_REFUSALS`] of them.
+    pub(super) fn refused(&self) -> (u64, Vec<Peer>) {
+        self.refused.get()
     }
 }
 
 impl<T: Topic> Drop for UdsSubscriber<T> {
     fn drop(&mut self) {
         close(self.connection.replace(NONE));
+        close(self.pending.replace(NONE));
+        // SAFETY: NUL-terminated paths this subscriber made; rmdir fails while others remain.
+        unsafe {
+            libc::unlink(self.path.as_ptr());
+            libc::rmdir(self.dir.as_ptr());
+        }
     }
 }
 
@@ -533,38 +810,235 @@ mod tests {
         assert_eq!(dropped(&publisher, roles::PLANT), dropped_now);
     }
 
-    /// Abstract names: nothing in the file system, and gone with their socket.
+    /// The run's sockets are files in a private directory, gone with their subscribers.
     #[test]
     fn nothing_is_left_behind_after_drop() {
+        use std::os::unix::fs::MetadataExt;
         let n = names("left");
-        let listed = || {
-            std::fs::read_to_string("/proc/net/unix")
-                .unwrap()
-                .lines()
-                .filter(|l| l.contains(&format!("@quadloop/{}/", n.run())))
-                .count()
-        };
+        let dir = super::socket_dir(&n);
         {
             let logger = bus(&n, roles::LOGGER);
             let _a = logger.subscriber::<TruthSample>(16, false).unwrap();
             let _b = logger.subscriber::<SensorSample>(16, false).unwrap();
             let p = bus(&n, roles::PLANT).publisher::<TruthSample>().unwrap();
             p.send(&TruthSample::default()).unwrap();
-            assert!(listed() >= 2);
+            for d in [&dir, &dir.parent().unwrap().to_path_buf()] {
+                let meta = std::fs::symlink_metadata(d).unwrap();
+                assert_eq!(meta.mode() & 0o777, 0o700, "{}", d.display());
+            }
+            assert!(dir.join("truth.logger").exists() && dir.join("sensor.logger").exists());
             // a second subscriber of one role is refused while the first listens
             let again = logger.subscriber::<TruthSample>(16, false);
             assert!(again.is_err_and(|e| e.0.contains("Address already in use")));
         }
-        assert_eq!(listed(), 0, "sockets of the run remain");
-        let tmp_hits = std::fs::read_dir(std::env::temp_dir())
-            .unwrap()
-            .flatten()
-            .filter(|e| e.file_name().to_string_lossy().contains(n.run()))
-            .count();
-        assert_eq!(tmp_hits, 0);
+        assert!(!dir.exists(), "{} remains", dir.display());
         // the same name binds again
         let logger = bus(&n, roles::LOGGER);
         assert!(logger.subscriber::<TruthSample>(16, false).is_ok());
+    }
+
+    /// A socket directory others could open is refused, with the reason, not used.
+    #[test]
+    fn a_directory_open_to_others_is_refused() {
+        use std::os::unix::fs::PermissionsExt;
+        let dir = std::env::temp_dir().join(format!("quadloop-open-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        std::fs::set_permissions(&dir, std::fs::Permissions::from_mode(0o755)).unwrap();
+        let e = super::ensure_private_dir(&dir).unwrap_err().0;
+        assert!(
+            e.contains("not a private directory") && e.contains("mode 755"),
+            "{e}"
+        );
+        std::fs::set_permissions(&dir, std::fs::Permissions::from_mode(0o700)).unwrap();
+        assert!(super::ensure_private_dir(&dir).is_ok());
+        std::fs::remove_dir(&dir).unwrap();
+    }
+
+    /// Runs `child` in a forked process (it may only make async-signal-safe calls) and
+    /// calls `meanwhile` until the child exits; the child's exit code.
+    fn in_child(child: impl FnOnce() -> i32, mut meanwhile: impl FnMut()) -> i32 {
+        // SAFETY: the child makes only async-signal-safe calls and ends in _exit.
+        let pid = unsafe { libc::fork() };
+        assert!(pid >= 0);
+        if pid == 0 {
+            let code = child();
+            // SAFETY: ends the forked child without running the parent's destructors.
+            unsafe { libc::_exit(code) };
+        }
+        let deadline = monotonic_ns() + 10_000_000_000;
+        loop {
+            let mut status = 0;
+            // SAFETY: our child's pid.
+            if unsafe { libc::waitpid(pid, &mut status, libc::WNOHANG) } == pid {
+                return libc::WEXITSTATUS(status);
+            }
+            assert!(monotonic_ns() < deadline, "the child did not end");
+            meanwhile();
+            std::thread::sleep(std::time::Duration::from_micros(200));
+        }
+    }
+
+    /// In a child: connects to `address`; 0 if the connection is then closed on it (EOF)
+    /// within 2 s, 10 + errno if the connect fails, 3 if it stays open, 4 if data comes.
+    fn connect_and_expect_eof(address: super::Address) -> i32 {
+        // SAFETY: plain socket calls on a fresh descriptor and a copied address.
+        unsafe {
+            let fd = libc::socket(libc::AF_UNIX, libc::SOCK_SEQPACKET, 0);
+            if libc::connect(fd, address.as_ptr(), address.len) != 0 {
+                return 10 + *libc::__errno_location();
+            }
+            let mut pollfd = libc::pollfd {
+                fd,
+                events: libc::POLLIN,
+                revents: 0,
+            };
+            if libc::poll(&mut pollfd, 1, 2000) != 1 {
+                return 3;
+            }
+            let mut byte = [0u8; 1024];
+            match libc::recv(fd, byte.as_mut_ptr().cast(), byte.len(), 0) {
+                0 => 0,
+                _ => 4,
+            }
+        }
+    }
+
+    fn address_of(n: &ServiceNames, topic: &str, role: &str) -> super::Address {
+        super::Address::path(&super::socket_dir(n).join(n.socket_file(topic, role))).unwrap()
+    }
+
+    /// A process of the same user that is not of the run (here a child of the test, which
+    /// is neither the run's launcher nor one of its children) is closed on at once, also
+    /// while the real publisher is connected, and counted; the loop's samples keep coming.
+    #[test]
+    fn a_peer_not_of_the_run_reads_eof_at_once_and_is_counted() {
+        let n = names("stranger");
+        let sub = bus(&n, roles::PLANT)
+            .subscriber::<CommandSample>(16, false)
+            .unwrap();
+        let publisher = bus(&n, roles::CONTROLLER)
+            .publisher::<CommandSample>()
+            .unwrap();
+        let command = |seq| CommandSample {
+            seq,
+            ..Default::default()
+        };
+        publisher.send(&command(0)).unwrap();
+        assert_eq!(sub.try_recv().unwrap().map(|c| c.seq), Some(0));
+        let address = address_of(&n, "command", roles::PLANT);
+        let mut seq = 0;
+        let mut got = vec![0];
+        let code = in_child(
+            || connect_and_expect_eof(address),
+            || {
+                seq += 1;
+                publisher.send(&command(seq)).unwrap();
+                got.extend(std::iter::from_fn(|| sub.try_recv().unwrap()).map(|c| c.seq));
+            },
+        );
+        assert_eq!(
+            code, 0,
+            "the stranger was not closed on (3: still open, 4: data)"
+        );
+        got.extend(std::iter::from_fn(|| sub.try_recv().unwrap()).map(|c| c.seq));
+        assert_eq!(
+            got,
+            (0..=seq).collect::<Vec<_>>(),
+            "samples lost or reordered"
+        );
+        let counters = sub.transport_counters();
+        assert_eq!(counters, vec![("uds_refused.command".to_string(), 1)]);
+        let lines = sub.refused_peers();
+        assert_eq!(lines.len(), 1);
+        // SAFETY: getuid cannot fail.
+        let uid = unsafe { libc::getuid() };
+        assert!(lines[0].ends_with(&format!(" uid {uid}")), "{}", lines[0]);
+        assert_eq!(dropped(&publisher, roles::PLANT), 0);
+    }
+
+    /// Another user cannot reach the run's sockets at all: the directory is its owner's
+    /// only (needs root, to become another user).
+    #[test]
+    fn another_user_cannot_connect() {
+        // SAFETY: geteuid cannot fail.
+        if unsafe { libc::geteuid() } != 0 {
+            eprintln!("SKIPPED main check: not root, so no process of another uid can be made");
+            return;
+        }
+        let n = names("other-uid");
+        let sub = bus(&n, roles::PLANT)
+            .subscriber::<CommandSample>(16, false)
+            .unwrap();
+        let address = address_of(&n, "command", roles::PLANT);
+        let code = in_child(
+            || {
+                // SAFETY: dropping to nobody in the forked child.
+                if unsafe { libc::setgid(65534) != 0 || libc::setuid(65534) != 0 } {
+                    return 2;
+                }
+                connect_and_expect_eof(address)
+            },
+            || {
+                let _ = sub.try_recv();
+            },
+        );
+        assert_eq!(
+            code,
+            10 + libc::EACCES,
+            "uid 65534 was not stopped by the directory"
+        );
+    }
+
+    /// A listener at a subscriber's path that is not of the run (a squatter) gets no
+    /// sample: the publisher hangs up on it, drops the samples and counts it once.
+    #[test]
+    fn a_publisher_refuses_a_listener_not_of_the_run() {
+        let n = names("squatter");
+        let _ = bus(&n, roles::CONTROLLER); // makes the directory
+        let address = address_of(&n, "sensor", roles::CONTROLLER);
+        let (mut sent, mut counters, mut lines) = (0, Vec::new(), Vec::new());
+        let mut publisher = None;
+        let code = in_child(
+            || {
+                // SAFETY: plain socket calls; the child listens until the parent kills it.
+                unsafe {
+                    let fd = libc::socket(libc::AF_UNIX, libc::SOCK_SEQPACKET, 0);
+                    if libc::bind(fd, address.as_ptr(), address.len) != 0
+                        || libc::listen(fd, 4) != 0
+                    {
+                        return 2;
+                    }
+                    libc::sleep(1);
+                    let c = libc::accept(fd, std::ptr::null_mut(), std::ptr::null_mut());
+                    let mut buf = [0u8; 64];
+                    // whatever came before the publisher hung up
+                    let n = libc::recv(c, buf.as_mut_ptr().cast(), 64, libc::MSG_DONTWAIT);
+                    i32::from(n > 0)
+                }
+            },
+            || {
+                if !super::socket_dir(&n).join("sensor.controller").exists() {
+                    return;
+                }
+                let p = publisher.get_or_insert_with(|| bus(&n, roles::PLANT).publisher().unwrap());
+                p.send(&sensor(sent)).unwrap();
+                sent += 1;
+                counters = p.transport_counters();
+                lines = p.refused_peers();
+            },
+        );
+        assert_eq!(code, 0, "the squatter read a sample");
+        assert!(sent > 1);
+        assert!(
+            counters.contains(&("uds_refused.sensor".to_string(), 1)),
+            "{counters:?}"
+        );
+        assert!(counters.contains(&("uds_dropped.sensor.controller".to_string(), sent)));
+        assert!(
+            lines[0].starts_with("uds: sensor: refused listener pid "),
+            "{lines:?}"
+        );
+        super::remove_socket_dir(&n).unwrap();
     }
 
     /// Ports open in any order: a publisher before its subscriber connects at a later send;

@@ -231,17 +231,23 @@ fn poll_until<R>(until_ns: u64, mut poll: impl FnMut() -> Option<R>) -> Option<R
 /// Blocks until `fd` is readable (or hung up) or `timeout_ns` passed: ppoll, precise to the
 /// timer (slack 1 ns), where SO_RCVTIMEO would round to jiffies.
 pub(super) fn ppoll_readable(fd: libc::c_int, timeout_ns: u64) {
-    let mut pollfd = libc::pollfd {
+    ppoll_any_readable([fd, -1], timeout_ns);
+}
+
+/// [`ppoll_readable`] on up to two descriptors at once; a negative one is left out (ppoll
+/// ignores it).
+pub(super) fn ppoll_any_readable(fds: [libc::c_int; 2], timeout_ns: u64) {
+    let mut pollfds = fds.map(|fd| libc::pollfd {
         fd,
         events: libc::POLLIN,
         revents: 0,
-    };
+    });
     let timeout = libc::timespec {
         tv_sec: (timeout_ns / 1_000_000_000) as libc::time_t,
         tv_nsec: (timeout_ns % 1_000_000_000) as libc::c_long,
     };
-    // SAFETY: one valid pollfd, a valid timespec, no signal mask change.
-    unsafe { libc::ppoll(&mut pollfd, 1, &timeout, std::ptr::null()) };
+    // SAFETY: two valid pollfds, a valid timespec, no signal mask change.
+    unsafe { libc::ppoll(pollfds.as_mut_ptr(), 2, &timeout, std::ptr::null()) };
 }
 
 #[cfg(test)]

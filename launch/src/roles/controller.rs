@@ -233,8 +233,19 @@ pub fn run(args: &RoleArgs) -> Result<(), String> {
         .counters
         .insert("references_invalid".into(), guard.references_invalid);
     stats.add_fault_counters(&command_pub.fault_counters());
-    stats.add_transport_counters(&command_pub.transport_counters());
-    stats.add_transport_counters(&checkpoint_pub.transport_counters());
+    stats.add_transport(
+        command_pub.transport_counters(),
+        command_pub.refused_peers(),
+    );
+    stats.add_transport(
+        checkpoint_pub.transport_counters(),
+        checkpoint_pub.refused_peers(),
+    );
+    stats.add_transport(sensor_sub.transport_counters(), sensor_sub.refused_peers());
+    stats.add_transport(
+        reference_sub.transport_counters(),
+        reference_sub.refused_peers(),
+    );
     print_stats(&stats);
     linger();
     Ok(())

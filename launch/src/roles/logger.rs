@@ -61,6 +61,7 @@ struct LoggerState {
     overruns: u64,
     causes: MissCauses,
     lost: logger::assembler::LostSamples,
+    accounting: logger::assembler::TickAccounting,
     late_or_duplicate: u64,
     gap_ticks: u64,
     restarts: u64,
@@ -352,6 +353,7 @@ pub fn run(args: &LoggerArgs) -> Result<(), String> {
         figures.causes = state.causes;
         assembler = Assembler::new(state.next_tick, end);
         assembler.lost = state.lost;
+        assembler.accounting = state.accounting;
         assembler.late_or_duplicate = state.late_or_duplicate;
         ticks_recorded = state.ticks_recorded;
         gap_ticks = state.gap_ticks;
@@ -387,6 +389,7 @@ pub fn run(args: &LoggerArgs) -> Result<(), String> {
             if let Some(from) = awaiting_first_truth.take() {
                 // the ticks this logger was down for
                 gap_ticks += v.seq.saturating_sub(from);
+                assembler.gap_until = v.seq;
             }
             assembler.push_truth(v);
             got += 1;
@@ -444,6 +447,7 @@ pub fn run(args: &LoggerArgs) -> Result<(), String> {
                         causes
                     }),
                 lost: assembler.lost,
+                accounting: assembler.accounting,
                 late_or_duplicate: assembler.late_or_duplicate,
                 gap_ticks,
                 restarts,
@@ -525,6 +529,7 @@ pub fn run(args: &LoggerArgs) -> Result<(), String> {
         faults: recorder.faults.outcomes(),
         logger_restarts: restarts,
         logger_gap_ticks: gap_ticks,
+        tick_accounting: assembler.accounting,
     };
     let json = serde_json::to_string_pretty(&measurements).map_err(|e| e.to_string())?;
     std::fs::write(args.out.join("measurements.json"), json + "\n").map_err(io)?;
@@ -534,7 +539,17 @@ pub fn run(args: &LoggerArgs) -> Result<(), String> {
     stats
         .counters
         .insert("ticks_recorded".into(), ticks_recorded);
-    stats.add_transport_counters(&status_pub.transport_counters());
+    stats.add_transport(status_pub.transport_counters(), status_pub.refused_peers());
+    stats.add_transport(sensor_sub.transport_counters(), sensor_sub.refused_peers());
+    stats.add_transport(truth_sub.transport_counters(), truth_sub.refused_peers());
+    stats.add_transport(
+        reference_sub.transport_counters(),
+        reference_sub.refused_peers(),
+    );
+    stats.add_transport(
+        command_sub.transport_counters(),
+        command_sub.refused_peers(),
+    );
     print_stats(&stats);
     Ok(())
 }

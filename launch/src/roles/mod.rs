@@ -86,6 +86,11 @@ pub struct RoleStats {
     pub warnings: Vec<String>,
     /// Role-specific counters (misses seen by the plant, sensors skipped by the controller…).
     pub counters: std::collections::BTreeMap<String, u64>,
+    /// The first peers its ports refused (uds: not of the run), one line each, as
+    /// `bus::ports::TopicSubscriber::refused_peers` gives them; all are counted in
+    /// `uds_refused.<topic>`.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub refused_peers: Vec<String>,
 }
 
 impl RoleStats {
@@ -96,12 +101,12 @@ impl RoleStats {
         }
     }
 
-    /// Adds a publisher's transport counters as they are named
-    /// ([`bus::ports::TopicPublisher::transport_counters`]; none on iceoryx2).
-    pub fn add_transport_counters(&mut self, counters: &[(String, u64)]) {
-        for (label, n) in counters {
-            self.counters.insert(label.clone(), *n);
-        }
+    /// Adds a port's transport counters as they are named and the peers it refused
+    /// ([`bus::ports::TopicPublisher::transport_counters`] and `refused_peers`, or the
+    /// subscriber's; none on iceoryx2).
+    pub fn add_transport(&mut self, counters: Vec<(String, u64)>, refused_peers: Vec<String>) {
+        self.counters.extend(counters);
+        self.refused_peers.extend(refused_peers);
     }
 }
 
@@ -331,6 +336,7 @@ impl RoleSetup {
             core: self.rt.core.map_or(-1, |c| c as i64),
             warnings: self.rt.warnings.clone(),
             counters: Default::default(),
+            refused_peers: Vec::new(),
         }
     }
 }

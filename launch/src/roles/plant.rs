@@ -230,8 +230,13 @@ pub fn run(args: &RoleArgs) -> Result<(), String> {
         .insert("failsafe_ticks".into(), counters.failsafe_ticks);
     stats.add_fault_counters(&sensor_pub.fault_counters());
     stats.add_fault_counters(&truth_pub.fault_counters());
-    stats.add_transport_counters(&sensor_pub.transport_counters());
-    stats.add_transport_counters(&truth_pub.transport_counters());
+    stats.add_transport(sensor_pub.transport_counters(), sensor_pub.refused_peers());
+    stats.add_transport(truth_pub.transport_counters(), truth_pub.refused_peers());
+    stats.add_transport(
+        command_sub.transport_counters(),
+        command_sub.refused_peers(),
+    );
+    stats.add_transport(status_sub.transport_counters(), status_sub.refused_peers());
     print_stats(&stats);
     if let Some(reason) = diverged {
         // tells the launcher at once; the plant lingers so the logger can read the rest

@@ -68,7 +68,11 @@ pub fn run(args: &RoleArgs) -> Result<(), String> {
     let mut stats = setup.stats("reference", cpu0, wall0);
     stats.counters.insert("ticks".into(), next);
     stats.add_fault_counters(&reference_pub.fault_counters());
-    stats.add_transport_counters(&reference_pub.transport_counters());
+    stats.add_transport(
+        reference_pub.transport_counters(),
+        reference_pub.refused_peers(),
+    );
+    stats.add_transport(truth_sub.transport_counters(), truth_sub.refused_peers());
     print_stats(&stats);
     linger();
     Ok(())
