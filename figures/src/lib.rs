@@ -50,9 +50,14 @@ pub fn render_run(
     plots: bool,
 ) -> Result<Vec<PathBuf>, String> {
     let mut files = Vec::new();
-    if plots {
-        let ts = run_files::Timeseries::read(&dir.join("timeseries.csv"))?;
+    // `--record none` writes no time series: no flight figures, no MCAP
+    let csv = dir.join("timeseries.csv");
+    let has_timeseries = csv.exists();
+    if plots && has_timeseries {
+        let ts = run_files::Timeseries::read(&csv)?;
         files.extend(plots::draw_run(&ts, report, out)?);
+    }
+    if plots && report.latency.is_some() {
         let run = RunLatency {
             label: settings_label(report),
             figures: run_files::read_latency(dir)?,
@@ -81,9 +86,11 @@ pub fn render_run(
         &report.to_markdown(),
         &images,
     )?);
-    let mcap = out.join("timeseries.mcap");
-    mcap_log::write_mcap(&dir.join("timeseries.csv"), &mcap)?;
-    files.push(mcap);
+    if has_timeseries {
+        let mcap = out.join("timeseries.mcap");
+        mcap_log::write_mcap(&csv, &mcap)?;
+        files.push(mcap);
+    }
     Ok(files)
 }
 

@@ -31,7 +31,8 @@ impl Drop for TempDir {
 fn simulate(scenario: &str, duration: f64, dir: &Path) -> PathBuf {
     let mut s = launch::scenarios::built_in(scenario).unwrap().unwrap();
     s.duration = duration;
-    let (_, run) = launch::sim::simulate_to_dir(&s, dir.join("run"), false).unwrap();
+    let (_, run) =
+        launch::sim::simulate_to_dir(&s, dir.join("run"), false, Default::default()).unwrap();
     fs::remove_file(run.join("timeseries.mcap")).unwrap();
     run
 }

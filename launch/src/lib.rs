@@ -15,6 +15,7 @@
 
 pub mod bench_transport;
 pub mod closed_loop;
+pub mod disk_space;
 pub mod experiments;
 pub mod pso;
 pub mod roles;

@@ -6,6 +6,7 @@ use launch::roles::logger::LoggerArgs;
 use launch::roles::{ClockArg, RoleArgs, RtArg, TransportArg, WaitArg};
 use launch::scenarios;
 use launch::sim::Overrides;
+use logger::recording::Recording;
 use logger::report::{Outcome, Report};
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -175,6 +176,14 @@ struct SharedArgs {
     /// Do not draw plots.
     #[arg(long)]
     no_plots: bool,
+    /// What goes into timeseries.csv: every tick, every Nth (from tick 0), or none (then
+    /// only the report, the latency figures, the misses and the events). The metrics see
+    /// every tick either way.
+    #[arg(long, default_value = "all", value_name = "all|every=N|none")]
+    record: Recording,
+    /// Start even if the run is expected to need more disk than is free.
+    #[arg(long)]
+    no_space_check: bool,
 }
 
 /// Flags of `quadloop report`.
@@ -350,6 +359,9 @@ fn prepare(shared: &SharedArgs) -> Result<(bus::scenario::Scenario, PathBuf), Ex
         .clone()
         .unwrap_or_else(|| launch::run_dir::default_path(&scenario.name));
     launch::run_dir::check_available(&out).map_err(usage)?;
+    if !shared.no_space_check {
+        launch::disk_space::check(&out, &scenario, shared.record).map_err(usage)?;
+    }
     Ok((scenario, out))
 }
 
@@ -412,6 +424,7 @@ fn run(args: &RunArgs) -> ExitCode {
         fresh_restart: args.fresh_restart,
         plots: !args.shared.no_plots,
         transport: args.transport.transport(),
+        recording: args.shared.record,
     };
     if let Err(e) = opts.check(&scenario) {
         eprintln!("quadloop: error: {e}");
@@ -489,6 +502,7 @@ fn bench_transport(args: &BenchTransportArgs) -> ExitCode {
         // each run draws its own figures; the bench overlays their latency at the end
         plots: true,
         transport: bus::transport::Transport::Iceoryx2,
+        recording: Default::default(),
     };
     let out = args
         .out
@@ -630,7 +644,7 @@ fn sim(args: &SharedArgs) -> ExitCode {
         );
     }
     finish(
-        launch::sim::simulate_to_dir(&scenario, out, !args.no_plots),
+        launch::sim::simulate_to_dir(&scenario, out, !args.no_plots, args.record),
         |report| {
             vec![format!(
                 "{}: {} after {:.3} s simulated in {:.3} s wall ({:.0}x real time)",

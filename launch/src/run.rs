@@ -16,6 +16,7 @@ use bus::rt::RtPolicy;
 use bus::scenario::Scenario;
 use bus::topics::{CheckpointSample, StatusSample};
 use bus::transport::Transport;
+use logger::recording::Recording;
 use logger::report::{
     CpuPercent, Measurements, Outcome, ProcessFigures, Report, Settings, SCHEMA_VERSION,
 };
@@ -52,6 +53,8 @@ pub struct RunOptions {
     pub plots: bool,
     /// What carries the samples.
     pub transport: Transport,
+    /// What goes into `timeseries.csv` (`--record`).
+    pub recording: Recording,
 }
 
 impl RunOptions {
@@ -173,6 +176,7 @@ impl Spawner<'_> {
         }
         if role == "logger" {
             cmd.arg("--out").arg(&self.run_dir);
+            cmd.arg("--record").arg(opts.recording.to_string());
         }
         cmd.stdin(Stdio::piped())
             .stdout(Stdio::piped())
@@ -774,6 +778,7 @@ pub fn run(
         lost_samples: m.map(|m| m.lost_samples),
         faults: m.map(|m| m.faults.clone()).unwrap_or_default(),
         logger_gap_ticks: m.and_then(|m| (m.logger_restarts > 0).then_some(m.logger_gap_ticks)),
+        recording: Some(opts.recording.to_string()),
         tick_accounting: m.map(|m| m.tick_accounting),
         refused_peers: (opts.transport == Transport::Uds).then_some(refused_peers),
         processes: Some(ProcessFigures {

@@ -6,6 +6,7 @@ use bus::scenario::{Fidelity, GainsMode, Scenario};
 use bus::weights::WeightsFile;
 use logger::faults::FaultTracker;
 use logger::recorder::TickRecorder;
+use logger::recording::Recording;
 use logger::report::{Report, TickAccounting, SCHEMA_VERSION};
 use logger::timeseries::TimeseriesWriter;
 use std::fs::File;
@@ -154,6 +155,7 @@ fn build_report<W: std::io::Write>(
         overruns: None,
         lost_samples: None,
         logger_gap_ticks: None,
+        recording: None,
         tick_accounting: Some(TickAccounting {
             recorded: recorder.ticks.recorded,
             ..TickAccounting::default()
@@ -164,21 +166,28 @@ fn build_report<W: std::io::Write>(
     }
 }
 
-/// Runs `scenario` and writes its run directory at `out` (with plots unless `plots` is false);
-/// returns the report.
+/// Runs `scenario` and writes its run directory at `out` (with plots unless `plots` is false),
+/// its time series as `recording` says; returns the report.
 pub fn simulate_to_dir(
     scenario: &Scenario,
     out: PathBuf,
     plots: bool,
+    recording: Recording,
 ) -> Result<(Report, PathBuf), String> {
     let dir = crate::run_dir::RunDir::create(&out)?;
     let io = |e: std::io::Error| format!("{}: {e}", dir.path().display());
     dir.write("scenario.toml", &scenario.to_toml())
         .map_err(io)?;
-    let file = File::create(dir.file("timeseries.csv")).map_err(io)?;
-    let ts = TimeseriesWriter::new(BufWriter::with_capacity(1 << 20, file), scenario)
-        .map_err(|e| format!("timeseries.csv: {e}"))?;
-    let mut recorder = Recorder::new(scenario, Some(ts));
+    let ts = if recording.has_timeseries() {
+        let file = File::create(dir.file("timeseries.csv")).map_err(io)?;
+        let writer = TimeseriesWriter::new(BufWriter::with_capacity(1 << 20, file), scenario)
+            .map_err(|e| format!("timeseries.csv: {e}"))?;
+        Some(writer)
+    } else {
+        None
+    };
+    let mut recorder = Recorder::new(scenario, ts);
+    recorder.ticks.recording = recording;
     let result = ClosedLoop::new(scenario, scenario.gains).run(&mut recorder);
     if let Some(e) = recorder.io_error.take() {
         return Err(e);
@@ -186,7 +195,8 @@ pub fn simulate_to_dir(
     if let Some(ts) = recorder.ticks.timeseries.take() {
         ts.finish().map_err(io)?;
     }
-    let report = build_report(scenario, &recorder, &result);
+    let mut report = build_report(scenario, &recorder, &result);
+    report.recording = Some(recording.to_string());
     dir.complete(&report, plots).map_err(io)?;
     Ok((report, dir.path().to_path_buf()))
 }

@@ -25,6 +25,7 @@ pub mod latency;
 pub mod metrics;
 pub mod misses;
 pub mod recorder;
+pub mod recording;
 pub mod report;
 pub mod timeseries;
 

@@ -3,6 +3,7 @@
 
 use crate::faults::FaultTracker;
 use crate::metrics::Metrics;
+use crate::recording::Recording;
 use crate::report::Counters;
 use crate::timeseries::TimeseriesWriter;
 use bus::scenario::Scenario;
@@ -22,6 +23,8 @@ pub struct TickRecorder<W: Write> {
     pub timeseries: Option<TimeseriesWriter<W>>,
     /// Ticks recorded into the metrics (every one, whatever the time series keeps).
     pub recorded: u64,
+    /// Which of them the time series keeps.
+    pub recording: Recording,
 }
 
 impl<W: Write> TickRecorder<W> {
@@ -32,6 +35,7 @@ impl<W: Write> TickRecorder<W> {
             faults: FaultTracker::new(&scenario.faults),
             timeseries,
             recorded: 0,
+            recording: Recording::All,
         }
     }
 
@@ -56,8 +60,10 @@ impl<W: Write> TickRecorder<W> {
         let finite = command.thrust.is_finite() && command.torque.iter().all(|t| t.is_finite());
         c.nonfinite_command_ticks += u64::from(!finite);
         match &mut self.timeseries {
-            Some(ts) => ts.write(bus::tick_time(k), sensor, truth, reference, command),
-            None => Ok(()),
+            Some(ts) if self.recording.keeps(k) => {
+                ts.write(bus::tick_time(k), sensor, truth, reference, command)
+            }
+            _ => Ok(()),
         }
     }
 }

@@ -109,6 +109,9 @@ pub struct Report {
     /// samples are in `lost_samples` too).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub logger_gap_ticks: Option<u64>,
+    /// `--record`: `all`, `every=N` or `none` (what `timeseries.csv` holds).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub recording: Option<String>,
     /// Where every tick went: recorded, overrun, without a command, lost, in a logger gap;
     /// the fields add up to `ticks` (runs: from the logger; sim: every tick recorded).
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -483,6 +486,7 @@ mod tests {
             overruns: None,
             lost_samples: None,
             logger_gap_ticks: None,
+            recording: None,
             tick_accounting: None,
             refused_peers: None,
             processes: None,

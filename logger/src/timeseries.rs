@@ -14,6 +14,70 @@ use bus::topics::{
 use bus::{CommandSample, ReferenceSample, SensorSample, TruthSample, AXES, NUM_ROTORS};
 use std::io::Write;
 
+/// The columns of `scenario`'s time series, in order (the module docs).
+pub fn header(scenario: &Scenario) -> Vec<String> {
+    let mut header: Vec<String> = vec!["t".into()];
+    for name in ["x_ref", "y_ref", "z_ref", "psi_ref", "phi_ref", "theta_ref"] {
+        header.push(name.into());
+    }
+    for axis in AXES {
+        header.push(format!("{}_meas", axis.name()));
+    }
+    for axis in AXES {
+        header.push(axis.name().into());
+    }
+    for axis in AXES {
+        header.push(format!("{}_dot", axis.name()));
+    }
+    header.push("mass".into());
+    for name in ["u", "tau_phi", "tau_theta", "tau_psi"] {
+        header.push(name.into());
+    }
+    for i in 1..=NUM_ROTORS {
+        header.push(format!("rotor{i}_cmd"));
+    }
+    for i in 1..=NUM_ROTORS {
+        header.push(format!("rotor{i}"));
+    }
+    for axis in AXES {
+        header.push(format!("v_{}", axis.name()));
+    }
+    for (axis, gains) in AXES.iter().zip(scenario.controller.axes()) {
+        for p in gains.polynomial.param_names() {
+            header.push(format!("{p}_{}", axis.name()));
+        }
+    }
+    for axis in AXES {
+        header.push(format!("lead_gain_{}", axis.name()));
+    }
+    for name in [
+        "dist_fx",
+        "dist_fy",
+        "dist_fz",
+        "ground_effect",
+        "dist_tau_phi",
+        "dist_tau_theta",
+        "dist_tau_psi",
+    ] {
+        header.push(name.into());
+    }
+    for name in [
+        "on_ground",
+        "idle",
+        "tilt_limited",
+        "rotor_saturated",
+        "miss",
+        "overrun",
+        "rejected",
+        "failsafe",
+        "sensor_held",
+        "reference_held",
+    ] {
+        header.push(name.into());
+    }
+    header
+}
+
 /// Streams rows into a CSV writer; formatting does not allocate.
 pub struct TimeseriesWriter<W: Write> {
     csv: csv::Writer<W>,
@@ -26,84 +90,22 @@ impl<W: Write> TimeseriesWriter<W> {
     /// Writes the header for `scenario`'s axes.
     pub fn new(out: W, scenario: &Scenario) -> csv::Result<Self> {
         let mut csv = csv::Writer::from_writer(out);
-        let mut header: Vec<String> = vec!["t".into()];
-        for name in ["x_ref", "y_ref", "z_ref", "psi_ref", "phi_ref", "theta_ref"] {
-            header.push(name.into());
-        }
-        for axis in AXES {
-            header.push(format!("{}_meas", axis.name()));
-        }
-        for axis in AXES {
-            header.push(axis.name().into());
-        }
-        for axis in AXES {
-            header.push(format!("{}_dot", axis.name()));
-        }
-        header.push("mass".into());
-        for name in ["u", "tau_phi", "tau_theta", "tau_psi"] {
-            header.push(name.into());
-        }
-        for i in 1..=NUM_ROTORS {
-            header.push(format!("rotor{i}_cmd"));
-        }
-        for i in 1..=NUM_ROTORS {
-            header.push(format!("rotor{i}"));
-        }
-        for axis in AXES {
-            header.push(format!("v_{}", axis.name()));
-        }
-        let mut params_per_axis = [0; 6];
-        for (i, (axis, gains)) in AXES.iter().zip(scenario.controller.axes()).enumerate() {
-            let names = gains.polynomial.param_names();
-            params_per_axis[i] = names.len();
-            for p in names {
-                header.push(format!("{p}_{}", axis.name()));
-            }
-        }
-        for axis in AXES {
-            header.push(format!("lead_gain_{}", axis.name()));
-        }
-        for name in [
-            "dist_fx",
-            "dist_fy",
-            "dist_fz",
-            "ground_effect",
-            "dist_tau_phi",
-            "dist_tau_theta",
-            "dist_tau_psi",
-        ] {
-            header.push(name.into());
-        }
-        for name in [
-            "on_ground",
-            "idle",
-            "tilt_limited",
-            "rotor_saturated",
-            "miss",
-            "overrun",
-            "rejected",
-            "failsafe",
-            "sensor_held",
-            "reference_held",
-        ] {
-            header.push(name.into());
-        }
-        csv.write_record(&header)?;
-        Ok(Self {
-            csv,
-            params_per_axis,
-            number: ryu::Buffer::new(),
-        })
+        csv.write_record(header(scenario))?;
+        Ok(Self::resume_csv(csv, scenario))
     }
 
     /// Continues a time series another writer began (a restarted logger): no header.
     pub fn resume(out: W, scenario: &Scenario) -> Self {
+        Self::resume_csv(csv::Writer::from_writer(out), scenario)
+    }
+
+    fn resume_csv(csv: csv::Writer<W>, scenario: &Scenario) -> Self {
         let mut params_per_axis = [0; 6];
         for (i, gains) in scenario.controller.axes().iter().enumerate() {
             params_per_axis[i] = gains.polynomial.param_names().len();
         }
         Self {
-            csv: csv::Writer::from_writer(out),
+            csv,
             params_per_axis,
             number: ryu::Buffer::new(),
         }

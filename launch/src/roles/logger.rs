@@ -26,6 +26,7 @@ use logger::assembler::{AssembledTick, Assembler};
 use logger::latency::LatencyFigures;
 use logger::misses::{MissCause, MissLog, MissRecord, MissTiming};
 use logger::recorder::TickRecorder;
+use logger::recording::Recording;
 use logger::report::{Measurements, MissCauses};
 use logger::timeseries::TimeseriesWriter;
 use std::fs::File;
@@ -79,6 +80,9 @@ pub struct LoggerArgs {
     /// The run directory to write.
     #[arg(long)]
     pub out: PathBuf,
+    /// What goes into `timeseries.csv` (`quadloop run --record`).
+    #[arg(long, default_value = "all")]
+    pub record: Recording,
 }
 
 /// What the logger keeps of the previous tick.
@@ -295,10 +299,12 @@ pub fn run(args: &LoggerArgs) -> Result<(), String> {
         None
     };
     let ts = match &restored {
+        _ if !args.record.has_timeseries() => None,
         None => {
             let file = File::create(&csv_path).map_err(io)?;
-            TimeseriesWriter::new(BufWriter::with_capacity(1 << 20, file), s)
-                .map_err(|e| format!("timeseries.csv: {e}"))?
+            let writer = TimeseriesWriter::new(BufWriter::with_capacity(1 << 20, file), s)
+                .map_err(|e| format!("timeseries.csv: {e}"))?;
+            Some(writer)
         }
         Some(state) => {
             // what the dead logger wrote after its last snapshot is cut: those ticks are
@@ -308,7 +314,10 @@ pub fn run(args: &LoggerArgs) -> Result<(), String> {
                 .open(&csv_path)
                 .map_err(io)?;
             file.set_len(state.timeseries_len).map_err(io)?;
-            TimeseriesWriter::resume(BufWriter::with_capacity(1 << 20, file), s)
+            Some(TimeseriesWriter::resume(
+                BufWriter::with_capacity(1 << 20, file),
+                s,
+            ))
         }
     };
     let misses_path = args.out.join(logger::misses::FILE);
@@ -327,7 +336,8 @@ pub fn run(args: &LoggerArgs) -> Result<(), String> {
             MissLog::resume(BufWriter::new(file))
         }
     };
-    let mut recorder = TickRecorder::new(s, Some(ts));
+    let mut recorder = TickRecorder::new(s, ts);
+    recorder.recording = args.record;
     let mut figures = LoopFigures {
         latency: LatencyFigures::default(),
         deadline_misses: 0,
