@@ -1,5 +1,5 @@
 //! A counting global allocator for the tests that show a hot path allocates nothing
-//! (STYLE.md habit 6): a test binary installs it with
+//! (docs/conventions.md, habit 6): a test binary installs it with
 //!
 //! ```ignore
 //! #[global_allocator]

@@ -1,4 +1,4 @@
-//! Service names: the one place that spells them (STYLE habit 4). Every service of a run sits
+//! Service names: the one place that spells them (docs/conventions.md, habit 4). Every service of a run sits
 //! under `quadloop/<run id>/`, so two runs on one host never see each other's samples (I4),
 //! while the project keeps iceoryx2's one prefix, so the start-up clean-up of dead nodes
 //! covers earlier runs too.

@@ -1,5 +1,5 @@
 //! The real-time set-up every process does for itself (a child inherits its parent's policy
-//! and CPU mask, not mlockall: IPC-NOTES): CPU affinity, SCHED_FIFO with a priority when
+//! and CPU mask, not mlockall: docs/realtime.md): CPU affinity, SCHED_FIFO with a priority when
 //! permitted, mlockall, timer slack 1 ns. Nothing here fails a run: what could not be had is
 //! reported as a warning, and the policy obtained is what the report states.
 

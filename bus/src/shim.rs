@@ -5,7 +5,7 @@
 //! A [`SampleShim`] is built once, when the port is, from the scenario's fault plan and seed;
 //! it keeps the faults on its topic only, and there is none at all when no fault targets the
 //! topic (the port's fault-free path is one `Option` check). After construction it neither
-//! allocates, locks nor prints (STYLE habit 6): the delay FIFO holds up to
+//! allocates, locks nor prints (docs/conventions.md, habit 6): the delay FIFO holds up to
 //! [`DELAY_CAPACITY`] samples, reserved up front.
 //!
 //! # Semantics
@@ -604,7 +604,7 @@ mod tests {
         assert_eq!(crate::topics::StatusSample::FAULT_TOPIC, None);
     }
 
-    /// STYLE habit 6: once built, the shim allocates nothing, whatever it holds.
+    /// docs/conventions.md, habit 6: once built, the shim allocates nothing, whatever it holds.
     #[test]
     fn apply_does_not_allocate() {
         let (at, duration) = ticks(0, 5000);

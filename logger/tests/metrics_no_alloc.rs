@@ -1,4 +1,4 @@
-//! STYLE 6: [`logger::Metrics::record`] is in the hot path and must not allocate; a counting
+//! docs/conventions.md, habit 6: [`logger::Metrics::record`] is in the hot path and must not allocate; a counting
 //! allocator sees zero allocations over 10 000 ticks.
 
 use bus::scenario::Objective;

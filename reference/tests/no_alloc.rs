@@ -1,4 +1,4 @@
-//! STYLE.md habit 6: the tick does not allocate. A counting allocator sees zero
+//! docs/conventions.md, habit 6: the tick does not allocate. A counting allocator sees zero
 //! allocations over 10 000 ticks of `ReferenceGenerator::fill` for each kind of reference.
 
 use bus::scenario::{BezierSegment, Move, PlaneReference, ReferenceSpec, ScalarReference};

@@ -1,5 +1,5 @@
 //! Bad scenario files: every kind of bad key or value gives one line naming the file, the
-//! field and the value (STYLE.md, habits 8 and 12). Each table below starts from a minimal
+//! field and the value (docs/conventions.md, habits 8 and 12). Each table below starts from a minimal
 //! valid scenario and changes one thing; the expected line is the exact one where it is
 //! stable, else the field and a fragment of the message.
 //!

@@ -1,6 +1,6 @@
 //! Ports over iceoryx2 (`--transport iceoryx2`, the design's): each topic is a
 //! publish-subscribe service paired with an event service, and a publisher's send always
-//! notifies (STYLE habit 4). Subscribers copy the fixed-size sample out of shared memory.
+//! notifies (docs/conventions.md, habit 4). Subscribers copy the fixed-size sample out of shared memory.
 //!
 //! Quality of service is the same for every opener: a subscriber buffer of up to
 //! [`Topic::MAX_BUFFER`] samples, safe overflow (a slow subscriber loses its oldest samples,

@@ -1123,7 +1123,7 @@ mod tests {
         );
     }
 
-    /// STYLE habit 6: the hot path (send, fan-out, drops, receive, polls) allocates nothing.
+    /// docs/conventions.md, habit 6: the hot path (send, fan-out, drops, receive, polls) allocates nothing.
     #[test]
     fn sending_and_receiving_allocate_nothing() {
         let n = names("alloc");

@@ -68,7 +68,7 @@ impl WaitStrategy {
 
     /// Waits until CLOCK_MONOTONIC reaches `t_ns`: `event` sleeps to it; `spin` and `hybrid`
     /// sleep to a margin before it and poll the clock for the rest, so that a timer that
-    /// wakes late by less than the margin (38 µs at p50 here, IPC-NOTES) costs nothing, and
+    /// wakes late by less than the margin (38 µs at p50 here, docs/realtime.md) costs nothing, and
     /// the process starts on time with its caches warm.
     ///
     /// `warm_up` runs once between the sleep and the polling (not on `event`): the moment to
@@ -88,7 +88,7 @@ impl WaitStrategy {
 }
 
 /// [ns] How long before its time [`sleep_until_warmed`] wakes to warm up: timer wake-ups
-/// here are late by 38 µs at p50 (IPC-NOTES), so that most warm-ups land just before it.
+/// here are late by 38 µs at p50 (docs/realtime.md), so that most warm-ups land just before it.
 pub const WARM_LEAD_NS: u64 = 50_000;
 
 /// Sleeps until CLOCK_MONOTONIC reaches `t_ns` in two parts: to [`WARM_LEAD_NS`] before

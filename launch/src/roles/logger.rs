@@ -36,7 +36,7 @@ use std::path::PathBuf;
 /// [ns] A delay this long counts as a host stall: the plant starting its tick this late, or
 /// the controller receiving the sensor sample or computing this late. Half a tick: the loop's
 /// own work is a few µs a hop (`spin` and `hybrid` measure p99 ≤ 60 µs sense to actuate), a
-/// 1 kHz timer wakes a FIFO process late by 363 µs at p99 on these guests (IPC-NOTES), and
+/// 1 kHz timer wakes a FIFO process late by 363 µs at p99 on these guests (docs/realtime.md), and
 /// no part of the pipeline waits this long of itself; the host stalls a vCPU for anything
 /// up to about 20 ms now and then. A deadline miss with such a delay on either side is
 /// counted in `host_stall_ticks`; `misses.csv` shows the delays of every miss.
