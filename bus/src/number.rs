@@ -24,7 +24,7 @@ impl fmt::Display for Short {
 
 /// `value` within the closed `[lo, hi]` and finite, or the message every range check of the
 /// scenario, fault plan and weights files gives: `1e308 is out of range [0.001, 86400]`.
-pub(crate) fn check_range(value: f64, lo: f64, hi: f64) -> Result<(), String> {
+pub fn check_range(value: f64, lo: f64, hi: f64) -> Result<(), String> {
     if !value.is_finite() || value < lo || value > hi {
         return Err(format!(
             "{} is out of range [{}, {}]",

@@ -16,7 +16,7 @@ mod uds;
 mod wait;
 
 pub use crate::transport::Transport;
-pub use iox::{remove_dead_nodes, Ipc};
+pub use iox::{remove_dead_nodes, HeldServices, Ipc};
 pub use topic::Topic;
 pub use uds::{create_socket_dir, remove_socket_dir, socket_dir, Peer};
 pub use wait::{sleep_until_warmed, WaitStrategy};
@@ -83,6 +83,16 @@ impl Bus {
         match &self.port {
             BusPort::Iceoryx2(_) => Transport::Iceoryx2,
             BusPort::Uds(_) => Transport::Uds,
+        }
+    }
+
+    /// Creates every service of the run and holds it open (iceoryx2; None on uds, which has
+    /// no services): the launcher does, before it starts any process, so that a process
+    /// quadloop did not write only opens them, and so that it can see who has ports on them.
+    pub fn hold_services(&self) -> Result<Option<HeldServices>, BusError> {
+        match &self.port {
+            BusPort::Iceoryx2(b) => b.hold_services().map(Some),
+            BusPort::Uds(_) => Ok(None),
         }
     }
 

@@ -38,6 +38,28 @@ pub struct RtOutcome {
     pub warnings: Vec<String>,
 }
 
+/// For a child between fork and exec (an external process of a run): pins it to `core` and,
+/// with `fifo_priority`, makes it SCHED_FIFO; both are inherited across exec. Only
+/// async-signal-safe calls; a refusal leaves the setting as it was (the process runs
+/// unpinned or SCHED_OTHER), since nothing can be reported from there.
+pub fn pin_and_schedule_raw(core: Option<usize>, fifo_priority: Option<i32>) {
+    if let Some(core) = core.filter(|c| *c < libc::CPU_SETSIZE as usize) {
+        // SAFETY: a zeroed cpu_set_t is empty; CPU_SET stays within it (checked above).
+        unsafe {
+            let mut set: libc::cpu_set_t = std::mem::zeroed();
+            libc::CPU_SET(core, &mut set);
+            libc::sched_setaffinity(0, std::mem::size_of::<libc::cpu_set_t>(), &set);
+        }
+    }
+    if let Some(priority) = fifo_priority {
+        let param = libc::sched_param {
+            sched_priority: priority,
+        };
+        // SAFETY: pid 0 is this process; param is a valid sched_param.
+        unsafe { libc::sched_setscheduler(0, libc::SCHED_FIFO, &param) };
+    }
+}
+
 /// Pins to `core` (if given), asks for `policy` at `priority`, locks memory and sets the
 /// timer slack to 1 ns.
 pub fn setup(policy: RtPolicy, priority: i32, core: Option<usize>) -> RtOutcome {

@@ -705,7 +705,7 @@ fn greater(a: f64, b: f64) -> bool {
 
 /// Deserialises TOML, rejecting unknown keys and wrong types with the dotted path of the
 /// offending key (or its line and column); `origin` names the file.
-pub(crate) fn parse_toml<T: serde::de::DeserializeOwned>(
+pub fn parse_toml<T: serde::de::DeserializeOwned>(
     text: &str,
     origin: &str,
 ) -> Result<T, ScenarioError> {

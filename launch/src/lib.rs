@@ -17,6 +17,7 @@ pub mod bench_transport;
 pub mod closed_loop;
 pub mod disk_space;
 pub mod experiments;
+pub mod launch_file;
 pub mod pso;
 pub mod roles;
 pub mod run;

@@ -101,6 +101,10 @@ struct RunArgs {
     /// no fault plans, no restarts).
     #[arg(long, value_enum, default_value = "iceoryx2")]
     transport: TransportArg,
+    /// A launch file: which process plays each role (an external controller, a device
+    /// under test) and their settings (docs/controller-interface.md).
+    #[arg(long, value_name = "FILE.toml")]
+    launch: Option<PathBuf>,
 }
 
 #[derive(Args, Debug)]
@@ -413,6 +417,18 @@ fn run(args: &RunArgs) -> ExitCode {
         Ok(c) => c,
         Err(code) => return code,
     };
+    let launch_file = match args
+        .launch
+        .as_deref()
+        .map(launch::launch_file::LaunchFile::load)
+    {
+        None => None,
+        Some(Ok(f)) => Some(f),
+        Some(Err(e)) => {
+            eprintln!("quadloop: error: {e}");
+            return ExitCode::from(EXIT_USAGE);
+        }
+    };
     let opts = launch::run::RunOptions {
         clock: args.clock,
         wait: args.wait,
@@ -425,6 +441,7 @@ fn run(args: &RunArgs) -> ExitCode {
         plots: !args.shared.no_plots,
         transport: args.transport.transport(),
         recording: args.shared.record,
+        launch: launch_file,
     };
     if let Err(e) = opts.check(&scenario) {
         eprintln!("quadloop: error: {e}");
@@ -503,6 +520,7 @@ fn bench_transport(args: &BenchTransportArgs) -> ExitCode {
         plots: true,
         transport: bus::transport::Transport::Iceoryx2,
         recording: Default::default(),
+        launch: None,
     };
     let out = args
         .out

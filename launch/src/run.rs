@@ -6,6 +6,7 @@
 //! Children die with the launcher (PR_SET_PDEATHSIG); stale shared memory of dead runs is
 //! removed at start (invariant I3); every run has its own namespace (I4).
 
+use crate::launch_file::{External, LaunchFile, Restart, RoleEntry};
 use crate::roles::{install_stop_handler, stop_requested, ClockArg, RoleStats, RtArg, WaitArg};
 use crate::run_dir::RunDir;
 use bus::clock::monotonic_ns;
@@ -55,6 +56,8 @@ pub struct RunOptions {
     pub transport: Transport,
     /// What goes into `timeseries.csv` (`--record`).
     pub recording: Recording,
+    /// `--launch`: which process plays each role, and their settings.
+    pub launch: Option<LaunchFile>,
 }
 
 impl RunOptions {
@@ -63,6 +66,15 @@ impl RunOptions {
     /// ([`Transport::carries_faults_and_restarts`]). The error is one line naming the flag.
     pub fn check(&self, scenario: &Scenario) -> Result<(), String> {
         let t = self.transport;
+        if t == Transport::Uds && self.external_controller().is_some() {
+            return Err(format!(
+                "command line: --launch: {} runs an external controller, which speaks \
+                 iceoryx2: --transport uds cannot carry it",
+                self.launch
+                    .as_ref()
+                    .map_or(String::new(), |l| l.path.display().to_string())
+            ));
+        }
         if t.carries_faults_and_restarts() {
             return Ok(());
         }
@@ -79,6 +91,38 @@ impl RunOptions {
             ));
         }
         Ok(())
+    }
+
+    /// The external process that plays the controller, if the launch file names one.
+    pub fn external_controller(&self) -> Option<&External> {
+        self.launch.as_ref().and_then(|l| l.controller.as_ref())
+    }
+
+    /// The launch file's settings of role i, if any.
+    fn entry(&self, i: usize) -> Option<&RoleEntry> {
+        self.launch.as_ref().map(|l| &l.roles[i])
+    }
+
+    /// Whether role i is started again when it dies unplanned: the launch file's `restart`,
+    /// else `--restart` (never the plant).
+    pub fn restarts_on_failure(&self, i: usize) -> bool {
+        i != 0
+            && self
+                .entry(i)
+                .and_then(|e| e.restart)
+                .map_or(self.restart, |r| r == Restart::OnFailure)
+    }
+
+    /// The scheduling policy of role i: the launch file's `rt`, else `--rt`.
+    fn rt_of(&self, i: usize) -> RtArg {
+        self.entry(i).and_then(|e| e.rt).unwrap_or(self.rt)
+    }
+
+    /// The core of role i: the launch file's `cores`, else [`RunOptions::cores_of`].
+    fn pinned_core(&self, i: usize) -> Option<usize> {
+        self.entry(i)
+            .and_then(|e| e.core)
+            .or_else(|| self.core_of(i))
     }
 
     /// The core of role i (in [`ROLES`] order): a list of four is taken as it is; a
@@ -126,6 +170,8 @@ struct Process {
     restart_at_ns: Option<u64>,
     /// Times it was started again.
     restarts: u32,
+    /// Not a built-in role: no `ready`, `t0` or `stats` lines (docs/controller-interface.md).
+    external: bool,
 }
 
 /// Everything a role's command line needs.
@@ -136,14 +182,97 @@ struct Spawner<'a> {
     opts: &'a RunOptions,
     run_dir: PathBuf,
     lines: mpsc::Sender<(usize, String)>,
+    /// [ns] CLOCK_MONOTONIC of tick 0, where it is fixed before the processes start (a run
+    /// with an external process, which learns it from its environment).
+    t0_ns: Option<u64>,
 }
 
 impl Spawner<'_> {
-    /// Starts role `i` of [`ROLES`]; `restarted` when it joins a run under way.
+    /// Starts role `i` of [`ROLES`], built in or external; `restarted` when it joins a run
+    /// under way.
     fn spawn(&self, i: usize, restarted: bool) -> Result<Process, String> {
+        match self.opts.external_controller() {
+            Some(external) if i == 1 => self.spawn_external(i, external),
+            _ => self.spawn_built_in(i, restarted),
+        }
+    }
+
+    /// Starts an external process for role i (docs/controller-interface.md, "Environment"):
+    /// its argv as given, found on PATH, with the run in `QUADLOOP_*` variables, its output
+    /// appended to `<run dir>/<role>.log`, pinned and scheduled as the launch file says.
+    fn spawn_external(&self, i: usize, external: &External) -> Result<Process, String> {
+        let role = ROLES[i];
+        let log_path = self.run_dir.join(format!("{role}.log"));
+        let log = std::fs::OpenOptions::new()
+            .create(true)
+            .append(true)
+            .open(&log_path)
+            .map_err(|e| format!("{}: {e}", log_path.display()))?;
+        let err_log = log
+            .try_clone()
+            .map_err(|e| format!("{}: {e}", log_path.display()))?;
+        let absolute = |p: &Path| std::fs::canonicalize(p).unwrap_or_else(|_| p.to_path_buf());
+        let mut cmd = Command::new(&external.argv[0]);
+        cmd.args(&external.argv[1..])
+            .current_dir(&external.cwd)
+            .env("QUADLOOP_RUN", self.names.run())
+            .env("QUADLOOP_ROLE", role)
+            .env("QUADLOOP_CLOCK", clock_name(self.opts.clock))
+            .env("QUADLOOP_T0_NS", self.t0_ns.unwrap_or(0).to_string())
+            .env("QUADLOOP_DT_NS", bus::clock::DT_NS.to_string())
+            .env("QUADLOOP_SCENARIO", absolute(&self.scenario_path))
+            .env("QUADLOOP_RUN_DIR", absolute(&self.run_dir))
+            .envs(&external.env)
+            .stdin(Stdio::null())
+            .stdout(log)
+            .stderr(err_log);
+        let launcher = std::process::id();
+        let core = self.opts.pinned_core(i);
+        let fifo = self.opts.rt_of(i) == RtArg::Fifo;
+        // SAFETY: prctl, getppid, sched_setaffinity and sched_setscheduler are
+        // async-signal-safe, as pre_exec requires.
+        unsafe {
+            cmd.pre_exec(move || {
+                bus::rt::die_with_parent(launcher)?;
+                bus::rt::pin_and_schedule_raw(core, fifo.then_some(bus::rt::FIFO_PRIORITY - 5));
+                Ok(())
+            });
+        }
+        let child = cmd.spawn().map_err(|e| {
+            format!(
+                "{}: controller.command: cannot start {:?}: {e}",
+                self.opts
+                    .launch
+                    .as_ref()
+                    .map_or(String::new(), |l| l.path.display().to_string()),
+                external.argv[0]
+            )
+        })?;
+        Ok(Process {
+            role,
+            child,
+            stdin: None,
+            exit: None,
+            stats: None,
+            awaiting_t0: false,
+            killed_at_ns: None,
+            restart_at_ns: None,
+            restarts: 0,
+            external: true,
+        })
+    }
+
+    /// Starts built-in role i, a hidden subcommand of this executable.
+    fn spawn_built_in(&self, i: usize, restarted: bool) -> Result<Process, String> {
         let role = ROLES[i];
         let opts = self.opts;
         let mut cmd = Command::new(&self.exe);
+        // a launcher run from an external process's environment must not hand its run on
+        for (key, _) in std::env::vars_os() {
+            if key.to_string_lossy().starts_with("QUADLOOP_") {
+                cmd.env_remove(key);
+            }
+        }
         cmd.arg(role)
             .arg("--scenario")
             .arg(&self.scenario_path)
@@ -160,7 +289,7 @@ impl Spawner<'_> {
                     .flatten(),
             )
             .arg("--rt")
-            .arg(if opts.rt == RtArg::Fifo {
+            .arg(if opts.rt_of(i) == RtArg::Fifo {
                 "fifo"
             } else {
                 "other"
@@ -171,8 +300,12 @@ impl Spawner<'_> {
         if restarted {
             cmd.arg("--restarted");
         }
-        if let Some(core) = opts.core_of(i) {
+        if let Some(core) = opts.pinned_core(i) {
             cmd.arg("--core").arg(core.to_string());
+        }
+        if let Some(launch) = &opts.launch {
+            let us = (launch.command_timeout * 1e6).round() as u64;
+            cmd.arg("--command-timeout-us").arg(us.to_string());
         }
         if role == "logger" {
             cmd.arg("--out").arg(&self.run_dir);
@@ -209,6 +342,7 @@ impl Spawner<'_> {
             killed_at_ns: None,
             restart_at_ns: None,
             restarts: 0,
+            external: false,
         })
     }
 }
@@ -297,6 +431,25 @@ pub fn run(
         opts.transport
     ));
     install_stop_handler();
+    // the launcher creates every service and holds it (docs/controller-interface.md), so an
+    // external process only opens them, and the launcher sees its ports appear
+    let live_status =
+        Bus::open_with(names.clone(), roles::LAUNCHER, opts.transport).and_then(|b| {
+            let status = b.subscriber::<StatusSample>(8, false)?;
+            let checkpoints = b.subscriber::<CheckpointSample>(2, false)?;
+            let held = b.hold_services()?;
+            Ok((b, status, checkpoints, held))
+        });
+    if let Err(e) = &live_status {
+        if opts.external_controller().is_some() {
+            return Err(format!("cannot create the run's services: {e}"));
+        }
+    }
+    // an external process learns t0 from its environment, so it is fixed before the start:
+    // its ready_timeout from now
+    let planned_t0 = opts
+        .external_controller()
+        .map(|x| monotonic_ns() + (x.ready_timeout * 1e9) as u64 + 50_000_000);
 
     let exe =
         std::env::current_exe().map_err(|e| format!("cannot find the quadloop executable: {e}"))?;
@@ -308,11 +461,21 @@ pub fn run(
         opts,
         run_dir: dir.path().to_path_buf(),
         lines: tx,
+        t0_ns: planned_t0,
     };
     let mut processes = Vec::new();
     for i in 0..ROLES.len() {
         let p = spawner.spawn(i, false)?;
-        events.add(format!("{}: started, pid {}", p.role, p.child.id()));
+        match opts.external_controller().filter(|_| p.external) {
+            Some(x) => events.add(format!(
+                "{}: started, pid {} (external: {}; output in {}.log)",
+                p.role,
+                p.child.id(),
+                x.argv.join(" "),
+                p.role
+            )),
+            None => events.add(format!("{}: started, pid {}", p.role, p.child.id())),
+        }
         processes.push(p);
     }
     let mut plan: Vec<PlannedProcessFault> = scenario
@@ -326,11 +489,23 @@ pub fn run(
         })
         .collect();
 
-    // every process says ready, then all get the same t0
+    // every process says ready (an external one: its ports are seen), then all get the
+    // same t0
     let mut ready = [false; 4];
-    let deadline = monotonic_ns() + 30_000_000_000;
+    let deadline = planned_t0.map_or(monotonic_ns() + 30_000_000_000, |t| t - 20_000_000);
     let mut failure: Option<String> = None;
     while !ready.iter().all(|r| *r) && failure.is_none() {
+        if let (Ok((_, _, _, Some(held))), Some(i)) =
+            (&live_status, processes.iter().position(|p| p.external))
+        {
+            if !ready[i] && ready[3] && external_ports_missing(held).is_empty() {
+                ready[i] = true;
+                events.add(format!(
+                    "{}: ready: publishes command, subscribes to sensor and reference",
+                    ROLES[i]
+                ));
+            }
+        }
         match rx.recv_timeout(Duration::from_millis(20)) {
             Ok((i, line)) if line == "ready" => {
                 ready[i] = true;
@@ -353,22 +528,16 @@ pub fn run(
             }
         }
         if monotonic_ns() > deadline {
-            failure = Some("the processes were not ready within 30 s".into());
+            failure = Some(not_ready(&ready, &live_status, opts));
         }
         if stop_requested() {
             failure = Some("stopped before the run began".into());
         }
     }
-    let live_status =
-        Bus::open_with(names.clone(), roles::LAUNCHER, opts.transport).and_then(|b| {
-            let status = b.subscriber::<StatusSample>(8, false)?;
-            let checkpoints = b.subscriber::<CheckpointSample>(2, false)?;
-            Ok((b, status, checkpoints))
-        });
     // the controller's newest state, held here because the launcher survives it (I3)
     let mut latest_checkpoint: Option<Box<CheckpointSample>> = None;
     let realtime = opts.clock == ClockArg::Realtime;
-    let t0 = monotonic_ns() + if realtime { 50_000_000 } else { 0 };
+    let t0 = planned_t0.unwrap_or_else(|| monotonic_ns() + if realtime { 50_000_000 } else { 0 });
     if failure.is_none() {
         for p in processes.iter_mut() {
             if let Some(stdin) = p.stdin.as_mut() {
@@ -420,7 +589,7 @@ pub fn run(
                 }
             }
         }
-        if let Ok((_, sub, checkpoints)) = &live_status {
+        if let Ok((_, sub, checkpoints, _)) = &live_status {
             while let Ok(Some(s)) = sub.try_recv() {
                 live = s;
             }
@@ -542,7 +711,8 @@ pub fn run(
                     stopping_since.is_some() || (p.role == "logger" && status.success());
                 // the plant is the world: it is not restarted
                 let restartable = p.role != "plant";
-                if !planned && !normal_end && opts.restart && restartable {
+                let i = ROLES.iter().position(|r| *r == p.role).expect("a role");
+                if !planned && !normal_end && opts.restarts_on_failure(i) && restartable {
                     p.restart_at_ns = Some(now);
                     events.add(format!("{}: restarting (--restart)", p.role));
                 }
@@ -638,7 +808,7 @@ pub fn run(
         role: roles::LAUNCHER.into(),
         ..RoleStats::default()
     };
-    if let Ok((_, status, checkpoints)) = &live_status {
+    if let Ok((_, status, checkpoints, _)) = &live_status {
         launcher_ports.add_transport(status.transport_counters(), status.refused_peers());
         launcher_ports.add_transport(
             checkpoints.transport_counters(),
@@ -800,6 +970,61 @@ pub fn run(
     };
     dir.complete(&report, opts.plots).map_err(io)?;
     Ok((report, dir.path().to_path_buf()))
+}
+
+/// What an external controller has not opened yet, from iceoryx2's dynamic configuration:
+/// a publisher on `command`, its subscribers on `sensor` and `reference` (beside the
+/// logger's); empty when it is there.
+fn external_ports_missing(held: &bus::ports::HeldServices) -> Vec<&'static str> {
+    let mut missing = Vec::new();
+    if held
+        .ports("command")
+        .is_some_and(|(publishers, _)| publishers < 1)
+    {
+        missing.push("no publisher on command");
+    }
+    if held
+        .ports("sensor")
+        .is_some_and(|(_, subscribers)| subscribers < 2)
+    {
+        missing.push("no subscriber of its own on sensor");
+    }
+    if held
+        .ports("reference")
+        .is_some_and(|(_, subscribers)| subscribers < 2)
+    {
+        missing.push("no subscriber of its own on reference");
+    }
+    missing
+}
+
+type LiveStatus = Result<
+    (
+        Bus,
+        bus::ports::TopicSubscriber<StatusSample>,
+        bus::ports::TopicSubscriber<CheckpointSample>,
+        Option<bus::ports::HeldServices>,
+    ),
+    bus::ports::BusError,
+>;
+
+/// The one line of a start that timed out: which process was not ready, and for an external
+/// one which ports never appeared.
+fn not_ready(ready: &[bool; 4], live: &LiveStatus, opts: &RunOptions) -> String {
+    let waiting: Vec<&str> = (0..4).filter(|i| !ready[*i]).map(|i| ROLES[i]).collect();
+    match (opts.external_controller(), live) {
+        (Some(x), Ok((_, _, _, Some(held)))) if !ready[1] && ready[3] => format!(
+            "the external controller ({}) was not ready within its ready_timeout of {} s: {} \
+             (quadloop/<run>/…, see controller.log)",
+            x.argv.join(" "),
+            bus::number::Short(x.ready_timeout),
+            external_ports_missing(held).join("; ")
+        ),
+        _ => format!(
+            "the processes were not ready in time: {} did not say ready",
+            waiting.join(", ")
+        ),
+    }
 }
 
 /// Writes the peers the ports refused (uds) into `events.log`, one line each as the roles

@@ -17,6 +17,7 @@ use iceoryx2::port::publisher::Publisher;
 use iceoryx2::port::subscriber::Subscriber;
 use iceoryx2::port::update_connections::UpdateConnections;
 use iceoryx2::prelude::*;
+use iceoryx2::service::port_factory::PortFactory as _;
 use std::fmt::Debug;
 
 /// The iceoryx2 service flavour: shared memory between processes.
@@ -141,6 +142,71 @@ impl IoxBus {
             subscriber,
             listener,
         })
+    }
+}
+
+/// A topic's service as held open by the launcher: who is on it.
+trait HeldTopic {
+    fn name(&self) -> &'static str;
+    fn publishers(&self) -> usize;
+    fn subscribers(&self) -> usize;
+}
+
+struct Held<T: Topic> {
+    pubsub: iceoryx2::service::port_factory::publish_subscribe::PortFactory<Ipc, T, ()>,
+    _event: iceoryx2::service::port_factory::event::PortFactory<Ipc>,
+}
+
+impl<T: Topic> HeldTopic for Held<T> {
+    fn name(&self) -> &'static str {
+        T::NAME
+    }
+    fn publishers(&self) -> usize {
+        self.pubsub.dynamic_config().number_of_publishers()
+    }
+    fn subscribers(&self) -> usize {
+        self.pubsub.dynamic_config().number_of_subscribers()
+    }
+}
+
+/// Every service of a run, created with the quality of service of the module docs and held
+/// open, so that a process quadloop did not start only has to open them; and who has ports
+/// on each, from iceoryx2's dynamic configuration.
+pub struct HeldServices {
+    topics: Vec<Box<dyn HeldTopic>>,
+}
+
+impl HeldServices {
+    /// (publishers, subscribers) on `topic` now; None for a topic not held.
+    pub fn ports(&self, topic: &str) -> Option<(usize, usize)> {
+        self.topics
+            .iter()
+            .find(|t| t.name() == topic)
+            .map(|t| (t.publishers(), t.subscribers()))
+    }
+}
+
+impl IoxBus {
+    fn hold<T: Topic>(&self, held: &mut HeldServices) -> Result<(), BusError> {
+        held.topics.push(Box::new(Held::<T> {
+            pubsub: self.pubsub::<T>()?,
+            _event: self.event::<T>()?,
+        }));
+        Ok(())
+    }
+
+    /// Creates (or opens) every topic's services and holds them ([`HeldServices`]).
+    pub(super) fn hold_services(&self) -> Result<HeldServices, BusError> {
+        use crate::topics::{CheckpointSample, StatusSample};
+        use crate::{CommandSample, ReferenceSample, SensorSample, TruthSample};
+        let mut held = HeldServices { topics: Vec::new() };
+        self.hold::<SensorSample>(&mut held)?;
+        self.hold::<ReferenceSample>(&mut held)?;
+        self.hold::<CommandSample>(&mut held)?;
+        self.hold::<TruthSample>(&mut held)?;
+        self.hold::<StatusSample>(&mut held)?;
+        self.hold::<CheckpointSample>(&mut held)?;
+        Ok(held)
     }
 }
 

@@ -154,12 +154,12 @@ impl TransportArg {
 #[derive(clap::Args, Debug, Clone)]
 pub struct RoleArgs {
     /// The resolved scenario file of the run (the run directory's `scenario.toml`).
-    #[arg(long)]
+    #[arg(long, env = "QUADLOOP_SCENARIO")]
     pub scenario: PathBuf,
     /// The run's namespace: every service is named under it.
-    #[arg(long)]
+    #[arg(long, env = "QUADLOOP_RUN")]
     pub namespace: String,
-    #[arg(long, value_enum, default_value = "realtime")]
+    #[arg(long, value_enum, default_value = "realtime", env = "QUADLOOP_CLOCK")]
     pub clock: ClockArg,
     #[arg(long, value_enum, default_value = "hybrid")]
     pub wait: WaitArg,
@@ -176,8 +176,9 @@ pub struct RoleArgs {
     #[arg(long)]
     pub core: Option<usize>,
     /// CLOCK_MONOTONIC of tick 0 [ns]; without it and without --t0-stdin, tick 0 is 100 ms
-    /// after start-up.
-    #[arg(long)]
+    /// after start-up. A role started as an external process of a launch file takes these
+    /// settings from the `QUADLOOP_*` variables of its environment.
+    #[arg(long, env = "QUADLOOP_T0_NS")]
     pub t0_ns: Option<u64>,
     /// Read `t0 <ns>` from stdin after printing `ready` (how the launcher starts a run).
     #[arg(long)]
@@ -185,6 +186,10 @@ pub struct RoleArgs {
     /// Joining a run already under way (the launcher restarted this process).
     #[arg(long)]
     pub restarted: bool,
+    /// Lockstep: how long the plant waits for each command before it counts a miss [µs]
+    /// (the launch file's `controller.command_timeout`).
+    #[arg(long, default_value_t = LOCKSTEP_TIMEOUT_NS / 1000)]
+    pub command_timeout_us: u64,
 }
 
 /// [ns] The hybrid margin a process under `obtained` waits with: `--margin-us` if given,

@@ -8,7 +8,7 @@
 //! truth flagged as overruns. Lockstep: the plant waits for command_k with a wall-clock
 //! timeout, and keeps within half the logger's buffer of the logger's progress.
 
-use super::{linger, print_stats, stop_requested, RoleArgs, LOCKSTEP_TIMEOUT_NS};
+use super::{linger, print_stats, stop_requested, RoleArgs};
 use crate::closed_loop::start_pose;
 use bus::clock::{monotonic_ns, ClockMode, DT_NS};
 use bus::names::roles;
@@ -145,7 +145,7 @@ pub fn run(args: &RoleArgs) -> Result<(), String> {
         let give_up = if realtime {
             clock.deadline(k + 1).saturating_sub(COMMAND_GUARD_NS)
         } else {
-            monotonic_ns() + LOCKSTEP_TIMEOUT_NS
+            monotonic_ns() + args.command_timeout_us * 1000
         };
         let command = command_sub.wait_then(
             setup.wait,

@@ -1,0 +1,199 @@
+//! `quadloop run --launch FILE.toml` with an external controller (issue 15,
+//! docs/controller-interface.md): here the built-in controller itself, started as an
+//! external command that takes its run from the `QUADLOOP_*` environment, so that what the
+//! bench does around a foreign process is checked against known answers.
+
+mod common;
+
+use common::*;
+use std::path::Path;
+
+/// A launch file whose controller is `command` (TOML array items), in `dir`.
+fn launch_file(dir: &TempDir, command: &str, extra: &str) -> String {
+    let path = dir.join("dut.toml");
+    std::fs::write(
+        &path,
+        format!("[controller]\ncommand = [{command}]\nready_timeout = 2.0\n{extra}\n"),
+    )
+    .unwrap();
+    path.to_str().unwrap().to_string()
+}
+
+fn built_in_as_external(dir: &TempDir, extra: &str) -> String {
+    launch_file(dir, &format!("{BIN:?}, \"controller\""), extra)
+}
+
+fn run(args: &[&str]) -> std::process::Output {
+    quadloop(&[&["run"], args].concat())
+}
+
+/// Lockstep is as deterministic as the external process: the built-in controller started
+/// from a launch file flies bit for bit what sim flies, and its environment says the run.
+#[test]
+fn an_external_controller_in_lockstep_flies_as_sim() {
+    let _serial = serial();
+    let dir = TempDir::new("external-lockstep");
+    let env_file = dir.join("env.txt");
+    let launch = launch_file(
+        &dir,
+        &format!(
+            "\"sh\", \"-c\", \"env | grep ^QUADLOOP_ | sort > {}; exec {BIN} controller\"",
+            env_file.display()
+        ),
+        "env = { MY_VAR = \"1\" }",
+    );
+    let out = dir.join("run");
+    let o = run(&[
+        "exp1",
+        "--clock",
+        "lockstep",
+        "--duration",
+        "5",
+        "--no-plots",
+        "--launch",
+        &launch,
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}{}", text(&o.stdout), text(&o.stderr));
+    let r = report(&out);
+    assert_eq!(r["outcome"], "completed");
+    let sim = dir.join("sim");
+    let o = quadloop(&[
+        "sim",
+        "exp1",
+        "--duration",
+        "5",
+        "--no-plots",
+        "--out",
+        sim.to_str().unwrap(),
+    ]);
+    assert!(o.status.success());
+    assert_eq!(metric_bits(&report(&sim)), metric_bits(&r));
+    let env = std::fs::read_to_string(&env_file).unwrap();
+    let events = std::fs::read_to_string(out.join("events.log")).unwrap();
+    let run_id = events
+        .split("start: namespace ")
+        .nth(1)
+        .and_then(|s| s.split(',').next())
+        .unwrap();
+    let run_dir = std::fs::canonicalize(&out).unwrap();
+    for line in [
+        format!("QUADLOOP_RUN={run_id}"),
+        "QUADLOOP_ROLE=controller".to_string(),
+        "QUADLOOP_CLOCK=lockstep".to_string(),
+        "QUADLOOP_DT_NS=1000000".to_string(),
+        format!("QUADLOOP_RUN_DIR={}", run_dir.display()),
+        format!(
+            "QUADLOOP_SCENARIO={}",
+            run_dir.join("scenario.toml").display()
+        ),
+    ] {
+        assert!(env.lines().any(|l| l == line), "{line} not in\n{env}");
+    }
+    let t0: u64 = env
+        .lines()
+        .find_map(|l| l.strip_prefix("QUADLOOP_T0_NS="))
+        .unwrap()
+        .parse()
+        .unwrap();
+    assert!(events.contains(&format!("t0 = {t0} ns")), "{events}");
+    assert!(events.contains("controller: ready: publishes command"));
+    // its output goes to controller.log: the built-in role's ready and stats lines
+    let log = std::fs::read_to_string(out.join("controller.log")).unwrap();
+    assert!(
+        log.starts_with("ready\n") && log.contains("stats {"),
+        "{log}"
+    );
+}
+
+/// A process that never opens its ports fails the run in one line that says which.
+#[test]
+fn an_external_controller_that_never_opens_its_ports_fails_the_start() {
+    let _serial = serial();
+    let dir = TempDir::new("external-silent");
+    let launch = launch_file(&dir, "\"sleep\", \"30\"", "");
+    let out = dir.join("run");
+    let started = std::time::Instant::now();
+    let o = run(&[
+        "exp1",
+        "--clock",
+        "lockstep",
+        "--launch",
+        &launch,
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(1), "{}", text(&o.stderr));
+    assert!(started.elapsed().as_secs_f64() < 15.0);
+    let r = report(&out);
+    assert_eq!(r["outcome"], "aborted");
+    let reason = r["outcome_reason"].as_str().unwrap();
+    assert!(
+        reason.starts_with("the external controller (sleep 30) was not ready within its ready_timeout of 2 s: no publisher on command; no subscriber of its own on sensor; no subscriber of its own on reference"),
+        "{reason}"
+    );
+}
+
+/// A planned kill of the external controller, started again after 0.2 s by the plan: the
+/// run completes and reports the fault.
+#[test]
+fn a_killed_external_controller_is_restarted_and_the_run_completes() {
+    let _serial = serial();
+    let dir = TempDir::new("external-kill");
+    let launch = built_in_as_external(&dir, "restart = \"never\"");
+    let scenario = exp1_with(
+        &dir,
+        "[[faults]]\nkind = \"kill\"\nprocess = \"controller\"\nat = 2.0\nrestart_after = 0.2\n",
+    );
+    let out = dir.join("run");
+    let o = run(&[
+        scenario.to_str().unwrap(),
+        "--duration",
+        "5",
+        "--no-plots",
+        "--launch",
+        &launch,
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}{}", text(&o.stdout), text(&o.stderr));
+    let r = report(&out);
+    assert_eq!(r["outcome"], "completed", "{}", r["outcome_reason"]);
+    let events = std::fs::read_to_string(out.join("events.log")).unwrap();
+    assert!(events.contains("controller: restarted, pid"), "{events}");
+    assert_eq!(r["faults"][0]["kind"], "kill");
+    assert!(r["tick_accounting"]["no_command"].as_u64().unwrap() > 0);
+}
+
+#[test]
+fn launch_files_the_run_cannot_use_are_refused_in_one_line() {
+    let dir = TempDir::new("external-bad");
+    let launch = built_in_as_external(&dir, "");
+    let o = run(&["exp1", "--transport", "uds", "--launch", &launch]);
+    assert_eq!(o.status.code(), Some(2));
+    let err = text(&o.stderr);
+    assert_eq!(err.lines().count(), 1, "{err}");
+    assert!(
+        err.starts_with(&format!(
+            "quadloop: error: command line: --launch: {launch} runs an external controller, which speaks iceoryx2"
+        )),
+        "{err}"
+    );
+    let bad = dir.join("bad.toml");
+    std::fs::write(&bad, "[plant]\ncommand = [\"my_plant\"]\n").unwrap();
+    let o = run(&["exp1", "--launch", bad.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2));
+    let err = text(&o.stderr);
+    assert!(
+        err.starts_with(&format!(
+            "quadloop: error: {}: plant.command: an external plant is not supported yet",
+            bad.display()
+        )) && err.lines().count() == 1,
+        "{err}"
+    );
+    let o = run(&["exp1", "--launch", "no/such/file.toml"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(text(&o.stderr).starts_with("quadloop: error: no/such/file.toml: file: cannot read"));
+    assert!(!Path::new("runs").join("exp1").exists());
+}
