@@ -7,7 +7,7 @@
 //! held command is ramped linearly to zero (thrust, torques and rotor speed commands) over
 //! `ramp_down` seconds (`bus::scenario::FailsafeSpec`); the next valid command ends it.
 
-use bus::scenario::{FailsafeSpec, Scenario};
+use bus::scenario::{FailsafeSpec, Fidelity, Scenario};
 use bus::{CommandSample, DT, GRAVITY, NUM_ROTORS};
 
 /// Why a command was rejected.
@@ -39,6 +39,9 @@ impl Rejection {
 /// a large value written into a field, not a hard manoeuvre.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct CommandLimits {
+    /// Which fields drive the plant: u and τ (`ideal`) or the rotor speeds (`rotors`); the
+    /// others are not checked and may be NaN.
+    pub fidelity: Fidelity,
     /// [N]
     pub thrust: f64,
     /// [N m] each of τ_φ, τ_θ, τ_ψ
@@ -55,6 +58,7 @@ impl CommandLimits {
     pub fn new(scenario: &Scenario) -> Self {
         let thrust = LIMIT_WEIGHTS * scenario.vehicle.mass * GRAVITY;
         Self {
+            fidelity: scenario.fidelity,
             thrust,
             torque: thrust * scenario.vehicle.arm,
             rotor_speed: scenario.rotors.omega_max,
@@ -62,23 +66,30 @@ impl CommandLimits {
     }
 }
 
-/// Whether command `c` may drive the motors at tick `k`.
+/// Whether command `c` may drive the motors at tick `k`: its seq is k, and the fields that
+/// drive the plant in its fidelity are finite and within the limits (u and τ in `ideal`,
+/// the rotor speeds in `rotors`). Any other field may hold anything, NaN included.
 pub fn check_command(c: &CommandSample, k: u64, limits: &CommandLimits) -> Result<(), Rejection> {
     if c.seq != k {
         return Err(Rejection::WrongSequence);
     }
-    let finite = c.thrust.is_finite()
-        && c.torque.iter().all(|v| v.is_finite())
-        && c.rotor_speed.iter().all(|v| v.is_finite());
+    let (finite, in_range) = match limits.fidelity {
+        Fidelity::Ideal => (
+            c.thrust.is_finite() && c.torque.iter().all(|v| v.is_finite()),
+            // a thrust slightly below zero is rounding; far below is corrupt
+            c.thrust >= -limits.thrust
+                && c.thrust <= limits.thrust
+                && c.torque.iter().all(|t| t.abs() <= limits.torque),
+        ),
+        Fidelity::Rotors => (
+            c.rotor_speed.iter().all(|v| v.is_finite()),
+            (0..NUM_ROTORS)
+                .all(|i| c.rotor_speed[i] >= 0.0 && c.rotor_speed[i] <= limits.rotor_speed),
+        ),
+    };
     if !finite {
         return Err(Rejection::NotFinite);
     }
-    // a thrust slightly below zero is rounding; far below is corrupt
-    let in_range = c.thrust >= -limits.thrust
-        && c.thrust <= limits.thrust
-        && c.torque.iter().all(|t| t.abs() <= limits.torque)
-        && (0..NUM_ROTORS)
-            .all(|i| c.rotor_speed[i] >= 0.0 && c.rotor_speed[i] <= limits.rotor_speed);
     if !in_range {
         return Err(Rejection::OutOfRange);
     }
@@ -164,14 +175,26 @@ mod tests {
         c.torque[1] = f64::NAN;
         assert_eq!(check_command(&c, 5, &limits), Err(Rejection::NotFinite));
         let mut c = hover(5);
-        c.rotor_speed[2] = f64::NEG_INFINITY;
-        assert_eq!(check_command(&c, 5, &limits), Err(Rejection::NotFinite));
-        let mut c = hover(5);
         c.thrust = 1e9;
         assert_eq!(check_command(&c, 5, &limits), Err(Rejection::OutOfRange));
+        // in `ideal`, the rotor speeds do not drive the plant: not checked
+        let mut c = hover(5);
+        c.rotor_speed = [f64::NAN; NUM_ROTORS];
+        assert_eq!(check_command(&c, 5, &limits), Ok(()));
+        // in `rotors`, only they do
+        let rotors = CommandLimits {
+            fidelity: Fidelity::Rotors,
+            ..limits
+        };
+        let mut c = hover(5);
+        c.thrust = f64::NAN;
+        c.torque = [f64::NAN; 3];
+        assert_eq!(check_command(&c, 5, &rotors), Ok(()));
+        c.rotor_speed[2] = f64::NEG_INFINITY;
+        assert_eq!(check_command(&c, 5, &rotors), Err(Rejection::NotFinite));
         let mut c = hover(5);
         c.rotor_speed[0] = -1.0;
-        assert_eq!(check_command(&c, 5, &limits), Err(Rejection::OutOfRange));
+        assert_eq!(check_command(&c, 5, &rotors), Err(Rejection::OutOfRange));
     }
 
     #[test]
