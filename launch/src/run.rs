@@ -75,6 +75,20 @@ impl RunOptions {
                     .map_or(String::new(), |l| l.path.display().to_string())
             ));
         }
+        if let Some(fault) = self.external_controller().and_then(|_| {
+            scenario
+                .faults
+                .iter()
+                .find(|f| f.topic() == Some(bus::faults::FaultTopic::Command))
+        }) {
+            return Err(format!(
+                "command line: --launch: scenario {:?} has a fault on `command` ({}), which is \
+                 applied in the built-in controller's publisher; an external controller's \
+                 commands do not pass through it yet",
+                scenario.name,
+                fault.describe()
+            ));
+        }
         if t.carries_faults_and_restarts() {
             return Ok(());
         }

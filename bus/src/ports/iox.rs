@@ -17,7 +17,6 @@ use iceoryx2::port::publisher::Publisher;
 use iceoryx2::port::subscriber::Subscriber;
 use iceoryx2::port::update_connections::UpdateConnections;
 use iceoryx2::prelude::*;
-use iceoryx2::service::port_factory::PortFactory as _;
 use std::fmt::Debug;
 
 /// The iceoryx2 service flavour: shared memory between processes.
