@@ -8,6 +8,8 @@
 //! the measuring code.
 //!
 //! - [`run_files`]: reading `report.json`, `timeseries.csv`, `latency/*.hgrm`;
+//! - [`timeseries`]: `timeseries.csv` read in one streaming pass into a bounded summary, so a
+//!   day-long run draws in the memory of a minute-long one;
 //! - [`draw`]: the embedded font, colours, PNG + SVG output, time panels with fault windows;
 //! - [`plots`]: the run's figures (paths, states, inputs, gains, disturbances);
 //! - [`latency`]: the latency percentile plot, runs overlaid;
@@ -20,6 +22,7 @@ pub mod latency;
 pub mod mcap_log;
 pub mod plots;
 pub mod run_files;
+pub mod timeseries;
 
 use html::Image;
 use latency::RunLatency;
@@ -40,9 +43,10 @@ const CAPTIONS: [(&str, &str); 9] = [
 ];
 
 /// Draws a run's figures (unless `plots` is false) and writes its `report.html` and
-/// `timeseries.mcap` into `out`,
-/// from the run's files in `dir` and its `report` (in memory: `sim` and `run` call this
-/// before `report.json` completes the directory). Returns the files written.
+/// `timeseries.mcap` into `out`, from the run's files in `dir` and its `report` (in memory:
+/// `sim` and `run` call this before `report.json` completes the directory). Memory stays
+/// bounded whatever the run's length: `timeseries.csv` is read once into
+/// [`timeseries::Timeseries`], and converted to MCAP row by row. Returns the files written.
 pub fn render_run(
     dir: &Path,
     report: &Report,

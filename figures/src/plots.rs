@@ -3,9 +3,13 @@
 //! θ* are the online ones of eq. 8), the inputs u, τ of eq. (26) and the rotor speeds, the
 //! gain-map parameters the networks compute (eqs. 27, 34, 45), and the disturbances applied
 //! (eqs. 32, 35–40, 46, 48–49). Every time axis shades the windows of the run's faults.
+//!
+//! They draw from a [`Timeseries`], which holds a bounded summary of `timeseries.csv`
+//! whatever the run's length: the time panels draw each column's envelope (its lows and
+//! highs, so no spike is lost), the paths its samples (real rows, every k-th).
 
 use crate::draw::{self, err, Figure, Line, Mark, Panel, TimePanels, ACTUAL, PALETTE, REFERENCE};
-use crate::run_files::Timeseries;
+use crate::run_files::{Series, Timeseries};
 use logger::report::Report;
 use plotters::coord::Shift;
 use plotters::prelude::*;
@@ -45,7 +49,6 @@ pub fn draw_run(ts: &Timeseries, report: &Report, out: &Path) -> Result<Vec<Path
             report.scenario, report.mode, report.gains
         )
     };
-    let t = ts.column("t")?;
     let mut files = Vec::new();
 
     files.extend(draw::save(
@@ -66,20 +69,8 @@ pub fn draw_run(ts: &Timeseries, report: &Report, out: &Path) -> Result<Vec<Path
                 Ok(Panel {
                     y_label: format!("{name} [{unit}]"),
                     lines: vec![
-                        Line {
-                            label: name.to_string(),
-                            t,
-                            y: ts.column(column)?,
-                            color: ACTUAL,
-                            dashed: false,
-                        },
-                        Line {
-                            label: format!("{name}*"),
-                            t,
-                            y: ts.column(reference)?,
-                            color: REFERENCE,
-                            dashed: true,
-                        },
+                        line(name.to_string(), ts.column(column)?, ACTUAL, false),
+                        line(format!("{name}*"), ts.column(reference)?, REFERENCE, true),
                     ],
                 })
             })
@@ -104,9 +95,9 @@ pub fn draw_run(ts: &Timeseries, report: &Report, out: &Path) -> Result<Vec<Path
                 ("ψ", "psi", "psi_ref", "rad"),
             ])?,
         ),
-        ("inputs", "control inputs (eq. 26)", inputs(ts, t)?),
-        ("gains", "gain-map parameters", gains(ts, t)),
-        ("disturbances", "disturbances applied", disturbances(ts, t)?),
+        ("inputs", "control inputs (eq. 26)", inputs(ts)?),
+        ("gains", "gain-map parameters", gains(ts)),
+        ("disturbances", "disturbances applied", disturbances(ts)?),
     ];
     for (name, what, panels) in figures {
         let figure = TimePanels {
@@ -116,7 +107,7 @@ pub fn draw_run(ts: &Timeseries, report: &Report, out: &Path) -> Result<Vec<Path
         };
         files.extend(draw::save(&figure, out, name)?);
     }
-    if let Some(rotors) = rotors(ts, t) {
+    if let Some(rotors) = rotors(ts) {
         let figure = TimePanels {
             title: title("rotor speeds"),
             panels: vec![rotors],
@@ -127,54 +118,46 @@ pub fn draw_run(ts: &Timeseries, report: &Report, out: &Path) -> Result<Vec<Path
     Ok(files)
 }
 
-fn single<'a>(label: &str, unit: &str, t: &'a [f64], y: &'a [f64]) -> Panel<'a> {
-    Panel {
-        y_label: format!("{label} [{unit}]"),
-        lines: vec![Line {
-            label: label.to_string(),
-            t,
-            y,
-            color: ACTUAL,
-            dashed: false,
-        }],
+/// A line of a time panel drawing `series`.
+fn line(label: String, series: &Series, color: RGBColor, dashed: bool) -> Line<'_> {
+    Line {
+        label,
+        t: &series.t,
+        y: &series.v,
+        color,
+        dashed,
     }
 }
 
-fn inputs<'a>(ts: &'a Timeseries, t: &'a [f64]) -> Result<Vec<Panel<'a>>, String> {
+fn single<'a>(label: &str, unit: &str, series: &'a Series) -> Panel<'a> {
+    Panel {
+        y_label: format!("{label} [{unit}]"),
+        lines: vec![line(label.to_string(), series, ACTUAL, false)],
+    }
+}
+
+fn inputs(ts: &Timeseries) -> Result<Vec<Panel<'_>>, String> {
     Ok(vec![
-        single("u", "N", t, ts.column("u")?),
-        single("τ_φ", "N m", t, ts.column("tau_phi")?),
-        single("τ_θ", "N m", t, ts.column("tau_theta")?),
-        single("τ_ψ", "N m", t, ts.column("tau_psi")?),
+        single("u", "N", ts.column("u")?),
+        single("τ_φ", "N m", ts.column("tau_phi")?),
+        single("τ_θ", "N m", ts.column("tau_theta")?),
+        single("τ_ψ", "N m", ts.column("tau_psi")?),
     ])
 }
 
-/// Rotor speeds, actual solid and commanded dashed; `None` when the run has none.
-fn rotors<'a>(ts: &'a Timeseries, t: &'a [f64]) -> Option<Panel<'a>> {
+/// Rotor speeds, actual solid and commanded dashed; `None` when the run has none. A column
+/// counts when any value is non-zero: its envelope holds its lowest and highest values, so
+/// it has one exactly when the file has one.
+fn rotors(ts: &Timeseries) -> Option<Panel<'_>> {
     let mut lines = Vec::new();
+    let flies = |s: &&Series| s.v.iter().any(|v| *v != 0.0);
     for i in 1..=bus::NUM_ROTORS {
         let color = PALETTE[i - 1];
-        if let Some(y) = ts.get(&format!("rotor{i}")) {
-            if y.iter().any(|v| v.is_finite() && *v != 0.0) {
-                lines.push(Line {
-                    label: format!("ω{i}"),
-                    t,
-                    y,
-                    color,
-                    dashed: false,
-                });
-            }
+        if let Some(s) = ts.get(&format!("rotor{i}")).filter(flies) {
+            lines.push(line(format!("ω{i}"), s, color, false));
         }
-        if let Some(y) = ts.get(&format!("rotor{i}_cmd")) {
-            if y.iter().any(|v| v.is_finite() && *v != 0.0) {
-                lines.push(Line {
-                    label: format!("ω{i} commanded"),
-                    t,
-                    y,
-                    color,
-                    dashed: true,
-                });
-            }
+        if let Some(s) = ts.get(&format!("rotor{i}_cmd")).filter(flies) {
+            lines.push(line(format!("ω{i} commanded"), s, color, true));
         }
     }
     (!lines.is_empty()).then(|| Panel {
@@ -184,7 +167,7 @@ fn rotors<'a>(ts: &'a Timeseries, t: &'a [f64]) -> Option<Panel<'a>> {
 }
 
 /// One panel per axis with its map's parameters (γ, or ζ_c, ω_c, P_c of eq. 45).
-fn gains<'a>(ts: &'a Timeseries, t: &'a [f64]) -> Vec<Panel<'a>> {
+fn gains(ts: &Timeseries) -> Vec<Panel<'_>> {
     let params = [
         ("gamma", "γ [1/s]"),
         ("zeta", "ζ_c [-]"),
@@ -198,16 +181,10 @@ fn gains<'a>(ts: &'a Timeseries, t: &'a [f64]) -> Vec<Panel<'a>> {
                 .iter()
                 .filter_map(|(key, symbol)| {
                     ts.get(&format!("{key}_{}", axis.name()))
-                        .map(|y| (symbol, y))
+                        .map(|s| (symbol, s))
                 })
                 .enumerate()
-                .map(|(i, (symbol, y))| Line {
-                    label: symbol.to_string(),
-                    t,
-                    y,
-                    color: PALETTE[i],
-                    dashed: false,
-                })
+                .map(|(i, (symbol, s))| line(symbol.to_string(), s, PALETTE[i], false))
                 .collect();
             (!lines.is_empty()).then(|| Panel {
                 y_label: format!("{} axis", symbol(*axis)),
@@ -229,21 +206,20 @@ fn symbol(axis: bus::Axis) -> &'static str {
     }
 }
 
-fn disturbances<'a>(ts: &'a Timeseries, t: &'a [f64]) -> Result<Vec<Panel<'a>>, String> {
-    let group = |unit: &str, names: &[(&str, &str)]| -> Result<Panel<'a>, String> {
+fn disturbances(ts: &Timeseries) -> Result<Vec<Panel<'_>>, String> {
+    let group = |unit: &str, names: &[(&str, &str)]| -> Result<Panel<'_>, String> {
         Ok(Panel {
             y_label: unit.to_string(),
             lines: names
                 .iter()
                 .enumerate()
                 .map(|(i, (column, label))| {
-                    Ok(Line {
-                        label: label.to_string(),
-                        t,
-                        y: ts.column(column)?,
-                        color: PALETTE[i],
-                        dashed: false,
-                    })
+                    Ok(line(
+                        label.to_string(),
+                        ts.column(column)?,
+                        PALETTE[i],
+                        false,
+                    ))
                 })
                 .collect::<Result<_, String>>()?,
         })
@@ -263,7 +239,8 @@ fn disturbances<'a>(ts: &'a Timeseries, t: &'a [f64]) -> Result<Vec<Panel<'a>>, 
             ],
         )?,
     ];
-    let mass = ts.column("mass")?;
+    // the envelope holds the lowest and highest mass: it varies when they differ
+    let mass = &ts.column("mass")?.v;
     if mass.iter().any(|m| (m - mass[0]).abs() > 1e-12) {
         panels.push(group("mass [kg]", &[("mass", "m (eqs. 48–49)")])?);
     }
@@ -278,9 +255,10 @@ struct Paths {
 }
 
 impl Paths {
+    /// From the samples: a point of a path is x, y and z of one tick.
     fn new(ts: &Timeseries, title: &str) -> Result<Self, String> {
         let pick = |x: &str, y: &str, z: &str| -> Result<Vec<(f64, f64, f64)>, String> {
-            let (x, y, z) = (ts.column(x)?, ts.column(y)?, ts.column(z)?);
+            let (x, y, z) = (ts.samples(x)?, ts.samples(y)?, ts.samples(z)?);
             let step = (x.len() / draw::MAX_POINTS).max(1);
             Ok((0..x.len())
                 .step_by(step)

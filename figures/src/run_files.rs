@@ -1,7 +1,8 @@
-//! Reading what a run wrote: `report.json`, `timeseries.csv` (columns by name) and
-//! `latency/<figure>.hgrm` (HdrHistogram's percentile-distribution text). Errors are one line
-//! naming the file.
+//! Reading what a run wrote: `report.json`, `timeseries.csv` (columns by name, bounded:
+//! [`crate::timeseries`]) and `latency/<figure>.hgrm` (HdrHistogram's percentile-distribution
+//! text). Errors are one line naming the file.
 
+pub use crate::timeseries::{Series, Timeseries};
 use logger::report::Report;
 use std::path::{Path, PathBuf};
 
@@ -15,74 +16,6 @@ pub fn read_report(dir: &Path) -> Result<Report, String> {
         )
     })?;
     serde_json::from_str(&text).map_err(|e| format!("{}: {e}", path.display()))
-}
-
-/// The columns of `timeseries.csv`, one `Vec` a column, by header name.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Timeseries {
-    names: Vec<String>,
-    columns: Vec<Vec<f64>>,
-}
-
-impl Timeseries {
-    /// Reads `path`; an empty cell or `NaN` reads as NaN.
-    pub fn read(path: &Path) -> Result<Timeseries, String> {
-        let at = |e: &dyn std::fmt::Display| format!("{}: {e}", path.display());
-        let mut reader = csv::Reader::from_path(path).map_err(|e| at(&e))?;
-        let names: Vec<String> = reader
-            .headers()
-            .map_err(|e| at(&e))?
-            .iter()
-            .map(str::to_string)
-            .collect();
-        let mut columns = vec![Vec::new(); names.len()];
-        let mut record = csv::StringRecord::new();
-        while reader.read_record(&mut record).map_err(|e| at(&e))? {
-            for (i, cell) in record.iter().enumerate() {
-                let v = if cell.is_empty() {
-                    f64::NAN
-                } else {
-                    cell.parse().map_err(|_| {
-                        at(&format!(
-                            "line {}, column {}: {cell:?} is not a number",
-                            record.position().map_or(0, |p| p.line()),
-                            names[i]
-                        ))
-                    })?
-                };
-                columns[i].push(v);
-            }
-        }
-        Ok(Timeseries { names, columns })
-    }
-
-    /// The column called `name`, if the run wrote one.
-    pub fn get(&self, name: &str) -> Option<&[f64]> {
-        self.names
-            .iter()
-            .position(|n| n == name)
-            .map(|i| self.columns[i].as_slice())
-    }
-
-    /// The column called `name`, or an error naming it.
-    pub fn column(&self, name: &str) -> Result<&[f64], String> {
-        self.get(name)
-            .ok_or_else(|| format!("timeseries.csv: no column {name:?}"))
-    }
-
-    /// Header names in order.
-    pub fn names(&self) -> &[String] {
-        &self.names
-    }
-
-    /// Rows (ticks).
-    pub fn len(&self) -> usize {
-        self.columns.first().map_or(0, Vec::len)
-    }
-
-    pub fn is_empty(&self) -> bool {
-        self.len() == 0
-    }
 }
 
 /// One row of a percentile distribution: the value at a percentile.
@@ -164,22 +97,6 @@ mod tests {
         let path = dir.join(name);
         std::fs::write(&path, text).unwrap();
         path
-    }
-
-    #[test]
-    fn a_timeseries_reads_by_name_with_empty_cells_as_nan() {
-        let path = temp("ts.csv", "t,x,y\n0,1.5,\n0.001,2.5,3\n");
-        let ts = Timeseries::read(&path).unwrap();
-        assert_eq!(ts.len(), 2);
-        assert_eq!(ts.column("x").unwrap(), &[1.5, 2.5]);
-        assert!(ts.column("y").unwrap()[0].is_nan());
-        assert!(ts.get("z").is_none());
-        let bad = temp("bad.csv", "t,x\n0,1\n0.001,abc\n");
-        let e = Timeseries::read(&bad).unwrap_err();
-        assert!(
-            e.ends_with("bad.csv: line 3, column x: \"abc\" is not a number"),
-            "{e}"
-        );
     }
 
     #[test]
