@@ -1,7 +1,7 @@
 //! What a finished run directory shows people and other tools, drawn from the files the run
 //! wrote (`report.json`, `timeseries.csv`, `latency/*.hgrm`, `events.log`), so that `quadloop
-//! report` can redraw any run, old or new, and `sim`/`run` draw theirs before `report.json`
-//! completes the directory.
+//! report` can redraw any run, old or new, and `sim`/`run` draw theirs once `report.json`
+//! has completed the directory (a run's record never waits on its figures).
 //!
 //! This is a crate of its own, not a part of `logger`: the logger measures while the loop
 //! runs, this renders afterwards, and its dependencies (plotting, fonts, MCAP) stay out of
@@ -43,10 +43,11 @@ const CAPTIONS: [(&str, &str); 9] = [
 ];
 
 /// Draws a run's figures (unless `plots` is false) and writes its `report.html` and
-/// `timeseries.mcap` into `out`, from the run's files in `dir` and its `report` (in memory:
-/// `sim` and `run` call this before `report.json` completes the directory). Memory stays
-/// bounded whatever the run's length: `timeseries.csv` is read once into
-/// [`timeseries::Timeseries`], and converted to MCAP row by row. Returns the files written.
+/// `timeseries.mcap` into `out`, from the run's files in `dir` and its `report`. `sim` and
+/// `run` call this after `report.json` is written, so that a failure here, or an end to the
+/// process, costs figures and never the record. Memory stays bounded whatever the run's
+/// length: `timeseries.csv` is read once into [`timeseries::Timeseries`], and converted to
+/// MCAP row by row. Returns the files written.
 pub fn render_run(
     dir: &Path,
     report: &Report,

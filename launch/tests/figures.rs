@@ -108,10 +108,16 @@ fn sim_draws_every_figure_as_png_and_svg_and_inlines_them_in_the_page() {
         .count();
     assert_eq!(images.len(), pngs, "every PNG of the run is on the page");
     assert!(images.iter().all(|i| i.starts_with(PNG_MAGIC)));
-    // report.json still completes the directory: written after every figure
+    // report.json completes the directory before the figures are drawn, so that none of
+    // them can cost the record (launch/src/run_dir.rs tests a failing one)
     let modified = |p: &Path| std::fs::metadata(p).unwrap().modified().unwrap();
     let report = modified(&run.join("report.json"));
-    assert!(modified(&run.join("report.html")) <= report);
+    for later in ["path_3d.png", "report.html", "timeseries.mcap"] {
+        assert!(
+            report <= modified(&run.join(later)),
+            "{later} before report.json"
+        );
+    }
 }
 
 #[test]
