@@ -423,6 +423,7 @@ mod tests {
         let (rows, max) = (100_003, 64);
         let path = long_file("long.csv", rows, 77_777, 12_345);
         let ts = Timeseries::read_bounded(&path, max).unwrap();
+        std::fs::remove_file(&path).unwrap();
         assert_eq!(ts.rows(), rows);
         assert!(ts.kept_rows() <= max + 1, "{} samples", ts.kept_rows());
         assert!(ts.stride() >= rows / max as u64, "k = {}", ts.stride());
@@ -460,6 +461,7 @@ mod tests {
         for rows in [0, 1, 2, 15, 16, 17, 31, 33, 1000] {
             let path = long_file(&format!("len-{rows}.csv"), rows, u64::MAX, u64::MAX);
             let ts = Timeseries::read_bounded(&path, 8).unwrap();
+            std::fs::remove_file(&path).unwrap();
             assert_eq!(ts.rows(), rows);
             assert!(ts.kept_rows() <= 9, "{rows} rows: {}", ts.kept_rows());
             assert_eq!(ts.kept_rows() == rows as usize, rows <= 8, "{rows} rows");
