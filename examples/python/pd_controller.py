@@ -1,0 +1,176 @@
+"""A cascaded PD controller for quadloop's plant, in Python, as a device under test.
+
+Not the paper's controller: a plain textbook one, so that the bench compares two.
+
+- Position: a PD law on each axis gives the acceleration wanted, a = Kp e + Kd ė, where
+  the velocities are estimated from the measured positions (the plant measures no
+  velocities) by a filtered finite difference.
+- Thrust and attitude references invert the plant's translation, eq. (4) of the paper
+  (docs/controller-interface.md): u = m (g + a_z) / (cos φ cos θ), θ* = asin(−m a_x / u),
+  φ* = asin(m a_y / (u cos θ)), clipped to a tilt limit.
+- Attitude: a PD law per angle, scaled by the inertia, gives the generalised torques τ_η.
+
+Run it through the bench: `quadloop run exp1 --launch examples/python/pd.toml`. It takes
+its run from the environment the launcher sets (QUADLOOP_RUN, QUADLOOP_SCENARIO, …) and
+needs the `iceoryx2` package of examples/python/requirements.txt.
+"""
+
+import math
+import os
+import signal
+import sys
+import time
+import tomllib
+
+import iceoryx2 as iox2
+
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "bindings", "python"))
+import quadloop_bus as qb  # noqa: E402
+
+GRAVITY = 9.81
+TILT_LIMIT = 0.5  # [rad]
+# natural frequencies [rad/s] and damping of each loop
+POSITION = (2.5, 1.0)
+HEIGHT = (4.0, 1.0)
+ATTITUDE = (30.0, 0.9)
+YAW = (12.0, 1.0)
+RATE_FILTER_S = 0.004  # [s] time constant of the velocity estimate's low-pass
+
+stopping = False
+
+
+def stop(*_):
+    global stopping
+    stopping = True
+
+
+class RateEstimate:
+    """d/dt of a measured signal: a finite difference through a first-order low-pass."""
+
+    def __init__(self, dt):
+        self.alpha = dt / (RATE_FILTER_S + dt)
+        self.last = None
+        self.rate = 0.0
+
+    def update(self, value, dt):
+        if self.last is not None:
+            self.rate += self.alpha * ((value - self.last) / dt - self.rate)
+        self.last = value
+        return self.rate
+
+
+def gains(loop):
+    omega, zeta = loop
+    return omega * omega, 2.0 * zeta * omega
+
+
+class PdController:
+    def __init__(self, scenario, dt):
+        vehicle = scenario.get("vehicle", {})
+        self.mass = vehicle.get("mass", 0.98)
+        self.inertia = vehicle.get("inertia", [0.012450, 0.012450, 0.024752])
+        self.dt = dt
+        self.rates = [RateEstimate(dt) for _ in range(6)]
+        self.reference_rates = [RateEstimate(dt) for _ in range(4)]
+
+    def step(self, q, reference):
+        """Command fields (thrust, torque, attitude_ref) for measured q and reference
+        (x*, y*, z*, ψ*)."""
+        dq = [self.rates[i].update(q[i], self.dt) for i in range(6)]
+        dr = [self.reference_rates[i].update(reference[i], self.dt) for i in range(4)]
+        kp, kd = gains(POSITION)
+        ax = kp * (reference[0] - q[0]) + kd * (dr[0] - dq[0])
+        ay = kp * (reference[1] - q[1]) + kd * (dr[1] - dq[1])
+        kp, kd = gains(HEIGHT)
+        az = kp * (reference[2] - q[2]) + kd * (dr[2] - dq[2])
+        phi, theta = q[3], q[4]
+        u = self.mass * (GRAVITY + az) / max(math.cos(phi) * math.cos(theta), 0.5)
+        u = max(u, 0.1 * self.mass * GRAVITY)
+        clip = lambda v: max(-TILT_LIMIT, min(TILT_LIMIT, v))  # noqa: E731
+        theta_ref = clip(math.asin(max(-1.0, min(1.0, -self.mass * ax / u))))
+        phi_ref = clip(math.asin(max(-1.0, min(1.0, self.mass * ay / (u * math.cos(theta))))))
+        kp, kd = gains(ATTITUDE)
+        tau_phi = self.inertia[0] * (kp * (phi_ref - phi) - kd * dq[3])
+        tau_theta = self.inertia[1] * (kp * (theta_ref - theta) - kd * dq[4])
+        kp, kd = gains(YAW)
+        tau_psi = self.inertia[2] * (kp * (reference[3] - q[5]) - kd * dq[5])
+        return u, (tau_phi, tau_theta, tau_psi), (phi_ref, theta_ref)
+
+
+def main():
+    run = os.environ["QUADLOOP_RUN"]
+    dt = int(os.environ.get("QUADLOOP_DT_NS", "1000000")) * 1e-9
+    with open(os.environ["QUADLOOP_SCENARIO"], "rb") as f:
+        controller = PdController(tomllib.load(f), dt)
+    signal.signal(signal.SIGTERM, stop)
+    signal.signal(signal.SIGINT, stop)
+
+    iox2.set_log_level(iox2.LogLevel.Error)
+    node = (
+        iox2.NodeBuilder.new()
+        .signal_handling_mode(iox2.SignalHandlingMode.Disabled)
+        .create(iox2.ServiceType.Ipc)
+    )
+
+    def pubsub(topic, sample_type):
+        name = iox2.ServiceName.new(qb.service_name(run, topic))
+        return node.service_builder(name).publish_subscribe(sample_type).open()
+
+    def event(topic):
+        name = iox2.ServiceName.new(qb.wake_service_name(run, topic))
+        return node.service_builder(name).event().open()
+
+    sensor = pubsub(qb.TOPIC_SENSOR, qb.SensorSample).subscriber_builder().buffer_size(8).create()
+    references = pubsub(qb.TOPIC_REFERENCE, qb.ReferenceSample).subscriber_builder().buffer_size(256).create()
+    command = pubsub(qb.TOPIC_COMMAND, qb.CommandSample).publisher_builder().create()
+    sensor_wake = event(qb.TOPIC_SENSOR).listener_builder().create()
+    command_wake = event(qb.TOPIC_COMMAND).notifier_builder().create()
+    print(f"pd_controller: flying run {run}", flush=True)
+
+    pending = {}  # reference samples by seq, until their tick passes
+    latest_reference = None
+    wait = iox2.Duration.from_millis(10)
+    while not stopping:
+        sensor_wake.timed_wait(wait)
+        newest = None
+        while True:
+            sample = sensor.receive()
+            if sample is None:
+                break
+            s = sample.payload().contents
+            newest = (s.seq, s.stamp_ns, list(s.measured), time.monotonic_ns())
+        if newest is None:
+            continue
+        k, sensor_stamp, q, received = newest
+        while True:
+            sample = references.receive()
+            if sample is None:
+                break
+            r = sample.payload().contents
+            pending[r.seq] = (r.seq, r.stamp_ns, list(r.position) + [r.yaw], time.monotonic_ns())
+        for seq in [s for s in pending if s <= k]:
+            latest_reference = pending.pop(seq)
+        if latest_reference is None:
+            continue
+        ref_seq, ref_stamp, reference, ref_received = latest_reference
+        u, tau, attitude_ref = controller.step(q, reference)
+        c = qb.CommandSample()
+        c.seq = k
+        c.sensor_stamp_ns = sensor_stamp
+        c.sensor_received_ns = received
+        c.reference_seq = ref_seq
+        c.reference_stamp_ns = ref_stamp
+        c.reference_received_ns = ref_received
+        c.thrust = u
+        c.torque[:] = tau
+        c.attitude_ref[:] = attitude_ref
+        nan = float("nan")
+        c.rotor_speed[:] = [nan] * qb.NUM_ROTORS
+        c.stamp_ns = time.monotonic_ns()
+        command.send_copy(c)
+        command_wake.notify()
+    print("pd_controller: stopped", flush=True)
+
+
+if __name__ == "__main__":
+    main()
