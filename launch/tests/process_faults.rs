@@ -3,7 +3,7 @@
 //! what the plant did meanwhile, and that every tick is accounted for.
 
 mod common;
-use common::{exp1_with, quadloop, report, serial, text, wait_for_event, TempDir, BIN};
+use common::{exp1_with, quadloop, report, serial, text, wait_for_event, Series, TempDir, BIN};
 use serde_json::Value;
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
@@ -46,6 +46,29 @@ fn noticed_ms(events: &str, role: &str) -> f64 {
         .and_then(|r| r.split(' ').next())
         .and_then(|v| v.parse().ok())
         .unwrap_or_else(|| panic!("no noticed kill of {role} in\n{events}"))
+}
+
+/// The recovery `report.json` gives a planned kill at `at` s: `recovered_s` from the kill
+/// on, and `recovery_time_s` = recovered − end (a kill's window has no length); returns
+/// `recovered_s`.
+fn kill_recovery(r: &Value, at: f64) -> f64 {
+    let fault = &r["faults"][0];
+    assert_eq!(
+        (
+            fault["kind"].as_str(),
+            fault["at_s"].as_f64(),
+            fault["end_s"].as_f64()
+        ),
+        (Some("kill"), Some(at), Some(at)),
+        "{fault}"
+    );
+    let recovered = fault["recovered_s"]
+        .as_f64()
+        .unwrap_or_else(|| panic!("no recovery reported: {fault}"));
+    let time = fault["recovery_time_s"].as_f64().unwrap();
+    assert!(recovered >= at, "{fault}");
+    assert!((time - (recovered - at)).abs() < 1e-9, "{fault}");
+    recovered
 }
 
 /// Exp. 1's controller killed at t = 20 s and restarted at once resumes from the checkpoint
@@ -157,6 +180,9 @@ fn a_killed_reference_rejoins_and_its_gap_is_counted() {
     assert!(lost > 20 && lost < 2000, "{lost} references lost");
     assert!(counter(&r, "controller", "references_held") > 0);
     assert_eq!(r["ticks"], 6000);
+    // back on the path, and held there for a second, before the run ended
+    let recovered = kill_recovery(&r, 3.0);
+    assert!(recovered <= 5.0, "recovered at {recovered} s");
 }
 
 /// A controller killed for good: the plant holds the last command, then ramps the motors
@@ -243,9 +269,14 @@ fn restart_flag_restarts_a_controller_that_died_unplanned() {
     assert_eq!(r["ticks"], 5000);
 }
 
-/// The logger killed at 10 s and restarted continues the same run from its last snapshot:
-/// one time series, one report, the ticks it was down for stated as `logger_gap_ticks` and
-/// every tick it did not record accounted for by a lost sample.
+/// The logger killed at 10 s and restarted continues the same run from its last snapshot,
+/// and its report is the uninterrupted run's less exactly what the gap took: lockstep flies
+/// the same loop whether the logger lives or not, so every row it recorded is the
+/// uninterrupted run's row, the ticks it did not record are one stretch from the snapshot's
+/// tick on (the ticks it was down for, `logger_gap_ticks`, and those whose samples it lost
+/// while its subscribers connected again, counted in `lost_samples`), and metrics, counters
+/// and histograms are the uninterrupted run's less those ticks' share. Were the restored
+/// metrics, counters or histograms dropped, they would hold the second half of the run only.
 #[test]
 fn a_restarted_logger_continues_the_run_and_states_its_gap() {
     let _serial = serial();
@@ -254,31 +285,163 @@ fn a_restarted_logger_continues_the_run_and_states_its_gap() {
         &dir,
         "[[faults]]\nkind = \"kill\"\nprocess = \"logger\"\nat = 10.0\nrestart_after = 0.0\n",
     );
-    let (r, events) = run(
-        &dir,
-        "run",
-        s.to_str().unwrap(),
-        &["--clock", "lockstep", "--duration", "20"],
-    );
-    assert!(
-        events.contains("logger: resumed the run at tick"),
-        "{events}"
-    );
+    let args = ["--clock", "lockstep", "--duration", "20", "--no-plots"];
+    let (r, events) = run(&dir, "run", s.to_str().unwrap(), &args);
+    let (whole, _) = run(&dir, "whole", "exp1", &args);
+    let resumed: u64 = events
+        .lines()
+        .find_map(|l| l.split("logger: resumed the run at tick ").nth(1))
+        .and_then(|k| k.trim().parse().ok())
+        .unwrap_or_else(|| panic!("no resumed tick in\n{events}"));
     assert_eq!(r["ticks"], 20_000);
-    let gap = r["logger_gap_ticks"].as_u64().unwrap();
-    assert!(gap > 0 && gap < 10_000, "gap {gap}");
-    let lost = &r["lost_samples"];
-    assert!(lost["truth"].as_u64().unwrap() >= gap, "{lost}");
-    let recorded = counter(&r, "logger", "ticks_recorded");
-    let lost_total: u64 = ["sensor", "truth", "reference", "command"]
-        .iter()
-        .map(|t| lost[t].as_u64().unwrap())
-        .sum();
-    assert!(recorded <= 20_000 - gap, "{recorded} recorded, gap {gap}");
+    assert_eq!(whole["ticks"], 20_000);
+    assert_eq!(counter(&whole, "logger", "ticks_recorded"), 20_000);
     assert!(
-        20_000 - recorded <= lost_total,
+        whole["logger_gap_ticks"].is_null(),
+        "{}",
+        whole["logger_gap_ticks"]
+    );
+
+    // one stretch of ticks unrecorded, from the snapshot's tick on; every row recorded is
+    // the uninterrupted run's
+    let (series, full) = (
+        Series::read(&dir.join("run")),
+        Series::read(&dir.join("whole")),
+    );
+    assert_eq!(series.header, full.header);
+    assert_eq!(full.rows.len(), 20_000);
+    for (k, row) in &series.rows {
+        assert_eq!(
+            row, &full.rows[k],
+            "tick {k} differs from the uninterrupted run"
+        );
+    }
+    let unrecorded: Vec<u64> = (0..20_000)
+        .filter(|k| !series.rows.contains_key(k))
+        .collect();
+    let m = unrecorded.len() as u64;
+    assert!(m > 0, "nothing missing: the logger was not down");
+    assert_eq!(
+        (unrecorded[0], *unrecorded.last().unwrap()),
+        (resumed, resumed + m - 1),
+        "the unrecorded ticks are not one stretch from the snapshot's tick {resumed}"
+    );
+    // the lockstep plant runs on while no logger throttles it, but never more than the
+    // logger's buffer (4096) past the progress the last one published
+    assert!(m < 4096, "{m} ticks unrecorded");
+    let recorded = counter(&r, "logger", "ticks_recorded");
+    assert_eq!(
+        recorded,
+        20_000 - m,
+        "ticks_recorded against the time series"
+    );
+    let gap = r["logger_gap_ticks"].as_u64().unwrap();
+    let lost = &r["lost_samples"];
+    let lost_of = |t: &str| lost[t].as_u64().unwrap();
+    assert_eq!(lost_of("truth"), gap, "{lost}");
+    // the gap, then samples lost while the restarted logger's subscribers connected: every
+    // unrecorded tick lost a sample, and no sample was lost elsewhere
+    let most_lost = ["sensor", "truth", "reference", "command"]
+        .iter()
+        .map(|t| lost_of(t))
+        .max()
+        .unwrap();
+    assert!(gap > 0 && gap <= m, "gap {gap}, {m} unrecorded");
+    assert_eq!(
+        most_lost, m,
         "unrecorded ticks without a lost sample: {lost}"
     );
+    eprintln!("logger restart: resumed at tick {resumed}, gap {gap}, {m} unrecorded, lost {lost}");
+
+    // metrics: the uninterrupted run's less the unrecorded ticks' terms, from its rows
+    let axes = ["x", "y", "z", "phi", "theta", "psi"];
+    let columns = axes.map(|a| (full.column(a), full.column(&format!("{a}_ref"))));
+    let errors = |k: u64| columns.map(|(q, q_ref)| full.value(k, q) - full.value(k, q_ref));
+    let input_columns = ["u", "tau_phi", "tau_theta", "tau_psi"].map(|c| full.column(c));
+    let inputs = |k: u64| input_columns.map(|c| full.value(k, c));
+    let (mut itae, mut itse, mut square, mut isci) = ([0.0; 6], [0.0; 6], [0.0; 6], [0.0; 4]);
+    for &k in &unrecorded {
+        let w = bus::tick_time(k) * bus::DT;
+        for (i, e) in errors(k).into_iter().enumerate() {
+            itae[i] += w * e.abs();
+            itse[i] += w * e * e;
+            square[i] += e * e;
+        }
+        for (i, u) in inputs(k).into_iter().enumerate() {
+            isci[i] += u * u * bus::DT;
+        }
+    }
+    let close = |what: &str, got: f64, expected: f64| {
+        assert!(
+            (got - expected).abs() <= 1e-9 * expected.abs() + 1e-15,
+            "{what}: {got} after the restart, {expected} expected from the uninterrupted run"
+        );
+    };
+    let metric = |r: &Value, family: &str, axis: &str| r["metrics"][family][axis].as_f64().unwrap();
+    for (i, axis) in axes.into_iter().enumerate() {
+        close(
+            &format!("itae.{axis}"),
+            metric(&r, "itae", axis),
+            metric(&whole, "itae", axis) - itae[i],
+        );
+        close(
+            &format!("itse.{axis}"),
+            metric(&r, "itse", axis),
+            metric(&whole, "itse", axis) - itse[i],
+        );
+        let rms = metric(&whole, "rms_error", axis);
+        let expected = ((rms * rms * 20_000.0 - square[i]) / recorded as f64).sqrt();
+        close(
+            &format!("rms_error.{axis}"),
+            metric(&r, "rms_error", axis),
+            expected,
+        );
+        let max = series
+            .rows
+            .keys()
+            .map(|&k| errors(k)[i].abs())
+            .fold(0.0, f64::max);
+        assert_eq!(metric(&r, "max_error", axis), max, "max_error.{axis}");
+    }
+    for (i, input) in ["u", "tau_phi", "tau_theta", "tau_psi"]
+        .into_iter()
+        .enumerate()
+    {
+        close(
+            &format!("isci.{input}"),
+            metric(&r, "isci", input),
+            metric(&whole, "isci", input) - isci[i],
+        );
+    }
+    // counters: the uninterrupted run's less the unrecorded ticks' flags
+    for (counter, flag) in [
+        ("tilt_limited_ticks", "tilt_limited"),
+        ("rotor_saturated_ticks", "rotor_saturated"),
+        ("idle_ticks", "idle"),
+        ("on_ground_ticks", "on_ground"),
+    ] {
+        let column = full.column(flag);
+        let in_gap = unrecorded
+            .iter()
+            .filter(|&&k| full.value(k, column) != 0.0)
+            .count() as u64;
+        assert_eq!(
+            r["counters"][counter].as_u64().unwrap(),
+            whole["counters"][counter].as_u64().unwrap() - in_gap,
+            "{counter}: {} after the restart, {} uninterrupted, {in_gap} in the gap",
+            r["counters"],
+            whole["counters"]
+        );
+    }
+    assert!(
+        whole["counters"]["rotor_saturated_ticks"].as_u64().unwrap() > 0,
+        "exp1 saturates no rotor: the counters' check compares zeros"
+    );
+    // histograms: sense-to-actuate pairs tick k-1 with truth_k, so the gap's truths take
+    // gap + 1 of them
+    let count = |r: &Value| r["latency"]["sense_to_actuate"]["count"].as_u64().unwrap();
+    assert_eq!(count(&r), count(&whole) - gap - 1, "sense-to-actuate count");
+
     let out = dir.join("run");
     let rows = std::fs::read_to_string(out.join("timeseries.csv"))
         .unwrap()
@@ -289,7 +452,26 @@ fn a_restarted_logger_continues_the_run_and_states_its_gap() {
         !out.join("logger.state").exists(),
         "the snapshot outlived the run"
     );
-    // the metrics run over the whole flight but the gap: close to sim's
-    let itae_z = r["metrics"]["itae"]["z"].as_f64().unwrap();
-    assert!(itae_z > 0.0 && itae_z.is_finite());
+    // the faults' figures continue too: the recovery is found on the ticks the restarted
+    // logger saw, none of the gap's
+    let recovered = kill_recovery(&r, 10.0);
+    assert!(
+        recovered >= bus::tick_time(resumed + gap),
+        "recovered at {recovered} s, in the gap from tick {resumed} ({gap} ticks)"
+    );
+    // the baseline, the second before the kill, is the dead logger's up to its snapshot
+    let baseline = series
+        .rows
+        .keys()
+        .filter(|&&k| bus::tick_time(k) >= 10.0 - 1.0 && k < resumed)
+        .map(|&k| {
+            let e = errors(k);
+            (e[0] * e[0] + e[1] * e[1] + e[2] * e[2]).sqrt()
+        })
+        .reduce(f64::max);
+    assert_eq!(
+        r["faults"][0]["baseline_error_m"].as_f64(),
+        baseline,
+        "the baseline before the kill, from ticks 9000..{resumed}"
+    );
 }

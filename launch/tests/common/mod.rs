@@ -109,3 +109,46 @@ pub fn exp1_with(dir: &TempDir, faults: &str) -> PathBuf {
     std::fs::write(&path, format!("{text}\n{faults}\n")).unwrap();
     path
 }
+
+/// A run's `timeseries.csv`: its header and each row, as text and as numbers, by tick
+/// (t / DT).
+pub struct Series {
+    pub header: Vec<String>,
+    pub rows: std::collections::BTreeMap<u64, String>,
+    values: std::collections::BTreeMap<u64, Vec<f64>>,
+}
+
+impl Series {
+    pub fn read(dir: &Path) -> Self {
+        let path = dir.join("timeseries.csv");
+        let text = fs::read_to_string(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+        let mut lines = text.lines();
+        let header: Vec<String> = lines.next().unwrap().split(',').map(String::from).collect();
+        assert_eq!(header[0], "t");
+        let (mut rows, mut values) = (Default::default(), Default::default());
+        for line in lines {
+            let v: Vec<f64> = line.split(',').map(|f| f.parse().unwrap()).collect();
+            let k = (v[0] / bus::DT).round() as u64;
+            std::collections::BTreeMap::insert(&mut rows, k, line.to_string());
+            std::collections::BTreeMap::insert(&mut values, k, v);
+        }
+        Self {
+            header,
+            rows,
+            values,
+        }
+    }
+
+    /// The index of column `name`.
+    pub fn column(&self, name: &str) -> usize {
+        self.header
+            .iter()
+            .position(|h| h == name)
+            .unwrap_or_else(|| panic!("no column {name} in timeseries.csv"))
+    }
+
+    /// Column `column` of tick `k`'s row.
+    pub fn value(&self, k: u64, column: usize) -> f64 {
+        self.values[&k][column]
+    }
+}
