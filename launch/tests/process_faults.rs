@@ -269,6 +269,41 @@ fn restart_flag_restarts_a_controller_that_died_unplanned() {
     assert_eq!(r["ticks"], 5000);
 }
 
+/// A logger killed before its first snapshot of 1000 recorded ticks (at 0.5 s, lockstep)
+/// continues the run from its start: the state it saved before t0. Before, the restarted
+/// logger found no `logger.state`, ended with exit code 1, and the run failed (with
+/// `--restart`: restarted without end).
+#[test]
+fn a_logger_killed_before_its_first_snapshot_continues_from_the_start() {
+    let _serial = serial();
+    let dir = TempDir::new("kill-logger-early");
+    let s = exp1_with(
+        &dir,
+        "[[faults]]\nkind = \"kill\"\nprocess = \"logger\"\nat = 0.5\nrestart_after = 0.0\n",
+    );
+    let (r, events) = run(
+        &dir,
+        "run",
+        s.to_str().unwrap(),
+        &["--clock", "lockstep", "--duration", "3", "--no-plots"],
+    );
+    assert!(
+        events.contains("logger: resumed the run at tick 0"),
+        "{events}"
+    );
+    assert_eq!(r["ticks"], 3000);
+    let gap = r["logger_gap_ticks"].as_u64().unwrap();
+    assert!(gap >= 500, "gap {gap}: the kill came at tick 500");
+    let recorded = counter(&r, "logger", "ticks_recorded");
+    let series = Series::read(&dir.join("run"));
+    assert_eq!(series.rows.len() as u64, recorded);
+    // one stretch unrecorded from tick 0: the gap, then what was lost while the restarted
+    // logger's subscribers connected
+    let first = *series.rows.keys().next().unwrap();
+    assert!(first >= gap, "a row in the gap: tick {first}, gap {gap}");
+    assert_eq!(recorded, 3000 - first, "ticks missing after tick {first}");
+}
+
 /// The logger killed at 10 s and restarted continues the same run from its last snapshot,
 /// and its report is the uninterrupted run's less exactly what the gap took: lockstep flies
 /// the same loop whether the logger lives or not, so every row it recorded is the

@@ -359,6 +359,17 @@ pub fn run(args: &LoggerArgs) -> Result<(), String> {
         awaiting_first_truth = Some(state.next_tick);
         println!("event resumed the run at tick {}", state.next_tick);
     }
+    // a state to continue from before the first tick: a logger killed before its first
+    // regular snapshot is restarted from the run's start, not refused for want of one
+    let state = state_now(
+        &recorder,
+        &figures,
+        &assembler,
+        gap_ticks,
+        restarts,
+        ticks_recorded,
+    );
+    save_state(&args.out, state, &mut recorder, &mut miss_log)?;
     let mut last_snapshot = ticks_recorded;
     let steal_start = bus::rt::steal_ticks();
     let clock = args.role.ready_then_t0()?;
@@ -424,32 +435,14 @@ pub fn run(args: &LoggerArgs) -> Result<(), String> {
             }
         }
         if ticks_recorded >= last_snapshot + SNAPSHOT_TICKS {
-            let state = LoggerState {
-                next_tick: assembler.next_tick(),
-                ticks_recorded,
-                metrics: recorder.metrics.clone(),
-                counters: recorder.counters,
-                faults: recorder.faults.clone(),
-                latency: figures.latency.clone(),
-                deadline_misses: figures.deadline_misses,
-                host_stall_ticks: figures.host_stall_ticks,
-                overruns: figures.overruns,
-                // a restarted logger cannot learn what the unanswered ones were: as they
-                // stand
-                causes: figures
-                    .unanswered
-                    .iter()
-                    .fold(figures.causes, |mut causes, miss| {
-                        causes.count(miss.cause);
-                        causes
-                    }),
-                lost: assembler.lost,
-                late_or_duplicate: assembler.late_or_duplicate,
+            let state = state_now(
+                &recorder,
+                &figures,
+                &assembler,
                 gap_ticks,
                 restarts,
-                timeseries_len: 0,
-                misses_len: 0,
-            };
+                ticks_recorded,
+            );
             save_state(&args.out, state, &mut recorder, &mut miss_log)?;
             last_snapshot = ticks_recorded;
         }
@@ -537,6 +530,43 @@ pub fn run(args: &LoggerArgs) -> Result<(), String> {
     stats.add_transport_counters(&status_pub.transport_counters());
     print_stats(&stats);
     Ok(())
+}
+
+/// The state of a logger that has seen the ticks before `assembler.next_tick()`; the files'
+/// lengths are [`save_state`]'s to fill in.
+fn state_now(
+    recorder: &TickRecorder<BufWriter<File>>,
+    figures: &LoopFigures,
+    assembler: &Assembler,
+    gap_ticks: u64,
+    restarts: u64,
+    ticks_recorded: u64,
+) -> LoggerState {
+    LoggerState {
+        next_tick: assembler.next_tick(),
+        ticks_recorded,
+        metrics: recorder.metrics.clone(),
+        counters: recorder.counters,
+        faults: recorder.faults.clone(),
+        latency: figures.latency.clone(),
+        deadline_misses: figures.deadline_misses,
+        host_stall_ticks: figures.host_stall_ticks,
+        overruns: figures.overruns,
+        // a restarted logger cannot learn what the unanswered ones were: as they stand
+        causes: figures
+            .unanswered
+            .iter()
+            .fold(figures.causes, |mut causes, miss| {
+                causes.count(miss.cause);
+                causes
+            }),
+        lost: assembler.lost,
+        late_or_duplicate: assembler.late_or_duplicate,
+        gap_ticks,
+        restarts,
+        timeseries_len: 0,
+        misses_len: 0,
+    }
 }
 
 /// Flushes the time series and the miss log and writes `state` (with their lengths)
