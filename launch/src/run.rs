@@ -538,9 +538,20 @@ pub fn run(
                     stopping_since.is_some() || (p.role == "logger" && status.success());
                 // the plant is the world: it is not restarted
                 let restartable = p.role != "plant";
+                // a restarted process that ended before it rejoined would end so again:
+                // restarted once more, it would be restarted without end, and the run would
+                // wait for it to its time limit
+                let rejoined = !p.awaiting_t0;
                 if !planned && !normal_end && opts.restart && restartable {
-                    p.restart_at_ns = Some(now);
-                    events.add(format!("{}: restarting (--restart)", p.role));
+                    if rejoined {
+                        p.restart_at_ns = Some(now);
+                        events.add(format!("{}: restarting (--restart)", p.role));
+                    } else {
+                        events.add(format!(
+                            "{}: not restarted again: the restarted process ended before it rejoined the run",
+                            p.role
+                        ));
+                    }
                 }
                 let expected = normal_end || planned || p.restart_at_ns.is_some();
                 if p.role == "plant" && status.code() == Some(EXIT_DIVERGED) {

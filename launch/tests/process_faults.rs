@@ -304,6 +304,76 @@ fn a_logger_killed_before_its_first_snapshot_continues_from_the_start() {
     assert_eq!(recorded, 3000 - first, "ticks missing after tick {first}");
 }
 
+/// `--restart` gives up on a restarted process that ends before it rejoins the run (here a
+/// logger whose snapshot was overwritten while it was down): it would end so again, and
+/// restarted without end the run waited for it to its time limit. The run now fails at
+/// once and says why.
+#[test]
+fn a_restart_that_ends_before_it_rejoins_is_not_restarted_again() {
+    let _serial = serial();
+    let dir = TempDir::new("restart-fails");
+    let s = exp1_with(
+        &dir,
+        "[[faults]]\nkind = \"kill\"\nprocess = \"logger\"\nat = 2.0\nrestart_after = 1.0\n",
+    );
+    let out = dir.join("run");
+    let mut launcher = Command::new(BIN)
+        .args([
+            "run",
+            s.to_str().unwrap(),
+            "--clock",
+            "lockstep",
+            "--duration",
+            "6",
+        ])
+        .args(["--restart", "--no-plots", "--out"])
+        .arg(&out)
+        .stdin(Stdio::null())
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .spawn()
+        .unwrap();
+    wait_for_event(&out, "logger: ended, signal 9");
+    std::fs::write(out.join("logger.state"), b"not a snapshot").unwrap();
+    let started = Instant::now();
+    let status = loop {
+        if let Some(status) = launcher.try_wait().unwrap() {
+            break status;
+        }
+        if started.elapsed() > Duration::from_secs(20) {
+            let _ = launcher.kill();
+            panic!(
+                "the run did not end:\n{}",
+                std::fs::read_to_string(out.join("events.log")).unwrap()
+            );
+        }
+        std::thread::sleep(Duration::from_millis(50));
+    };
+    let events = std::fs::read_to_string(out.join("events.log")).unwrap();
+    assert!(!status.success(), "{events}");
+    assert_eq!(
+        events.matches("logger: restarted, pid").count(),
+        1,
+        "{events}"
+    );
+    assert!(
+        events.contains(
+            "logger: not restarted again: the restarted process ended before it rejoined the run"
+        ),
+        "{events}"
+    );
+    let r = report(&out);
+    assert_eq!(r["outcome"], "aborted", "{events}");
+    assert!(
+        r["outcome_reason"]
+            .as_str()
+            .unwrap()
+            .contains("the logger process ended during the run"),
+        "{}",
+        r["outcome_reason"]
+    );
+}
+
 /// The logger killed at 10 s and restarted continues the same run from its last snapshot,
 /// and its report is the uninterrupted run's less exactly what the gap took: lockstep flies
 /// the same loop whether the logger lives or not, so every row it recorded is the
