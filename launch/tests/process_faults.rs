@@ -227,14 +227,22 @@ fn without_a_controller_the_failsafe_takes_over_and_the_run_ends() {
     }
 }
 
-/// `--restart`: a controller that dies unplanned (SIGKILL from outside) is started again.
-#[test]
-fn restart_flag_restarts_a_controller_that_died_unplanned() {
-    let _serial = serial();
-    let dir = TempDir::new("restart-flag");
+/// `quadloop run exp1 --duration 4 --restart` whose `role` is killed with SIGKILL from
+/// outside (no fault plan: the launcher did not plan it) 1.5 s after t0; asserts that the
+/// launcher restarted it and the run completed; returns the report, events.log and the run
+/// directory.
+fn killed_unplanned_with_restart(dir: &TempDir, role: &str) -> (Value, String, std::path::PathBuf) {
     let out = dir.join("run");
     let launcher = Command::new(BIN)
-        .args(["run", "exp1", "--duration", "5", "--restart", "--out"])
+        .args([
+            "run",
+            "exp1",
+            "--duration",
+            "4",
+            "--restart",
+            "--no-plots",
+            "--out",
+        ])
         .arg(&out)
         .stdin(Stdio::null())
         .stdout(Stdio::null())
@@ -244,29 +252,103 @@ fn restart_flag_restarts_a_controller_that_died_unplanned() {
     let log = wait_for_event(&out, "t0 = ");
     let pid: i32 = log
         .lines()
-        .find(|l| l.contains("controller: started, pid "))
+        .find(|l| l.contains(&format!("{role}: started, pid ")))
         .and_then(|l| l.split(", pid ").nth(1))
         .and_then(|p| p.trim().parse().ok())
-        .unwrap();
-    std::thread::sleep(Duration::from_millis(2000));
-    // SAFETY: kill with the controller's pid, a child of our child.
+        .unwrap_or_else(|| panic!("no {role} pid in\n{log}"));
+    std::thread::sleep(Duration::from_millis(1500));
+    // SAFETY: kill with the pid of `role`, a child of our child.
     unsafe { libc::kill(pid, libc::SIGKILL) };
     let started = Instant::now();
+    let mut launcher = launcher;
+    while launcher.try_wait().unwrap().is_none() {
+        if started.elapsed() > Duration::from_secs(30) {
+            let _ = launcher.kill();
+            panic!(
+                "the run did not end 30 s after the kill:\n{}",
+                std::fs::read_to_string(out.join("events.log")).unwrap()
+            );
+        }
+        std::thread::sleep(Duration::from_millis(50));
+    }
     let o = launcher.wait_with_output().unwrap();
-    assert!(started.elapsed() < Duration::from_secs(30));
     let events = std::fs::read_to_string(out.join("events.log")).unwrap();
     assert!(o.status.success(), "{}\n{events}", text(&o.stderr));
     assert!(
-        events.contains("controller: restarting (--restart)"),
+        events.contains(&format!("{role}: restarting (--restart)")),
         "{events}"
     );
+    assert!(
+        events.contains(&format!("{role}: restarted, pid ")),
+        "{events}"
+    );
+    let r = report(&out);
+    assert_eq!(
+        r["outcome"], "completed",
+        "{}\n{events}",
+        r["outcome_reason"]
+    );
+    assert_eq!(r["ticks"], 4000);
+    (r, events, out)
+}
+
+/// `--restart`: a controller that dies unplanned (SIGKILL from outside) is started again
+/// and resumes from the checkpoint.
+#[test]
+fn restart_flag_restarts_a_controller_that_died_unplanned() {
+    let _serial = serial();
+    let dir = TempDir::new("restart-flag");
+    let (_, events, _) = killed_unplanned_with_restart(&dir, "controller");
     assert!(
         events.contains("controller: resumed from the checkpoint"),
         "{events}"
     );
-    let r = report(&out);
-    assert_eq!(r["outcome"], "completed");
-    assert_eq!(r["ticks"], 5000);
+}
+
+/// `--restart`: a reference generator that dies unplanned is started again and rejoins at
+/// the plant's tick; the controller held the last reference meanwhile, and the references
+/// never published are counted lost.
+#[test]
+fn restart_flag_restarts_a_reference_that_died_unplanned() {
+    let _serial = serial();
+    let dir = TempDir::new("restart-flag-reference");
+    let (r, events, _) = killed_unplanned_with_restart(&dir, "reference");
+    assert!(events.contains("reference: resumed at tick"), "{events}");
+    assert!(
+        r["lost_samples"]["reference"].as_u64().unwrap() > 0,
+        "{}",
+        r["lost_samples"]
+    );
+    assert!(counter(&r, "controller", "references_held") > 0);
+    assert!(r["logger_gap_ticks"].is_null(), "{}", r["logger_gap_ticks"]);
+}
+
+/// `--restart`: a logger that dies unplanned is started again and continues the run from
+/// its snapshot: one time series, the gap stated, the snapshot gone at the end.
+#[test]
+fn restart_flag_restarts_a_logger_that_died_unplanned() {
+    let _serial = serial();
+    let dir = TempDir::new("restart-flag-logger");
+    let (r, events, out) = killed_unplanned_with_restart(&dir, "logger");
+    assert!(
+        events.contains("logger: resumed the run at tick"),
+        "{events}"
+    );
+    let gap = r["logger_gap_ticks"].as_u64().unwrap();
+    assert!(gap > 0 && gap < 4000, "gap {gap}");
+    assert!(
+        r["lost_samples"]["truth"].as_u64().unwrap() >= gap,
+        "{}",
+        r["lost_samples"]
+    );
+    let recorded = counter(&r, "logger", "ticks_recorded");
+    assert!(recorded <= 4000 - gap, "{recorded} recorded, gap {gap}");
+    let rows = Series::read(&out).rows.len() as u64;
+    assert_eq!(rows, recorded, "one row a recorded tick");
+    assert!(
+        !out.join("logger.state").exists(),
+        "the snapshot outlived the run"
+    );
 }
 
 /// A logger killed before its first snapshot of 1000 recorded ticks (at 0.5 s, lockstep)
