@@ -421,6 +421,106 @@ fn sim_of_exp3_for_one_second_writes_a_complete_run_directory() {
     assert_eq!(scenario.name, "exp3");
 }
 
+/// The files of a run directory, by name.
+fn listing(dir: &Path) -> Vec<String> {
+    let mut names: Vec<String> = fs::read_dir(dir)
+        .unwrap_or_else(|e| panic!("{}: {e}", dir.display()))
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    names.sort();
+    names
+}
+
+/// A run that diverges (rotor 1 stops at 1 s in rotors fidelity: the vehicle tips past
+/// 80°) is still written completely, every file a completed run has, figures included,
+/// with outcome `diverged`, and exits 1, with the reason on stderr (README, "a run that
+/// diverges is still written completely, with outcome `diverged`, and exits 1").
+#[test]
+fn sim_of_a_diverging_scenario_writes_a_complete_run_directory_and_exits_1() {
+    let dir = TempDir::new("diverging");
+    let scenario = format!(
+        "name = \"tips\"\nduration = 4.0\nfidelity = \"rotors\"\n{}",
+        &MINIMAL[MINIMAL.find("[reference]").unwrap()..]
+    );
+    let held = dir.write("held.toml", &scenario);
+    let tips = dir.write(
+        "tips.toml",
+        &format!(
+            "{scenario}[[faults]]\nkind = \"rotor-stuck\"\nrotor = 1\nat = 1.0\nspeed = 0.0\n"
+        ),
+    );
+    let sim = |scenario: &Path, out: &str| {
+        let out = dir.path().join(out);
+        let o = quadloop(
+            &[
+                "sim",
+                scenario.to_str().unwrap(),
+                "--out",
+                out.to_str().unwrap(),
+            ],
+            dir.path(),
+        );
+        (o, out)
+    };
+    let (o, completed) = sim(&held, "completed");
+    assert_eq!(o.status.code(), Some(0), "{}", text(&o.stderr));
+    let (o, out) = sim(&tips, "diverged");
+    let stderr = text(&o.stderr);
+    assert_eq!(
+        o.status.code(),
+        Some(1),
+        "stdout:\n{}\nstderr:\n{stderr}",
+        text(&o.stdout)
+    );
+    let last = stderr.lines().last().unwrap_or_default();
+    assert!(
+        last.starts_with("quadloop: diverged: the vehicle tilted past 80 degrees at t = "),
+        "{stderr}"
+    );
+    assert_eq!(
+        listing(&out),
+        listing(&completed),
+        "the diverged run directory lacks files"
+    );
+    let json = fs::read_to_string(out.join("report.json")).unwrap();
+    let report: serde_json::Value = serde_json::from_str(&json).unwrap();
+    assert_eq!(report["outcome"], "diverged", "{json}");
+    assert_eq!(report["mode"], "sim");
+    let reason = report["outcome_reason"].as_str().unwrap();
+    assert!(
+        reason.starts_with("the vehicle tilted past 80 degrees at t = "),
+        "{reason}"
+    );
+    let duration = report["duration_s"].as_f64().unwrap();
+    assert!(duration > 1.0 && duration < 4.0, "diverged at {duration} s");
+    let ticks = report["ticks"].as_u64().unwrap();
+    assert_eq!(ticks, (duration * 1000.0).round() as u64);
+    let rows = fs::read_to_string(out.join("timeseries.csv"))
+        .unwrap()
+        .lines()
+        .count() as u64;
+    assert_eq!(
+        rows,
+        ticks + 1,
+        "one header, one row a tick up to the divergence"
+    );
+    let tilt = report["metrics"]["max_tilt"].as_f64().unwrap();
+    assert!(
+        tilt > 1.0 && tilt < std::f64::consts::FRAC_PI_2,
+        "max tilt {tilt}"
+    );
+    assert!(
+        report["faults"][0]["recovered_s"].is_null(),
+        "{}",
+        report["faults"]
+    );
+    let md = fs::read_to_string(out.join("report.md")).unwrap();
+    assert!(
+        md.contains("| outcome | diverged: the vehicle tilted past 80 degrees"),
+        "{md}"
+    );
+}
+
 #[test]
 fn scenarios_lists_every_built_in_scenario() {
     let dir = TempDir::new("scenarios");
