@@ -74,12 +74,22 @@ fn text(bytes: &[u8]) -> String {
 /// line, no report.json. Returns that line.
 #[track_caller]
 fn sim_rejects(dir: &TempDir, scenario: &str, extra: &[&str]) -> String {
+    sim_rejects_by(Command::new(BIN), dir, scenario, extra)
+}
+
+/// [`sim_rejects`] with `command` as the `quadloop` to start (as another user, say).
+#[track_caller]
+fn sim_rejects_by(mut command: Command, dir: &TempDir, scenario: &str, extra: &[&str]) -> String {
     let out = dir.path().join("out");
     let out_arg = out.to_str().unwrap();
     let mut args = vec!["sim", scenario];
     args.extend_from_slice(extra);
     args.extend_from_slice(&["--out", out_arg]);
-    let o = quadloop(&args, dir.path());
+    let o = command
+        .args(&args)
+        .current_dir(dir.path())
+        .output()
+        .unwrap_or_else(|e| panic!("cannot start {BIN}: {e}"));
     let stderr = text(&o.stderr);
     let stdout = text(&o.stdout);
     assert_eq!(
@@ -126,25 +136,58 @@ fn sim_of_a_directory() {
     );
 }
 
+/// A scenario file without read permission is one line naming it. Root reads any file
+/// (CAP_DAC_OVERRIDE), so as root the binary runs as `nobody` (uid and gid 65534, no
+/// supplementary groups), from a copy in the test's directory that `nobody` can execute
+/// wherever the build lives; the check is said to be skipped only where that is refused.
 #[cfg(unix)]
 #[test]
 fn sim_of_an_unreadable_file() {
     use std::os::unix::fs::PermissionsExt;
+    use std::os::unix::process::CommandExt;
+    const NOBODY: u32 = 65534;
     let dir = TempDir::new("unreadable");
     let path = dir.write("secret.toml", MINIMAL);
     fs::set_permissions(&path, fs::Permissions::from_mode(0o000)).unwrap();
-    if fs::read(&path).is_ok() {
-        // Root (or CAP_DAC_OVERRIDE) reads it anyway: nothing to test.
-        eprintln!(
-            "skipped: {} is readable without permissions (running as root?)",
-            path.display()
-        );
-        return;
-    }
     let name = path.to_str().unwrap();
-    let line = sim_rejects(&dir, name, &[]);
+    // SAFETY: geteuid has no preconditions and cannot fail.
+    let command = if unsafe { libc::geteuid() } == 0 {
+        fs::set_permissions(dir.path(), fs::Permissions::from_mode(0o777)).unwrap();
+        let exe = dir.path().join("quadloop");
+        fs::copy(BIN, &exe).unwrap();
+        let mut command = Command::new(&exe);
+        // std drops the supplementary groups too (setgroups) when it changes the uid as root
+        command.uid(NOBODY).gid(NOBODY);
+        let probe = Command::new(&exe)
+            .uid(NOBODY)
+            .gid(NOBODY)
+            .arg("--version")
+            .output();
+        match probe {
+            Ok(o) if o.status.success() => command,
+            other => {
+                eprintln!(
+                    "SKIPPED main check: sim of an unreadable file: running as root, and \
+                     {} cannot run as uid {NOBODY}: {other:?}",
+                    exe.display()
+                );
+                return;
+            }
+        }
+    } else {
+        if fs::read(&path).is_ok() {
+            eprintln!(
+                "SKIPPED main check: sim of an unreadable file: {name} is readable without \
+                 permissions (CAP_DAC_OVERRIDE without root?)"
+            );
+            return;
+        }
+        Command::new(BIN)
+    };
+    let line = sim_rejects_by(command, &dir, name, &[]);
     assert!(
-        line.starts_with(&format!("quadloop: error: {name}: file: cannot read: ")),
+        line.starts_with(&format!("quadloop: error: {name}: file: cannot read: "))
+            && line.ends_with("(os error 13)"),
         "{line}"
     );
 }
