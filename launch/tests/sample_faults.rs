@@ -6,7 +6,7 @@
 //! does.
 
 mod common;
-use common::{exp1_with, quadloop, report, serial, text, TempDir};
+use common::{exp1_with, quadloop, report, serial, text, Series, TempDir};
 use serde_json::Value;
 use std::path::Path;
 
@@ -306,4 +306,105 @@ fn plant_faults_in_the_plant_process_equal_sim() {
     );
     assert_eq!(rs["faults"], r["faults"]);
     assert_every_tick(&r, 9000, 0);
+}
+
+/// `sensor-drift` end to end (docs/scenarios.md: "rate · (t − at) added" on [at, at +
+/// duration)): in a lockstep run of Exp. 1 with x drifting at 2 cm/s from 4 s for 2 s, every
+/// row's measured x is the true x plus exactly that inside the window and the true x
+/// outside, every other channel reads true; the controller, which is not told, follows the
+/// measurement, so the true x error grows to −2 cm/s · (t − 4 s) meanwhile; no guard holds
+/// it (4 cm back in one tick is under the 100 units/s bound) and the report gives the fault
+/// its largest error, undetected by design. The plant process does what `sim` does: the
+/// same time series, byte for byte.
+#[test]
+fn a_sensor_drift_grows_as_specified_and_the_vehicle_follows_it() {
+    let _serial = serial();
+    let dir = TempDir::new("fault-drift");
+    let (at, duration, rate) = (4.0, 2.0, 0.02);
+    let s = exp1_with(
+        &dir,
+        &format!(
+            "[[faults]]\nkind = \"sensor-drift\"\nchannel = \"x\"\nat = {at:?}\nduration = {duration:?}\nrate = {rate:?}\n"
+        ),
+    );
+    let r = run(&dir, "run", &s, "lockstep", "8");
+    assert_every_tick(&r, 8000, 0);
+    let series = Series::read(&dir.join("run"));
+    let col = |name: &str| series.column(name);
+    let (x, x_meas, x_ref) = (col("x"), col("x_meas"), col("x_ref"));
+    let others: Vec<(usize, usize)> = ["y", "z", "phi", "theta", "psi"]
+        .iter()
+        .map(|a| (col(a), col(&format!("{a}_meas"))))
+        .collect();
+    let drift = |t: f64| rate * (t - at);
+    for &k in series.rows.keys() {
+        let t = bus::tick_time(k);
+        let measured = series.value(k, x_meas) - series.value(k, x);
+        if t >= at && t < at + duration {
+            assert!(
+                (measured - drift(t)).abs() < 1e-12,
+                "t = {t}: x measured {measured} off the truth, drift {}",
+                drift(t)
+            );
+        } else {
+            assert_eq!(
+                measured, 0.0,
+                "t = {t}: x measured off the truth outside the fault"
+            );
+        }
+        for &(truth, meas) in &others {
+            assert_eq!(series.value(k, meas), series.value(k, truth), "t = {t}");
+        }
+    }
+    // the loop tracks the drifting measurement: the true error is the drift's opposite
+    let true_error = |k: u64| series.value(k, x) - series.value(k, x_ref);
+    let last = 5999;
+    let full = drift(bus::tick_time(last));
+    assert!(true_error(3999).abs() < 0.1 * full, "{}", true_error(3999));
+    assert!(
+        (true_error(last) + full).abs() < 0.1 * full,
+        "true x error {} at the window's end, drift {full}",
+        true_error(last)
+    );
+    assert!(
+        true_error(7999).abs() < 0.1 * full,
+        "not back: {}",
+        true_error(7999)
+    );
+    assert_eq!(counter(&r, "controller", "sensor_channels_held"), 0);
+    let fault = &r["faults"][0];
+    assert_eq!(
+        (
+            fault["kind"].as_str(),
+            fault["at_s"].as_f64(),
+            fault["end_s"].as_f64()
+        ),
+        (Some("sensor-drift"), Some(at), Some(at + duration)),
+        "{fault}"
+    );
+    assert!(fault["detected_s"].is_null(), "{fault}");
+    assert_eq!(fault["reactions"]["sensor_held_ticks"], 0, "{fault}");
+    let during = fault["max_error_during_m"].as_f64().unwrap();
+    assert!(
+        (during - rate * duration).abs() < 0.1 * rate * duration,
+        "largest error during the drift {during}"
+    );
+
+    let sim = dir.join("sim");
+    let o = quadloop(&[
+        "sim",
+        s.to_str().unwrap(),
+        "--duration",
+        "8",
+        "--no-plots",
+        "--out",
+        sim.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    assert!(
+        std::fs::read(sim.join("timeseries.csv")).unwrap()
+            == std::fs::read(dir.join("run").join("timeseries.csv")).unwrap(),
+        "the plant process drifts otherwise than sim"
+    );
+    assert_eq!(report(&sim)["faults"], r["faults"]);
 }
