@@ -12,7 +12,10 @@ use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
 mod common;
-use common::{metric_bits, quadloop, report, serial, text, wait_for_event, TempDir, BIN};
+use common::{
+    fifo_permitted, metric_bits, quadloop, report, serial, skipped, text, wait_for_event, TempDir,
+    BIN,
+};
 
 /// Invariant I1: `quadloop run exp1 --clock lockstep` and `quadloop sim exp1` give the same
 /// trajectory (the whole time series, byte for byte) and the same metrics, bit for bit.
@@ -362,6 +365,10 @@ fn two_runs_at_once_do_not_see_each_others_samples() {
 fn the_hybrid_margin_defaults_to_the_policy_obtained() {
     let _serial = serial();
     let dir = TempDir::new("margin-default");
+    let fifo = fifo_permitted();
+    if let Err(why) = &fifo {
+        skipped("the hybrid margin under SCHED_FIFO", why);
+    }
     for (name, extra, fifo_us, other_us) in [
         ("other", &["--rt", "other"][..], 100, 100),
         ("fifo", &["--rt", "fifo"][..], 130, 100),
@@ -383,11 +390,14 @@ fn the_hybrid_margin_defaults_to_the_policy_obtained() {
         let o = quadloop(&args);
         assert!(o.status.success(), "{name}: {}", text(&o.stderr));
         let settings = &report(&out)["settings"];
-        let expected_us = if settings["rt"] == "fifo" {
-            fifo_us
-        } else {
-            other_us
-        };
+        // where this machine grants SCHED_FIFO the processes must have obtained it
+        let fifo_obtained = extra.contains(&"fifo") && fifo.is_ok();
+        assert_eq!(
+            settings["rt"],
+            if fifo_obtained { "fifo" } else { "other" },
+            "{name}: {settings}"
+        );
+        let expected_us = if fifo_obtained { fifo_us } else { other_us };
         assert_eq!(
             settings["hybrid_margin_ns"],
             expected_us * 1000,

@@ -110,6 +110,36 @@ pub fn exp1_with(dir: &TempDir, faults: &str) -> PathBuf {
     path
 }
 
+/// Says on the test's output (shown with `--nocapture`, and with a failing test's output)
+/// that a test's main check did not run, and why: a check the machine does not allow is
+/// never passed quietly.
+pub fn skipped(check: &str, why: &str) {
+    eprintln!("SKIPPED main check: {check}: {why}");
+}
+
+/// Whether this machine lets a thread of ours take SCHED_FIFO at the priority the plant and
+/// the controller ask for (`bus::rt::FIFO_PRIORITY`); `Err` says why not. Tried on a
+/// thread of its own, which ends at once.
+pub fn fifo_permitted() -> Result<(), String> {
+    std::thread::spawn(|| {
+        let param = libc::sched_param {
+            sched_priority: bus::rt::FIFO_PRIORITY,
+        };
+        // SAFETY: pid 0 is the calling thread; param is a valid sched_param.
+        if unsafe { libc::sched_setscheduler(0, libc::SCHED_FIFO, &param) } == 0 {
+            Ok(())
+        } else {
+            Err(format!(
+                "SCHED_FIFO {} refused: {}",
+                bus::rt::FIFO_PRIORITY,
+                std::io::Error::last_os_error()
+            ))
+        }
+    })
+    .join()
+    .unwrap()
+}
+
 /// A run's `timeseries.csv`: its header and each row, as text and as numbers, by tick
 /// (t / DT).
 pub struct Series {
