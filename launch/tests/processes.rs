@@ -13,9 +13,11 @@ use std::time::{Duration, Instant};
 
 mod common;
 use common::{
-    fifo_permitted, metric_bits, quadloop, report, serial, skipped, text, wait_for_event, TempDir,
-    BIN,
+    fifo_permitted, metric_bits, quadloop, report, serial, skipped, text, wait_for_event, Series,
+    TempDir, BIN,
 };
+use serde_json::Value;
+use std::path::Path;
 
 /// Invariant I1: `quadloop run exp1 --clock lockstep` and `quadloop sim exp1` give the same
 /// trajectory (the whole time series, byte for byte) and the same metrics, bit for bit.
@@ -75,9 +77,36 @@ fn lockstep_run_reproduces_sim_bit_for_bit() {
     );
 }
 
+/// Invariant I1 on a real-time run, as far as it held: the rows of `run` before its first
+/// miss, overrun or unrecorded tick are `sim`'s, byte for byte (a miss at tick k changes
+/// the flags of row k and the state after it). Returns that first tick, `ticks` when none.
+fn same_as_sim_until_disturbed(run: &Path, sim: &Series, ticks: u64) -> u64 {
+    let series = Series::read(run);
+    let (miss, overrun) = (series.column("miss"), series.column("overrun"));
+    let first = (0..ticks)
+        .find(|k| {
+            !series.rows.contains_key(k)
+                || series.value(*k, miss) != 0.0
+                || series.value(*k, overrun) != 0.0
+        })
+        .unwrap_or(ticks);
+    for k in 0..first {
+        assert!(
+            series.rows[&k] == sim.rows[&k],
+            "tick {k}, before any miss, differs from sim (I1):\n{}\n{}",
+            series.rows[&k],
+            sim.rows[&k]
+        );
+    }
+    first
+}
+
 /// A few seconds of real time: completes, every tick recorded, nothing lost, the report's
-/// latency and settings present; lenient bounds only (a shared, noisy machine). With zero
-/// misses and overruns the trajectory is sim's too (I1).
+/// latency and settings present; lenient bounds only (a shared, noisy machine). I1: up to
+/// its first miss or overrun the trajectory is sim's, and a run with none is sim's bit for
+/// bit. A loaded machine rarely gives 3000 ticks without a miss under SCHED_OTHER, so a run
+/// with misses is followed by one more, under SCHED_FIFO where this machine permits it;
+/// when that one misses too, the test says that the whole-run comparison was skipped.
 #[test]
 fn realtime_smoke_run_completes_with_nothing_lost() {
     let _serial = serial();
@@ -88,6 +117,7 @@ fn realtime_smoke_run_completes_with_nothing_lost() {
         "exp3",
         "--duration",
         "3",
+        "--no-plots",
         "--out",
         sim.to_str().unwrap(),
     ]);
@@ -129,24 +159,77 @@ fn realtime_smoke_run_completes_with_nothing_lost() {
     );
     let s2a = &r["latency"]["sense_to_actuate"];
     assert!(s2a["count"].as_u64().unwrap() > 2500, "{s2a}");
-    assert!(s2a["p50_ns"].as_u64().unwrap() < 1_000_000, "{s2a}");
+    let p50 = s2a["p50_ns"].as_u64().unwrap();
+    assert!(p50 < 1_000_000, "{s2a}");
     assert!(
         r["settings"]["wait"] == "hybrid" && r["settings"]["kernel"].is_string(),
         "{}",
         r["settings"]
     );
-    let clean = misses == 0 && r["overruns"] == 0;
-    if clean {
-        assert_eq!(
-            metric_bits(&report(&sim)),
-            metric_bits(&r),
-            "a clean real-time run must equal sim (I1)"
-        );
+
+    let sim_series = Series::read(&sim);
+    let rs = report(&sim);
+    let clean = |r: &Value| r["deadline_misses"] == 0 && r["overruns"] == 0;
+    let mut tries = vec![(
+        "default".to_string(),
+        same_as_sim_until_disturbed(&run, &sim_series, 3000),
+        r["deadline_misses"].clone(),
+        r["overruns"].clone(),
+    )];
+    let mut compared = clean(&r).then_some(r);
+    if compared.is_none() {
+        let fifo = fifo_permitted();
+        let rt = if fifo.is_ok() { "fifo" } else { "other" };
+        let again = dir.join("again");
+        let o = quadloop(&[
+            "run",
+            "exp3",
+            "--duration",
+            "3",
+            "--rt",
+            rt,
+            "--no-plots",
+            "--out",
+            again.to_str().unwrap(),
+        ]);
+        assert!(o.status.success(), "{}{}", text(&o.stdout), text(&o.stderr));
+        let r = report(&again);
+        tries.push((
+            format!(
+                "--rt {rt}{}",
+                fifo.err().map_or(String::new(), |e| format!(" ({e})"))
+            ),
+            same_as_sim_until_disturbed(&again, &sim_series, 3000),
+            r["deadline_misses"].clone(),
+            r["overruns"].clone(),
+        ));
+        compared = clean(&r).then_some(r);
     }
-    eprintln!(
-        "real-time smoke: {misses} misses, p50 {} ns, I1 compared: {clean}",
-        s2a["p50_ns"]
-    );
+    let said: Vec<String> = tries
+        .iter()
+        .map(|(how, first, misses, overruns)| {
+            format!("{how}: {misses} misses, {overruns} overruns, sim's up to tick {first}")
+        })
+        .collect();
+    match compared {
+        Some(r) => {
+            assert_eq!(
+                metric_bits(&rs),
+                metric_bits(&r),
+                "a clean real-time run must equal sim (I1)"
+            );
+            assert_eq!(tries.last().unwrap().1, 3000);
+            eprintln!(
+                "real-time smoke: I1 compared on the whole run; {}",
+                said.join("; ")
+            );
+        }
+        None => skipped(
+            "I1 on a whole real-time run",
+            &format!("no run without a miss: {}", said.join("; ")),
+        ),
+    }
+    eprintln!("real-time smoke: sense-to-actuate p50 {p50} ns");
 }
 
 /// Ctrl-C (SIGINT to the launcher) stops every process within a second or two; the run
