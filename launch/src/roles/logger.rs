@@ -7,9 +7,9 @@
 //! `logger::faults`, from the ticks it recorded), from which the launcher composes
 //! `report.json`.
 //!
-//! Every [`SNAPSHOT_TICKS`] recorded ticks it flushes the time series and writes its state
-//! (metrics, faults' figures, histograms, counters, the length of `timeseries.csv`) to
-//! `logger.state`, atomically. A restarted logger (`--restarted`) loads it, cuts the time
+//! Before t0 and every [`SNAPSHOT_TICKS`] recorded ticks it flushes the time series and
+//! writes its state (metrics, faults' figures, histograms, counters, the length of
+//! `timeseries.csv`) to `logger.state`, atomically. A restarted logger (`--restarted`) loads it, cuts the time
 //! series back to that length and continues the same run from the snapshot's tick; the
 //! ticks it was down for reach it as gaps, counted per topic and as `logger_gap_ticks`.
 
