@@ -6,6 +6,12 @@
 /// The project's root of every service name.
 pub const ROOT: &str = "quadloop";
 
+/// The last part of a topic's wake-up event service, `<topic service>/wake`.
+pub const WAKE: &str = "wake";
+
+/// The characters a run id may have besides ASCII letters and digits.
+pub const RUN_ID_EXTRA_CHARS: &str = "-_.";
+
 /// The processes that open ports, as their ports name them: the subscribers of docs/design.md's
 /// topic table ([`crate::ports::Topic::SUBSCRIBERS`]).
 pub mod roles {
@@ -34,7 +40,7 @@ impl ServiceNames {
         if run.is_empty()
             || !run
                 .chars()
-                .all(|c| c.is_ascii_alphanumeric() || "-_.".contains(c))
+                .all(|c| c.is_ascii_alphanumeric() || RUN_ID_EXTRA_CHARS.contains(c))
         {
             return Err(format!(
                 "{run:?}: a run namespace is non-empty ASCII letters, digits, '-', '_' or '.'"
@@ -57,7 +63,7 @@ impl ServiceNames {
 
     /// The event service that wakes the subscribers of `topic`.
     pub fn wake(&self, topic: &str) -> String {
-        format!("{ROOT}/{}/{topic}/wake", self.run)
+        format!("{ROOT}/{}/{topic}/{WAKE}", self.run)
     }
 
     /// The directory, under the user's private socket root, of this run's Unix sockets
