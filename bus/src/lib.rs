@@ -4,6 +4,8 @@
 //! - [`params`]: Table 1's vehicle and the rotor constants the paper leaves open;
 //! - [`kinematics`]: the Euler-rate map W(η) that plant and controller share;
 //! - [`topics`]: the fixed-size samples the processes exchange, one file per topic;
+//! - [`abi`]: the same samples as data (type names, layouts, fields, flags, service names),
+//!   for the bindings of controllers written in other languages;
 //! - [`exact`]: fixed-size arrays that refuse a wrong length in a file;
 //! - [`scenario`]: the TOML schema of an experiment, with its validation;
 //! - [`weights`]: a weights file, the networks `quadloop tune` trained, loaded over a scenario's;
@@ -16,6 +18,7 @@
 //!
 //! Every other crate depends on this one and on nothing beside it (docs/design.md).
 
+pub mod abi;
 pub mod alloc_count;
 pub mod axis;
 pub mod clock;
