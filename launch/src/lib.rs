@@ -1,6 +1,7 @@
 //! quadloop's top: the in-process closed loop (the tick order written once), the run
 //! directory, the built-in scenarios and the subcommands of the `quadloop` binary.
 //!
+//! - [`abi`]: `quadloop abi`, the bindings for controllers in Python and C/C++;
 //! - [`closed_loop`]: reference → plant sensor → controller → plant step, shared by
 //!   `quadloop sim`, the tuner and the tests;
 //! - [`sim`]: `quadloop sim`, writing a run directory;
@@ -13,6 +14,7 @@
 //! - [`pso`]: particle swarm optimisation over a box (argmin, in parallel);
 //! - [`tune`]: `quadloop tune`, the networks' offline training of Section 4.3.
 
+pub mod abi;
 pub mod bench_transport;
 pub mod closed_loop;
 pub mod disk_space;

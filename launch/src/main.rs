@@ -53,6 +53,10 @@ enum Command {
     Bench(BenchArgs),
     /// List the built-in scenarios.
     Scenarios,
+    /// The interface for controllers in other languages: with --python or --c print that
+    /// binding (made from the Rust sample types), alone print the types and fields as
+    /// Markdown; --out writes the bindings under a directory, --check compares them.
+    Abi(AbiArgs),
     /// The plant process of a run (started by `quadloop run`).
     #[command(hide = true)]
     Plant(RoleArgs),
@@ -186,6 +190,24 @@ struct SharedArgs {
     no_space_check: bool,
 }
 
+/// Flags of `quadloop abi`.
+#[derive(Args, Debug)]
+struct AbiArgs {
+    /// The Python module only (python/quadloop_bus.py: ctypes, standard library only).
+    #[arg(long, conflicts_with = "c")]
+    python: bool,
+    /// The C and C++ header only (c/quadloop_bus.h).
+    #[arg(long = "c")]
+    c: bool,
+    /// Compare the bindings under DIR with the Rust sample types; exit code 1 on any
+    /// difference.
+    #[arg(long, value_name = "DIR", conflicts_with = "out")]
+    check: Option<PathBuf>,
+    /// Write the bindings under DIR (as bindings/ in the repository).
+    #[arg(long, value_name = "DIR")]
+    out: Option<PathBuf>,
+}
+
 /// Flags of `quadloop report`.
 #[derive(Args, Debug)]
 struct ReportArgs {
@@ -308,6 +330,7 @@ fn main() -> ExitCode {
             }
             ExitCode::SUCCESS
         }
+        Command::Abi(args) => abi(&args),
         Command::Sim(args) => sim(&args.shared),
         Command::Tune(args) => tune_cli::main(&args),
         Command::Report(args) => report(&args),
@@ -583,6 +606,51 @@ fn argument_error(e: clap::Error) -> ExitCode {
             ExitCode::from(EXIT_USAGE)
         }
     }
+}
+
+/// `quadloop abi`: a difference found by --check, or a file that cannot be written, is one
+/// line each and exit code 1.
+fn abi(args: &AbiArgs) -> ExitCode {
+    use launch::abi::Lang;
+    let langs: Vec<Lang> = match (args.python, args.c) {
+        (true, _) => vec![Lang::Python],
+        (_, true) => vec![Lang::C],
+        _ => Lang::ALL.to_vec(),
+    };
+    if let Some(dir) = &args.check {
+        let problems = launch::abi::check(dir, &langs);
+        for p in &problems {
+            eprintln!("quadloop: error: {p}");
+        }
+        if !problems.is_empty() {
+            return ExitCode::FAILURE;
+        }
+        for lang in &langs {
+            say!("  {}: up to date", dir.join(lang.path()).display());
+        }
+        return ExitCode::SUCCESS;
+    }
+    if let Some(dir) = &args.out {
+        return match launch::abi::write(dir, &langs) {
+            Ok(files) => {
+                for f in files {
+                    say!("  {}", f.display());
+                }
+                ExitCode::SUCCESS
+            }
+            Err(e) => {
+                eprintln!("quadloop: error: {e}");
+                ExitCode::FAILURE
+            }
+        };
+    }
+    let text = match (args.python, args.c) {
+        (false, false) => launch::abi::markdown(),
+        _ => langs[0].generate(),
+    };
+    use std::io::Write as _;
+    let _ = std::io::stdout().write_all(text.as_bytes());
+    ExitCode::SUCCESS
 }
 
 /// `quadloop report`: bad input (no such run, an incomplete one) is exit code 2.
