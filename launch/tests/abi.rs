@@ -215,9 +215,10 @@ fn python_ctypes_layouts_are_the_rust_layouts() {
         return;
     }
     let constants: Vec<&str> = abi::constants().iter().map(|c| c.name).collect();
-    // -I: no user site, no PYTHONPATH, no current directory: the standard library only.
+    // -I: no user site, no PYTHONPATH, no current directory: the standard library only;
+    // -B: no __pycache__ left in bindings/.
     let out = Command::new("python3")
-        .args(["-I", "-c", PYTHON_PROBE])
+        .args(["-I", "-B", "-c", PYTHON_PROBE])
         .arg(bindings().join(Lang::Python.path()))
         .arg(constants.join(","))
         .output()
@@ -283,6 +284,22 @@ fn c_header_compiles_and_its_layout_asserts_hold() {
             "QUADLOOP_STATIC_ASSERT(QUADLOOP_{} == {}, \"{}\");\n",
             c.name, c.value, c.name
         ));
+    }
+    // The Rust layout of today, not the header's own numbers: a header left behind by a
+    // change to a sample type fails here too.
+    for t in abi::topics() {
+        let (l, name) = (t.layout, launch::abi::c_name(&t.layout));
+        checks.push_str(&format!(
+            "QUADLOOP_STATIC_ASSERT(sizeof({name}) == {} && QUADLOOP_ALIGNOF({name}) == {}, \
+             \"{name}: Rust's size or alignment\");\n",
+            l.size, l.align
+        ));
+        for f in l.fields {
+            checks.push_str(&format!(
+                "QUADLOOP_STATIC_ASSERT(offsetof({name}, {}) == {}, \"{name}.{}: Rust's offset\");\n",
+                f.name, f.offset, f.name
+            ));
+        }
     }
     let c_file = tmp.0.join("check.c");
     fs::write(
