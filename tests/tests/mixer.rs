@@ -170,9 +170,13 @@ fn the_scenarios_rotors_cannot_fly_still_fail_and_report_saturation() {
                 "{name}, {} gains: saturation not reported",
                 gains.name()
             );
+            // the plant checks only the rotor speeds in this fidelity, so a command whose
+            // torques are beyond the rotors is flown saturated, not rejected: such a
+            // vehicle spins in yaw and leaves the path rather than falling
+            let m = &r.metrics.max_error;
             fails |= r.outcome != Outcome::Completed
                 || r.metrics.max_tilt >= 1.0
-                || r.metrics.max_error.z > 1.0;
+                || [m.x, m.y, m.z, m.psi].iter().any(|e| *e > 1.0);
         }
         assert!(
             fails,
