@@ -18,7 +18,7 @@ mod wait;
 pub use crate::transport::Transport;
 pub use iox::{remove_dead_nodes, HeldServices, Ipc};
 pub use topic::Topic;
-pub use uds::{create_socket_dir, remove_socket_dir, socket_dir, Peer};
+pub use uds::{remove_socket_dir, socket_dir, Peer};
 pub use wait::{sleep_until_warmed, WaitStrategy};
 
 use crate::faults::Fault;

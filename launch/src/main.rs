@@ -649,18 +649,7 @@ fn abi(args: &AbiArgs) -> ExitCode {
         return ExitCode::SUCCESS;
     }
     if let Some(dir) = &args.out {
-        return match launch::abi::write(dir, &langs) {
-            Ok(files) => {
-                for f in files {
-                    say!("  {}", f.display());
-                }
-                ExitCode::SUCCESS
-            }
-            Err(e) => {
-                eprintln!("quadloop: error: {e}");
-                ExitCode::FAILURE
-            }
-        };
+        return print_files(launch::abi::write(dir, &langs));
     }
     let text = match (args.python, args.c) {
         (false, false) => launch::abi::markdown(),
@@ -698,6 +687,11 @@ fn report(args: &ReportArgs) -> ExitCode {
         [one] => figures::render_run(one, &reports[0], &out, true),
         several => figures::compare_runs(several, &out),
     };
+    print_files(written)
+}
+
+/// Lists the files written, one a line; or the error, exit code 1.
+fn print_files(written: Result<Vec<PathBuf>, String>) -> ExitCode {
     match written {
         Ok(files) => {
             for f in files {

@@ -132,7 +132,7 @@ impl RunOptions {
         self.entry(i).and_then(|e| e.rt).unwrap_or(self.rt)
     }
 
-    /// The core of role i: the launch file's `cores`, else [`RunOptions::cores_of`].
+    /// The core of role i: the launch file's `cores`, else [`RunOptions::core_of`].
     fn pinned_core(&self, i: usize) -> Option<usize> {
         self.entry(i)
             .and_then(|e| e.core)

@@ -20,9 +20,10 @@
 //! - Both ends check who is on the other end ([`RunPeers`]): the same user, and either
 //!   this process, the run's launcher or a process the launcher started. That keeps out an
 //!   unrelated process of the same user.
-//! - A subscriber accepts every waiting connection at each poll, also while its publisher
-//!   is connected: a refused peer is closed at once (it reads EOF), so it neither waits in
-//!   the listen backlog nor holds the socket. Every refusal is counted
+//! - A subscriber accepts every waiting connection at each poll that finds nothing to read
+//!   (every drain of its queue ends in one), also while its publisher is connected: a
+//!   refused peer is closed at once (it reads EOF), so it neither waits in the listen
+//!   backlog nor holds the socket. Every refusal is counted
 //!   ([`UdsSubscriber::refused`], [`UdsPublisher::refused`]) and the first
 //!   [`KEPT_REFUSALS`] peers are kept by pid and uid for the run's report.
 //! - The launcher removes the run's directory at its end; a subscriber removes its socket
@@ -48,7 +49,7 @@
 //!
 //! The packet is its own wake-up: a blocked wait ppolls the subscriber's connection and its
 //! listening socket, so there is no separate notification to send or to drain. Polling is
-//! a non-blocking `accept4` and `recv` each time.
+//! a non-blocking `recv`, and an `accept4` when it finds nothing.
 //!
 //! Not carried: history for late subscribers (`Topic::HISTORY`) and more than one
 //! publisher at a time per subscriber; a subscriber takes the next connection of the run
@@ -135,7 +136,7 @@ fn ensure_private_dir(dir: &Path) -> Result<(), BusError> {
 
 /// Makes the run's socket directory (and the user's root) private, as the module docs say;
 /// each process of a run does so when it opens the bus, whichever comes first.
-pub fn create_socket_dir(names: &ServiceNames) -> Result<PathBuf, BusError> {
+fn create_socket_dir(names: &ServiceNames) -> Result<PathBuf, BusError> {
     ensure_private_dir(&socket_root())?;
     let dir = socket_dir(names);
     ensure_private_dir(&dir)?;
@@ -608,16 +609,21 @@ impl<T: Topic> UdsSubscriber<T> {
         }
     }
 
-    /// The next unread sample, if any: one non-blocking `recv`, after the waiting
-    /// connections are seen to. A packet of another size (no publisher of this topic sends
+    /// The next unread sample, if any: one non-blocking `recv`. The waiting connections are
+    /// seen to whenever nothing is there to read, so each poll that comes back empty (every
+    /// drain of the queue ends in one) also empties the listen backlog, and a sample read
+    /// costs no extra syscall. A packet of another size (no publisher of this topic sends
     /// one) is skipped; a hung-up publisher is let go, and the pending connection taken.
     #[inline]
     pub(super) fn try_recv(&self) -> Option<T> {
-        self.admit_waiting();
         loop {
             let fd = self.connection.get();
             if fd == NONE {
-                return None;
+                self.admit_waiting();
+                if self.connection.get() == NONE {
+                    return None;
+                }
+                continue;
             }
             let mut value = MaybeUninit::<T>::uninit();
             // SAFETY: room for one T; MSG_TRUNC makes recv return the packet's whole length,
@@ -640,7 +646,10 @@ impl<T: Topic> UdsSubscriber<T> {
             }
             if n < 0 {
                 match errno() {
-                    libc::EAGAIN => return None,
+                    libc::EAGAIN => {
+                        self.admit_waiting();
+                        return None;
+                    }
                     libc::EINTR => continue,
                     _ => {}
                 }
