@@ -149,8 +149,11 @@ fn realtime_smoke_run_completes_with_nothing_lost() {
         .map(|t| lost[t].as_u64().unwrap())
         .sum();
     assert_eq!(total, 0, "lost samples: {lost}");
+    // A smoke bound only: a shared 2-core machine under SCHED_OTHER has given 517 misses in
+    // 3000 ticks; a loop that misses every tick (a broken wait) is what this catches.
     let misses = r["deadline_misses"].as_u64().unwrap();
-    assert!(misses < 300, "{misses} deadline misses in 3000 ticks");
+    assert!(misses < 1500, "{misses} deadline misses in 3000 ticks");
+    eprintln!("real-time smoke: {misses} deadline misses in 3000 ticks (SCHED_OTHER)");
     let rows = std::fs::read_to_string(run.join("misses.csv")).unwrap();
     assert_eq!(
         rows.lines().count() as u64,
