@@ -23,8 +23,9 @@ pub use wait::{sleep_until_warmed, WaitStrategy};
 
 use crate::faults::Fault;
 use crate::names::ServiceNames;
-use crate::shim::SampleShim;
+use crate::shim::{SampleShim, DELAY_CAPACITY};
 use std::cell::RefCell;
+use std::collections::VecDeque;
 
 /// Samples the logger may hold unread before it loses the oldest, on iceoryx2.
 pub const LOGGER_BUFFER: usize = 4096;
@@ -119,7 +120,10 @@ impl Bus {
             BusPort::Iceoryx2(b) => SubscriberPort::Iceoryx2(b.subscriber(buffer, wake)?),
             BusPort::Uds(b) => SubscriberPort::Uds(b.subscriber()?),
         };
-        Ok(TopicSubscriber { port })
+        Ok(TopicSubscriber {
+            port,
+            on_receipt: None,
+        })
     }
 }
 
@@ -265,6 +269,37 @@ impl<T: Topic> TopicPublisher<T> {
 /// `ports/wait.rs`.
 pub struct TopicSubscriber<T: Topic> {
     port: SubscriberPort<T>,
+    /// The topic's sample faults applied as samples are received, for a topic whose
+    /// publisher is not the bench's ([`with_faults_on_receipt`](Self::with_faults_on_receipt)).
+    on_receipt: Option<RefCell<ReceiptShim<T>>>,
+}
+
+/// [samples] What a receipt shim may hold ready to read: every delay stage full, released at
+/// once and duplicated, with room to spare.
+const RECEIPT_CAPACITY: usize = 4 * DELAY_CAPACITY + 16;
+
+/// A [`SampleShim`] on the receiving side, with what it let through and not yet read.
+struct ReceiptShim<T: Topic> {
+    shim: SampleShim<T>,
+    /// Oldest first; never beyond [`RECEIPT_CAPACITY`], reserved up front.
+    ready: VecDeque<T>,
+    /// [samples] The oldest ready ones lost because `ready` was full (counted, as iceoryx2's
+    /// own buffer would lose them).
+    overflowed: u64,
+}
+
+impl<T: Topic> ReceiptShim<T> {
+    /// Offers a received sample to the faults and keeps what they let through.
+    fn offer(&mut self, sample: &T) {
+        let (ready, overflowed) = (&mut self.ready, &mut self.overflowed);
+        self.shim.apply(sample, |out| {
+            if ready.len() == RECEIPT_CAPACITY {
+                ready.pop_front();
+                *overflowed += 1;
+            }
+            ready.push_back(*out);
+        });
+    }
 }
 
 // as `PublisherPort`: built once, never moved on the hot path
@@ -275,9 +310,60 @@ enum SubscriberPort<T: Topic> {
 }
 
 impl<T: Topic> TopicSubscriber<T> {
-    /// The next unread sample, if any.
+    /// Applies the plan's faults on this topic to what this subscriber receives, as
+    /// [`SampleShim`] does to what a publisher sends: for a topic that an external process
+    /// publishes, which has no bench-side publisher to shim. Every subscriber of the topic
+    /// given the same plan and seed sees the same faulted stream (the shim is deterministic
+    /// in what it is offered). A delay releases when the next sample is received, as it
+    /// releases at the publisher's next send. With no fault on the topic, the port stays as
+    /// it was.
+    pub fn with_faults_on_receipt(mut self, faults: &[Fault], seed: u64) -> Self {
+        self.on_receipt = SampleShim::new(faults, seed).map(|shim| {
+            RefCell::new(ReceiptShim {
+                shim,
+                ready: VecDeque::with_capacity(RECEIPT_CAPACITY),
+                overflowed: 0,
+            })
+        });
+        self
+    }
+
+    /// What each fault applied on receipt did, as [`TopicPublisher::fault_counters`] gives
+    /// them, and `fault.<topic>.receipt_overflow` should any sample have been lost to a full
+    /// ready queue; empty without faults on receipt.
+    pub fn fault_counters(&self) -> Vec<(String, u64)> {
+        self.on_receipt.as_ref().map_or_else(Vec::new, |r| {
+            let r = r.borrow();
+            let overflow =
+                (r.overflowed > 0).then(|| (format!("{}.receipt_overflow", T::NAME), r.overflowed));
+            r.shim
+                .counters()
+                .map(|(l, n)| (l.to_string(), n))
+                .chain(overflow)
+                .collect()
+        })
+    }
+
+    /// The next unread sample, if any (through the faults on receipt, if any).
     #[inline]
     pub fn try_recv(&self) -> Result<Option<T>, BusError> {
+        let Some(on_receipt) = &self.on_receipt else {
+            return self.recv_from_port();
+        };
+        let mut on_receipt = on_receipt.borrow_mut();
+        loop {
+            if let Some(sample) = on_receipt.ready.pop_front() {
+                return Ok(Some(sample));
+            }
+            match self.recv_from_port()? {
+                Some(sample) => on_receipt.offer(&sample),
+                None => return Ok(None),
+            }
+        }
+    }
+
+    #[inline]
+    fn recv_from_port(&self) -> Result<Option<T>, BusError> {
         match &self.port {
             SubscriberPort::Iceoryx2(s) => s.try_recv(),
             SubscriberPort::Uds(s) => Ok(s.try_recv()),
@@ -344,4 +430,95 @@ fn refusal_lines(topic: &str, what: &str, peers: &[uds::Peer]) -> Vec<String> {
         .iter()
         .map(|p| format!("uds: {topic}: refused {what} pid {} uid {}", p.pid, p.uid))
         .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::faults::FaultTopic;
+    use crate::CommandSample;
+
+    fn command(k: u64) -> CommandSample {
+        CommandSample {
+            seq: k,
+            thrust: k as f64,
+            ..Default::default()
+        }
+    }
+
+    /// Ticks [from, from + len) as (at, duration).
+    fn window(from: u64, len: u64) -> (f64, Option<f64>) {
+        (crate::tick_time(from), Some(len as f64 * crate::DT))
+    }
+
+    /// What a receipt shim lets a reader have, tick by tick, equals what the sending shim
+    /// publishes, in the same ticks: a delay releases at the next sample either way.
+    #[test]
+    fn faults_on_receipt_give_the_stream_faults_on_sending_give() {
+        let (at, duration) = window(3, 6);
+        let plan = [
+            Fault::Duplicate {
+                topic: FaultTopic::Command,
+                at,
+                duration,
+                count: Some(2),
+            },
+            Fault::Delay {
+                topic: FaultTopic::Command,
+                at,
+                duration,
+                count: None,
+                ticks: 2,
+            },
+            Fault::Drop {
+                topic: FaultTopic::Command,
+                at: crate::tick_time(12),
+                duration: None,
+                count: Some(2),
+                probability: Some(0.5),
+                every: None,
+            },
+        ];
+        let mut sending = SampleShim::<CommandSample>::new(&plan, 7).unwrap();
+        let mut receipt = ReceiptShim {
+            shim: SampleShim::<CommandSample>::new(&plan, 7).unwrap(),
+            ready: VecDeque::with_capacity(RECEIPT_CAPACITY),
+            overflowed: 0,
+        };
+        for k in 0..30 {
+            let mut sent = Vec::new();
+            sending.apply(&command(k), |c| sent.push((c.seq, c.thrust)));
+            receipt.offer(&command(k));
+            let read: Vec<_> = receipt.ready.drain(..).map(|c| (c.seq, c.thrust)).collect();
+            assert_eq!(read, sent, "tick {k}");
+        }
+        let counts = |s: &SampleShim<CommandSample>| -> Vec<(String, u64)> {
+            s.counters().map(|(l, n)| (l.to_string(), n)).collect()
+        };
+        assert_eq!(counts(&receipt.shim), counts(&sending));
+        assert_eq!(counts(&sending)[0], ("command.duplicate".to_string(), 2));
+    }
+
+    /// A ready queue that is never read loses its oldest sample, and counts it.
+    #[test]
+    fn a_full_receipt_queue_counts_what_it_loses() {
+        let plan = [Fault::Duplicate {
+            topic: FaultTopic::Command,
+            at: 0.0,
+            duration: None,
+            count: None,
+        }];
+        let mut receipt = ReceiptShim {
+            shim: SampleShim::<CommandSample>::new(&plan, 0).unwrap(),
+            ready: VecDeque::with_capacity(RECEIPT_CAPACITY),
+            overflowed: 0,
+        };
+        let n = RECEIPT_CAPACITY as u64;
+        for k in 0..n {
+            receipt.offer(&command(k));
+        }
+        assert_eq!(receipt.ready.len(), RECEIPT_CAPACITY);
+        assert_eq!(receipt.overflowed, n);
+        assert_eq!(receipt.ready.front().unwrap().seq, n / 2, "the oldest went");
+    }
 }

@@ -1,6 +1,8 @@
-//! The sample-fault shim of a publishing port: invariant I5 of docs/design.md. Sample faults
-//! (`drop`, `delay`, `duplicate`, `reorder`, `corrupt`, `freeze` of [`crate::faults`]) are
-//! applied between a process and the bus, so the processes' logic is never told.
+//! The sample-fault shim of a publishing port, or of a subscriber of a topic the bench does
+//! not publish ([`crate::ports::TopicSubscriber::with_faults_on_receipt`]): invariant I5 of
+//! docs/design.md. Sample faults (`drop`, `delay`, `duplicate`, `reorder`, `corrupt`,
+//! `freeze` of [`crate::faults`]) are applied between a process and the bus, so the
+//! processes' logic is never told.
 //!
 //! A [`SampleShim`] is built once, when the port is, from the scenario's fault plan and seed;
 //! it keeps the faults on its topic only, and there is none at all when no fault targets the

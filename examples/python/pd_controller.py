@@ -131,7 +131,13 @@ def main():
     latest_reference = None
     wait = iox2.Duration.from_millis(10)
     while not stopping:
-        sensor_wake.timed_wait(wait)
+        try:
+            sensor_wake.timed_wait(wait)
+        except iox2.ListenerWaitError as e:
+            # a signal interrupted the wait: SIGCONT after the bench stalled this process,
+            # SIGTERM at the end of the run. Look at the samples all the same.
+            if "InterruptSignal" not in str(e):
+                raise
         newest = None
         while True:
             sample = sensor.receive()

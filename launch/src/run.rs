@@ -75,20 +75,6 @@ impl RunOptions {
                     .map_or(String::new(), |l| l.path.display().to_string())
             ));
         }
-        if let Some(fault) = self.external_controller().and_then(|_| {
-            scenario
-                .faults
-                .iter()
-                .find(|f| f.topic() == Some(bus::faults::FaultTopic::Command))
-        }) {
-            return Err(format!(
-                "command line: --launch: scenario {:?} has a fault on `command` ({}), which is \
-                 applied in the built-in controller's publisher; an external controller's \
-                 commands do not pass through it yet",
-                scenario.name,
-                fault.describe()
-            ));
-        }
         if t.carries_faults_and_restarts() {
             return Ok(());
         }
@@ -236,6 +222,7 @@ impl Spawner<'_> {
             .env("QUADLOOP_DT_NS", bus::clock::DT_NS.to_string())
             .env("QUADLOOP_SCENARIO", absolute(&self.scenario_path))
             .env("QUADLOOP_RUN_DIR", absolute(&self.run_dir))
+            .env("QUADLOOP_COMMAND_FAULTS_ON_RECEIPT", "true")
             .envs(&external.env)
             .stdin(Stdio::null())
             .stdout(log)
@@ -320,6 +307,9 @@ impl Spawner<'_> {
         if let Some(launch) = &opts.launch {
             let us = (launch.command_timeout * 1e6).round() as u64;
             cmd.arg("--command-timeout-us").arg(us.to_string());
+        }
+        if opts.external_controller().is_some() && (role == "plant" || role == "logger") {
+            cmd.arg("--command-faults-on-receipt");
         }
         if role == "logger" {
             cmd.arg("--out").arg(&self.run_dir);

@@ -197,3 +197,78 @@ fn launch_files_the_run_cannot_use_are_refused_in_one_line() {
     assert!(text(&o.stderr).starts_with("quadloop: error: no/such/file.toml: file: cannot read"));
     assert!(!Path::new("runs").join("exp1").exists());
 }
+
+/// The plan's faults on `command` apply to an external controller, on the bench's side: the
+/// plant and the logger apply them as they receive its commands. The built-in controller
+/// started as an external command (told so by `QUADLOOP_COMMAND_FAULTS_ON_RECEIPT`, so that
+/// its own publisher applies none) gives in lockstep the run the default start gives with
+/// the faults applied where they are sent: the same metrics bit for bit, misses, rejections,
+/// tick accounting and fault counts.
+#[test]
+fn command_faults_on_an_external_controller_apply_on_receipt_as_on_sending() {
+    let _serial = serial();
+    let dir = TempDir::new("external-command-faults");
+    let scenario = exp1_with(
+        &dir,
+        "[[faults]]\nkind = \"drop\"\ntopic = \"command\"\nat = 2.0\nevery = 3\ncount = 3\n\
+         [[faults]]\nkind = \"corrupt\"\ntopic = \"command\"\nat = 3.0\ncount = 2\nfield = \"thrust\"\nvalue = \"nan\"\n\
+         [[faults]]\nkind = \"delay\"\ntopic = \"command\"\nat = 4.0\ncount = 2\nticks = 1\n\
+         [[faults]]\nkind = \"duplicate\"\ntopic = \"command\"\nat = 4.5\ncount = 2\n\
+         [[faults]]\nkind = \"reorder\"\ntopic = \"command\"\nat = 5.0\ncount = 4\n\
+         [[faults]]\nkind = \"freeze\"\ntopic = \"command\"\nat = 5.5\ncount = 3\n",
+    );
+    let scenario = scenario.to_str().unwrap();
+    let launch = built_in_as_external(&dir, "");
+    let fly = |name: &str, extra: &[&str]| {
+        let out = dir.join(name);
+        let o = run(&[
+            &[
+                scenario,
+                "--clock",
+                "lockstep",
+                "--duration",
+                "7",
+                "--no-plots",
+                "--out",
+                out.to_str().unwrap(),
+            ],
+            extra,
+        ]
+        .concat());
+        assert!(o.status.success(), "{}{}", text(&o.stdout), text(&o.stderr));
+        report(&out)
+    };
+    let sent = fly("built-in", &[]);
+    let received = fly("external", &["--launch", &launch]);
+    assert_eq!(received["outcome"], "completed");
+    assert_eq!(metric_bits(&sent), metric_bits(&received));
+    for key in ["deadline_misses", "tick_accounting", "faults"] {
+        assert_eq!(sent[key], received[key], "{key}");
+    }
+    let counters = |r: &serde_json::Value, role: &str| -> Vec<(String, serde_json::Value)> {
+        let Some(c) = r["processes"]["role_counters"][role].as_object() else {
+            return Vec::new(); // an external process reports no counters
+        };
+        c.iter()
+            .filter(|(k, _)| k.starts_with("fault.command."))
+            .map(|(k, v)| (k.clone(), v.clone()))
+            .collect()
+    };
+    let by_sender = counters(&sent, "controller");
+    assert_eq!(by_sender.len(), 6, "{by_sender:?}");
+    assert!(counters(&received, "controller").is_empty());
+    assert_eq!(by_sender, counters(&received, "plant"));
+    let plant = &received["processes"]["role_counters"]["plant"];
+    for key in [
+        "deadline_misses",
+        "commands_not_finite",
+        "commands_out_of_sequence",
+    ] {
+        assert_eq!(
+            sent["processes"]["role_counters"]["plant"][key], plant[key],
+            "{key}"
+        );
+    }
+    assert!(plant["deadline_misses"].as_u64().unwrap() >= 3, "{plant}");
+    assert_eq!(plant["commands_not_finite"], 2, "{plant}");
+}

@@ -90,3 +90,78 @@ fn the_python_pd_controller_flies_exp1_in_lockstep() {
     assert!(log.contains("pd_controller: flying run exp1-"), "{log}");
     assert!(r["latency"]["sense_to_actuate"]["count"].as_u64().unwrap() > 40_000);
 }
+
+/// The bench's faults apply to the Python controller as to the built-in one (lockstep, 20 s
+/// of exp1): a kill restarts it by the plan's `restart_after`, a SIGSTOP stalls it, and the
+/// plant receives its commands through the plan's `drop` and `corrupt` on `command`
+/// (applied on receipt, since the bench does not publish them). Each is counted where the
+/// built-in controller's would be, the report's faults section covers all four, and the
+/// vehicle recovers from each.
+#[test]
+fn the_python_pd_controller_meets_a_kill_a_stall_and_dropped_and_corrupted_commands() {
+    let _serial = serial();
+    let venv = venv();
+    let dir = TempDir::new("python-pd-faults");
+    let scenario = exp1_with(
+        &dir,
+        "[[faults]]\nkind = \"kill\"\nprocess = \"controller\"\nat = 4.0\nrestart_after = 0.0\n\
+         [[faults]]\nkind = \"stall\"\nprocess = \"controller\"\nat = 8.0\nduration = 0.3\n\
+         [[faults]]\nkind = \"drop\"\ntopic = \"command\"\nat = 12.0\nevery = 2\ncount = 3\n\
+         [[faults]]\nkind = \"corrupt\"\ntopic = \"command\"\nat = 14.0\ncount = 2\nfield = \"thrust\"\nvalue = \"nan\"\n",
+    );
+    let out = dir.join("run");
+    let launch = root().join("examples/python/pd.toml");
+    let o = run_with_venv(
+        &venv,
+        &[
+            "run",
+            scenario.to_str().unwrap(),
+            "--clock",
+            "lockstep",
+            "--duration",
+            "20",
+            "--no-plots",
+            "--launch",
+            launch.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+        ],
+    );
+    assert!(o.status.success(), "{}{}", text(&o.stdout), text(&o.stderr));
+    let r = report(&out);
+    assert_eq!(r["outcome"], "completed", "{}", r["outcome_reason"]);
+    let events = std::fs::read_to_string(out.join("events.log")).unwrap();
+    assert!(events.contains("controller: restarted, pid"), "{events}");
+    assert!(events.contains("fault: stall controller"), "{events}");
+    let log = std::fs::read_to_string(out.join("controller.log")).unwrap();
+    assert_eq!(
+        log.matches("pd_controller: flying run").count(),
+        2,
+        "the first process and the restarted one:\n{log}"
+    );
+    let plant = &r["processes"]["role_counters"]["plant"];
+    assert_eq!(plant["fault.command.drop"], 3, "{plant}");
+    assert_eq!(plant["fault.command.corrupt"], 2, "{plant}");
+    assert_eq!(plant["commands_not_finite"], 2, "{plant}");
+    let misses = plant["deadline_misses"].as_u64().unwrap();
+    assert!(
+        misses >= 3 + 1 + 1,
+        "drops, the kill, the stall: {misses} misses"
+    );
+    let faults = r["faults"].as_array().unwrap();
+    let kinds: Vec<&str> = faults.iter().map(|f| f["kind"].as_str().unwrap()).collect();
+    assert_eq!(kinds, ["kill", "stall", "drop", "corrupt"]);
+    for f in faults {
+        assert!(
+            f["recovery_time_s"].as_f64().is_some_and(|t| t < 3.0),
+            "not recovered within 3 s: {f}"
+        );
+    }
+    println!(
+        "Python PD under faults: {misses} misses; recovery times {:?} s",
+        faults
+            .iter()
+            .map(|f| f["recovery_time_s"].as_f64().unwrap())
+            .collect::<Vec<_>>()
+    );
+}

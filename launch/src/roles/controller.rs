@@ -33,10 +33,12 @@ pub fn run(args: &RoleArgs) -> Result<(), String> {
     let reference_sub = bus
         .subscriber::<ReferenceSample>(256, false)
         .map_err(|e| e.to_string())?;
-    let command_pub = bus
+    let mut command_pub = bus
         .publisher::<CommandSample>()
-        .map_err(|e| e.to_string())?
-        .with_faults(&s.faults, s.seed);
+        .map_err(|e| e.to_string())?;
+    if !args.command_faults_on_receipt {
+        command_pub = command_pub.with_faults(&s.faults, s.seed);
+    }
     let checkpoint_pub = bus
         .publisher::<CheckpointSample>()
         .map_err(|e| e.to_string())?;

@@ -287,9 +287,13 @@ pub fn run(args: &LoggerArgs) -> Result<(), String> {
     let reference_sub = bus
         .subscriber::<ReferenceSample>(buffer, false)
         .map_err(|e| e.to_string())?;
-    let command_sub = bus
+    let mut command_sub = bus
         .subscriber::<CommandSample>(buffer, false)
         .map_err(|e| e.to_string())?;
+    if args.role.command_faults_on_receipt {
+        // the stream the plant flies: the same faults, plan and seed (counted by the plant)
+        command_sub = command_sub.with_faults_on_receipt(&s.faults, s.seed);
+    }
     let status_pub = bus.publisher::<StatusSample>().map_err(|e| e.to_string())?;
     let io = |e: std::io::Error| format!("{}: {e}", args.out.display());
     let csv_path = args.out.join("timeseries.csv");

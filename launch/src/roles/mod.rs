@@ -190,6 +190,13 @@ pub struct RoleArgs {
     /// (the launch file's `controller.command_timeout`).
     #[arg(long, default_value_t = LOCKSTEP_TIMEOUT_NS / 1000)]
     pub command_timeout_us: u64,
+    /// The controller is an external process (a launch file's): the plan's faults on
+    /// `command` are applied where the plant and the logger receive it, not by the
+    /// controller's publisher (docs/controller-interface.md, "Faults"). The launcher tells an
+    /// external process so in its environment, which the built-in controller, started as
+    /// one, obeys.
+    #[arg(long, env = "QUADLOOP_COMMAND_FAULTS_ON_RECEIPT")]
+    pub command_faults_on_receipt: bool,
 }
 
 /// [ns] The hybrid margin a process under `obtained` waits with: `--margin-us` if given,

@@ -38,9 +38,12 @@ pub fn run(args: &RoleArgs) -> Result<(), String> {
         .publisher::<TruthSample>()
         .map_err(|e| e.to_string())?
         .with_faults(&s.faults, s.seed);
-    let command_sub = bus
+    let mut command_sub = bus
         .subscriber::<CommandSample>(16, setup.wait.wakes())
         .map_err(|e| e.to_string())?;
+    if args.command_faults_on_receipt {
+        command_sub = command_sub.with_faults_on_receipt(&s.faults, s.seed);
+    }
     let status_sub = bus
         .subscriber::<StatusSample>(8, false)
         .map_err(|e| e.to_string())?;
@@ -230,6 +233,7 @@ pub fn run(args: &RoleArgs) -> Result<(), String> {
         .insert("failsafe_ticks".into(), counters.failsafe_ticks);
     stats.add_fault_counters(&sensor_pub.fault_counters());
     stats.add_fault_counters(&truth_pub.fault_counters());
+    stats.add_fault_counters(&command_sub.fault_counters());
     stats.add_transport(sensor_pub.transport_counters(), sensor_pub.refused_peers());
     stats.add_transport(truth_pub.transport_counters(), truth_pub.refused_peers());
     stats.add_transport(
