@@ -145,7 +145,7 @@ fn the_python_pd_controller_meets_a_kill_a_stall_and_dropped_and_corrupted_comma
     assert_eq!(plant["commands_not_finite"], 2, "{plant}");
     let misses = plant["deadline_misses"].as_u64().unwrap();
     assert!(
-        misses >= 3 + 1 + 1,
+        misses >= 5,
         "drops, the kill, the stall: {misses} misses"
     );
     let faults = r["faults"].as_array().unwrap();
