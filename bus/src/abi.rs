@@ -331,6 +331,10 @@ pub struct WireTopic {
     pub subscribers: &'static [&'static str],
     /// The `flags` bits of its samples; empty if it has none.
     pub flags: &'static [Flag],
+    /// [samples] The largest buffer a subscriber may ask for ([`Topic::MAX_BUFFER`]).
+    pub max_buffer: usize,
+    /// [samples] What a late subscriber receives from before it joined ([`Topic::HISTORY`]).
+    pub history: usize,
 }
 
 impl WireTopic {
@@ -341,6 +345,8 @@ impl WireTopic {
             publisher,
             subscribers: T::SUBSCRIBERS,
             flags,
+            max_buffer: T::MAX_BUFFER,
+            history: T::HISTORY,
         }
     }
 }

@@ -16,7 +16,10 @@ mod uds;
 mod wait;
 
 pub use crate::transport::Transport;
-pub use iox::{remove_dead_nodes, HeldServices, Ipc};
+pub use iox::{
+    remove_dead_nodes, HeldServices, Ipc, MAX_BORROWED_SAMPLES, MAX_LISTENERS, MAX_NODES,
+    MAX_NOTIFIERS, MAX_PUBLISHERS, MAX_SUBSCRIBERS,
+};
 pub use topic::Topic;
 pub use uds::{remove_socket_dir, socket_dir, Peer};
 pub use wait::{sleep_until_warmed, WaitStrategy};

@@ -157,8 +157,11 @@ def main():
         for seq in [s for s in pending if s <= k]:
             latest_reference = pending.pop(seq)
         if latest_reference is None:
-            continue
-        ref_seq, ref_stamp, reference, ref_received = latest_reference
+            # the reference of the first tick may come after its sensor sample: hold the
+            # measured pose rather than leave the tick unanswered
+            ref_seq, ref_stamp, reference, ref_received = k, 0, [q[0], q[1], q[2], q[5]], 0
+        else:
+            ref_seq, ref_stamp, reference, ref_received = latest_reference
         u, tau, attitude_ref = controller.step(q, reference)
         c = qb.CommandSample()
         c.seq = k

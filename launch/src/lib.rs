@@ -9,6 +9,8 @@
 //! - [`scenarios`]: the embedded `scenarios/*.toml`;
 //! - [`roles`]: the four processes (`quadloop plant|controller|reference|logger`);
 //! - [`run`]: `quadloop run`, the launcher that starts, supervises and stops them;
+//! - [`launch_file`]: `--launch FILE.toml`, which process plays each role;
+//! - [`dut_check`]: `quadloop dut check`, a device under test flown through a short run;
 //! - [`bench_transport`]: `quadloop bench transport`, the loop over iceoryx2 and over Unix
 //!   sockets side by side;
 //! - [`pso`]: particle swarm optimisation over a box (argmin, in parallel);
@@ -18,6 +20,7 @@ pub mod abi;
 pub mod bench_transport;
 pub mod closed_loop;
 pub mod disk_space;
+pub mod dut_check;
 pub mod experiments;
 pub mod launch_file;
 pub mod pso;

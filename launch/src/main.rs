@@ -51,6 +51,9 @@ enum Command {
     Report(ReportArgs),
     /// Benchmarks of the four-process loop.
     Bench(BenchArgs),
+    /// Check a device under test: fly the launch file's external controller through a short
+    /// lockstep run and say in plain words what is wrong (exit code 0: it flew; 2: not).
+    Dut(DutArgs),
     /// List the built-in scenarios.
     Scenarios,
     /// The interface for controllers in other languages: with --python or --c print that
@@ -109,6 +112,42 @@ struct RunArgs {
     /// under test) and their settings (docs/controller-interface.md).
     #[arg(long, value_name = "FILE.toml")]
     launch: Option<PathBuf>,
+}
+
+#[derive(Args, Debug)]
+struct DutArgs {
+    #[command(subcommand)]
+    dut: DutCommand,
+}
+
+#[derive(Subcommand, Debug)]
+enum DutCommand {
+    /// Fly the external controller of a launch file through a short lockstep run: name the
+    /// ports it never opened and what the bench offers there, translate iceoryx2's errors,
+    /// relay its last output, and count answers that are missing, late, of the wrong seq or
+    /// rejected (docs/controller-interface.md).
+    Check(DutCheckArgs),
+}
+
+/// Flags of `quadloop dut check`.
+#[derive(Args, Debug)]
+struct DutCheckArgs {
+    /// The launch file whose `[controller]` is checked.
+    #[arg(long, value_name = "FILE.toml")]
+    launch: PathBuf,
+    /// A built-in scenario name (see `quadloop scenarios`) or a path to a TOML file.
+    #[arg(default_value = "exp1")]
+    scenario: String,
+    /// Simulated seconds of the run.
+    #[arg(long, default_value_t = 2.0, allow_negative_numbers = true)]
+    duration: f64,
+    /// Keep the run directory here [default: a temporary one, removed].
+    #[arg(long)]
+    out: Option<PathBuf>,
+    /// Wall seconds before a run that does not finish is stopped [default: ready_timeout +
+    /// 5 + 10 per simulated second].
+    #[arg(long)]
+    timeout: Option<f64>,
 }
 
 #[derive(Args, Debug)]
@@ -315,6 +354,35 @@ impl SharedArgs {
     }
 }
 
+/// `quadloop dut check`: the verdict on stdout (passed) or stderr (failed, exit code 2).
+fn dut_check(args: &DutCheckArgs) -> ExitCode {
+    let opts = launch::dut_check::CheckOptions {
+        launch: &args.launch,
+        scenario: &args.scenario,
+        duration: args.duration,
+        out: args.out.as_deref(),
+        timeout: args.timeout,
+    };
+    match launch::dut_check::check(&opts) {
+        Ok(v) if v.passed => {
+            for line in &v.lines {
+                say!("{line}");
+            }
+            ExitCode::SUCCESS
+        }
+        Ok(v) => {
+            for line in &v.lines {
+                eprintln!("{line}");
+            }
+            ExitCode::from(EXIT_USAGE)
+        }
+        Err(e) => {
+            eprintln!("quadloop: error: {e}");
+            ExitCode::from(EXIT_USAGE)
+        }
+    }
+}
+
 /// Bad input: exit code 2, one line.
 const EXIT_USAGE: u8 = 2;
 
@@ -335,6 +403,9 @@ fn main() -> ExitCode {
             ExitCode::SUCCESS
         }
         Command::Abi(args) => abi(&args),
+        Command::Dut(args) => match &args.dut {
+            DutCommand::Check(args) => dut_check(args),
+        },
         Command::Sim(args) => sim(&args.shared),
         Command::Tune(args) => tune_cli::main(&args),
         Command::Report(args) => report(&args),
@@ -363,6 +434,7 @@ fn role(name: &str, args: &RoleArgs, body: impl FnOnce() -> Result<(), String>) 
     launch::roles::install_stop_handler();
     match body() {
         Ok(()) => ExitCode::SUCCESS,
+        Err(e) if e == launch::roles::START_CANCELLED => ExitCode::FAILURE,
         Err(e) => {
             eprintln!("quadloop {name}: error: {e}");
             ExitCode::FAILURE

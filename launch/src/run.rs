@@ -498,11 +498,16 @@ pub fn run(
     let mut ready = [false; 4];
     let deadline = planned_t0.map_or(monotonic_ns() + 30_000_000_000, |t| t - 20_000_000);
     let mut failure: Option<String> = None;
+    let external = processes.iter().position(|p| p.external);
+    // whether each of the external process's ports was ever seen, for a failed start
+    let mut external_seen = EXTERNAL_PORTS.map(|port| (port, false));
     while !ready.iter().all(|r| *r) && failure.is_none() {
-        if let (Ok((_, _, _, Some(held))), Some(i)) =
-            (&live_status, processes.iter().position(|p| p.external))
-        {
-            if !ready[i] && ready[3] && external_ports_missing(held).is_empty() {
+        if let (Ok((_, _, _, Some(held))), Some(i)) = (&live_status, external) {
+            let ports = external_ports(held);
+            for (seen, (port, present)) in external_seen.iter_mut().zip(ports) {
+                *seen = (port, seen.1 || (ready[3] && present));
+            }
+            if !ready[i] && ready[3] && ports.iter().all(|(_, present)| *present) {
                 ready[i] = true;
                 events.add(format!(
                     "{}: ready: publishes command, subscribes to sensor and reference",
@@ -536,6 +541,22 @@ pub fn run(
         }
         if stop_requested() {
             failure = Some("stopped before the run began".into());
+        }
+    }
+    if failure.is_some() {
+        // no t0 will come: EOF on stdin ends a process waiting for it at once (a read
+        // interrupted by SIGTERM is retried)
+        for p in processes.iter_mut() {
+            p.stdin = None;
+        }
+    }
+    if let (Some(_), Some(i)) = (&failure, external) {
+        // what an external process that failed to start never opened (`quadloop dut check`)
+        if !ready[i] {
+            for (port, seen) in external_seen {
+                let when = if seen { "seen, then gone" } else { "not seen" };
+                events.add(format!("{}: not ready: {port}: {when}", ROLES[i]));
+            }
         }
     }
     // the controller's newest state, held here because the launcher survives it (I3)
@@ -987,30 +1008,37 @@ pub fn run(
     Ok((report, dir.path().to_path_buf()))
 }
 
-/// What an external controller has not opened yet, from iceoryx2's dynamic configuration:
-/// a publisher on `command`, its subscribers on `sensor` and `reference` (beside the
-/// logger's); empty when it is there.
-fn external_ports_missing(held: &bus::ports::HeldServices) -> Vec<&'static str> {
-    let mut missing = Vec::new();
-    if held
-        .ports("command")
-        .is_some_and(|(publishers, _)| publishers < 1)
-    {
-        missing.push("no publisher on command");
-    }
-    if held
-        .ports("sensor")
-        .is_some_and(|(_, subscribers)| subscribers < 2)
-    {
-        missing.push("no subscriber of its own on sensor");
-    }
-    if held
-        .ports("reference")
-        .is_some_and(|(_, subscribers)| subscribers < 2)
-    {
-        missing.push("no subscriber of its own on reference");
-    }
-    missing
+/// The ports an external controller must open, each with whether iceoryx2's dynamic
+/// configuration shows it: a publisher on `command`, its subscribers on `sensor` and
+/// `reference` (beside the logger's, which must be there already).
+fn external_ports(held: &bus::ports::HeldServices) -> [(&'static str, bool); 3] {
+    let count = |topic, publishers: bool| {
+        held.ports(topic)
+            .map_or(0, |(p, s)| if publishers { p } else { s })
+    };
+    let [command, sensor, reference] = EXTERNAL_PORTS;
+    [
+        (command, count("command", true) >= 1),
+        (sensor, count("sensor", false) >= 2),
+        (reference, count("reference", false) >= 2),
+    ]
+}
+
+/// The ports of [`external_ports`], named.
+const EXTERNAL_PORTS: [&str; 3] = [
+    "a publisher on command",
+    "a subscriber of its own on sensor",
+    "a subscriber of its own on reference",
+];
+
+/// What an external controller has not opened yet ([`external_ports`]); empty when it is
+/// there.
+fn external_ports_missing(held: &bus::ports::HeldServices) -> Vec<String> {
+    external_ports(held)
+        .iter()
+        .filter(|(_, present)| !present)
+        .map(|(port, _)| format!("no {port}"))
+        .collect()
 }
 
 type LiveStatus = Result<

@@ -5,48 +5,14 @@
 mod common;
 
 use common::*;
-use std::path::{Path, PathBuf};
-use std::process::Command;
-
-fn root() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("..")
-}
-
-/// The examples' venv, made if needed (once at a time: the process tests' lock is held).
-fn venv() -> PathBuf {
-    let o = Command::new(root().join("examples/python/venv.sh"))
-        .output()
-        .expect("examples/python/venv.sh runs");
-    assert!(
-        o.status.success(),
-        "could not make the Python environment (python3 and PyPI are needed):\n{}",
-        text(&o.stderr)
-    );
-    PathBuf::from(text(&o.stdout).trim())
-}
-
-/// `quadloop run` with the venv's python3 first on PATH, as pd.toml expects.
-fn run_with_venv(venv: &Path, args: &[&str]) -> std::process::Output {
-    let path = format!(
-        "{}:{}",
-        venv.join("bin").display(),
-        std::env::var("PATH").unwrap_or_default()
-    );
-    Command::new(BIN)
-        .args(args)
-        .env("PATH", path)
-        .stdin(std::process::Stdio::null())
-        .output()
-        .unwrap()
-}
 
 #[test]
 fn the_python_pd_controller_flies_exp1_in_lockstep() {
     let _serial = serial();
-    let venv = venv();
+    let venv = python_venv();
     let dir = TempDir::new("python-pd");
     let out = dir.join("run");
-    let launch = root().join("examples/python/pd.toml");
+    let launch = repo_root().join("examples/python/pd.toml");
     let started = std::time::Instant::now();
     let o = run_with_venv(
         &venv,
@@ -100,7 +66,7 @@ fn the_python_pd_controller_flies_exp1_in_lockstep() {
 #[test]
 fn the_python_pd_controller_meets_a_kill_a_stall_and_dropped_and_corrupted_commands() {
     let _serial = serial();
-    let venv = venv();
+    let venv = python_venv();
     let dir = TempDir::new("python-pd-faults");
     let scenario = exp1_with(
         &dir,
@@ -110,7 +76,7 @@ fn the_python_pd_controller_meets_a_kill_a_stall_and_dropped_and_corrupted_comma
          [[faults]]\nkind = \"corrupt\"\ntopic = \"command\"\nat = 14.0\ncount = 2\nfield = \"thrust\"\nvalue = \"nan\"\n",
     );
     let out = dir.join("run");
-    let launch = root().join("examples/python/pd.toml");
+    let launch = repo_root().join("examples/python/pd.toml");
     let o = run_with_venv(
         &venv,
         &[
@@ -144,10 +110,7 @@ fn the_python_pd_controller_meets_a_kill_a_stall_and_dropped_and_corrupted_comma
     assert_eq!(plant["fault.command.corrupt"], 2, "{plant}");
     assert_eq!(plant["commands_not_finite"], 2, "{plant}");
     let misses = plant["deadline_misses"].as_u64().unwrap();
-    assert!(
-        misses >= 5,
-        "drops, the kill, the stall: {misses} misses"
-    );
+    assert!(misses >= 5, "drops, the kill, the stall: {misses} misses");
     let faults = r["faults"].as_array().unwrap();
     let kinds: Vec<&str> = faults.iter().map(|f| f["kind"].as_str().unwrap()).collect();
     assert_eq!(kinds, ["kill", "stall", "drop", "corrupt"]);

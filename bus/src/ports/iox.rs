@@ -32,6 +32,21 @@ pub(super) struct IoxBus {
     names: ServiceNames,
 }
 
+/// What each publish-subscribe service of a run admits, as the launcher creates it (with a
+/// subscriber buffer of up to [`Topic::MAX_BUFFER`] and a history of [`Topic::HISTORY`]
+/// samples): an external process that asks for more is refused by iceoryx2.
+pub const MAX_PUBLISHERS: usize = 2;
+/// See [`MAX_PUBLISHERS`].
+pub const MAX_SUBSCRIBERS: usize = 4;
+/// Samples a subscriber may hold borrowed at once; see [`MAX_PUBLISHERS`].
+pub const MAX_BORROWED_SAMPLES: usize = 2;
+/// Nodes that may open one service, publish-subscribe or event.
+pub const MAX_NODES: usize = 8;
+/// What each event service (`…/wake`) admits.
+pub const MAX_NOTIFIERS: usize = 4;
+/// See [`MAX_NOTIFIERS`].
+pub const MAX_LISTENERS: usize = 4;
+
 impl IoxBus {
     /// Opens a node for `role` in run `names`, with signal handling left to the process, and
     /// first removes the resources of dead nodes (a run killed with SIGKILL: invariant I3).
@@ -67,11 +82,11 @@ impl IoxBus {
             .publish_subscribe::<T>()
             .enable_safe_overflow(true)
             .subscriber_max_buffer_size(T::MAX_BUFFER)
-            .subscriber_max_borrowed_samples(2)
+            .subscriber_max_borrowed_samples(MAX_BORROWED_SAMPLES)
             .history_size(T::HISTORY)
-            .max_publishers(2)
-            .max_subscribers(4)
-            .max_nodes(8)
+            .max_publishers(MAX_PUBLISHERS)
+            .max_subscribers(MAX_SUBSCRIBERS)
+            .max_nodes(MAX_NODES)
             .open_or_create()
             .map_err(err(T::NAME))
     }
@@ -88,9 +103,9 @@ impl IoxBus {
         self.node
             .service_builder(&name)
             .event()
-            .max_notifiers(4)
-            .max_listeners(4)
-            .max_nodes(8)
+            .max_notifiers(MAX_NOTIFIERS)
+            .max_listeners(MAX_LISTENERS)
+            .max_nodes(MAX_NODES)
             .open_or_create()
             .map_err(err(T::NAME))
     }

@@ -280,10 +280,13 @@ impl RoleArgs {
             });
         }
         let mut line = String::new();
-        std::io::stdin()
+        let read = std::io::stdin()
             .lock()
             .read_line(&mut line)
             .map_err(|e| format!("stdin: {e}"))?;
+        if read == 0 {
+            return Err(START_CANCELLED.to_string());
+        }
         line.trim()
             .strip_prefix("t0 ")
             .and_then(|v| v.parse().ok())
@@ -291,6 +294,10 @@ impl RoleArgs {
             .ok_or_else(|| format!("stdin: expected `t0 <ns>`, got {:?}", line.trim()))
     }
 }
+
+/// The error of a role whose launcher closed its stdin before t0: the start failed
+/// elsewhere, and the launcher says why; the role ends without a word of its own.
+pub const START_CANCELLED: &str = "stdin: closed before t0: the launcher gave up the start";
 
 /// One line from the launcher on stdin (after `t0`), trimmed.
 pub fn read_stdin_line() -> Result<String, String> {

@@ -182,3 +182,39 @@ impl Series {
         self.values[&k][column]
     }
 }
+
+/// The repository's root.
+pub fn repo_root() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("..")
+}
+
+/// The examples' Python venv with the pinned iceoryx2 package, made if needed by
+/// `examples/python/venv.sh` (under `target/`); call it with the process tests' lock held,
+/// so that two tests do not make it at once.
+pub fn python_venv() -> PathBuf {
+    let o = Command::new(repo_root().join("examples/python/venv.sh"))
+        .output()
+        .expect("examples/python/venv.sh runs");
+    assert!(
+        o.status.success(),
+        "could not make the Python environment (python3 and PyPI are needed):\n{}",
+        text(&o.stderr)
+    );
+    PathBuf::from(text(&o.stdout).trim())
+}
+
+/// `quadloop args` with the venv's python3 first on PATH, as the examples' launch files
+/// expect.
+pub fn run_with_venv(venv: &Path, args: &[&str]) -> Output {
+    let path = format!(
+        "{}:{}",
+        venv.join("bin").display(),
+        std::env::var("PATH").unwrap_or_default()
+    );
+    Command::new(BIN)
+        .args(args)
+        .env("PATH", path)
+        .stdin(Stdio::null())
+        .output()
+        .unwrap()
+}
