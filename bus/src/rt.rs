@@ -132,6 +132,18 @@ pub fn cpu_time_s() -> f64 {
     tv(usage.ru_utime) + tv(usage.ru_stime)
 }
 
+/// [s] The CPU time (user + system) process `pid` has used so far, from
+/// `/proc/<pid>/stat` (to the clock tick, 10 ms); None if it cannot be read.
+pub fn process_cpu_s(pid: u32) -> Option<f64> {
+    let stat = std::fs::read_to_string(format!("/proc/{pid}/stat")).ok()?;
+    // after the command name in parentheses: state is field 3, utime 14, stime 15
+    let fields: Vec<&str> = stat.rsplit_once(')')?.1.split_whitespace().collect();
+    let ticks = |i: usize| fields.get(i)?.parse::<u64>().ok();
+    // SAFETY: sysconf has no preconditions.
+    let hz = unsafe { libc::sysconf(libc::_SC_CLK_TCK) }.max(1) as f64;
+    Some((ticks(11)? + ticks(12)?) as f64 / hz)
+}
+
 /// [ticks of USER_HZ] The steal time of all CPUs from /proc/stat, if readable: time the
 /// hypervisor ran something else while this guest wanted to run.
 pub fn steal_ticks() -> Option<u64> {

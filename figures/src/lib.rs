@@ -106,12 +106,16 @@ pub fn compare_runs(dirs: &[PathBuf], out: &Path) -> Result<Vec<PathBuf>, String
     let mut table = String::from(
         "# quadloop: runs compared\n\n| run | scenario | clock | transport | wait | rt | sense-to-actuate p50 / p99 / p99.9 / max µs | tick jitter p99 µs | misses | lost | outcome |\n| --- | --- | --- | --- | --- | --- | --- | ---: | ---: | ---: | --- |\n",
     );
+    let mut tracking = String::from(
+        "\n## Tracking and effort\n\n| run | controller | RMS error x / y / z m | max error x / y / z m | ITAE x / y / z | ISCI u N² s | max tilt rad | f_o |\n| --- | --- | --- | --- | --- | ---: | ---: | ---: |\n",
+    );
     for dir in dirs {
         let report = run_files::read_report(dir)?;
         let label = dir.file_name().map_or_else(
             || dir.display().to_string(),
             |n| n.to_string_lossy().into_owned(),
         );
+        tracking_row(&mut tracking, &label, &report);
         let (transport, wait, rt) = report.settings.as_ref().map_or(
             ("–".to_string(), "–".to_string(), "–".to_string()),
             |s| (s.transport.clone(), s.wait.clone(), s.rt.clone()),
@@ -147,6 +151,7 @@ pub fn compare_runs(dirs: &[PathBuf], out: &Path) -> Result<Vec<PathBuf>, String
             figures: run_files::read_latency(dir)?,
         });
     }
+    table.push_str(&tracking);
     let files = latency::draw_latency(&runs, "latency, runs overlaid", out, "latency")?;
     let images: Vec<Image> = files
         .iter()
@@ -164,6 +169,31 @@ pub fn compare_runs(dirs: &[PathBuf], out: &Path) -> Result<Vec<PathBuf>, String
         &images,
     )?);
     Ok(written)
+}
+
+/// One run's row of the tracking table of [`compare_runs`]: who flew, how close, at what
+/// effort (eqs. 41–43).
+fn tracking_row(table: &mut String, label: &str, report: &Report) {
+    let m = &report.metrics;
+    let three = |a: &logger::metrics::AxisFigures, digits: usize| {
+        format!("{:.digits$} / {:.digits$} / {:.digits$}", a.x, a.y, a.z)
+    };
+    let controller = report
+        .settings
+        .as_ref()
+        .map_or("built-in (sim)", |s| s.controller.as_str());
+    let _ = std::fmt::Write::write_fmt(
+        table,
+        format_args!(
+            "| {label} | {controller} | {} | {} | {} | {:.1} | {:.3} | {:.3} |\n",
+            three(&m.rms_error, 4),
+            three(&m.max_error, 3),
+            three(&m.itae, 4),
+            m.isci.u,
+            m.max_tilt,
+            m.f_o
+        ),
+    );
 }
 
 /// "hybrid wait, fifo" for a run, "sim" for a sim.

@@ -172,6 +172,43 @@ struct Process {
     restarts: u32,
     /// Not a built-in role: no `ready`, `t0` or `stats` lines (docs/controller-interface.md).
     external: bool,
+    /// (CPU time [s], CLOCK_MONOTONIC [ns]) when its share of the loop began: t0, or its
+    /// restart; for the CPU figure of an external process, which sends no stats.
+    cpu_mark: Option<(f64, u64)>,
+}
+
+/// [s] (CPU, wall) of the lives of an external process in the loop, summed
+/// ([`Process::cpu_mark`] to its reaping).
+#[derive(Default, Clone, Copy)]
+struct CpuUse {
+    cpu_s: f64,
+    wall_s: f64,
+}
+
+impl CpuUse {
+    fn percent(self) -> f64 {
+        if self.wall_s > 0.0 {
+            100.0 * self.cpu_s / self.wall_s
+        } else {
+            0.0
+        }
+    }
+}
+
+/// Reaps `child` if it has ended (`try_wait`, by wait4 so as to learn its CPU time [s]).
+fn try_reap(child: &Child) -> Option<(std::process::ExitStatus, f64)> {
+    let pid = child.id() as libc::pid_t;
+    let mut status = 0;
+    // SAFETY: wait4 fills the status and the rusage it is given; the pid is our child's.
+    let mut usage: libc::rusage = unsafe { std::mem::zeroed() };
+    let reaped = unsafe { libc::wait4(pid, &mut status, libc::WNOHANG, &mut usage) };
+    let tv = |t: libc::timeval| t.tv_sec as f64 + t.tv_usec as f64 * 1e-6;
+    (reaped == pid).then(|| {
+        (
+            std::process::ExitStatus::from_raw(status),
+            tv(usage.ru_utime) + tv(usage.ru_stime),
+        )
+    })
 }
 
 /// Everything a role's command line needs.
@@ -260,6 +297,7 @@ impl Spawner<'_> {
             restart_at_ns: None,
             restarts: 0,
             external: true,
+            cpu_mark: None,
         })
     }
 
@@ -347,6 +385,7 @@ impl Spawner<'_> {
             restart_at_ns: None,
             restarts: 0,
             external: false,
+            cpu_mark: None,
         })
     }
 }
@@ -527,7 +566,7 @@ pub fn run(
             }
         }
         for p in processes.iter_mut() {
-            if let Ok(Some(status)) = p.child.try_wait() {
+            if let Some((status, _)) = try_reap(&p.child) {
                 p.exit = Some(status);
                 failure.get_or_insert(format!(
                     "the {} process ended before the run began ({})",
@@ -563,11 +602,22 @@ pub fn run(
     let mut latest_checkpoint: Option<Box<CheckpointSample>> = None;
     let realtime = opts.clock == ClockArg::Realtime;
     let t0 = planned_t0.unwrap_or_else(|| monotonic_ns() + if realtime { 50_000_000 } else { 0 });
+    let mut external_cpu = CpuUse::default();
     if failure.is_none() {
         for p in processes.iter_mut() {
             if let Some(stdin) = p.stdin.as_mut() {
                 let _ = writeln!(stdin, "t0 {t0}");
                 let _ = stdin.flush();
+            }
+            if p.external {
+                let cpu = bus::rt::process_cpu_s(p.child.id()).unwrap_or(0.0);
+                // lockstep starts now, whatever t0 says
+                let start = if realtime {
+                    t0.max(monotonic_ns())
+                } else {
+                    monotonic_ns()
+                };
+                p.cpu_mark = Some((cpu, start));
             }
         }
         events.add(format!(
@@ -696,6 +746,10 @@ pub fn run(
                                 fresh.restarts
                             ));
                             *p = fresh;
+                            if p.external {
+                                // a new process: its CPU time starts at 0
+                                p.cpu_mark = Some((0.0, monotonic_ns()));
+                            }
                         }
                         Err(e) => {
                             p.restart_at_ns = None;
@@ -717,8 +771,12 @@ pub fn run(
             last_live = now;
         }
         for p in processes.iter_mut().filter(|p| p.exit.is_none()) {
-            if let Ok(Some(status)) = p.child.try_wait() {
+            if let Some((status, cpu_s)) = try_reap(&p.child) {
                 p.exit = Some(status);
+                if let Some((cpu_at_mark, mark_ns)) = p.cpu_mark.take() {
+                    external_cpu.cpu_s += cpu_s - cpu_at_mark;
+                    external_cpu.wall_s += monotonic_ns().saturating_sub(mark_ns) as f64 * 1e-9;
+                }
                 let planned = p.role != "plant"
                     && p.killed_at_ns.take().is_some_and(|at| {
                         events.add(format!(
@@ -912,6 +970,9 @@ pub fn run(
 
     let stats: Vec<Option<&RoleStats>> = processes.iter().map(|p| p.stats.as_ref()).collect();
     let cpu = |i: usize| {
+        if processes[i].external {
+            return external_cpu.percent();
+        }
         stats[i].map_or(0.0, |s| {
             if s.wall_s > 0.0 {
                 100.0 * s.cpu_s / s.wall_s
@@ -956,6 +1017,9 @@ pub fn run(
             .flatten()
             .flat_map(|s| s.warnings.iter().map(move |w| format!("{}: {w}", s.role)))
             .collect(),
+        controller: opts
+            .external_controller()
+            .map_or_else(|| "built-in".to_string(), |x| x.argv.join(" ")),
     };
     let m = measurements.as_ref();
     let report = Report {

@@ -54,7 +54,50 @@ fn the_python_pd_controller_flies_exp1_in_lockstep() {
     }
     let log = std::fs::read_to_string(out.join("controller.log")).unwrap();
     assert!(log.contains("pd_controller: flying run exp1-"), "{log}");
+    assert_eq!(r["settings"]["controller"], "python3 pd_controller.py");
+
+    // `quadloop report` sets it beside the paper's controller on the same experiment
+    let paper = dir.join("paper");
+    let o = quadloop(&[
+        "run",
+        "exp1",
+        "--clock",
+        "lockstep",
+        "--no-plots",
+        "--out",
+        paper.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    let compared = dir.join("compared");
+    let o = quadloop(&[
+        "report",
+        paper.to_str().unwrap(),
+        out.to_str().unwrap(),
+        "--out",
+        compared.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    let page = std::fs::read_to_string(compared.join("report.html")).unwrap();
+    for needle in [
+        "Tracking and effort",
+        "built-in",
+        "python3 pd_controller.py",
+        "ISCI u",
+        "sense-to-actuate p50",
+    ] {
+        assert!(page.contains(needle), "{needle:?} not in the page");
+    }
+    let isci =
+        |r: &serde_json::Value| format!("{:.1}", r["metrics"]["isci"]["u"].as_f64().unwrap());
+    let paper_report = report(&paper);
+    assert!(page.contains(&isci(&paper_report)) && page.contains(&isci(&r)));
     assert!(r["latency"]["sense_to_actuate"]["count"].as_u64().unwrap() > 40_000);
+    // the launcher measures the external process's CPU itself (/proc at t0, wait4 at exit)
+    let cpu = r["processes"]["cpu_percent"]["controller"]
+        .as_f64()
+        .unwrap();
+    println!("the Python PD controller's CPU: {cpu:.1} % of a core");
+    assert!(cpu > 1.0 && cpu < 150.0, "{cpu} %");
 }
 
 /// The bench's faults apply to the Python controller as to the built-in one (lockstep, 20 s

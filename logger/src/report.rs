@@ -208,10 +208,18 @@ pub struct Settings {
     pub kernel: String,
     /// Warnings of the real-time set-up, one sentence each.
     pub rt_warnings: Vec<String>,
+    /// The controller that flew: "built-in", or the command line of an external process
+    /// (a launch file's `controller.command`, its words joined by spaces).
+    #[serde(default = "built_in")]
+    pub controller: String,
 }
 
 fn iceoryx2() -> String {
     "iceoryx2".into()
+}
+
+fn built_in() -> String {
+    "built-in".into()
 }
 
 /// CPU use and host figures of a run's processes.
@@ -316,6 +324,7 @@ impl Report {
         if let Some(settings) = &self.settings {
             let _ = writeln!(md, "\n## Run\n");
             let _ = writeln!(md, "| setting | value |\n| --- | --- |");
+            let _ = writeln!(md, "| controller | {} |", settings.controller);
             let _ = writeln!(md, "| transport | {} |", settings.transport);
             let _ = writeln!(
                 md,
