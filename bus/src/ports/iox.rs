@@ -303,9 +303,12 @@ impl<T: Topic> IoxSubscriber<T> {
         }
     }
 
-    /// Blocks until the listener has a notification or `timeout_ns` passed, then takes what
-    /// queued, so that the next wait blocks again (the listener is level-triggered). False,
-    /// at once, without a listener.
+    /// Blocks until the listener has a notification or `timeout_ns` passed. False, at once,
+    /// without a listener. The notification is left queued: the sample behind it is read
+    /// first, and [`drain_wake_ups`](Self::drain_wake_ups) takes it off the critical path
+    /// (the listener is level-triggered, so a wait that found no sample after a wake-up must
+    /// drain before it blocks again: `ports/wait.rs` does). Taking it here cost the
+    /// critical path two recvfrom calls before the sample was looked at.
     ///
     /// ppoll on the listener's socket, precise to the timer (slack 1 ns). The listener's own
     /// `timed_wait` sets SO_RCVTIMEO, which the kernel rounds up to whole jiffies (6–12 ms
@@ -320,7 +323,6 @@ impl<T: Topic> IoxSubscriber<T> {
         // SAFETY: the descriptor stays valid while the listener lives, which outlasts the call.
         let fd = unsafe { l.file_descriptor().native_handle() };
         ppoll_readable(fd, timeout_ns);
-        let _ = l.try_wait(|_| {});
         true
     }
 }

@@ -192,18 +192,29 @@ impl<T: Topic> TopicSubscriber<T> {
     }
 
     fn block<R>(&self, give_up_ns: u64, poll: &mut impl FnMut(&Self) -> Option<R>) -> Option<R> {
+        let mut blocked = false;
         loop {
             // the time before the look, as in `poll_until`
             let now = monotonic_ns();
             if let Some(r) = poll(self) {
+                // its wake-up stays queued for the caller's `drain_wake_ups`, after the answer
                 return Some(r);
             }
             if now >= give_up_ns {
                 return None;
             }
+            if blocked {
+                // woken (or timed out) with nothing to read: take the wake-up, or the
+                // level-triggered wait would return at once again; then look once more, for
+                // a sample whose wake-up was just taken
+                self.drain_wake_ups();
+                blocked = false;
+                continue;
+            }
             // in slices, so that a notification the socket might not show costs at most a
             // slice; an A/B with and without slices measured the same misses
-            if !self.block_once((give_up_ns - now).min(BLOCK_SLICE_NS)) {
+            blocked = self.block_once((give_up_ns - now).min(BLOCK_SLICE_NS));
+            if !blocked {
                 sleep_until(now + 50_000);
             }
         }
