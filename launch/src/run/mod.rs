@@ -6,19 +6,20 @@
 //! Children die with the launcher (PR_SET_PDEATHSIG); stale shared memory of dead runs is
 //! removed at start (invariant I3); every run has its own namespace (I4).
 
+mod fault_plan;
 mod supervisor;
 
 use crate::launch_file::{External, LaunchFile, Restart, RoleEntry};
 use crate::roles::{install_stop_handler, stop_requested, ClockArg, RoleStats, RtArg, WaitArg};
 use crate::run_dir::RunDir;
 use bus::clock::monotonic_ns;
-use bus::faults::Fault;
 use bus::names::{roles, ServiceNames};
 use bus::ports::Bus;
 use bus::rt::RtPolicy;
 use bus::scenario::Scenario;
 use bus::topics::{CheckpointSample, StatusSample};
 use bus::transport::Transport;
+use fault_plan::FaultPlan;
 use logger::recording::Recording;
 use logger::report::{
     CpuPercent, Measurements, Outcome, ProcessFigures, Report, Settings, SCHEMA_VERSION,
@@ -27,7 +28,7 @@ use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::sync::mpsc;
 use std::time::Duration;
-use supervisor::{describe, signal, try_reap, CpuUse, Process, Spawner};
+use supervisor::{describe, signal, try_reap, CpuUse, Spawner};
 
 /// The four roles, in the order of `--cores` and of `settings.cores`.
 pub const ROLES: [&str; 4] = ["plant", "controller", "reference", "logger"];
@@ -156,22 +157,6 @@ fn core_count() -> usize {
     std::thread::available_parallelism().map_or(1, |n| n.get())
 }
 
-/// A process fault of the plan and how far it got.
-struct PlannedProcessFault {
-    fault: Fault,
-    /// The tick it hits.
-    at_tick: u64,
-    state: PlanState,
-}
-
-#[derive(Debug, Clone, Copy, PartialEq)]
-enum PlanState {
-    Pending,
-    /// SIGSTOPped, SIGCONT due at this CLOCK_MONOTONIC [ns].
-    Stalled(u64),
-    Done,
-}
-
 /// The run's event log, `events.log`: one line an event, seconds since the launch.
 /// Written line by line as things happen, so a supervisor (or a test) can follow a run.
 struct Events {
@@ -264,16 +249,7 @@ pub fn run(
         }
         processes.push(p);
     }
-    let mut plan: Vec<PlannedProcessFault> = scenario
-        .faults
-        .iter()
-        .filter(|f| f.process().is_some())
-        .map(|f| PlannedProcessFault {
-            fault: f.clone(),
-            at_tick: (f.at() / bus::DT).round() as u64,
-            state: PlanState::Pending,
-        })
-        .collect();
+    let mut plan = FaultPlan::new(scenario);
 
     // every process says ready (an external one: its ports are seen), then all get the
     // same t0
@@ -430,53 +406,7 @@ pub fn run(
             live.ticks_recorded.max(answered)
         };
         if stopping_since.is_none() && failure.is_none() {
-            for planned in plan.iter_mut() {
-                let process = planned.fault.process().expect("process faults only");
-                let i = Process::index(process);
-                let p = &mut processes[i];
-                match planned.state {
-                    PlanState::Pending if tick_now >= planned.at_tick => {
-                        if p.exit.is_some() {
-                            events.add(format!(
-                                "fault: {}: not applied, the {} process is not running",
-                                planned.fault.describe(),
-                                p.role
-                            ));
-                            planned.state = PlanState::Done;
-                            continue;
-                        }
-                        match &planned.fault {
-                            Fault::Kill { restart_after, .. } => {
-                                signal(&p.child, libc::SIGKILL);
-                                p.killed_at_ns = Some(now);
-                                p.restart_at_ns = restart_after.map(|r| now + (r * 1e9) as u64);
-                                planned.state = PlanState::Done;
-                            }
-                            Fault::Stall { duration, .. } => {
-                                signal(&p.child, libc::SIGSTOP);
-                                planned.state = PlanState::Stalled(now + (duration * 1e9) as u64);
-                            }
-                            _ => unreachable!("process faults only"),
-                        }
-                        events.add(format!(
-                            "fault: {} hit at t = {:.3} s (pid {})",
-                            planned.fault.describe(),
-                            bus::tick_time(tick_now),
-                            p.child.id()
-                        ));
-                    }
-                    PlanState::Stalled(until) if now >= until => {
-                        signal(&p.child, libc::SIGCONT);
-                        planned.state = PlanState::Done;
-                        events.add(format!(
-                            "fault: {} ended: SIGCONT at t = {:.3} s",
-                            planned.fault.describe(),
-                            bus::tick_time(tick_now)
-                        ));
-                    }
-                    _ => {}
-                }
-            }
+            plan.apply(now, tick_now, &mut processes, &mut events);
             for (i, p) in processes.iter_mut().enumerate() {
                 if p.exit.is_some() && p.restart_at_ns.is_some_and(|at| now >= at) {
                     match spawner.spawn(i, true) {
@@ -591,13 +521,7 @@ pub fn run(
                 ));
             }
             // a stalled process cannot stop
-            for planned in plan.iter_mut() {
-                if let PlanState::Stalled(_) = planned.state {
-                    let i = Process::index(planned.fault.process().expect("process fault"));
-                    signal(&processes[i].child, libc::SIGCONT);
-                    planned.state = PlanState::Done;
-                }
-            }
+            plan.release_stalled(&processes);
             // the loop first, the logger last so it can record what came
             for p in processes
                 .iter()
