@@ -28,7 +28,7 @@ use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::sync::mpsc;
 use std::time::Duration;
-use supervisor::{describe, signal, try_reap, CpuUse, Spawner};
+use supervisor::{Spawner, Supervisor};
 
 /// The four roles, in the order of `--cores` and of `settings.cores`.
 pub const ROLES: [&str; 4] = ["plant", "controller", "reference", "logger"];
@@ -172,6 +172,179 @@ impl Events {
     }
 }
 
+/// How the run ended, as the supervision saw it; the report's outcome comes from it.
+#[derive(Default)]
+struct Ending {
+    /// Why the run failed: the first reason, from its start or its supervision.
+    failure: Option<String>,
+    /// The plant said, or its exit code did, that the closed loop diverged.
+    diverged: bool,
+    /// How the plant died, if it died unplanned.
+    plant_lost: Option<String>,
+    /// SIGINT or SIGTERM stopped the run.
+    aborted_by_user: bool,
+}
+
+/// What the launcher follows of a run besides its processes: the loop's t0 and time limit,
+/// its live status and the controller's newest checkpoint.
+struct Watch {
+    /// [ns] CLOCK_MONOTONIC of tick 0.
+    t0: u64,
+    realtime: bool,
+    /// [ns] CLOCK_MONOTONIC when the supervision began.
+    loop_start: u64,
+    /// [ns] How long the supervision waits for the run to end before it stops it.
+    limit_ns: u64,
+    /// The launcher's own ports: the live status, the checkpoints, the services held.
+    live_status: LiveStatus,
+    /// The newest status sample.
+    live: StatusSample,
+    /// The controller's newest state, held here because the launcher survives it (I3).
+    latest_checkpoint: Option<Box<CheckpointSample>>,
+    /// Whether the live status line is shown (`--live`, on a terminal).
+    tty: bool,
+    /// [ns] When the live status line was last shown.
+    last_live: u64,
+}
+
+impl Watch {
+    /// The watch of a run of `scenario` begun at t0 (its time limit from now).
+    fn new(scenario: &Scenario, opts: &RunOptions, t0: u64, live_status: LiveStatus) -> Self {
+        let loop_start = monotonic_ns();
+        let realtime = opts.clock == ClockArg::Realtime;
+        let limit_ns = if realtime {
+            (scenario.duration * 1e9) as u64 + 60_000_000_000
+        } else {
+            (scenario.duration * 20e9) as u64 + 300_000_000_000
+        };
+        Watch {
+            t0,
+            realtime,
+            loop_start,
+            limit_ns,
+            live_status,
+            live: StatusSample::default(),
+            latest_checkpoint: None,
+            tty: opts.live && unsafe { libc::isatty(2) } == 1,
+            last_live: 0,
+        }
+    }
+
+    /// Takes in the status and checkpoint samples published since the last round.
+    fn read_live(&mut self) {
+        if let Ok((_, sub, checkpoints, _)) = &self.live_status {
+            while let Ok(Some(s)) = sub.try_recv() {
+                self.live = s;
+            }
+            while let Ok(Some(c)) = checkpoints.try_recv() {
+                match self.latest_checkpoint.as_mut() {
+                    Some(held) => **held = c,
+                    None => self.latest_checkpoint = Some(Box::new(c)),
+                }
+            }
+        }
+    }
+
+    /// The tick the loop is at, at `now` [ns], for the plan's process faults: the clock's
+    /// in real time, the loop's progress in lockstep: the controller's newest checkpoint,
+    /// as the plant may run up to half the logger's buffer (2 s) ahead of what the logger
+    /// has recorded, beyond the report's 1 s window for a fault's reactions.
+    fn tick_now(&self, now: u64) -> u64 {
+        if self.realtime {
+            now.saturating_sub(self.t0) / bus::clock::DT_NS
+        } else {
+            let answered = self.latest_checkpoint.as_ref().map_or(0, |c| c.seq + 1);
+            self.live.ticks_recorded.max(answered)
+        }
+    }
+
+    /// Shows the live status line, every 200 ms, when it is shown at all.
+    fn show(&mut self, now: u64) {
+        if self.tty && now - self.last_live > 200_000_000 {
+            let live = &self.live;
+            eprint!(
+                "\r  t {:8.3} s | sense-to-actuate p99 {:7.1} µs | misses {} | lost {} | |e| {:.3} m   ",
+                bus::tick_time(live.ticks_recorded),
+                live.sense_to_actuate_p99_ns as f64 / 1000.0,
+                live.deadline_misses,
+                live.lost_samples,
+                live.position_error
+            );
+            self.last_live = now;
+        }
+    }
+}
+
+/// Supervises the run until every process has ended. Each round (2 ms) takes in the
+/// processes' lines and the live status, applies the fault plan and the restarts due
+/// (until the run fails or stops), reaps what ended, and stops the run once it is over.
+fn supervise(
+    sup: &mut Supervisor,
+    watch: &mut Watch,
+    plan: &mut FaultPlan,
+    events: &mut Events,
+    ending: &mut Ending,
+) {
+    loop {
+        sup.read_lines(watch.t0, watch.latest_checkpoint.as_deref(), events, ending);
+        watch.read_live();
+        let now = monotonic_ns();
+        let tick_now = watch.tick_now(now);
+        if sup.stopping_since.is_none() && ending.failure.is_none() {
+            plan.apply(now, tick_now, &mut sup.processes, events);
+            sup.restart_due(now, events, &mut ending.failure);
+        }
+        watch.show(now);
+        sup.reap(now, events, ending);
+        if sup.stopping_since.is_none() && stop_due(sup, watch, now, events, ending) {
+            // a stalled process cannot stop
+            plan.release_stalled(&sup.processes);
+            sup.begin_stop(now);
+        }
+        if sup.stop_step(now) {
+            break;
+        }
+        // 2 ms: a dead process is noticed within a few ticks
+        std::thread::sleep(Duration::from_millis(2));
+    }
+    if watch.tty {
+        eprintln!();
+    }
+}
+
+/// Whether the run is over at `now` [ns]: the logger is done, the run failed, the loop
+/// diverged, the plant was lost, a stop was requested, or the time limit passed; a
+/// requested stop and the time limit go into `ending` (and `events.log`).
+fn stop_due(
+    sup: &Supervisor,
+    watch: &Watch,
+    now: u64,
+    events: &mut Events,
+    ending: &mut Ending,
+) -> bool {
+    let logger_done = sup.logger_done();
+    let too_long = |now: u64| now - watch.loop_start > watch.limit_ns;
+    if !(logger_done
+        || ending.failure.is_some()
+        || ending.diverged
+        || ending.plant_lost.is_some()
+        || stop_requested()
+        || too_long(now))
+    {
+        return false;
+    }
+    if stop_requested() {
+        ending.aborted_by_user = true;
+        events.add("stop requested (SIGINT/SIGTERM): stopping every process");
+    } else if too_long(now) && ending.failure.is_none() && !logger_done {
+        ending.failure = Some(format!(
+            "the run did not finish within {:.0} s",
+            watch.limit_ns as f64 * 1e-9
+        ));
+    }
+    true
+}
+
 /// Runs `scenario` (already resolved) as four processes into `out`; refuses what
 /// [`RunOptions::check`] refuses.
 pub fn run(
@@ -234,21 +407,7 @@ pub fn run(
         lines: tx,
         t0_ns: planned_t0,
     };
-    let mut processes = Vec::new();
-    for i in 0..ROLES.len() {
-        let p = spawner.spawn(i, false)?;
-        match opts.external_controller().filter(|_| p.external) {
-            Some(x) => events.add(format!(
-                "{}: started, pid {} (external: {}; output in {}.log)",
-                p.role,
-                p.child.id(),
-                x.argv.join(" "),
-                p.role
-            )),
-            None => events.add(format!("{}: started, pid {}", p.role, p.child.id())),
-        }
-        processes.push(p);
-    }
+    let mut sup = Supervisor::spawn_all(spawner, rx, &mut events)?;
     let mut plan = FaultPlan::new(scenario);
 
     // every process says ready (an external one: its ports are seen), then all get the
@@ -256,7 +415,7 @@ pub fn run(
     let mut ready = [false; 4];
     let deadline = planned_t0.map_or(monotonic_ns() + 30_000_000_000, |t| t - 20_000_000);
     let mut failure: Option<String> = None;
-    let external = processes.iter().position(|p| p.external);
+    let external = sup.processes.iter().position(|p| p.external);
     // whether each of the external process's ports was ever seen, for a failed start
     let mut external_seen = EXTERNAL_PORTS.map(|port| (port, false));
     while !ready.iter().all(|r| *r) && failure.is_none() {
@@ -273,7 +432,7 @@ pub fn run(
                 ));
             }
         }
-        match rx.recv_timeout(Duration::from_millis(20)) {
+        match sup.recv_line(Duration::from_millis(20)) {
             Ok((i, line)) if line == "ready" => {
                 ready[i] = true;
                 events.add(format!("{}: ready", ROLES[i]));
@@ -284,16 +443,7 @@ pub fn run(
                 failure = Some("every process stopped before the run began".into())
             }
         }
-        for p in processes.iter_mut() {
-            if let Some((status, _)) = try_reap(&p.child) {
-                p.exit = Some(status);
-                failure.get_or_insert(format!(
-                    "the {} process ended before the run began ({})",
-                    p.role,
-                    describe(&status)
-                ));
-            }
-        }
+        sup.reap_before_t0(&mut failure);
         if monotonic_ns() > deadline {
             failure = Some(not_ready(&ready, &live_status, opts));
         }
@@ -304,7 +454,7 @@ pub fn run(
     if failure.is_some() {
         // no t0 will come: EOF on stdin ends a process waiting for it at once (a read
         // interrupted by SIGTERM is retried)
-        for p in processes.iter_mut() {
+        for p in sup.processes.iter_mut() {
             p.stdin = None;
         }
     }
@@ -317,13 +467,10 @@ pub fn run(
             }
         }
     }
-    // the controller's newest state, held here because the launcher survives it (I3)
-    let mut latest_checkpoint: Option<Box<CheckpointSample>> = None;
     let realtime = opts.clock == ClockArg::Realtime;
     let t0 = planned_t0.unwrap_or_else(|| monotonic_ns() + if realtime { 50_000_000 } else { 0 });
-    let mut external_cpu = CpuUse::default();
     if failure.is_none() {
-        for p in processes.iter_mut() {
+        for p in sup.processes.iter_mut() {
             if let Some(stdin) = p.stdin.as_mut() {
                 let _ = writeln!(stdin, "t0 {t0}");
                 let _ = stdin.flush();
@@ -344,242 +491,31 @@ pub fn run(
             clock_name(opts.clock)
         ));
     }
-    let loop_start = monotonic_ns();
 
-    // supervise
+    let mut watch = Watch::new(scenario, opts, t0, live_status);
     let end_ticks = scenario.ticks();
-    let limit_ns = if realtime {
-        (scenario.duration * 1e9) as u64 + 60_000_000_000
-    } else {
-        (scenario.duration * 20e9) as u64 + 300_000_000_000
+    let mut ending = Ending {
+        failure,
+        ..Ending::default()
     };
-    let mut stopping_since: Option<u64> = None;
-    let mut aborted_by_user = false;
-    let mut diverged = false;
-    let mut plant_lost: Option<String> = None;
-    let mut last_live = 0u64;
-    let mut live = StatusSample::default();
-    let tty = opts.live && unsafe { libc::isatty(2) } == 1;
-    loop {
-        while let Ok((i, line)) = rx.try_recv() {
-            if let Some(json) = line.strip_prefix("stats ") {
-                processes[i].stats = serde_json::from_str(json).ok();
-            } else if line == "ready" && processes[i].awaiting_t0 {
-                let p = &mut processes[i];
-                p.awaiting_t0 = false;
-                if let Some(stdin) = p.stdin.as_mut() {
-                    let _ = writeln!(stdin, "t0 {t0}");
-                    if p.role == "controller" {
-                        let held = latest_checkpoint.as_deref().filter(|_| !opts.fresh_restart);
-                        let _ = writeln!(stdin, "{}", crate::roles::checkpoint_line(held));
-                    }
-                    let _ = stdin.flush();
-                }
-                events.add(format!("{}: ready, rejoined the run", p.role));
-            } else if let Some(what) = line.strip_prefix("event ") {
-                events.add(format!("{}: {what}", processes[i].role));
-                if i == 0 && what.starts_with("diverged") {
-                    diverged = true;
-                }
-            }
-        }
-        if let Ok((_, sub, checkpoints, _)) = &live_status {
-            while let Ok(Some(s)) = sub.try_recv() {
-                live = s;
-            }
-            while let Ok(Some(c)) = checkpoints.try_recv() {
-                match latest_checkpoint.as_mut() {
-                    Some(held) => **held = c,
-                    None => latest_checkpoint = Some(Box::new(c)),
-                }
-            }
-        }
-        let now = monotonic_ns();
-        // the plan's process faults, at their tick: the clock's in real time, the loop's
-        // progress in lockstep: the controller's newest checkpoint, as the plant may run up
-        // to half the logger's buffer (2 s) ahead of what the logger has recorded, beyond the
-        // report's 1 s window for a fault's reactions
-        let tick_now = if realtime {
-            now.saturating_sub(t0) / bus::clock::DT_NS
-        } else {
-            let answered = latest_checkpoint.as_ref().map_or(0, |c| c.seq + 1);
-            live.ticks_recorded.max(answered)
-        };
-        if stopping_since.is_none() && failure.is_none() {
-            plan.apply(now, tick_now, &mut processes, &mut events);
-            for (i, p) in processes.iter_mut().enumerate() {
-                if p.exit.is_some() && p.restart_at_ns.is_some_and(|at| now >= at) {
-                    match spawner.spawn(i, true) {
-                        Ok(mut fresh) => {
-                            fresh.restarts = p.restarts + 1;
-                            events.add(format!(
-                                "{}: restarted, pid {} (restart {})",
-                                p.role,
-                                fresh.child.id(),
-                                fresh.restarts
-                            ));
-                            *p = fresh;
-                            if p.external {
-                                // a new process: its CPU time starts at 0
-                                p.cpu_mark = Some((0.0, monotonic_ns()));
-                            }
-                        }
-                        Err(e) => {
-                            p.restart_at_ns = None;
-                            failure.get_or_insert(e);
-                        }
-                    }
-                }
-            }
-        }
-        if tty && now - last_live > 200_000_000 {
-            eprint!(
-                "\r  t {:8.3} s | sense-to-actuate p99 {:7.1} µs | misses {} | lost {} | |e| {:.3} m   ",
-                bus::tick_time(live.ticks_recorded),
-                live.sense_to_actuate_p99_ns as f64 / 1000.0,
-                live.deadline_misses,
-                live.lost_samples,
-                live.position_error
-            );
-            last_live = now;
-        }
-        for p in processes.iter_mut().filter(|p| p.exit.is_none()) {
-            if let Some((status, cpu_s)) = try_reap(&p.child) {
-                p.exit = Some(status);
-                if let Some((cpu_at_mark, mark_ns)) = p.cpu_mark.take() {
-                    external_cpu.cpu_s += cpu_s - cpu_at_mark;
-                    external_cpu.wall_s += monotonic_ns().saturating_sub(mark_ns) as f64 * 1e-9;
-                }
-                let planned = p.role != "plant"
-                    && p.killed_at_ns.take().is_some_and(|at| {
-                        events.add(format!(
-                            "{}: ended, {} (the planned kill, noticed after {:.1} ms)",
-                            p.role,
-                            describe(&status),
-                            (monotonic_ns() - at) as f64 * 1e-6
-                        ));
-                        true
-                    });
-                if !planned {
-                    events.add(format!("{}: ended, {}", p.role, describe(&status)));
-                }
-                let normal_end =
-                    stopping_since.is_some() || (p.role == "logger" && status.success());
-                // the plant is the world: it is not restarted
-                let restartable = p.role != "plant";
-                // a restarted process that ended before it rejoined would end so again:
-                // restarted once more, it would be restarted without end, and the run would
-                // wait for it to its time limit
-                let rejoined = !p.awaiting_t0;
-                let i = ROLES.iter().position(|r| *r == p.role).expect("a role");
-                if !planned && !normal_end && opts.restarts_on_failure(i) && restartable {
-                    if rejoined {
-                        p.restart_at_ns = Some(now);
-                        events.add(format!("{}: restarting (--restart)", p.role));
-                    } else {
-                        events.add(format!(
-                            "{}: not restarted again: the restarted process ended before it rejoined the run",
-                            p.role
-                        ));
-                    }
-                }
-                let expected = normal_end || planned || p.restart_at_ns.is_some();
-                if p.role == "plant" && status.code() == Some(EXIT_DIVERGED) {
-                    diverged = true;
-                } else if p.role == "plant" && !expected {
-                    plant_lost = Some(describe(&status));
-                } else if !expected && failure.is_none() {
-                    failure = Some(format!(
-                        "the {} process ended during the run ({})",
-                        p.role,
-                        describe(&status)
-                    ));
-                }
-            }
-        }
-        // the logger ends the run when it has recorded the last tick; a logger that is gone
-        // for good ends it when the plant is done
-        let logger = &processes[3];
-        let logger_gone = logger.exit.is_some() && logger.restart_at_ns.is_none();
-        let logger_done = logger_gone
-            && (logger.exit.is_some_and(|s| s.success()) || processes[0].stats.is_some());
-        if stopping_since.is_none()
-            && (logger_done
-                || failure.is_some()
-                || diverged
-                || plant_lost.is_some()
-                || stop_requested()
-                || now - loop_start > limit_ns)
-        {
-            if stop_requested() {
-                aborted_by_user = true;
-                events.add("stop requested (SIGINT/SIGTERM): stopping every process");
-            } else if now - loop_start > limit_ns && failure.is_none() && !logger_done {
-                failure = Some(format!(
-                    "the run did not finish within {:.0} s",
-                    limit_ns as f64 * 1e-9
-                ));
-            }
-            // a stalled process cannot stop
-            plan.release_stalled(&processes);
-            // the loop first, the logger last so it can record what came
-            for p in processes
-                .iter()
-                .filter(|p| p.exit.is_none() && p.role != "logger")
-            {
-                signal(&p.child, libc::SIGTERM);
-            }
-            stopping_since = Some(now);
-        }
-        if let Some(since) = stopping_since {
-            let loop_gone = processes[..3].iter().all(|p| p.exit.is_some());
-            if loop_gone || now - since > 500_000_000 {
-                if let Some(logger) = processes
-                    .iter()
-                    .find(|p| p.role == "logger" && p.exit.is_none())
-                {
-                    if now - since > 300_000_000 || loop_gone {
-                        signal(&logger.child, libc::SIGTERM);
-                    }
-                }
-            }
-            if processes.iter().all(|p| p.exit.is_some()) {
-                break;
-            }
-            if now - since > 5_000_000_000 {
-                for p in processes.iter().filter(|p| p.exit.is_none()) {
-                    signal(&p.child, libc::SIGKILL);
-                }
-            }
-        }
-        // 2 ms: a dead process is noticed within a few ticks
-        std::thread::sleep(Duration::from_millis(2));
-    }
-    if tty {
-        eprintln!();
-    }
-    // the last stats lines
-    while let Ok((i, line)) = rx.recv_timeout(Duration::from_millis(50)) {
-        if let Some(json) = line.strip_prefix("stats ") {
-            processes[i].stats = serde_json::from_str(json).ok();
-        }
-    }
-    let wall_time_s = (monotonic_ns() - loop_start) as f64 * 1e-9;
+    supervise(&mut sup, &mut watch, &mut plan, &mut events, &mut ending);
+    sup.read_last_stats();
+    let wall_time_s = (monotonic_ns() - watch.loop_start) as f64 * 1e-9;
     let mut launcher_ports = RoleStats {
         role: roles::LAUNCHER.into(),
         ..RoleStats::default()
     };
-    if let Ok((_, status, checkpoints, _)) = &live_status {
+    if let Ok((_, status, checkpoints, _)) = &watch.live_status {
         launcher_ports.add_transport(status.transport_counters(), status.refused_peers());
         launcher_ports.add_transport(
             checkpoints.transport_counters(),
             checkpoints.refused_peers(),
         );
     }
-    drop(live_status);
+    drop(watch.live_status);
     let refused_peers = log_refused_peers(
         &mut events,
-        processes
+        sup.processes
             .iter()
             .filter_map(|p| p.stats.as_ref())
             .chain([&launcher_ports]),
@@ -594,12 +530,12 @@ pub fn run(
         .ok()
         .and_then(|t| serde_json::from_str(&t).ok());
     let ticks_seen = measurements.as_ref().map_or(0, |m| m.ticks_seen);
-    let (outcome, reason) = if diverged {
+    let (outcome, reason) = if ending.diverged {
         (
             Outcome::Diverged,
             "the plant stopped the run: the closed loop diverged".to_string(),
         )
-    } else if let Some(how) = plant_lost {
+    } else if let Some(how) = ending.plant_lost {
         (
             Outcome::PlantLost,
             format!(
@@ -607,9 +543,9 @@ pub fn run(
                 bus::tick_time(ticks_seen)
             ),
         )
-    } else if let Some(f) = failure {
+    } else if let Some(f) = ending.failure {
         (Outcome::Aborted, f)
-    } else if aborted_by_user {
+    } else if ending.aborted_by_user {
         (
             Outcome::Aborted,
             format!(
@@ -635,10 +571,10 @@ pub fn run(
     };
     events.add(format!("outcome: {}: {reason}", outcome.name()));
 
-    let stats: Vec<Option<&RoleStats>> = processes.iter().map(|p| p.stats.as_ref()).collect();
+    let stats: Vec<Option<&RoleStats>> = sup.processes.iter().map(|p| p.stats.as_ref()).collect();
     let cpu = |i: usize| {
-        if processes[i].external {
-            return external_cpu.percent();
+        if sup.processes[i].external {
+            return sup.external_cpu.percent();
         }
         stats[i].map_or(0.0, |s| {
             if s.wall_s > 0.0 {

@@ -2,15 +2,18 @@
 //! ([`Spawner`]), watches them (reaps them, notices their ends, restarts them) and stops
 //! them (SIGTERM, the logger last, then SIGKILL).
 
-use super::{clock_name, wait_name, RunOptions, ROLES};
+use super::{clock_name, wait_name, Ending, Events, RunOptions, EXIT_DIVERGED, ROLES};
 use crate::launch_file::External;
 use crate::roles::{RoleStats, RtArg};
+use bus::clock::monotonic_ns;
 use bus::names::ServiceNames;
-use std::io::{BufRead, BufReader};
+use bus::topics::CheckpointSample;
+use std::io::{BufRead, BufReader, Write};
 use std::os::unix::process::{CommandExt, ExitStatusExt};
 use std::path::{Path, PathBuf};
 use std::process::{Child, ChildStdin, Command, Stdio};
 use std::sync::mpsc;
+use std::time::Duration;
 
 /// A started role.
 pub(super) struct Process {
@@ -278,4 +281,283 @@ pub(super) fn describe(status: &std::process::ExitStatus) -> String {
 pub(super) fn signal(child: &Child, sig: libc::c_int) {
     // SAFETY: kill with a child's pid and a signal number.
     unsafe { libc::kill(child.id() as libc::pid_t, sig) };
+}
+
+/// The table of a run's processes, in [`ROLES`] order, with what starts them again and
+/// what they write; it watches them through the run and stops them at its end.
+pub(super) struct Supervisor<'a> {
+    spawner: Spawner<'a>,
+    /// The built-in processes' stdout lines, each with its process's index.
+    lines: mpsc::Receiver<(usize, String)>,
+    pub(super) processes: Vec<Process>,
+    /// What the external process, if any, used of the CPU in the loop.
+    pub(super) external_cpu: CpuUse,
+    /// [ns] CLOCK_MONOTONIC when the stop began; None while the run goes on.
+    pub(super) stopping_since: Option<u64>,
+}
+
+impl<'a> Supervisor<'a> {
+    /// Starts every role, in [`ROLES`] order, each with its line in `events.log`; `lines`
+    /// receives what `spawner` sends.
+    pub(super) fn spawn_all(
+        spawner: Spawner<'a>,
+        lines: mpsc::Receiver<(usize, String)>,
+        events: &mut Events,
+    ) -> Result<Self, String> {
+        let mut processes = Vec::new();
+        for i in 0..ROLES.len() {
+            let p = spawner.spawn(i, false)?;
+            match spawner.opts.external_controller().filter(|_| p.external) {
+                Some(x) => events.add(format!(
+                    "{}: started, pid {} (external: {}; output in {}.log)",
+                    p.role,
+                    p.child.id(),
+                    x.argv.join(" "),
+                    p.role
+                )),
+                None => events.add(format!("{}: started, pid {}", p.role, p.child.id())),
+            }
+            processes.push(p);
+        }
+        Ok(Supervisor {
+            spawner,
+            lines,
+            processes,
+            external_cpu: CpuUse::default(),
+            stopping_since: None,
+        })
+    }
+}
+
+impl Supervisor<'_> {
+    /// The next line a process wrote, waiting for it up to `timeout`.
+    pub(super) fn recv_line(
+        &self,
+        timeout: Duration,
+    ) -> Result<(usize, String), mpsc::RecvTimeoutError> {
+        self.lines.recv_timeout(timeout)
+    }
+
+    /// Reaps, before t0, every process that ended: the first to end is the failure of the
+    /// start.
+    pub(super) fn reap_before_t0(&mut self, failure: &mut Option<String>) {
+        for p in self.processes.iter_mut() {
+            if let Some((status, _)) = try_reap(&p.child) {
+                p.exit = Some(status);
+                failure.get_or_insert(format!(
+                    "the {} process ended before the run began ({})",
+                    p.role,
+                    describe(&status)
+                ));
+            }
+        }
+    }
+
+    /// Takes in the lines the processes wrote since the last round: their stats, the
+    /// `ready` of a restarted process (answered with t0 and, to the controller, the
+    /// checkpoint held unless `--fresh-restart`), and their events (the plant's divergence
+    /// among them).
+    pub(super) fn read_lines(
+        &mut self,
+        t0: u64,
+        checkpoint: Option<&CheckpointSample>,
+        events: &mut Events,
+        ending: &mut Ending,
+    ) {
+        while let Ok((i, line)) = self.lines.try_recv() {
+            if let Some(json) = line.strip_prefix("stats ") {
+                self.processes[i].stats = serde_json::from_str(json).ok();
+            } else if line == "ready" && self.processes[i].awaiting_t0 {
+                let p = &mut self.processes[i];
+                p.awaiting_t0 = false;
+                if let Some(stdin) = p.stdin.as_mut() {
+                    let _ = writeln!(stdin, "t0 {t0}");
+                    if p.role == "controller" {
+                        let held = checkpoint.filter(|_| !self.spawner.opts.fresh_restart);
+                        let _ = writeln!(stdin, "{}", crate::roles::checkpoint_line(held));
+                    }
+                    let _ = stdin.flush();
+                }
+                events.add(format!("{}: ready, rejoined the run", p.role));
+            } else if let Some(what) = line.strip_prefix("event ") {
+                events.add(format!("{}: {what}", self.processes[i].role));
+                if i == 0 && what.starts_with("diverged") {
+                    ending.diverged = true;
+                }
+            }
+        }
+    }
+
+    /// Starts again every process whose restart is due at `now` [ns] (a planned kill's
+    /// `restart_after`, `--restart`); a restart that cannot start is the run's failure.
+    pub(super) fn restart_due(
+        &mut self,
+        now: u64,
+        events: &mut Events,
+        failure: &mut Option<String>,
+    ) {
+        for (i, p) in self.processes.iter_mut().enumerate() {
+            if p.exit.is_some() && p.restart_at_ns.is_some_and(|at| now >= at) {
+                match self.spawner.spawn(i, true) {
+                    Ok(mut fresh) => {
+                        fresh.restarts = p.restarts + 1;
+                        events.add(format!(
+                            "{}: restarted, pid {} (restart {})",
+                            p.role,
+                            fresh.child.id(),
+                            fresh.restarts
+                        ));
+                        *p = fresh;
+                        if p.external {
+                            // a new process: its CPU time starts at 0
+                            p.cpu_mark = Some((0.0, monotonic_ns()));
+                        }
+                    }
+                    Err(e) => {
+                        p.restart_at_ns = None;
+                        failure.get_or_insert(e);
+                    }
+                }
+            }
+        }
+    }
+
+    /// Reaps the processes that ended since the last round (of `now` [ns]): the external
+    /// one's CPU time, and [`ended`] for each.
+    pub(super) fn reap(&mut self, now: u64, events: &mut Events, ending: &mut Ending) {
+        let stopping = self.stopping_since.is_some();
+        let opts = self.spawner.opts;
+        for p in self.processes.iter_mut().filter(|p| p.exit.is_none()) {
+            if let Some((status, cpu_s)) = try_reap(&p.child) {
+                p.exit = Some(status);
+                if let Some((cpu_at_mark, mark_ns)) = p.cpu_mark.take() {
+                    self.external_cpu.cpu_s += cpu_s - cpu_at_mark;
+                    self.external_cpu.wall_s +=
+                        monotonic_ns().saturating_sub(mark_ns) as f64 * 1e-9;
+                }
+                ended(p, status, stopping, now, opts, events, ending);
+            }
+        }
+    }
+
+    /// Whether the logger has ended the run: it ends it when it has recorded the last tick;
+    /// a logger that is gone for good ends it when the plant is done.
+    pub(super) fn logger_done(&self) -> bool {
+        let logger = &self.processes[3];
+        let logger_gone = logger.exit.is_some() && logger.restart_at_ns.is_none();
+        logger_gone
+            && (logger.exit.is_some_and(|s| s.success()) || self.processes[0].stats.is_some())
+    }
+
+    /// Begins the stop at `now` [ns]: SIGTERM to the processes of the loop; the logger's
+    /// comes last ([`Supervisor::stop_step`]), so it can record what came.
+    pub(super) fn begin_stop(&mut self, now: u64) {
+        // the loop first, the logger last so it can record what came
+        for p in self
+            .processes
+            .iter()
+            .filter(|p| p.exit.is_none() && p.role != "logger")
+        {
+            signal(&p.child, libc::SIGTERM);
+        }
+        self.stopping_since = Some(now);
+    }
+
+    /// A round of the stop, once begun, at `now` [ns]: SIGTERM to the logger when the loop
+    /// is gone (or 500 ms on), SIGKILL to whatever is left 5 s on. True when every process
+    /// has ended; false while the run goes on.
+    pub(super) fn stop_step(&self, now: u64) -> bool {
+        let Some(since) = self.stopping_since else {
+            return false;
+        };
+        let loop_gone = self.processes[..3].iter().all(|p| p.exit.is_some());
+        if loop_gone || now - since > 500_000_000 {
+            if let Some(logger) = self
+                .processes
+                .iter()
+                .find(|p| p.role == "logger" && p.exit.is_none())
+            {
+                if now - since > 300_000_000 || loop_gone {
+                    signal(&logger.child, libc::SIGTERM);
+                }
+            }
+        }
+        if self.processes.iter().all(|p| p.exit.is_some()) {
+            return true;
+        }
+        if now - since > 5_000_000_000 {
+            for p in self.processes.iter().filter(|p| p.exit.is_none()) {
+                signal(&p.child, libc::SIGKILL);
+            }
+        }
+        false
+    }
+
+    /// Takes in the last stats lines, which the processes wrote as they ended.
+    pub(super) fn read_last_stats(&mut self) {
+        while let Ok((i, line)) = self.lines.recv_timeout(Duration::from_millis(50)) {
+            if let Some(json) = line.strip_prefix("stats ") {
+                self.processes[i].stats = serde_json::from_str(json).ok();
+            }
+        }
+    }
+}
+
+/// What the end of `p` (with `status`) means: its line in `events.log`, its restart if it
+/// may have one (`--restart`, the launch file's `restart`; never the plant's), and for an end
+/// that nobody expected the run's [`Ending`]. `stopping`: the run is being stopped; `now`
+/// [ns]: this round's time, when a restart is due.
+fn ended(
+    p: &mut Process,
+    status: std::process::ExitStatus,
+    stopping: bool,
+    now: u64,
+    opts: &RunOptions,
+    events: &mut Events,
+    ending: &mut Ending,
+) {
+    let planned = p.role != "plant"
+        && p.killed_at_ns.take().is_some_and(|at| {
+            events.add(format!(
+                "{}: ended, {} (the planned kill, noticed after {:.1} ms)",
+                p.role,
+                describe(&status),
+                (monotonic_ns() - at) as f64 * 1e-6
+            ));
+            true
+        });
+    if !planned {
+        events.add(format!("{}: ended, {}", p.role, describe(&status)));
+    }
+    let normal_end = stopping || (p.role == "logger" && status.success());
+    // the plant is the world: it is not restarted
+    let restartable = p.role != "plant";
+    // a restarted process that ended before it rejoined would end so again:
+    // restarted once more, it would be restarted without end, and the run would
+    // wait for it to its time limit
+    let rejoined = !p.awaiting_t0;
+    let i = ROLES.iter().position(|r| *r == p.role).expect("a role");
+    if !planned && !normal_end && opts.restarts_on_failure(i) && restartable {
+        if rejoined {
+            p.restart_at_ns = Some(now);
+            events.add(format!("{}: restarting (--restart)", p.role));
+        } else {
+            events.add(format!(
+                "{}: not restarted again: the restarted process ended before it rejoined the run",
+                p.role
+            ));
+        }
+    }
+    let expected = normal_end || planned || p.restart_at_ns.is_some();
+    if p.role == "plant" && status.code() == Some(EXIT_DIVERGED) {
+        ending.diverged = true;
+    } else if p.role == "plant" && !expected {
+        ending.plant_lost = Some(describe(&status));
+    } else if !expected && ending.failure.is_none() {
+        ending.failure = Some(format!(
+            "the {} process ended during the run ({})",
+            p.role,
+            describe(&status)
+        ));
+    }
 }
