@@ -327,6 +327,11 @@ impl<'a> Supervisor<'a> {
             stopping_since: None,
         })
     }
+
+    /// The run's service names.
+    pub(super) fn names(&self) -> &ServiceNames {
+        self.spawner.names
+    }
 }
 
 impl Supervisor<'_> {

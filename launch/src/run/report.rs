@@ -1,0 +1,287 @@
+//! The report of a run, composed once every process has ended: the outcome, from how the
+//! supervision saw the run end and the logger's measurements; the settings the processes
+//! ran with; their own figures (CPU, counters); `report.json` and the run's plots.
+
+use super::supervisor::Supervisor;
+use super::{clock_name, io_error, wait_name, Ending, Events, LiveStatus, RunOptions, Watch};
+use crate::roles::{RoleStats, RtArg};
+use crate::run_dir::RunDir;
+use bus::clock::monotonic_ns;
+use bus::names::roles;
+use bus::rt::RtPolicy;
+use bus::scenario::Scenario;
+use bus::transport::Transport;
+use logger::report::{
+    CpuPercent, Measurements, Outcome, ProcessFigures, Report, Settings, SCHEMA_VERSION,
+};
+use std::path::PathBuf;
+
+/// Composes the report of the run of `scenario` in `dir`, once `sup`'s processes have all
+/// ended: closes the launcher's ports (`watch`), writes the outcome into `events.log`, then
+/// `report.json` (and the plots if `opts.plots`) through [`RunDir::complete`]; returns the
+/// report and the run directory.
+pub(super) fn compose(
+    scenario: &Scenario,
+    opts: &RunOptions,
+    dir: &RunDir,
+    sup: &Supervisor,
+    watch: Watch,
+    ending: Ending,
+    events: &mut Events,
+) -> Result<(Report, PathBuf), String> {
+    let wall_time_s = (monotonic_ns() - watch.loop_start) as f64 * 1e-9;
+    let refused_peers = close_services(watch.live_status, sup, opts, events);
+    let measurements: Option<Measurements> = std::fs::read_to_string(dir.file("measurements.json"))
+        .ok()
+        .and_then(|t| serde_json::from_str(&t).ok());
+    let ticks_seen = measurements.as_ref().map_or(0, |m| m.ticks_seen);
+    let m = measurements.as_ref();
+    let (outcome, reason) = outcome_of(ending, m, ticks_seen, scenario.ticks());
+    events.add(format!("outcome: {}: {reason}", outcome.name()));
+    let stats: Vec<Option<&RoleStats>> = sup.processes.iter().map(|p| p.stats.as_ref()).collect();
+    let report = Report {
+        schema_version: SCHEMA_VERSION,
+        quadloop_version: crate::sim::VERSION.to_string(),
+        scenario: scenario.name.clone(),
+        mode: "run".into(),
+        clock: clock_name(opts.clock).into(),
+        gains: scenario.gains.name().into(),
+        fidelity: scenario.fidelity.name().into(),
+        duration_s: bus::tick_time(ticks_seen),
+        ticks: ticks_seen,
+        wall_time_s,
+        outcome,
+        outcome_reason: reason,
+        metrics: m
+            .map(|m| m.metrics)
+            .unwrap_or_else(|| logger::Metrics::new(scenario.objective).summary()),
+        counters: m.map(|m| m.counters).unwrap_or_default(),
+        settings: Some(settings(opts, &stats)),
+        latency: m.map(|m| m.latency),
+        deadline_misses: Some(m.map_or(0, |m| m.deadline_misses)),
+        host_stall_ticks: Some(m.map_or(0, |m| m.host_stall_ticks)),
+        miss_causes: m.map(|m| m.miss_causes),
+        overruns: Some(m.map_or(0, |m| m.overruns)),
+        lost_samples: m.map(|m| m.lost_samples),
+        faults: m.map(|m| m.faults.clone()).unwrap_or_default(),
+        logger_gap_ticks: m.and_then(|m| (m.logger_restarts > 0).then_some(m.logger_gap_ticks)),
+        recording: Some(opts.recording.to_string()),
+        tick_accounting: m.map(|m| m.tick_accounting),
+        refused_peers: (opts.transport == Transport::Uds).then_some(refused_peers),
+        processes: Some(process_figures(sup, &stats, m)),
+    };
+    dir.complete(&report, opts.plots).map_err(io_error(dir))?;
+    Ok((report, dir.path().to_path_buf()))
+}
+
+/// Closes the launcher's own ports (`live_status`), after counting what they carried, and,
+/// on uds, removes the run's socket directory; writes the peers the ports refused into
+/// `events.log` ([`log_refused_peers`]) and returns their total.
+fn close_services(
+    live_status: LiveStatus,
+    sup: &Supervisor,
+    opts: &RunOptions,
+    events: &mut Events,
+) -> u64 {
+    let mut launcher_ports = RoleStats {
+        role: roles::LAUNCHER.into(),
+        ..RoleStats::default()
+    };
+    if let Ok((_, status, checkpoints, _)) = &live_status {
+        launcher_ports.add_transport(status.transport_counters(), status.refused_peers());
+        launcher_ports.add_transport(
+            checkpoints.transport_counters(),
+            checkpoints.refused_peers(),
+        );
+    }
+    drop(live_status);
+    let refused_peers = log_refused_peers(
+        events,
+        sup.processes
+            .iter()
+            .filter_map(|p| p.stats.as_ref())
+            .chain([&launcher_ports]),
+    );
+    if opts.transport == Transport::Uds {
+        if let Err(e) = bus::ports::remove_socket_dir(sup.names()) {
+            events.add(format!("uds: the socket directory stays: {e}"));
+        }
+    }
+    refused_peers
+}
+
+/// The outcome of the run and its reason, in this order: a diverged loop, a lost plant,
+/// a failure, a requested stop, no measurements, ticks missing (the logger saw
+/// `ticks_seen` of `end_ticks`), else completed.
+fn outcome_of(
+    ending: Ending,
+    m: Option<&Measurements>,
+    ticks_seen: u64,
+    end_ticks: u64,
+) -> (Outcome, String) {
+    if ending.diverged {
+        (
+            Outcome::Diverged,
+            "the plant stopped the run: the closed loop diverged".to_string(),
+        )
+    } else if let Some(how) = ending.plant_lost {
+        (
+            Outcome::PlantLost,
+            format!(
+                "the plant process died ({how}) at t = {:.3} s: the simulated world ended",
+                bus::tick_time(ticks_seen)
+            ),
+        )
+    } else if let Some(f) = ending.failure {
+        (Outcome::Aborted, f)
+    } else if ending.aborted_by_user {
+        (
+            Outcome::Aborted,
+            format!(
+                "stopped by SIGINT/SIGTERM at t = {:.3} s",
+                bus::tick_time(ticks_seen)
+            ),
+        )
+    } else if m.is_none() {
+        (
+            Outcome::Aborted,
+            "the logger wrote no measurements".to_string(),
+        )
+    } else if ticks_seen < end_ticks {
+        (
+            Outcome::Aborted,
+            format!("the logger saw {ticks_seen} of {end_ticks} ticks"),
+        )
+    } else {
+        (
+            Outcome::Completed,
+            Outcome::Completed.sentence().to_string(),
+        )
+    }
+}
+
+/// The settings the processes ran with (their `stats`, in [`super::ROLES`] order), beside
+/// those asked for.
+fn settings(opts: &RunOptions, stats: &[Option<&RoleStats>]) -> Settings {
+    let policies: Vec<&str> = stats
+        .iter()
+        .take(3)
+        .map(|s| s.map_or("unknown", |s| s.rt.as_str()))
+        .collect();
+    let rt = if policies.iter().all(|p| *p == policies[0]) {
+        policies[0].to_string()
+    } else {
+        "mixed".to_string()
+    };
+    Settings {
+        transport: opts.transport.name().into(),
+        wait: wait_name(opts.wait).into(),
+        // the controller's: the process that waits for a sample it cannot know the time of
+        hybrid_margin_ns: crate::roles::resolve_margin_ns(
+            opts.margin_us,
+            if stats[1].is_some_and(|s| s.rt == "fifo") {
+                RtPolicy::Fifo
+            } else {
+                RtPolicy::Other
+            },
+        ),
+        rt,
+        rt_requested: if opts.rt == RtArg::Fifo {
+            "fifo".into()
+        } else {
+            "other".into()
+        },
+        cores: stats.iter().map(|s| s.map_or(-1, |s| s.core)).collect(),
+        host: host_name(),
+        kernel: kernel_release(),
+        rt_warnings: stats
+            .iter()
+            .flatten()
+            .flat_map(|s| s.warnings.iter().map(move |w| format!("{}: {w}", s.role)))
+            .collect(),
+        controller: opts
+            .external_controller()
+            .map_or_else(|| "built-in".to_string(), |x| x.argv.join(" ")),
+    }
+}
+
+/// The processes' own figures: the CPU share of each (an external process's from
+/// [`Supervisor::external_cpu`], the others' from their `stats`), the logger's host figures
+/// from `m`, and every role's counters.
+fn process_figures(
+    sup: &Supervisor,
+    stats: &[Option<&RoleStats>],
+    m: Option<&Measurements>,
+) -> ProcessFigures {
+    let cpu = |i: usize| {
+        if sup.processes[i].external {
+            return sup.external_cpu.percent();
+        }
+        stats[i].map_or(0.0, |s| {
+            if s.wall_s > 0.0 {
+                100.0 * s.cpu_s / s.wall_s
+            } else {
+                0.0
+            }
+        })
+    };
+    ProcessFigures {
+        cpu_percent: CpuPercent {
+            plant: cpu(0),
+            controller: cpu(1),
+            reference: cpu(2),
+            logger: cpu(3),
+        },
+        steal_s: m.and_then(|m| m.steal_s),
+        host_stall_threshold_ns: m.map_or(0, |m| m.host_stall_threshold_ns),
+        late_or_duplicate_samples: m.map_or(0, |m| m.late_or_duplicate_samples),
+        role_counters: stats
+            .iter()
+            .flatten()
+            .map(|s| (s.role.clone(), s.counters.clone()))
+            .collect(),
+    }
+}
+
+/// Writes the peers the ports refused (uds) into `events.log`, one line each as the roles
+/// kept them and a total; returns the total of every role's `uds_refused.*` counters.
+fn log_refused_peers<'a>(events: &mut Events, stats: impl Iterator<Item = &'a RoleStats>) -> u64 {
+    let mut total = 0;
+    for s in stats {
+        let count: u64 = s
+            .counters
+            .iter()
+            .filter(|(k, _)| k.starts_with("uds_refused."))
+            .map(|(_, n)| n)
+            .sum();
+        for line in &s.refused_peers {
+            events.add(format!("security: {}: {line}", s.role));
+        }
+        if count > s.refused_peers.len() as u64 {
+            events.add(format!(
+                "security: {}: {} more refused peer(s), counted, not listed",
+                s.role,
+                count - s.refused_peers.len() as u64
+            ));
+        }
+        total += count;
+    }
+    if total > 0 {
+        events.add(format!("security: {total} peer(s) not of the run refused"));
+    }
+    total
+}
+
+/// The host's name, from /proc.
+fn host_name() -> String {
+    std::fs::read_to_string("/proc/sys/kernel/hostname")
+        .map(|s| s.trim().to_string())
+        .unwrap_or_else(|_| "unknown".into())
+}
+
+/// The kernel's release, from /proc.
+fn kernel_release() -> String {
+    std::fs::read_to_string("/proc/sys/kernel/osrelease")
+        .map(|s| s.trim().to_string())
+        .unwrap_or_else(|_| "unknown".into())
+}
