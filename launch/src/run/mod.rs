@@ -8,25 +8,25 @@
 
 mod fault_plan;
 mod report;
+mod start;
 mod supervisor;
 
 use crate::launch_file::{External, LaunchFile, Restart, RoleEntry};
-use crate::roles::{install_stop_handler, stop_requested, ClockArg, RtArg, WaitArg};
+use crate::roles::{stop_requested, ClockArg, RtArg, WaitArg};
 use crate::run_dir::RunDir;
 use bus::clock::monotonic_ns;
-use bus::names::{roles, ServiceNames};
-use bus::ports::Bus;
+use bus::names::ServiceNames;
 use bus::scenario::Scenario;
 use bus::topics::{CheckpointSample, StatusSample};
 use bus::transport::Transport;
 use fault_plan::FaultPlan;
 use logger::recording::Recording;
 use logger::report::Report;
+use start::{LiveStatus, Started};
 use std::io::Write;
 use std::path::{Path, PathBuf};
-use std::sync::mpsc;
 use std::time::Duration;
-use supervisor::{Spawner, Supervisor};
+use supervisor::Supervisor;
 
 /// The four roles, in the order of `--cores` and of `settings.cores`.
 pub const ROLES: [&str; 4] = ["plant", "controller", "reference", "logger"];
@@ -348,16 +348,15 @@ fn io_error(dir: &RunDir) -> impl Fn(std::io::Error) -> String + '_ {
     |e| format!("{}: {e}", dir.path().display())
 }
 
-/// Runs `scenario` (already resolved) as four processes into `out`; refuses what
-/// [`RunOptions::check`] refuses.
-pub fn run(
+/// Prepares a run of `scenario` into `out`: its directory with `scenario.toml` and
+/// `events.log` (the first line written), its namespace, and the stale nodes of dead
+/// processes removed (I3).
+fn prepare(
     scenario: &Scenario,
     opts: &RunOptions,
     out: &Path,
-) -> Result<(Report, PathBuf), String> {
-    opts.check(scenario)?;
+) -> Result<(RunDir, ServiceNames, Events), String> {
     let dir = RunDir::create(out)?;
-    let scenario_path = dir.file("scenario.toml");
     dir.write("scenario.toml", &scenario.to_toml())
         .map_err(io_error(&dir))?;
     let names = ServiceNames::new(&format!(
@@ -376,194 +375,47 @@ pub fn run(
         names.run(),
         opts.transport
     ));
-    install_stop_handler();
-    // the launcher creates every service and holds it (docs/controller-interface.md), so an
-    // external process only opens them, and the launcher sees its ports appear
-    let live_status =
-        Bus::open_with(names.clone(), roles::LAUNCHER, opts.transport).and_then(|b| {
-            let status = b.subscriber::<StatusSample>(8, false)?;
-            let checkpoints = b.subscriber::<CheckpointSample>(2, false)?;
-            let held = b.hold_services()?;
-            Ok((b, status, checkpoints, held))
-        });
-    if let Err(e) = &live_status {
-        if opts.external_controller().is_some() {
-            return Err(format!("cannot create the run's services: {e}"));
-        }
-    }
-    // an external process learns t0 from its environment, so it is fixed before the start:
-    // its ready_timeout from now
-    let planned_t0 = opts
-        .external_controller()
-        .map(|x| monotonic_ns() + (x.ready_timeout * 1e9) as u64 + 50_000_000);
+    Ok((dir, names, events))
+}
 
-    let exe =
-        std::env::current_exe().map_err(|e| format!("cannot find the quadloop executable: {e}"))?;
-    let (tx, rx) = mpsc::channel::<(usize, String)>();
-    let spawner = Spawner {
-        exe,
-        scenario_path: scenario_path.clone(),
-        names: &names,
-        opts,
-        run_dir: dir.path().to_path_buf(),
-        lines: tx,
-        t0_ns: planned_t0,
-    };
-    let mut sup = Supervisor::spawn_all(spawner, rx, &mut events)?;
+/// Runs `scenario` (already resolved) as four processes into `out`; refuses what
+/// [`RunOptions::check`] refuses.
+pub fn run(
+    scenario: &Scenario,
+    opts: &RunOptions,
+    out: &Path,
+) -> Result<(Report, PathBuf), String> {
+    opts.check(scenario)?;
+    let (dir, names, mut events) = prepare(scenario, opts, out)?;
+    let Started {
+        mut supervisor,
+        live_status,
+        t0,
+        failure,
+    } = start::start(opts, &dir, &names, &mut events)?;
     let mut plan = FaultPlan::new(scenario);
-
-    // every process says ready (an external one: its ports are seen), then all get the
-    // same t0
-    let mut ready = [false; 4];
-    let deadline = planned_t0.map_or(monotonic_ns() + 30_000_000_000, |t| t - 20_000_000);
-    let mut failure: Option<String> = None;
-    let external = sup.processes.iter().position(|p| p.external);
-    // whether each of the external process's ports was ever seen, for a failed start
-    let mut external_seen = EXTERNAL_PORTS.map(|port| (port, false));
-    while !ready.iter().all(|r| *r) && failure.is_none() {
-        if let (Ok((_, _, _, Some(held))), Some(i)) = (&live_status, external) {
-            let ports = external_ports(held);
-            for (seen, (port, present)) in external_seen.iter_mut().zip(ports) {
-                *seen = (port, seen.1 || (ready[3] && present));
-            }
-            if !ready[i] && ready[3] && ports.iter().all(|(_, present)| *present) {
-                ready[i] = true;
-                events.add(format!(
-                    "{}: ready: publishes command, subscribes to sensor and reference",
-                    ROLES[i]
-                ));
-            }
-        }
-        match sup.recv_line(Duration::from_millis(20)) {
-            Ok((i, line)) if line == "ready" => {
-                ready[i] = true;
-                events.add(format!("{}: ready", ROLES[i]));
-            }
-            Ok(_) => {}
-            Err(mpsc::RecvTimeoutError::Timeout) => {}
-            Err(mpsc::RecvTimeoutError::Disconnected) => {
-                failure = Some("every process stopped before the run began".into())
-            }
-        }
-        sup.reap_before_t0(&mut failure);
-        if monotonic_ns() > deadline {
-            failure = Some(not_ready(&ready, &live_status, opts));
-        }
-        if stop_requested() {
-            failure = Some("stopped before the run began".into());
-        }
-    }
-    if failure.is_some() {
-        // no t0 will come: EOF on stdin ends a process waiting for it at once (a read
-        // interrupted by SIGTERM is retried)
-        for p in sup.processes.iter_mut() {
-            p.stdin = None;
-        }
-    }
-    if let (Some(_), Some(i)) = (&failure, external) {
-        // what an external process that failed to start never opened (`quadloop dut check`)
-        if !ready[i] {
-            for (port, seen) in external_seen {
-                let when = if seen { "seen, then gone" } else { "not seen" };
-                events.add(format!("{}: not ready: {port}: {when}", ROLES[i]));
-            }
-        }
-    }
-    let realtime = opts.clock == ClockArg::Realtime;
-    let t0 = planned_t0.unwrap_or_else(|| monotonic_ns() + if realtime { 50_000_000 } else { 0 });
-    if failure.is_none() {
-        for p in sup.processes.iter_mut() {
-            if let Some(stdin) = p.stdin.as_mut() {
-                let _ = writeln!(stdin, "t0 {t0}");
-                let _ = stdin.flush();
-            }
-            if p.external {
-                let cpu = bus::rt::process_cpu_s(p.child.id()).unwrap_or(0.0);
-                // lockstep starts now, whatever t0 says
-                let start = if realtime {
-                    t0.max(monotonic_ns())
-                } else {
-                    monotonic_ns()
-                };
-                p.cpu_mark = Some((cpu, start));
-            }
-        }
-        events.add(format!(
-            "t0 = {t0} ns (CLOCK_MONOTONIC), clock {}",
-            clock_name(opts.clock)
-        ));
-    }
-
     let mut watch = Watch::new(scenario, opts, t0, live_status);
     let mut ending = Ending {
         failure,
         ..Ending::default()
     };
-    supervise(&mut sup, &mut watch, &mut plan, &mut events, &mut ending);
-    sup.read_last_stats();
-    report::compose(scenario, opts, &dir, &sup, watch, ending, &mut events)
-}
-
-/// The ports an external controller must open, each with whether iceoryx2's dynamic
-/// configuration shows it: a publisher on `command`, its subscribers on `sensor` and
-/// `reference` (beside the logger's, which must be there already).
-fn external_ports(held: &bus::ports::HeldServices) -> [(&'static str, bool); 3] {
-    let count = |topic, publishers: bool| {
-        held.ports(topic)
-            .map_or(0, |(p, s)| if publishers { p } else { s })
-    };
-    let [command, sensor, reference] = EXTERNAL_PORTS;
-    [
-        (command, count("command", true) >= 1),
-        (sensor, count("sensor", false) >= 2),
-        (reference, count("reference", false) >= 2),
-    ]
-}
-
-/// The ports of [`external_ports`], named.
-const EXTERNAL_PORTS: [&str; 3] = [
-    "a publisher on command",
-    "a subscriber of its own on sensor",
-    "a subscriber of its own on reference",
-];
-
-/// What an external controller has not opened yet ([`external_ports`]); empty when it is
-/// there.
-fn external_ports_missing(held: &bus::ports::HeldServices) -> Vec<String> {
-    external_ports(held)
-        .iter()
-        .filter(|(_, present)| !present)
-        .map(|(port, _)| format!("no {port}"))
-        .collect()
-}
-
-type LiveStatus = Result<
-    (
-        Bus,
-        bus::ports::TopicSubscriber<StatusSample>,
-        bus::ports::TopicSubscriber<CheckpointSample>,
-        Option<bus::ports::HeldServices>,
-    ),
-    bus::ports::BusError,
->;
-
-/// The one line of a start that timed out: which process was not ready, and for an external
-/// one which ports never appeared.
-fn not_ready(ready: &[bool; 4], live: &LiveStatus, opts: &RunOptions) -> String {
-    let waiting: Vec<&str> = (0..4).filter(|i| !ready[*i]).map(|i| ROLES[i]).collect();
-    match (opts.external_controller(), live) {
-        (Some(x), Ok((_, _, _, Some(held)))) if !ready[1] && ready[3] => format!(
-            "the external controller ({}) was not ready within its ready_timeout of {} s: {} \
-             (quadloop/<run>/…, see controller.log)",
-            x.argv.join(" "),
-            bus::number::Short(x.ready_timeout),
-            external_ports_missing(held).join("; ")
-        ),
-        _ => format!(
-            "the processes were not ready in time: {} did not say ready",
-            waiting.join(", ")
-        ),
-    }
+    supervise(
+        &mut supervisor,
+        &mut watch,
+        &mut plan,
+        &mut events,
+        &mut ending,
+    );
+    supervisor.read_last_stats();
+    report::compose(
+        scenario,
+        opts,
+        &dir,
+        &supervisor,
+        watch,
+        ending,
+        &mut events,
+    )
 }
 
 pub fn clock_name(c: ClockArg) -> &'static str {

@@ -2,8 +2,9 @@
 //! supervision saw the run end and the logger's measurements; the settings the processes
 //! ran with; their own figures (CPU, counters); `report.json` and the run's plots.
 
+use super::start::LiveStatus;
 use super::supervisor::Supervisor;
-use super::{clock_name, io_error, wait_name, Ending, Events, LiveStatus, RunOptions, Watch};
+use super::{clock_name, io_error, wait_name, Ending, Events, RunOptions, Watch};
 use crate::roles::{RoleStats, RtArg};
 use crate::run_dir::RunDir;
 use bus::clock::monotonic_ns;
