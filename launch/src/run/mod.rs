@@ -5,6 +5,11 @@
 //!
 //! Children die with the launcher (PR_SET_PDEATHSIG); stale shared memory of dead runs is
 //! removed at start (invariant I3); every run has its own namespace (I4).
+//!
+//! [`run`] reads in its steps: the run directory is prepared, `start.rs` starts the
+//! processes and hands them t0, `supervise` watches them through the run over the table of
+//! processes of `supervisor.rs`, applying the fault plan (`fault_plan.rs`), and stops them,
+//! and `report.rs` composes the report.
 
 mod fault_plan;
 mod report;
