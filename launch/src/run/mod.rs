@@ -1,0 +1,439 @@
+//! `quadloop run`: starts the four processes of a run from this one executable, hands them
+//! t0 and the namespace, shows a live status line, stops them at the end or on Ctrl-C, and
+//! composes `report.json` from the logger's measurements, the processes' own figures and
+//! its events.
+//!
+//! Children die with the launcher (PR_SET_PDEATHSIG); stale shared memory of dead runs is
+//! removed at start (invariant I3); every run has its own namespace (I4).
+//!
+//! [`run`] reads in its steps: the run directory is prepared, `start.rs` starts the
+//! processes and hands them t0, `supervise` watches them through the run over the table of
+//! processes of `supervisor.rs`, applying the fault plan (`fault_plan.rs`), and stops them,
+//! and `report.rs` composes the report.
+
+mod fault_plan;
+mod report;
+mod start;
+mod supervisor;
+
+use crate::launch_file::{External, LaunchFile, Restart, RoleEntry};
+use crate::roles::{stop_requested, ClockArg, RtArg, WaitArg};
+use crate::run_dir::RunDir;
+use bus::clock::monotonic_ns;
+use bus::names::ServiceNames;
+use bus::scenario::Scenario;
+use bus::topics::{CheckpointSample, StatusSample};
+use bus::transport::Transport;
+use fault_plan::FaultPlan;
+use logger::recording::Recording;
+use logger::report::Report;
+use start::{LiveStatus, Started};
+use std::io::Write;
+use std::path::{Path, PathBuf};
+use std::time::Duration;
+use supervisor::Supervisor;
+
+/// The four roles, in the order of `--cores` and of `settings.cores`.
+pub const ROLES: [&str; 4] = ["plant", "controller", "reference", "logger"];
+
+/// Exit code of a plant whose closed loop diverged.
+pub const EXIT_DIVERGED: i32 = 3;
+
+/// How to run the processes.
+#[derive(Debug, Clone)]
+pub struct RunOptions {
+    pub clock: ClockArg,
+    pub wait: WaitArg,
+    /// [µs] The hybrid margin; None: each process's policy default.
+    pub margin_us: Option<u64>,
+    pub rt: RtArg,
+    /// Cores for plant, controller, reference, logger; see [`RunOptions::core_of`].
+    pub cores: Vec<usize>,
+    /// Show the live status line (on a terminal).
+    pub live: bool,
+    /// Restart a process other than the plant at once when it dies unplanned.
+    pub restart: bool,
+    /// Restart the controller from zero, not from its last checkpoint (to compare).
+    pub fresh_restart: bool,
+    /// Draw the run's plots at the end (`report.html` is written either way).
+    pub plots: bool,
+    /// What carries the samples.
+    pub transport: Transport,
+    /// What goes into `timeseries.csv` (`--record`).
+    pub recording: Recording,
+    /// `--launch`: which process plays each role, and their settings.
+    pub launch: Option<LaunchFile>,
+}
+
+impl RunOptions {
+    /// Refuses what the transport cannot run: a fault plan or `--restart` on a transport
+    /// without the fault shim's tests, late subscribers' history and rejoining processes
+    /// ([`Transport::carries_faults_and_restarts`]). The error is one line naming the flag.
+    pub fn check(&self, scenario: &Scenario) -> Result<(), String> {
+        let t = self.transport;
+        if t == Transport::Uds && self.external_controller().is_some() {
+            return Err(format!(
+                "command line: --launch: {} runs an external controller, which speaks \
+                 iceoryx2: --transport uds cannot carry it",
+                self.launch
+                    .as_ref()
+                    .map_or(String::new(), |l| l.path.display().to_string())
+            ));
+        }
+        if t.carries_faults_and_restarts() {
+            return Ok(());
+        }
+        if !scenario.faults.is_empty() {
+            return Err(format!(
+                "command line: --transport {t}: scenario {:?} has [[faults]] ({}), which need --transport iceoryx2",
+                scenario.name,
+                scenario.faults.len()
+            ));
+        }
+        if self.restart {
+            return Err(format!(
+                "command line: --transport {t}: --restart needs --transport iceoryx2 (a restarted process cannot rejoin a run on {t})"
+            ));
+        }
+        Ok(())
+    }
+
+    /// The external process that plays the controller, if the launch file names one.
+    pub fn external_controller(&self) -> Option<&External> {
+        self.launch.as_ref().and_then(|l| l.controller.as_ref())
+    }
+
+    /// The launch file's settings of role i, if any.
+    fn entry(&self, i: usize) -> Option<&RoleEntry> {
+        self.launch.as_ref().map(|l| &l.roles[i])
+    }
+
+    /// Whether role i is started again when it dies unplanned: the launch file's `restart`,
+    /// else `--restart` (never the plant).
+    pub fn restarts_on_failure(&self, i: usize) -> bool {
+        i != 0
+            && self
+                .entry(i)
+                .and_then(|e| e.restart)
+                .map_or(self.restart, |r| r == Restart::OnFailure)
+    }
+
+    /// The scheduling policy of role i: the launch file's `rt`, else `--rt`.
+    fn rt_of(&self, i: usize) -> RtArg {
+        self.entry(i).and_then(|e| e.rt).unwrap_or(self.rt)
+    }
+
+    /// The core of role i: the launch file's `cores`, else [`RunOptions::core_of`].
+    fn pinned_core(&self, i: usize) -> Option<usize> {
+        self.entry(i)
+            .and_then(|e| e.core)
+            .or_else(|| self.core_of(i))
+    }
+
+    /// The core of role i (in [`ROLES`] order): a list of four is taken as it is; a
+    /// shorter one gives the controller (the process that polls longest) its second entry
+    /// and puts the others on the first, so nothing shares the poller's core.
+    pub fn core_of(&self, i: usize) -> Option<usize> {
+        match self.cores.len() {
+            0 => None,
+            4 => Some(self.cores[i]),
+            n => Some(if i == 1 {
+                self.cores[1 % n]
+            } else {
+                self.cores[0]
+            }),
+        }
+    }
+
+    /// The default cores: plant and controller apart when there are two or more.
+    pub fn default_cores() -> Vec<usize> {
+        let n = core_count();
+        if n >= 2 {
+            vec![0, 1]
+        } else {
+            vec![0]
+        }
+    }
+}
+
+fn core_count() -> usize {
+    std::thread::available_parallelism().map_or(1, |n| n.get())
+}
+
+/// The run's event log, `events.log`: one line an event, seconds since the launch.
+/// Written line by line as things happen, so a supervisor (or a test) can follow a run.
+struct Events {
+    start_ns: u64,
+    file: std::fs::File,
+}
+
+impl Events {
+    fn add(&mut self, what: impl AsRef<str>) {
+        let t = (monotonic_ns() - self.start_ns) as f64 * 1e-9;
+        let _ = writeln!(self.file, "{t:10.6} {}", what.as_ref());
+        let _ = self.file.flush();
+    }
+}
+
+/// How the run ended, as the supervision saw it; the report's outcome comes from it.
+#[derive(Default)]
+struct Ending {
+    /// Why the run failed: the first reason, from its start or its supervision.
+    failure: Option<String>,
+    /// The plant said, or its exit code did, that the closed loop diverged.
+    diverged: bool,
+    /// How the plant died, if it died unplanned.
+    plant_lost: Option<String>,
+    /// SIGINT or SIGTERM stopped the run.
+    aborted_by_user: bool,
+}
+
+/// What the launcher follows of a run besides its processes: the loop's t0 and time limit,
+/// its live status and the controller's newest checkpoint.
+struct Watch {
+    /// [ns] CLOCK_MONOTONIC of tick 0.
+    t0: u64,
+    realtime: bool,
+    /// [ns] CLOCK_MONOTONIC when the supervision began.
+    loop_start: u64,
+    /// [ns] How long the supervision waits for the run to end before it stops it.
+    limit_ns: u64,
+    /// The launcher's own ports: the live status, the checkpoints, the services held.
+    live_status: LiveStatus,
+    /// The newest status sample.
+    live: StatusSample,
+    /// The controller's newest state, held here because the launcher survives it (I3).
+    latest_checkpoint: Option<Box<CheckpointSample>>,
+    /// Whether the live status line is shown (`--live`, on a terminal).
+    tty: bool,
+    /// [ns] When the live status line was last shown.
+    last_live: u64,
+}
+
+impl Watch {
+    /// The watch of a run of `scenario` begun at t0 (its time limit from now).
+    fn new(scenario: &Scenario, opts: &RunOptions, t0: u64, live_status: LiveStatus) -> Self {
+        let loop_start = monotonic_ns();
+        let realtime = opts.clock == ClockArg::Realtime;
+        let limit_ns = if realtime {
+            (scenario.duration * 1e9) as u64 + 60_000_000_000
+        } else {
+            (scenario.duration * 20e9) as u64 + 300_000_000_000
+        };
+        Watch {
+            t0,
+            realtime,
+            loop_start,
+            limit_ns,
+            live_status,
+            live: StatusSample::default(),
+            latest_checkpoint: None,
+            tty: opts.live && unsafe { libc::isatty(2) } == 1,
+            last_live: 0,
+        }
+    }
+
+    /// Takes in the status and checkpoint samples published since the last round.
+    fn read_live(&mut self) {
+        if let Ok((_, sub, checkpoints, _)) = &self.live_status {
+            while let Ok(Some(s)) = sub.try_recv() {
+                self.live = s;
+            }
+            while let Ok(Some(c)) = checkpoints.try_recv() {
+                match self.latest_checkpoint.as_mut() {
+                    Some(held) => **held = c,
+                    None => self.latest_checkpoint = Some(Box::new(c)),
+                }
+            }
+        }
+    }
+
+    /// The tick the loop is at, at `now` [ns], for the plan's process faults: the clock's
+    /// in real time, the loop's progress in lockstep: the controller's newest checkpoint,
+    /// as the plant may run up to half the logger's buffer (2 s) ahead of what the logger
+    /// has recorded, beyond the report's 1 s window for a fault's reactions.
+    fn tick_now(&self, now: u64) -> u64 {
+        if self.realtime {
+            now.saturating_sub(self.t0) / bus::clock::DT_NS
+        } else {
+            let answered = self.latest_checkpoint.as_ref().map_or(0, |c| c.seq + 1);
+            self.live.ticks_recorded.max(answered)
+        }
+    }
+
+    /// Shows the live status line, every 200 ms, when it is shown at all.
+    fn show(&mut self, now: u64) {
+        if self.tty && now - self.last_live > 200_000_000 {
+            let live = &self.live;
+            eprint!(
+                "\r  t {:8.3} s | sense-to-actuate p99 {:7.1} µs | misses {} | lost {} | |e| {:.3} m   ",
+                bus::tick_time(live.ticks_recorded),
+                live.sense_to_actuate_p99_ns as f64 / 1000.0,
+                live.deadline_misses,
+                live.lost_samples,
+                live.position_error
+            );
+            self.last_live = now;
+        }
+    }
+}
+
+/// Supervises the run until every process has ended. Each round (2 ms) takes in the
+/// processes' lines and the live status, applies the fault plan and the restarts due
+/// (until the run fails or stops), reaps what ended, and stops the run once it is over.
+fn supervise(
+    sup: &mut Supervisor,
+    watch: &mut Watch,
+    plan: &mut FaultPlan,
+    events: &mut Events,
+    ending: &mut Ending,
+) {
+    loop {
+        sup.read_lines(watch.t0, watch.latest_checkpoint.as_deref(), events, ending);
+        watch.read_live();
+        let now = monotonic_ns();
+        let tick_now = watch.tick_now(now);
+        if sup.stopping_since.is_none() && ending.failure.is_none() {
+            plan.apply(now, tick_now, &mut sup.processes, events);
+            sup.restart_due(now, events, &mut ending.failure);
+        }
+        watch.show(now);
+        sup.reap(now, events, ending);
+        if sup.stopping_since.is_none() && stop_due(sup, watch, now, events, ending) {
+            // a stalled process cannot stop
+            plan.release_stalled(&sup.processes);
+            sup.begin_stop(now);
+        }
+        if sup.stop_step(now) {
+            break;
+        }
+        // 2 ms: a dead process is noticed within a few ticks
+        std::thread::sleep(Duration::from_millis(2));
+    }
+    if watch.tty {
+        eprintln!();
+    }
+}
+
+/// Whether the run is over at `now` [ns]: the logger is done, the run failed, the loop
+/// diverged, the plant was lost, a stop was requested, or the time limit passed; a
+/// requested stop and the time limit go into `ending` (and `events.log`).
+fn stop_due(
+    sup: &Supervisor,
+    watch: &Watch,
+    now: u64,
+    events: &mut Events,
+    ending: &mut Ending,
+) -> bool {
+    let logger_done = sup.logger_done();
+    let too_long = |now: u64| now - watch.loop_start > watch.limit_ns;
+    if !(logger_done
+        || ending.failure.is_some()
+        || ending.diverged
+        || ending.plant_lost.is_some()
+        || stop_requested()
+        || too_long(now))
+    {
+        return false;
+    }
+    if stop_requested() {
+        ending.aborted_by_user = true;
+        events.add("stop requested (SIGINT/SIGTERM): stopping every process");
+    } else if too_long(now) && ending.failure.is_none() && !logger_done {
+        ending.failure = Some(format!(
+            "the run did not finish within {:.0} s",
+            watch.limit_ns as f64 * 1e-9
+        ));
+    }
+    true
+}
+
+/// An I/O error in the run directory `dir`, as one line naming it.
+fn io_error(dir: &RunDir) -> impl Fn(std::io::Error) -> String + '_ {
+    |e| format!("{}: {e}", dir.path().display())
+}
+
+/// Prepares a run of `scenario` into `out`: its directory with `scenario.toml` and
+/// `events.log` (the first line written), its namespace, and the stale nodes of dead
+/// processes removed (I3).
+fn prepare(
+    scenario: &Scenario,
+    opts: &RunOptions,
+    out: &Path,
+) -> Result<(RunDir, ServiceNames, Events), String> {
+    let dir = RunDir::create(out)?;
+    dir.write("scenario.toml", &scenario.to_toml())
+        .map_err(io_error(&dir))?;
+    let names = ServiceNames::new(&format!(
+        "{}-{}-{}",
+        scenario.name,
+        std::process::id(),
+        monotonic_ns() % 1_000_000_000
+    ))?;
+    let mut events = Events {
+        start_ns: monotonic_ns(),
+        file: std::fs::File::create(dir.file("events.log")).map_err(io_error(&dir))?,
+    };
+    let cleaned = bus::ports::remove_dead_nodes();
+    events.add(format!(
+        "start: namespace {}, transport {}, removed {cleaned} stale node(s) of dead processes",
+        names.run(),
+        opts.transport
+    ));
+    Ok((dir, names, events))
+}
+
+/// Runs `scenario` (already resolved) as four processes into `out`; refuses what
+/// [`RunOptions::check`] refuses.
+pub fn run(
+    scenario: &Scenario,
+    opts: &RunOptions,
+    out: &Path,
+) -> Result<(Report, PathBuf), String> {
+    opts.check(scenario)?;
+    let (dir, names, mut events) = prepare(scenario, opts, out)?;
+    let Started {
+        mut supervisor,
+        live_status,
+        t0,
+        failure,
+    } = start::start(opts, &dir, &names, &mut events)?;
+    let mut plan = FaultPlan::new(scenario);
+    let mut watch = Watch::new(scenario, opts, t0, live_status);
+    let mut ending = Ending {
+        failure,
+        ..Ending::default()
+    };
+    supervise(
+        &mut supervisor,
+        &mut watch,
+        &mut plan,
+        &mut events,
+        &mut ending,
+    );
+    supervisor.read_last_stats();
+    report::compose(
+        scenario,
+        opts,
+        &dir,
+        &supervisor,
+        watch,
+        ending,
+        &mut events,
+    )
+}
+
+pub fn clock_name(c: ClockArg) -> &'static str {
+    match c {
+        ClockArg::Realtime => "realtime",
+        ClockArg::Lockstep => "lockstep",
+    }
+}
+
+pub fn wait_name(w: WaitArg) -> &'static str {
+    match w {
+        WaitArg::Event => "event",
+        WaitArg::Spin => "spin",
+        WaitArg::Hybrid => "hybrid",
+    }
+}
