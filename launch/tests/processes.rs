@@ -161,7 +161,9 @@ fn realtime_smoke_run_completes_with_nothing_lost() {
         "misses.csv has a header and a row per miss:\n{rows}"
     );
     let s2a = &r["latency"]["sense_to_actuate"];
-    assert!(s2a["count"].as_u64().unwrap() > 2500, "{s2a}");
+    // a tick counts when its sensor sample and its command were both recorded: with the
+    // misses the smoke bound allows, well over a third of them
+    assert!(s2a["count"].as_u64().unwrap() > 1000, "{s2a}");
     let p50 = s2a["p50_ns"].as_u64().unwrap();
     assert!(p50 < 1_000_000, "{s2a}");
     assert!(

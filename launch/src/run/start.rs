@@ -234,7 +234,7 @@ fn external_ports_missing(held: &bus::ports::HeldServices) -> Vec<String> {
     external_ports(held)
         .iter()
         .filter(|(_, present)| !present)
-        .map(|(port, _)| format!("no {port}"))
+        .map(|(port, _)| format!("no {}", port.trim_start_matches("a ")))
         .collect()
 }
 
