@@ -308,7 +308,7 @@ impl<T: Topic> IoxSubscriber<T> {
     /// first, and [`drain_wake_ups`](Self::drain_wake_ups) takes it off the critical path
     /// (the listener is level-triggered, so a wait that found no sample after a wake-up must
     /// drain before it blocks again: `ports/wait.rs` does). Taking it here cost the
-    /// critical path two recvfrom calls before the sample was looked at.
+    /// critical path a recvfrom before the sample was looked at (strace of the controller).
     ///
     /// ppoll on the listener's socket, precise to the timer (slack 1 ns). The listener's own
     /// `timed_wait` sets SO_RCVTIMEO, which the kernel rounds up to whole jiffies (6–12 ms

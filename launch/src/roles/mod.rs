@@ -161,7 +161,7 @@ pub struct RoleArgs {
     pub namespace: String,
     #[arg(long, value_enum, default_value = "realtime", env = "QUADLOOP_CLOCK")]
     pub clock: ClockArg,
-    #[arg(long, value_enum, default_value = "hybrid")]
+    #[arg(long, value_enum, default_value = "hybrid", env = "QUADLOOP_WAIT")]
     pub wait: WaitArg,
     /// The hybrid wait's margin before a sample is due [µs]: a waiting process wakes this
     /// early and polls [default: 130 under SCHED_FIFO, 100 under SCHED_OTHER, as obtained].

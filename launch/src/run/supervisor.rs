@@ -120,6 +120,7 @@ impl Spawner<'_> {
             .env("QUADLOOP_SCENARIO", absolute(&self.scenario_path))
             .env("QUADLOOP_RUN_DIR", absolute(&self.run_dir))
             .env("QUADLOOP_COMMAND_FAULTS_ON_RECEIPT", "true")
+            .env("QUADLOOP_WAIT", wait_name(self.opts.wait))
             .envs(&external.env)
             .stdin(Stdio::null())
             .stdout(log)
