@@ -65,6 +65,10 @@ pub fn check(opts: &CheckOptions) -> Result<Verdict, String> {
             true,
         ),
     };
+    if temporary {
+        // a directory left by an earlier process of the same pid
+        let _ = std::fs::remove_dir_all(&dir);
+    }
     let budget = opts
         .timeout
         .unwrap_or_else(|| default_budget_s(&x, opts.duration));
@@ -115,11 +119,15 @@ fn fly(opts: &CheckOptions, dir: &Path, budget_s: f64) -> Result<Flown, String> 
         if let Some(status) = child.try_wait().map_err(|e| e.to_string())? {
             break status;
         }
-        if stopped_after.is_none() && started.elapsed().as_secs_f64() > budget_s {
+        let elapsed = started.elapsed().as_secs_f64();
+        if stopped_after.is_none() && elapsed > budget_s {
             // the launcher stops every process and writes an aborted report
             // SAFETY: a plain kill(2) of our own child.
             unsafe { libc::kill(child.id() as libc::pid_t, libc::SIGINT) };
             stopped_after = Some(budget_s);
+        } else if stopped_after.is_some() && elapsed > budget_s + LAUNCHER_STOP_S {
+            // a launcher that does not stop: its processes die with it (PR_SET_PDEATHSIG)
+            let _ = child.kill();
         }
         std::thread::sleep(Duration::from_millis(20));
     };
@@ -212,6 +220,10 @@ fn judge(x: &External, opts: &CheckOptions, dir: &Path, flown: &Flown) -> Result
     }
     Ok(Verdict { passed, lines })
 }
+
+/// [s] How long a launcher told to stop may take before it is killed: its own stop gives
+/// the processes 5 s before SIGKILL, then writes the report.
+const LAUNCHER_STOP_S: f64 = 20.0;
 
 /// Lines of the process's output relayed on a failure.
 const LOG_TAIL: usize = 12;
