@@ -16,7 +16,6 @@ docs/controller-interface.md.
 import argparse
 import ctypes
 import os
-import signal
 import sys
 import tomllib
 
@@ -24,13 +23,7 @@ import iceoryx2 as iox2
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "bindings", "python"))
 import quadloop_bus as qb  # noqa: E402
-
-stopping = False
-
-
-def stop(*_):
-    global stopping
-    stopping = True
+from quadloop_run import Run, wait  # noqa: E402
 
 
 class ShortCommandSample(ctypes.Structure):
@@ -47,23 +40,8 @@ def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--mistake", choices=["layout", "seq", "silent", "crash"], required=True)
     mistake = parser.parse_args().mistake
-    run = os.environ["QUADLOOP_RUN"]
-    signal.signal(signal.SIGTERM, stop)
-    signal.signal(signal.SIGINT, stop)
-    iox2.set_log_level(iox2.LogLevel.Error)
-    node = (
-        iox2.NodeBuilder.new()
-        .signal_handling_mode(iox2.SignalHandlingMode.Disabled)
-        .create(iox2.ServiceType.Ipc)
-    )
-
-    def pubsub(topic, sample_type):
-        name = iox2.ServiceName.new(qb.service_name(run, topic))
-        return node.service_builder(name).publish_subscribe(sample_type).open()
-
-    def event(topic):
-        name = iox2.ServiceName.new(qb.wake_service_name(run, topic))
-        return node.service_builder(name).event().open()
+    run = Run()
+    pubsub, event = run.pubsub, run.event
 
     sensor = pubsub(qb.TOPIC_SENSOR, qb.SensorSample).subscriber_builder().create()
     reference = pubsub(qb.TOPIC_REFERENCE, qb.ReferenceSample).subscriber_builder().create()
@@ -71,17 +49,13 @@ def main():
     command = pubsub(qb.TOPIC_COMMAND, command_type).publisher_builder().create()
     sensor_wake = event(qb.TOPIC_SENSOR).listener_builder().create()
     command_wake = event(qb.TOPIC_COMMAND).notifier_builder().create()
-    print(f"faulty_controller: --mistake {mistake}, run {run}", flush=True)
+    print(f"faulty_controller: --mistake {mistake}, run {run.id}", flush=True)
 
     with open(os.environ["QUADLOOP_SCENARIO"], "rb") as f:
         mass = tomllib.load(f).get("vehicle", {}).get("mass", 0.98)
     answered = 0
-    while not stopping:
-        try:
-            sensor_wake.timed_wait(iox2.Duration.from_millis(10))
-        except iox2.ListenerWaitError as e:
-            if "InterruptSignal" not in str(e):
-                raise
+    while not run.stopping:
+        wait(sensor_wake, iox2.Duration.from_millis(10))
         while reference.receive() is not None:
             pass
         while True:

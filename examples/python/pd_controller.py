@@ -17,7 +17,6 @@ needs the `iceoryx2` package of examples/python/requirements.txt.
 
 import math
 import os
-import signal
 import sys
 import time
 import tomllib
@@ -26,6 +25,7 @@ import iceoryx2 as iox2
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "bindings", "python"))
 import quadloop_bus as qb  # noqa: E402
+from quadloop_run import Run, wait  # noqa: E402
 
 GRAVITY = 9.81
 TILT_LIMIT = 0.5  # [rad]
@@ -35,14 +35,6 @@ HEIGHT = (4.0, 1.0)
 ATTITUDE = (30.0, 0.9)
 YAW = (12.0, 1.0)
 RATE_FILTER_S = 0.004  # [s] time constant of the velocity estimate's low-pass
-
-stopping = False
-
-
-def stop(*_):
-    global stopping
-    stopping = True
-
 
 class RateEstimate:
     """d/dt of a measured signal: a finite difference through a first-order low-pass."""
@@ -98,46 +90,24 @@ class PdController:
 
 
 def main():
-    run = os.environ["QUADLOOP_RUN"]
     dt = int(os.environ.get("QUADLOOP_DT_NS", "1000000")) * 1e-9
     with open(os.environ["QUADLOOP_SCENARIO"], "rb") as f:
         controller = PdController(tomllib.load(f), dt)
-    signal.signal(signal.SIGTERM, stop)
-    signal.signal(signal.SIGINT, stop)
-
-    iox2.set_log_level(iox2.LogLevel.Error)
-    node = (
-        iox2.NodeBuilder.new()
-        .signal_handling_mode(iox2.SignalHandlingMode.Disabled)
-        .create(iox2.ServiceType.Ipc)
-    )
-
-    def pubsub(topic, sample_type):
-        name = iox2.ServiceName.new(qb.service_name(run, topic))
-        return node.service_builder(name).publish_subscribe(sample_type).open()
-
-    def event(topic):
-        name = iox2.ServiceName.new(qb.wake_service_name(run, topic))
-        return node.service_builder(name).event().open()
+    run = Run()
+    pubsub, event = run.pubsub, run.event
 
     sensor = pubsub(qb.TOPIC_SENSOR, qb.SensorSample).subscriber_builder().buffer_size(8).create()
     references = pubsub(qb.TOPIC_REFERENCE, qb.ReferenceSample).subscriber_builder().buffer_size(256).create()
     command = pubsub(qb.TOPIC_COMMAND, qb.CommandSample).publisher_builder().create()
     sensor_wake = event(qb.TOPIC_SENSOR).listener_builder().create()
     command_wake = event(qb.TOPIC_COMMAND).notifier_builder().create()
-    print(f"pd_controller: flying run {run}", flush=True)
+    print(f"pd_controller: flying run {run.id}", flush=True)
 
     pending = {}  # reference samples by seq, until their tick passes
     latest_reference = None
-    wait = iox2.Duration.from_millis(10)
-    while not stopping:
-        try:
-            sensor_wake.timed_wait(wait)
-        except iox2.ListenerWaitError as e:
-            # a signal interrupted the wait: SIGCONT after the bench stalled this process,
-            # SIGTERM at the end of the run. Look at the samples all the same.
-            if "InterruptSignal" not in str(e):
-                raise
+    timeout = iox2.Duration.from_millis(10)
+    while not run.stopping:
+        wait(sensor_wake, timeout)
         newest = None
         while True:
             sample = sensor.receive()
