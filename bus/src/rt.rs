@@ -128,6 +128,11 @@ pub fn cpu_time_s() -> f64 {
     // SAFETY: getrusage fills the struct it is given.
     let mut usage: libc::rusage = unsafe { std::mem::zeroed() };
     unsafe { libc::getrusage(libc::RUSAGE_SELF, &mut usage) };
+    rusage_cpu_s(&usage)
+}
+
+/// [s] The CPU time (user + system) of a `rusage`.
+pub fn rusage_cpu_s(usage: &libc::rusage) -> f64 {
     let tv = |t: libc::timeval| t.tv_sec as f64 + t.tv_usec as f64 * 1e-6;
     tv(usage.ru_utime) + tv(usage.ru_stime)
 }

@@ -3,7 +3,7 @@
 //! ran with; their own figures (CPU, counters); `report.json` and the run's plots.
 
 use super::start::LiveStatus;
-use super::supervisor::Supervisor;
+use super::supervisor::{CpuUse, Supervisor};
 use super::{clock_name, io_error, wait_name, Ending, Events, RunOptions, Watch};
 use crate::roles::{RoleStats, RtArg};
 use crate::run_dir::RunDir;
@@ -219,11 +219,11 @@ fn process_figures(
             return sup.external_cpu.percent();
         }
         stats[i].map_or(0.0, |s| {
-            if s.wall_s > 0.0 {
-                100.0 * s.cpu_s / s.wall_s
-            } else {
-                0.0
+            CpuUse {
+                cpu_s: s.cpu_s,
+                wall_s: s.wall_s,
             }
+            .percent()
         })
     };
     ProcessFigures {

@@ -37,8 +37,8 @@ pub(super) struct Process {
     pub(super) cpu_mark: Option<(f64, u64)>,
 }
 
-/// [s] (CPU, wall) of the lives of an external process in the loop, summed
-/// ([`Process::cpu_mark`] to its reaping).
+/// [s] (CPU, wall) of a process in the loop: an external one's lives summed
+/// ([`Process::cpu_mark`] to its reaping), or a built-in's stats.
 #[derive(Default, Clone, Copy)]
 pub(super) struct CpuUse {
     pub(super) cpu_s: f64,
@@ -62,11 +62,10 @@ pub(super) fn try_reap(child: &Child) -> Option<(std::process::ExitStatus, f64)>
     // SAFETY: wait4 fills the status and the rusage it is given; the pid is our child's.
     let mut usage: libc::rusage = unsafe { std::mem::zeroed() };
     let reaped = unsafe { libc::wait4(pid, &mut status, libc::WNOHANG, &mut usage) };
-    let tv = |t: libc::timeval| t.tv_sec as f64 + t.tv_usec as f64 * 1e-6;
     (reaped == pid).then(|| {
         (
             std::process::ExitStatus::from_raw(status),
-            tv(usage.ru_utime) + tv(usage.ru_stime),
+            bus::rt::rusage_cpu_s(&usage),
         )
     })
 }
