@@ -1,6 +1,9 @@
 //! Helpers of the tests that start `quadloop` processes: the host-wide lock that runs them
-//! one at a time, temporary run directories, and reading what a run wrote.
+//! one at a time, temporary run directories, and reading what a run wrote; [`junit`] checks a
+//! JUnit report against `schemas/junit.xsd`.
 #![allow(dead_code)] // each test file uses its own share
+
+pub mod junit;
 
 use std::fs;
 use std::path::{Path, PathBuf};
