@@ -40,6 +40,16 @@ pub fn write_page(
     body_markdown: &str,
     images: &[Image],
 ) -> Result<PathBuf, String> {
+    write_page_as(&out.join("report.html"), title, body_markdown, images)
+}
+
+/// As [`write_page`], into the file `path`.
+pub fn write_page_as(
+    path: &Path,
+    title: &str,
+    body_markdown: &str,
+    images: &[Image],
+) -> Result<PathBuf, String> {
     let mut page = String::new();
     let _ = write!(
         page,
@@ -63,9 +73,8 @@ pub fn write_page(
         );
     }
     page.push_str("</body></html>\n");
-    let path = out.join("report.html");
-    std::fs::write(&path, page).map_err(|e| format!("{}: {e}", path.display()))?;
-    Ok(path)
+    std::fs::write(path, page).map_err(|e| format!("{}: {e}", path.display()))?;
+    Ok(path.to_path_buf())
 }
 
 #[cfg(test)]

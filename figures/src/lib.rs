@@ -13,10 +13,12 @@
 //! - [`draw`]: the embedded font, colours, PNG + SVG output, time panels with fault windows;
 //! - [`plots`]: the run's figures (paths, states, inputs, gains, disturbances);
 //! - [`latency`]: the latency percentile plot, runs overlaid;
-//! - [`html`]: the page `report.html`;
+//! - [`histogram`]: a figure's distribution over a campaign's cases (`quadloop test`);
+//! - [`html`]: the page `report.html` (and a campaign's `summary.html`);
 //! - [`mcap_log`]: `timeseries.csv` as `timeseries.mcap`, for Foxglove and PlotJuggler.
 
 pub mod draw;
+pub mod histogram;
 pub mod html;
 pub mod latency;
 pub mod mcap_log;

@@ -29,4 +29,5 @@ pub mod run;
 pub mod run_dir;
 pub mod scenarios;
 pub mod sim;
+pub mod suite;
 pub mod tune;

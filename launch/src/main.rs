@@ -20,6 +20,7 @@ macro_rules! say {
     }};
 }
 
+mod test_cli;
 mod tune_cli;
 
 /// Adaptive robust quadrotor control (B-spline networks, PSO) as a real-time loop.
@@ -49,6 +50,10 @@ enum Command {
     /// Draw a run directory's plots and report.html again, or, given several run directories,
     /// overlay their latency percentiles and compare them on one page.
     Report(ReportArgs),
+    /// Fly a test suite (SUITE.toml: cases, faults, expectations, matrices) and write
+    /// junit.xml, summary.md/html and results.json (docs/test-suites.md); exit code 0: every
+    /// case passed, 1: some did not, 2: bad input. `quadloop test merge DIR…` merges shards.
+    Test(TestArgs),
     /// Benchmarks of the four-process loop.
     Bench(BenchArgs),
     /// Check a device under test: fly the launch file's external controller through a short
@@ -148,6 +153,56 @@ struct DutCheckArgs {
     /// 5 + 10 per simulated second].
     #[arg(long)]
     timeout: Option<f64>,
+}
+
+/// Flags of `quadloop test`.
+#[derive(Args, Debug)]
+#[command(args_conflicts_with_subcommands = true, subcommand_negates_reqs = true)]
+struct TestArgs {
+    #[command(subcommand)]
+    merge: Option<TestCommand>,
+    /// The suite file.
+    #[arg(value_name = "SUITE.toml", required = true)]
+    suite: Option<PathBuf>,
+    /// The campaign directory [default: runs/test-<suite name>-<UTC stamp>].
+    #[arg(long)]
+    out: Option<PathBuf>,
+    /// Cases at once (sim and lockstep; realtime cases run one at a time) [default: the
+    /// suite's `jobs`, else the number of cores].
+    #[arg(long)]
+    jobs: Option<usize>,
+    /// Only the cases whose id contains TEXT, or that have tag T (`tag:T`); repeat for
+    /// several (a case matching any runs).
+    #[arg(long, value_name = "TEXT|tag:T")]
+    filter: Vec<String>,
+    /// Run the I-th of N disjoint parts of the selection (I from 1): the ids sorted and dealt
+    /// round-robin.
+    #[arg(long, value_name = "I/N")]
+    shard: Option<String>,
+    /// Print the selected case ids, one a line, and run nothing.
+    #[arg(long)]
+    list: bool,
+    /// Which cases keep their time series and figures; every case keeps its report.
+    #[arg(long, value_enum, default_value = "failed")]
+    keep: launch::suite::runner::Keep,
+}
+
+#[derive(Subcommand, Debug)]
+enum TestCommand {
+    /// Merge the results of shards (each a `quadloop test --shard I/N` directory) into one
+    /// junit.xml, summary and results.json.
+    Merge(TestMergeArgs),
+}
+
+/// Flags of `quadloop test merge`.
+#[derive(Args, Debug)]
+struct TestMergeArgs {
+    /// The shards' campaign directories.
+    #[arg(required = true, value_name = "DIR")]
+    dirs: Vec<PathBuf>,
+    /// Where to write the merged files.
+    #[arg(long, required = true)]
+    out: PathBuf,
 }
 
 #[derive(Args, Debug)]
@@ -408,6 +463,7 @@ fn main() -> ExitCode {
         },
         Command::Sim(args) => sim(&args.shared),
         Command::Tune(args) => tune_cli::main(&args),
+        Command::Test(args) => test_cli::main(&args),
         Command::Report(args) => report(&args),
         Command::Run(args) => run(&args),
         Command::Bench(args) => match &args.bench {

@@ -91,6 +91,12 @@ impl RunDir {
         Ok(())
     }
 
+    /// `report.md`, then `report.json`, without figures (a campaign's passed case).
+    pub fn complete_report_only(&self, report: &Report) -> io::Result<()> {
+        self.write("report.md", &report.to_markdown())?;
+        self.write_report(report)
+    }
+
     /// `report.json`, atomically: a temporary file, then a rename.
     fn write_report(&self, report: &Report) -> io::Result<()> {
         let json = serde_json::to_string_pretty(report).map_err(io::Error::other)?;

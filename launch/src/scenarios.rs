@@ -42,8 +42,24 @@ pub fn built_in(name: &str) -> Option<Result<Scenario, ScenarioError>> {
 
 /// A scenario from a name (built-in) or a path to a TOML file.
 pub fn load(name_or_path: &str) -> Result<Scenario, ScenarioError> {
-    if let Some(s) = built_in(name_or_path) {
-        return s;
+    let source = source(name_or_path)?;
+    Scenario::parse(&source.text, &source.origin)
+}
+
+/// A scenario's TOML text as written, before parsing, and the origin its errors name.
+pub struct Source {
+    pub text: String,
+    /// `built-in scenario NAME` or the path.
+    pub origin: String,
+}
+
+/// The text of a built-in scenario, or of the file at `name_or_path`.
+pub fn source(name_or_path: &str) -> Result<Source, ScenarioError> {
+    if let Some((name, text)) = BUILT_IN.iter().find(|(n, _)| *n == name_or_path) {
+        return Ok(Source {
+            text: text.to_string(),
+            origin: format!("built-in scenario {name}"),
+        });
     }
     let path = Path::new(name_or_path);
     let looks_like_file =
@@ -64,7 +80,10 @@ pub fn load(name_or_path: &str) -> Result<Scenario, ScenarioError> {
         field: "file".to_string(),
         message: format!("cannot read: {e}"),
     })?;
-    Scenario::parse(&text, name_or_path)
+    Ok(Source {
+        text,
+        origin: name_or_path.to_string(),
+    })
 }
 
 #[cfg(test)]

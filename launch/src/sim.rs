@@ -105,8 +105,8 @@ pub fn evaluate(scenario: &Scenario) -> Report {
     evaluate_with(scenario, &mut ())
 }
 
-/// As [`evaluate`], with `also` shown every tick after the report's recorder (it cannot
-/// stop the run).
+/// As [`evaluate`], with `also` shown every tick after the report's recorder; `also`
+/// returning false stops the run early (an aborted run, as a failed recorder).
 pub fn evaluate_with(scenario: &Scenario, also: &mut impl TickObserver) -> Report {
     struct Both<'a, O> {
         recorder: Recorder<std::io::Sink>,
@@ -115,8 +115,7 @@ pub fn evaluate_with(scenario: &Scenario, also: &mut impl TickObserver) -> Repor
     impl<O: TickObserver> TickObserver for Both<'_, O> {
         fn record(&mut self, tick: &Tick<'_>) -> bool {
             let go_on = self.recorder.record(tick);
-            self.also.record(tick);
-            go_on
+            self.also.record(tick) && go_on
         }
     }
     let mut both = Both {

@@ -1,0 +1,198 @@
+//! One campaign: load and check the suite, select its cases, fly them, and write
+//! `junit.xml`, `summary.md`, `summary.html` and, last, `results.json`; and `quadloop test
+//! merge`, which puts shards' results together.
+
+use super::expand::{self, Case};
+use super::file;
+use super::results::{self, CaseResult, Results, Status, RESULTS_VERSION};
+use super::runner::{self, Keep, RunnerOptions};
+use super::select::{self, Shard};
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+/// The flags of `quadloop test`.
+pub struct TestOptions {
+    pub suite: PathBuf,
+    pub out: Option<PathBuf>,
+    pub jobs: Option<usize>,
+    pub filters: Vec<String>,
+    pub shard: Option<Shard>,
+    pub keep: Keep,
+}
+
+/// A checked suite and the cases selected from it.
+pub struct Prepared {
+    pub loaded: file::Loaded,
+    pub cases: Vec<Case>,
+}
+
+/// Loads, checks and selects; every error is bad input (one line, exit code 2).
+pub fn prepare(opts: &TestOptions) -> Result<Prepared, String> {
+    let loaded = file::load(&opts.suite)?;
+    if loaded.file.suite.jobs == Some(0) {
+        return Err(format!(
+            "{}: suite.jobs: 0: at least 1",
+            opts.suite.display()
+        ));
+    }
+    let all = expand::expand(&loaded)?;
+    let total = all.len();
+    let cases = select::select(all, &opts.filters, opts.shard);
+    if cases.is_empty() && !opts.filters.is_empty() {
+        return Err(format!(
+            "command line: --filter: {}: matches none of the suite's {total} cases",
+            opts.filters.join(", ")
+        ));
+    }
+    Ok(Prepared { loaded, cases })
+}
+
+/// The campaign directory: `--out`, or `runs/test-<suite>-<UTC stamp>`; absent or empty.
+pub fn out_dir(opts: &TestOptions, prepared: &Prepared) -> Result<PathBuf, String> {
+    let out = opts.out.clone().unwrap_or_else(|| {
+        crate::run_dir::default_path(&format!("test-{}", prepared.loaded.file.suite.name))
+    });
+    crate::run_dir::check_available(&out)?;
+    std::fs::create_dir_all(out.join("cases"))
+        .map_err(|e| format!("{}: --out: cannot create: {e}", out.display()))?;
+    Ok(out)
+}
+
+/// Flies the cases into `out`, `finished` seeing each result; then writes every file.
+pub fn run(
+    opts: &TestOptions,
+    prepared: &Prepared,
+    out: &Path,
+    finished: &(dyn Fn(&CaseResult) + Sync),
+) -> Result<Results, String> {
+    crate::roles::install_stop_handler();
+    let started = Instant::now();
+    let stamp = humantime::format_rfc3339_seconds(std::time::SystemTime::now()).to_string();
+    let jobs = opts
+        .jobs
+        .or(prepared.loaded.file.suite.jobs)
+        .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
+    let runner_opts = RunnerOptions {
+        out: out.to_path_buf(),
+        jobs,
+        keep: opts.keep,
+    };
+    let cases = runner::run(&prepared.cases, &runner_opts, finished);
+    let header = &prepared.loaded.file.suite;
+    let results = Results {
+        results_version: RESULTS_VERSION,
+        quadloop_version: crate::sim::VERSION.to_string(),
+        suite: header.name.clone(),
+        description: header.description.clone(),
+        suite_file: opts.suite.display().to_string(),
+        seed: header.seed,
+        shard: opts.shard.map(|s| s.to_string()),
+        filters: opts.filters.clone(),
+        started: stamp,
+        hostname: hostname(),
+        wall_time_s: started.elapsed().as_secs_f64(),
+        interrupted: crate::roles::stop_requested(),
+        cases,
+    };
+    write_outputs(&results, out, &super::summary::own_link)?;
+    Ok(results)
+}
+
+/// `junit.xml`, the summaries, then `results.json` (a directory with it is whole).
+pub fn write_outputs(
+    results: &Results,
+    out: &Path,
+    link: &dyn Fn(&CaseResult) -> String,
+) -> Result<(), String> {
+    let io = |p: &Path, e: std::io::Error| format!("{}: {e}", p.display());
+    let junit = out.join("junit.xml");
+    results::write_atomically(&junit, &super::junit::document(results))
+        .map_err(|e| io(&junit, e))?;
+    super::summary::write(results, out, link)?;
+    let json = out.join("results.json");
+    let text = serde_json::to_string_pretty(results).map_err(|e| e.to_string())? + "\n";
+    results::write_atomically(&json, &text).map_err(|e| io(&json, e))
+}
+
+/// 0 when every case passed, 1 when any failed, erred or was not run.
+pub fn exit_code(results: &Results) -> u8 {
+    u8::from(results.cases.iter().any(|c| c.status != Status::Passed))
+}
+
+/// `quadloop test merge DIR… --out OUT`: the shards' cases in one `junit.xml`, summary and
+/// `results.json`. Shards of one suite only, each case once.
+pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<Results, String> {
+    let mut merged: Option<Results> = None;
+    let mut seen = std::collections::BTreeMap::new();
+    for dir in dirs {
+        let mut shard = Results::read(dir)?;
+        for case in &mut shard.cases {
+            if let Some(other) = seen.insert(case.id.clone(), dir.clone()) {
+                return Err(format!(
+                    "{}: case {:?} is also in {}: shards must be disjoint",
+                    dir.display(),
+                    case.id,
+                    other.display()
+                ));
+            }
+            case.run_dir = link_from(out, &dir.join(&case.run_dir));
+        }
+        merged = Some(match merged {
+            None => shard,
+            Some(mut all) => {
+                if all.suite != shard.suite {
+                    return Err(format!(
+                        "{}: suite {:?}, not {:?}: only shards of one suite merge",
+                        dir.display(),
+                        shard.suite,
+                        all.suite
+                    ));
+                }
+                all.cases.extend(shard.cases);
+                all.wall_time_s = all.wall_time_s.max(shard.wall_time_s);
+                all.interrupted |= shard.interrupted;
+                all.started = all.started.min(shard.started);
+                all
+            }
+        });
+    }
+    let mut all = merged.ok_or("quadloop test merge: no directory given")?;
+    all.cases.sort_by(|a, b| a.id.cmp(&b.id));
+    all.shard = None;
+    std::fs::create_dir_all(out).map_err(|e| format!("{}: --out: {e}", out.display()))?;
+    write_outputs(&all, out, &super::summary::own_link)?;
+    Ok(all)
+}
+
+/// `target` as seen from `from`: relative when both are relative or both absolute and
+/// `target` is under `from`'s parent chain; else absolute.
+fn link_from(from: &Path, target: &Path) -> String {
+    let absolute = |p: &Path| {
+        std::fs::canonicalize(p).unwrap_or_else(|_| {
+            std::env::current_dir()
+                .map(|c| c.join(p))
+                .unwrap_or_else(|_| p.to_path_buf())
+        })
+    };
+    let (from, target) = (absolute(from), absolute(target));
+    let common = from
+        .components()
+        .zip(target.components())
+        .take_while(|(a, b)| a == b)
+        .count();
+    let ups = from.components().count() - common;
+    let mut rel = PathBuf::new();
+    for _ in 0..ups {
+        rel.push("..");
+    }
+    for c in target.components().skip(common) {
+        rel.push(c);
+    }
+    rel.display().to_string()
+}
+
+fn hostname() -> String {
+    std::fs::read_to_string("/proc/sys/kernel/hostname")
+        .map(|h| h.trim().to_string())
+        .unwrap_or_default()
+}

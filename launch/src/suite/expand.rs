@@ -1,0 +1,898 @@
+//! From the entries of a suite file to the cases it runs: each `[[case]]` times the cartesian
+//! product of its matrix times its Monte Carlo samples, every one with its own scenario,
+//! checked before anything runs (docs/test-suites.md, "Matrices").
+//!
+//! A matrix or Monte Carlo key is a scenario key by its dotted path (`vehicle.mass`,
+//! `vehicle.inertia[2]`, `disturbances[0].start`). Its value is set in the scenario's TOML
+//! as written, as if the file had been edited there, and the result is parsed and validated
+//! as any scenario file is: a key the scenario does not have is refused by the parser.
+
+use super::expect::{self, Expectation};
+use super::file::{self, CaseEntry, ClockName, Loaded, Verdict, WrittenEntry};
+use crate::launch_file::LaunchFile;
+use crate::roles::{RtArg, TransportArg, WaitArg};
+use bus::number::Short;
+use bus::scenario::Scenario;
+use rand::{Rng, SeedableRng};
+use std::path::{Path, PathBuf};
+
+/// One case to run.
+#[derive(Debug, Clone)]
+pub struct Case {
+    /// `name[key=value,...]`: stable, readable, unique in the suite.
+    pub id: String,
+    /// The id as a directory name (`DIR/cases/<dir_name>`).
+    pub dir_name: String,
+    /// The `[[case]]` it comes from, and that entry's place in the file.
+    pub name: String,
+    pub entry: usize,
+    pub description: String,
+    pub clock: ClockName,
+    /// The scenario flown: the file, the overrides, the matrix, the draws, the faults.
+    pub scenario: Scenario,
+    pub flags: RunFlags,
+    pub tags: Vec<String>,
+    /// [s] of wall time; None: no limit (an in-process `sim`).
+    pub timeout_s: Option<f64>,
+    pub expect_verdict: Verdict,
+    pub expectations: Vec<Expectation>,
+    /// The matrix keys and the sample number, with their values as the id writes them.
+    pub params: Vec<(String, String)>,
+    /// The values a Monte Carlo sample drew, key and value.
+    pub drawn: Vec<(String, String)>,
+}
+
+/// The `quadloop run` flags of a case.
+#[derive(Debug, Clone, Default)]
+pub struct RunFlags {
+    pub wait: Option<WaitArg>,
+    pub rt: Option<RtArg>,
+    pub transport: Option<TransportArg>,
+    pub launch: Option<PathBuf>,
+}
+
+/// [s] The default wall-time limit of a case flown as processes: the start, then 10 s a
+/// simulated second in lockstep, 2 s in real time.
+pub fn default_timeout_s(clock: ClockName, duration: f64, launch: Option<&LaunchFile>) -> f64 {
+    let start = 30.0
+        + launch
+            .and_then(|l| l.controller.as_ref())
+            .map_or(0.0, |x| x.ready_timeout);
+    match clock {
+        ClockName::Realtime => start + 2.0 * duration,
+        _ => start + 10.0 * duration,
+    }
+}
+
+/// What a key is set to.
+#[derive(Debug, Clone)]
+enum Setting {
+    Value(toml::Value),
+    /// The scenario's own value (a number, or each number of a list) times this factor.
+    Scale(f64),
+}
+
+/// One matrix axis: a key and its settings, each with how the id writes it.
+struct Axis {
+    key: String,
+    settings: Vec<(String, Setting)>,
+}
+
+/// Every case of the suite, in file order; the first bad entry is one line.
+pub fn expand(loaded: &Loaded) -> Result<Vec<Case>, String> {
+    let origin = loaded.path.display().to_string();
+    let mut cases = Vec::new();
+    for (index, entry) in loaded.file.cases.iter().enumerate() {
+        let at = format!("case[{index}]");
+        cases
+            .extend(expand_entry(loaded, index, entry, &at).map_err(|e| format!("{origin}: {e}"))?);
+    }
+    let mut seen = std::collections::BTreeSet::new();
+    for case in &cases {
+        if !seen.insert(case.id.clone()) {
+            return Err(format!(
+                "{origin}: case[{}].name: {:?}: a second case has the id {:?}",
+                case.entry, case.name, case.id
+            ));
+        }
+    }
+    let mut dirs = std::collections::BTreeSet::new();
+    for case in &mut cases {
+        while !dirs.insert(case.dir_name.clone()) {
+            case.dir_name.push('_');
+        }
+    }
+    Ok(cases)
+}
+
+fn expand_entry(
+    loaded: &Loaded,
+    index: usize,
+    entry: &CaseEntry,
+    at: &str,
+) -> Result<Vec<Case>, String> {
+    check_name(&entry.name, at)?;
+    let scenario_ref = resolve_scenario(&entry.scenario, &loaded.dir);
+    let source =
+        crate::scenarios::source(&scenario_ref).map_err(|e| format!("{at}.scenario: {e}"))?;
+    let base =
+        Scenario::parse(&source.text, &source.origin).map_err(|e| format!("{at}.scenario: {e}"))?;
+    let written: toml::Table = toml::from_str(&source.text).map_err(|e| {
+        format!(
+            "{at}.scenario: {}: {}",
+            source.origin,
+            file::one_line(&e.to_string())
+        )
+    })?;
+    let resolved: toml::Table =
+        toml::from_str(&base.to_toml()).expect("a scenario's own TOML parses");
+    let launch = match &entry.launch {
+        Some(p) => {
+            Some(LaunchFile::load(&loaded.dir.join(p)).map_err(|e| format!("{at}.launch: {e}"))?)
+        }
+        None => None,
+    };
+    let clock = entry.clock.unwrap_or(if launch.is_some() {
+        ClockName::Lockstep
+    } else {
+        ClockName::Sim
+    });
+    let flags = run_flags(entry, at, clock, &loaded.dir)?;
+    let overrides = case_overrides(entry);
+    let axes = matrix_axes(loaded, index, entry, at)?;
+    let samples = monte_carlo(loaded, index, entry, at)?;
+    for axis in &axes {
+        if overrides.iter().any(|(k, _)| *k == axis.key) {
+            return Err(format!(
+                "{at}.matrix.{:?}: also set by the case's own `{}`: set it in one place",
+                axis.key, axis.key
+            ));
+        }
+    }
+    let keys = axes.iter().map(|a| {
+        (
+            format!("matrix.{:?}", a.key),
+            &a.key,
+            a.settings[0].1.clone(),
+        )
+    });
+    let drawn_keys = samples
+        .iter()
+        .flat_map(|(_, d)| d)
+        .map(|(k, d)| (format!("monte_carlo.{k:?}"), k, d.first_setting()));
+    for (place, key, setting) in keys.chain(drawn_keys) {
+        check_key(&written, &resolved, key, &setting, &source.origin)
+            .map_err(|e| format!("{at}.{place}: {e}"))?;
+    }
+    let mut cases = Vec::new();
+    for combination in product(&axes) {
+        for sample in sample_rows(&samples) {
+            let mut table = written.clone();
+            let mut params = Vec::new();
+            for (key, value) in &overrides {
+                set_key(&mut table, &resolved, key, &Setting::Value(value.clone()))
+                    .map_err(|e| format!("{at}.{key}: {e}"))?;
+            }
+            for (axis, (shown, setting)) in axes.iter().zip(&combination) {
+                set_key(&mut table, &resolved, &axis.key, setting)
+                    .map_err(|e| format!("{at}.matrix.{:?}: {e}", axis.key))?;
+                params.push((axis.key.clone(), shown.clone()));
+            }
+            let mut drawn = Vec::new();
+            if let Some((number, row)) = &sample {
+                for (key, shown, setting) in row {
+                    set_key(&mut table, &resolved, key, setting)
+                        .map_err(|e| format!("{at}.monte_carlo.{key:?}: {e}"))?;
+                    drawn.push((key.clone(), shown.clone()));
+                }
+                params.push(("sample".into(), number.to_string()));
+            }
+            let id = case_id(&entry.name, &params);
+            let scenario = case_scenario(&table, &source.origin, entry, loaded, at, &id)?;
+            check_clock(&scenario, clock, &flags, launch.as_ref(), at)?;
+            let expectations = expectations(entry, at, clock, scenario.duration)?;
+            cases.push(Case {
+                dir_name: dir_name(&id),
+                id,
+                name: entry.name.clone(),
+                entry: index,
+                description: entry.description.clone(),
+                clock,
+                timeout_s: timeout(entry, at, clock, &scenario, launch.as_ref())?,
+                scenario,
+                flags: flags.clone(),
+                tags: entry.tags.clone(),
+                expect_verdict: entry.expect_verdict,
+                expectations,
+                params,
+                drawn,
+            });
+        }
+    }
+    Ok(cases)
+}
+
+fn check_name(name: &str, at: &str) -> Result<(), String> {
+    if name.is_empty() || name.contains(['[', ']', '/', '\n']) {
+        return Err(format!(
+            "{at}.name: {name:?}: must be non-empty, without [, ], / or a line break"
+        ));
+    }
+    Ok(())
+}
+
+/// A built-in name as it is; a path relative to the suite file's directory.
+fn resolve_scenario(scenario: &str, dir: &Path) -> String {
+    if crate::scenarios::BUILT_IN
+        .iter()
+        .any(|(n, _)| *n == scenario)
+    {
+        return scenario.to_string();
+    }
+    dir.join(scenario).display().to_string()
+}
+
+/// The case's own duration, gains, fidelity and seed, set in the scenario like matrix keys.
+fn case_overrides(entry: &CaseEntry) -> Vec<(&'static str, toml::Value)> {
+    let mut set = Vec::new();
+    if let Some(d) = entry.duration {
+        set.push(("duration", toml::Value::Float(d)));
+    }
+    if let Some(g) = entry.gains {
+        set.push(("gains", toml::Value::String(g.name().into())));
+    }
+    if let Some(f) = entry.fidelity {
+        set.push(("fidelity", toml::Value::String(f.name().into())));
+    }
+    if let Some(s) = entry.seed {
+        set.push(("seed", toml::Value::Integer(s.min(i64::MAX as u64) as i64)));
+    }
+    set
+}
+
+fn run_flags(
+    entry: &CaseEntry,
+    at: &str,
+    clock: ClockName,
+    dir: &Path,
+) -> Result<RunFlags, String> {
+    fn pick<T: clap::ValueEnum>(
+        value: &Option<String>,
+        at: &str,
+        key: &str,
+    ) -> Result<Option<T>, String> {
+        let Some(text) = value else {
+            return Ok(None);
+        };
+        T::from_str(text, false).map(Some).map_err(|_| {
+            let names: Vec<String> = T::value_variants()
+                .iter()
+                .filter_map(|v| v.to_possible_value().map(|p| p.get_name().to_string()))
+                .collect();
+            format!("{at}.{key}: {text:?}: not one of {}", names.join(", "))
+        })
+    }
+    let flags = RunFlags {
+        wait: pick(&entry.wait, at, "wait")?,
+        rt: pick(&entry.rt, at, "rt")?,
+        transport: pick(&entry.transport, at, "transport")?,
+        launch: entry.launch.as_ref().map(|p| dir.join(p)),
+    };
+    if clock == ClockName::Sim {
+        for (key, set) in [
+            ("launch", flags.launch.is_some()),
+            ("wait", flags.wait.is_some()),
+            ("rt", flags.rt.is_some()),
+            ("transport", flags.transport.is_some()),
+        ] {
+            if set {
+                return Err(format!(
+                    "{at}.{key}: applies to processes: clock \"lockstep\" or \"realtime\", and this case is clock \"sim\""
+                ));
+            }
+        }
+    }
+    Ok(flags)
+}
+
+/// `[case.matrix]`: lists, or `{ uniform | scale = [lo, hi], samples = n }`.
+fn matrix_axes(
+    loaded: &Loaded,
+    index: usize,
+    entry: &CaseEntry,
+    at: &str,
+) -> Result<Vec<Axis>, String> {
+    let mut axes = Vec::new();
+    for written in file::ordered_table(&loaded.document, index, "matrix") {
+        let where_ = format!("{at}.matrix.{:?}", written.key);
+        let settings = match &written.value {
+            toml::Value::Array(values) if !values.is_empty() => values
+                .iter()
+                .zip(&written.elements_as_written)
+                .map(|(v, shown)| (shown.clone(), Setting::Value(v.clone())))
+                .collect(),
+            toml::Value::Table(spec) => {
+                let samples = match spec.get("samples") {
+                    Some(toml::Value::Integer(n)) if (1..=100_000).contains(n) => *n as usize,
+                    other => {
+                        return Err(format!(
+                            "{where_}.samples: {}: a number of draws in [1, 100000] is needed",
+                            other.map_or("missing".into(), |v| v.to_string())
+                        ))
+                    }
+                };
+                let draw = Draw::parse(spec, &where_, &["samples"])?;
+                (1..=samples)
+                    .map(|i| draw.sample(loaded.file.suite.seed, &entry.name, &written.key, i))
+                    .collect()
+            }
+            other => {
+                return Err(format!(
+                    "{where_}: {other}: a list of values, or {{ uniform = [lo, hi], samples = n }}"
+                ))
+            }
+        };
+        axes.push(Axis {
+            key: written.key,
+            settings,
+        });
+    }
+    Ok(axes)
+}
+
+/// `[case.monte_carlo]`: `samples = n` and keys with `{ uniform | scale = [lo, hi] }`.
+type Samples = Option<(usize, Vec<(String, Draw)>)>;
+
+fn monte_carlo(
+    loaded: &Loaded,
+    index: usize,
+    entry: &CaseEntry,
+    at: &str,
+) -> Result<Samples, String> {
+    if entry.monte_carlo.is_none() {
+        return Ok(None);
+    }
+    let where_ = format!("{at}.monte_carlo");
+    let mut samples = None;
+    let mut draws = Vec::new();
+    for WrittenEntry { key, value, .. } in
+        file::ordered_table(&loaded.document, index, "monte_carlo")
+    {
+        if key == "samples" {
+            match value {
+                toml::Value::Integer(n) if (1..=100_000).contains(&n) => samples = Some(n as usize),
+                other => {
+                    return Err(format!(
+                        "{where_}.samples: {other}: a number of samples in [1, 100000] is needed"
+                    ))
+                }
+            }
+            continue;
+        }
+        let at_key = format!("{where_}.{key:?}");
+        let toml::Value::Table(spec) = &value else {
+            return Err(format!(
+                "{at_key}: {value}: {{ uniform = [lo, hi] }} or {{ scale = [lo, hi] }}"
+            ));
+        };
+        let mut draw = Draw::parse(spec, &at_key, &[])?;
+        draw.seed = loaded.file.suite.seed;
+        draw.stream = entry.name.clone();
+        draws.push((key, draw));
+    }
+    let samples = samples.ok_or_else(|| format!("{where_}.samples: missing"))?;
+    Ok(Some((samples, draws)))
+}
+
+/// Each Monte Carlo sample: its number and, per key, how the id's summary writes the draw
+/// and the setting; one row of `None` without Monte Carlo.
+type SampleRow = Option<(usize, Vec<(String, String, Setting)>)>;
+
+fn sample_rows(samples: &Samples) -> Vec<SampleRow> {
+    let Some((n, draws)) = samples else {
+        return vec![None];
+    };
+    (1..=*n)
+        .map(|i| {
+            let row = draws
+                .iter()
+                .map(|(key, draw)| {
+                    let (shown, setting) = draw.sample(draw.seed, &draw.stream, key, i);
+                    (key.clone(), shown, setting)
+                })
+                .collect();
+            Some((i, row))
+        })
+        .collect()
+}
+
+/// A random value: uniform in [lo, hi] (integers if both bounds are), or the scenario's value
+/// scaled by a factor uniform in [lo, hi].
+#[derive(Debug, Clone)]
+struct Draw {
+    scale: bool,
+    lo: toml::Value,
+    hi: toml::Value,
+    /// Set by [`monte_carlo`]'s caller: the suite seed and the case name.
+    seed: u64,
+    stream: String,
+}
+
+impl Draw {
+    fn parse(spec: &toml::Table, at: &str, also: &[&str]) -> Result<Self, String> {
+        for key in spec.keys() {
+            if !["uniform", "scale"].contains(&key.as_str()) && !also.contains(&key.as_str()) {
+                return Err(format!(
+                    "{at}.{key}: unknown key (expected uniform, scale{})",
+                    also.iter().map(|k| format!(", {k}")).collect::<String>()
+                ));
+            }
+        }
+        let (scale, bounds) = match (spec.get("uniform"), spec.get("scale")) {
+            (Some(b), None) => (false, b),
+            (None, Some(b)) => (true, b),
+            _ => {
+                return Err(format!(
+                    "{at}: give one of uniform = [lo, hi] or scale = [lo, hi]"
+                ))
+            }
+        };
+        let key = if scale { "scale" } else { "uniform" };
+        let pair = bounds
+            .as_array()
+            .filter(|a| a.len() == 2)
+            .ok_or_else(|| format!("{at}.{key}: {bounds}: two bounds [lo, hi] are needed"))?;
+        let (lo, hi) = (pair[0].clone(), pair[1].clone());
+        let ok = match (&lo, &hi) {
+            (toml::Value::Integer(a), toml::Value::Integer(b)) => a <= b && !scale,
+            _ => match (number(&lo), number(&hi)) {
+                (Some(a), Some(b)) => a <= b && a.is_finite() && b.is_finite(),
+                _ => false,
+            },
+        };
+        if !ok {
+            return Err(format!("{at}.{key}: {bounds}: needs two numbers, lo ≤ hi"));
+        }
+        Ok(Self {
+            scale,
+            lo,
+            hi,
+            seed: 0,
+            stream: String::new(),
+        })
+    }
+
+    /// A setting of the draw's kind, to check its key with.
+    fn first_setting(&self) -> Setting {
+        self.sample(self.seed, &self.stream, "", 1).1
+    }
+
+    /// Draw number `i` (from 1) of `key` in case `name`: its own stream of the suite seed,
+    /// so that a draw does not change when other keys or more samples are added.
+    fn sample(&self, suite_seed: u64, name: &str, key: &str, i: usize) -> (String, Setting) {
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(
+            suite_seed ^ fnv1a(&format!("{name}\0{key}\0{i}")),
+        );
+        if let (toml::Value::Integer(a), toml::Value::Integer(b)) = (&self.lo, &self.hi) {
+            let v = rng.random_range(*a..=*b);
+            return (v.to_string(), Setting::Value(toml::Value::Integer(v)));
+        }
+        let (a, b) = (
+            number(&self.lo).unwrap_or(0.0),
+            number(&self.hi).unwrap_or(0.0),
+        );
+        // the value used is the value the id writes
+        let v = super::results::six_significant(a + (b - a) * rng.random::<f64>());
+        if self.scale {
+            (format!("x{}", Short(v)), Setting::Scale(v))
+        } else {
+            (Short(v).to_string(), Setting::Value(toml::Value::Float(v)))
+        }
+    }
+}
+
+/// 64-bit FNV-1a: a stable hash of a draw's name (the standard library's is not stable).
+fn fnv1a(text: &str) -> u64 {
+    text.bytes().fold(0xcbf2_9ce4_8422_2325, |h, b| {
+        (h ^ u64::from(b)).wrapping_mul(0x0000_0100_0000_01b3)
+    })
+}
+
+fn number(v: &toml::Value) -> Option<f64> {
+    match v {
+        toml::Value::Integer(i) => Some(*i as f64),
+        toml::Value::Float(f) => Some(*f),
+        _ => None,
+    }
+}
+
+/// Every combination of the axes' settings, the last axis fastest.
+fn product(axes: &[Axis]) -> Vec<Vec<(String, Setting)>> {
+    let mut rows: Vec<Vec<(String, Setting)>> = vec![Vec::new()];
+    for axis in axes {
+        rows = rows
+            .into_iter()
+            .flat_map(|row| {
+                axis.settings.iter().map(move |s| {
+                    let mut next = row.clone();
+                    next.push(s.clone());
+                    next
+                })
+            })
+            .collect();
+    }
+    rows
+}
+
+/// `name[k=v,...]`, or the name alone.
+pub fn case_id(name: &str, params: &[(String, String)]) -> String {
+    if params.is_empty() {
+        return name.to_string();
+    }
+    let inner: Vec<String> = params.iter().map(|(k, v)| format!("{k}={v}")).collect();
+    format!("{name}[{}]", inner.join(","))
+}
+
+/// The id with what a directory name should not hold replaced by `_`.
+fn dir_name(id: &str) -> String {
+    id.chars()
+        .map(|c| {
+            if c.is_ascii_alphanumeric() || "._-+=,[]".contains(c) {
+                c
+            } else {
+                '_'
+            }
+        })
+        .collect()
+}
+
+/// Sets `key` (dotted, with `[n]`) in `table`, the scenario as written; a table or list the
+/// file leaves to its defaults is first copied from `resolved`, the scenario in full.
+fn set_key(
+    table: &mut toml::Table,
+    resolved: &toml::Table,
+    key: &str,
+    setting: &Setting,
+) -> Result<(), String> {
+    let path = expect::parse_path(key)?;
+    let mut here = toml::Value::Table(std::mem::take(table));
+    let result = set_in(
+        &mut here,
+        Some(&toml::Value::Table(resolved.clone())),
+        &path,
+        setting,
+    );
+    if let toml::Value::Table(t) = here {
+        *table = t;
+    }
+    result
+}
+
+fn set_in(
+    here: &mut toml::Value,
+    resolved: Option<&toml::Value>,
+    path: &[expect::Step],
+    setting: &Setting,
+) -> Result<(), String> {
+    use expect::Step;
+    let Some((step, rest)) = path.split_first() else {
+        *here = match setting {
+            Setting::Value(v) => v.clone(),
+            Setting::Scale(f) => scaled(here, *f)?,
+        };
+        return Ok(());
+    };
+    match step {
+        Step::Key(k) => {
+            let table = here
+                .as_table_mut()
+                .ok_or_else(|| format!("{k}: its parent is not a table in the scenario"))?;
+            let below = resolved.and_then(|r| r.get(k.as_str()));
+            if !table.contains_key(k.as_str()) {
+                let start = match (below, rest.is_empty()) {
+                    (Some(v), _) => v.clone(),
+                    (None, true) if matches!(setting, Setting::Scale(_)) => {
+                        return Err("not a scenario key with a value to scale".into())
+                    }
+                    (None, true) => toml::Value::Boolean(false),
+                    (None, false) => toml::Value::Table(toml::Table::new()),
+                };
+                table.insert(k.clone(), start);
+            }
+            set_in(
+                table.get_mut(k.as_str()).expect("inserted"),
+                below,
+                rest,
+                setting,
+            )
+        }
+        Step::Index(i) => {
+            let array = here
+                .as_array_mut()
+                .ok_or_else(|| format!("[{i}]: not a list in the scenario"))?;
+            let len = array.len();
+            let item = array
+                .get_mut(*i)
+                .ok_or_else(|| format!("[{i}]: the list has {len} entries"))?;
+            set_in(
+                item,
+                resolved.and_then(|r| r.as_array()).and_then(|a| a.get(*i)),
+                rest,
+                setting,
+            )
+        }
+    }
+}
+
+/// Refuses a key the scenario does not have, set alone on the scenario as written.
+fn check_key(
+    written: &toml::Table,
+    resolved: &toml::Table,
+    key: &str,
+    setting: &Setting,
+    origin: &str,
+) -> Result<(), String> {
+    let mut table = written.clone();
+    set_key(&mut table, resolved, key, setting)?;
+    let text = toml::to_string(&table).map_err(|e| e.to_string())?;
+    match bus::scenario::parse_toml::<Scenario>(&text, origin) {
+        Err(e) if e.message.starts_with("unknown field") => Err(format!(
+            "not a scenario key (docs/scenarios.md): {}: {}",
+            e.field, e.message
+        )),
+        _ => Ok(()),
+    }
+}
+
+/// A number, or every number of a list, times `factor`.
+fn scaled(value: &toml::Value, factor: f64) -> Result<toml::Value, String> {
+    match value {
+        toml::Value::Float(f) => Ok(toml::Value::Float(f * factor)),
+        toml::Value::Integer(i) => Ok(toml::Value::Float(*i as f64 * factor)),
+        toml::Value::Array(a) => a
+            .iter()
+            .map(|v| scaled(v, factor))
+            .collect::<Result<_, _>>()
+            .map(toml::Value::Array),
+        other => Err(format!("{other}: only numbers scale")),
+    }
+}
+
+/// The edited scenario parsed and checked, then the weights and the case's faults.
+fn case_scenario(
+    table: &toml::Table,
+    origin: &str,
+    entry: &CaseEntry,
+    loaded: &Loaded,
+    at: &str,
+    id: &str,
+) -> Result<Scenario, String> {
+    let text = toml::to_string(table).map_err(|e| format!("{at}: {e}"))?;
+    let mut scenario = Scenario::parse(&text, origin).map_err(|e| {
+        format!(
+            "{at} ({id}): the scenario as the case sets it: {}: {}",
+            e.field, e.message
+        )
+    })?;
+    if let Some(w) = &entry.weights {
+        let overrides = crate::sim::Overrides {
+            weights: Some(loaded.dir.join(w)),
+            ..Default::default()
+        };
+        scenario = overrides
+            .apply(scenario)
+            .map_err(|e| format!("{at}.weights: {e}"))?;
+    }
+    let first = scenario.faults.len();
+    scenario.faults.extend(entry.faults.iter().cloned());
+    scenario.validate().map_err(|(field, message)| {
+        let field = match field
+            .strip_prefix("faults[")
+            .and_then(|r| r.split_once(']'))
+        {
+            Some((n, rest)) => match n.parse::<usize>() {
+                Ok(n) if n >= first => format!("faults[{}]{rest}", n - first),
+                _ => format!("scenario {field}"),
+            },
+            None => format!("scenario {field}"),
+        };
+        format!("{at}.{field}: {message}")
+    })?;
+    Ok(scenario)
+}
+
+/// What only processes can fly; and what `quadloop run` itself would refuse.
+fn check_clock(
+    scenario: &Scenario,
+    clock: ClockName,
+    flags: &RunFlags,
+    launch: Option<&LaunchFile>,
+    at: &str,
+) -> Result<(), String> {
+    if clock == ClockName::Sim {
+        if let Some((i, f)) = scenario
+            .faults
+            .iter()
+            .enumerate()
+            .find(|(_, f)| !f.in_plant())
+        {
+            return Err(format!(
+                "{at}: fault {:?} ({}, faults[{i}] of the scenario as flown) needs processes: clock \"lockstep\" or \"realtime\"",
+                f.describe(),
+                scenario.name
+            ));
+        }
+        return Ok(());
+    }
+    let options = crate::run::RunOptions {
+        clock: crate::roles::ClockArg::Lockstep,
+        wait: flags.wait.unwrap_or(WaitArg::Hybrid),
+        margin_us: None,
+        rt: flags.rt.unwrap_or(RtArg::Other),
+        cores: Vec::new(),
+        live: false,
+        restart: false,
+        fresh_restart: false,
+        plots: false,
+        transport: flags
+            .transport
+            .unwrap_or(TransportArg::Iceoryx2)
+            .transport(),
+        recording: Default::default(),
+        launch: launch.cloned(),
+    };
+    options
+        .check(scenario)
+        .map_err(|e| format!("{at}: {}", e.strip_prefix("command line: ").unwrap_or(&e)))
+}
+
+fn expectations(
+    entry: &CaseEntry,
+    at: &str,
+    clock: ClockName,
+    duration: f64,
+) -> Result<Vec<Expectation>, String> {
+    let mut list = Vec::new();
+    if !entry.expect.iter().any(|e| e.metric == "outcome") {
+        list.push(Expectation::completed());
+    }
+    for (j, e) in entry.expect.iter().enumerate() {
+        list.push(expect::check(
+            e,
+            &format!("{at}.expect[{j}]"),
+            clock,
+            duration,
+        )?);
+    }
+    Ok(list)
+}
+
+fn timeout(
+    entry: &CaseEntry,
+    at: &str,
+    clock: ClockName,
+    scenario: &Scenario,
+    launch: Option<&LaunchFile>,
+) -> Result<Option<f64>, String> {
+    match entry.timeout {
+        Some(t) if t > 0.0 && t.is_finite() => Ok(Some(t)),
+        Some(t) => Err(format!(
+            "{at}.timeout: {}: must be a positive number of seconds",
+            Short(t)
+        )),
+        None if clock == ClockName::Sim => Ok(None),
+        None => Ok(Some(default_timeout_s(clock, scenario.duration, launch))),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn loaded(text: &str) -> Loaded {
+        let dir = std::env::temp_dir();
+        let path = dir.join("suite-under-test.toml");
+        let file = bus::scenario::parse_toml(text, "s.toml").unwrap();
+        Loaded {
+            path,
+            dir,
+            file,
+            document: text.parse().unwrap(),
+        }
+    }
+
+    const HEAD: &str = "[suite]\nname = \"s\"\nseed = 7\n[[case]]\nname = \"c\"\nscenario = \"exp1\"\nduration = 2.0\n";
+
+    #[test]
+    fn a_matrix_is_the_cartesian_product_with_readable_ids_in_file_order() {
+        let cases = expand(&loaded(&format!(
+            "{HEAD}[case.matrix]\nseed = [1, 2]\n\"vehicle.mass\" = [0.90, 1.1]\n"
+        )))
+        .unwrap();
+        let ids: Vec<&str> = cases.iter().map(|c| c.id.as_str()).collect();
+        assert_eq!(
+            ids,
+            [
+                "c[seed=1,vehicle.mass=0.90]",
+                "c[seed=1,vehicle.mass=1.1]",
+                "c[seed=2,vehicle.mass=0.90]",
+                "c[seed=2,vehicle.mass=1.1]"
+            ]
+        );
+        assert_eq!(cases[3].scenario.seed, 2);
+        assert_eq!(cases[3].scenario.vehicle.mass, 1.1);
+        assert_eq!(cases[0].scenario.duration, 2.0);
+    }
+
+    #[test]
+    fn draws_are_reproducible_in_range_and_independent_of_the_number_of_samples() {
+        let spread = |n: usize| {
+            expand(&loaded(&format!(
+                "{HEAD}[case.monte_carlo]\nsamples = {n}\n\"vehicle.mass\" = {{ uniform = [0.88, 1.08] }}\n\"vehicle.inertia\" = {{ scale = [0.9, 1.1] }}\n"
+            )))
+            .unwrap()
+        };
+        let (five, ten) = (spread(5), spread(10));
+        assert_eq!(ten.len(), 10);
+        assert_eq!(ten[9].id, "c[sample=10]");
+        for (a, b) in five.iter().zip(&ten) {
+            assert_eq!(a.scenario.vehicle, b.scenario.vehicle);
+        }
+        let masses: Vec<f64> = ten.iter().map(|c| c.scenario.vehicle.mass).collect();
+        assert!(
+            masses.iter().all(|m| (0.88..=1.08).contains(m)),
+            "{masses:?}"
+        );
+        assert!(masses.windows(2).any(|w| w[0] != w[1]));
+        let j = ten[0].scenario.vehicle.inertia;
+        let factor = j[0] / 0.012450;
+        assert!((0.9..=1.1).contains(&factor) && (j[2] / 0.024752 - factor).abs() < 1e-12);
+        let grid = expand(&loaded(&format!(
+            "{HEAD}[case.matrix]\n\"vehicle.mass\" = {{ uniform = [0.88, 1.08], samples = 3 }}\n"
+        )))
+        .unwrap();
+        assert_eq!(grid.len(), 3);
+        let shown = grid[0].params[0].1.clone();
+        assert_eq!(shown.parse::<f64>().unwrap(), grid[0].scenario.vehicle.mass);
+    }
+
+    #[test]
+    fn bad_entries_name_the_key_and_the_value() {
+        let cases = [
+            (
+                "[case.matrix]\n\"vehicle.masss\" = [1.0]\n",
+                "case[0].matrix.\"vehicle.masss\": not a scenario key",
+            ),
+            (
+                "[case.matrix]\n\"vehicle.mass\" = [500.0]\n",
+                "vehicle.mass",
+            ),
+            (
+                "[case.matrix]\n\"vehicle.mass\" = 3\n",
+                "case[0].matrix.\"vehicle.mass\": 3",
+            ),
+            (
+                "[case.matrix]\nduration = [1.0]\n",
+                "case[0].matrix.\"duration\": also set",
+            ),
+            (
+                "[case.matrix]\n\"vehicle.inertia[5]\" = [1.0]\n",
+                "the list has 3 entries",
+            ),
+            (
+                "[[case.expect]]\nmetric = \"metrics.itae.z\"\nwindow = [1.0, 3.0]\nmax = 1.0\n",
+                "case[0].expect[0].window: [1, 3]",
+            ),
+            (
+                "[[case.faults]]\nkind = \"kill\"\nprocess = \"controller\"\nat = 1.0\n",
+                "needs processes",
+            ),
+            ("wait = \"event\"\n", "case[0].wait: applies to processes"),
+        ];
+        for (tail, needle) in cases {
+            let e = expand(&loaded(&format!("{HEAD}{tail}"))).unwrap_err();
+            assert!(e.contains(needle), "{tail}: {e}");
+            assert!(!e.contains('\n'), "{e}");
+        }
+    }
+}

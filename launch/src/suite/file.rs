@@ -1,0 +1,264 @@
+//! The suite file as written (docs/test-suites.md, "The suite file"): `[suite]`, then one
+//! `[[case]]` per entry, each with its overrides, `[[case.faults]]`, `[[case.expect]]`,
+//! `[case.matrix]` and `[case.monte_carlo]`.
+//!
+//! Unknown keys and wrong types are rejected with the dotted path of the key
+//! (`case[2].expect[0].maxx`). The matrix and the Monte Carlo tables are read a second time,
+//! from the document itself, to keep their keys in file order and their values as written:
+//! both go into case ids.
+
+use bus::faults::Fault;
+use bus::scenario::{parse_toml, Fidelity, GainsMode};
+use serde::Deserialize;
+use std::path::{Path, PathBuf};
+
+/// The whole file.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SuiteFile {
+    pub suite: SuiteHeader,
+    #[serde(default, rename = "case")]
+    pub cases: Vec<CaseEntry>,
+}
+
+/// `[suite]`.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SuiteHeader {
+    pub name: String,
+    /// One line for the summary.
+    #[serde(default)]
+    pub description: String,
+    /// Cases run at once [default: the number of cores]; `--jobs` overrides it.
+    pub jobs: Option<usize>,
+    /// Seeds the draws of `{ uniform = … }` and `{ scale = … }` values.
+    #[serde(default)]
+    pub seed: u64,
+}
+
+/// How a case is flown.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, serde::Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum ClockName {
+    /// In-process, as `quadloop sim`: no processes, no latency.
+    Sim,
+    /// `quadloop run --clock lockstep`: the processes, as fast as they go.
+    Lockstep,
+    /// `quadloop run --clock realtime`: the processes at 1 kHz, one case at a time.
+    Realtime,
+}
+
+impl ClockName {
+    pub const fn name(self) -> &'static str {
+        match self {
+            ClockName::Sim => "sim",
+            ClockName::Lockstep => "lockstep",
+            ClockName::Realtime => "realtime",
+        }
+    }
+}
+
+/// A case's verdict: its required expectations all held, or not.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Deserialize, serde::Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Verdict {
+    #[default]
+    Pass,
+    Fail,
+}
+
+impl Verdict {
+    pub const fn name(self) -> &'static str {
+        match self {
+            Verdict::Pass => "pass",
+            Verdict::Fail => "fail",
+        }
+    }
+}
+
+/// One `[[case]]`.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CaseEntry {
+    pub name: String,
+    /// One line for the summary.
+    #[serde(default)]
+    pub description: String,
+    /// A built-in scenario name or a path, relative to the suite file.
+    pub scenario: String,
+    /// [default: `lockstep` with a `launch` file, else `sim`].
+    pub clock: Option<ClockName>,
+    pub duration: Option<f64>,
+    pub gains: Option<GainsMode>,
+    pub fidelity: Option<Fidelity>,
+    pub seed: Option<u64>,
+    /// A weights file (`quadloop tune`), relative to the suite file.
+    pub weights: Option<PathBuf>,
+    /// `quadloop run --wait`.
+    pub wait: Option<String>,
+    /// `quadloop run --rt`.
+    pub rt: Option<String>,
+    /// `quadloop run --transport`.
+    pub transport: Option<String>,
+    /// The launch file of `quadloop run --launch`, relative to the suite file.
+    pub launch: Option<PathBuf>,
+    #[serde(default)]
+    pub tags: Vec<String>,
+    /// [s] of wall time before the case is stopped and counted an error.
+    pub timeout: Option<f64>,
+    #[serde(default)]
+    pub expect_verdict: Verdict,
+    /// Added to the scenario's own fault plan.
+    #[serde(default)]
+    pub faults: Vec<Fault>,
+    #[serde(default)]
+    pub expect: Vec<ExpectEntry>,
+    /// Read again, in order, by [`ordered_table`]; accepted here whatever its keys.
+    #[serde(default)]
+    pub matrix: toml::Table,
+    #[serde(default)]
+    pub monte_carlo: Option<toml::Table>,
+}
+
+/// One `[[case.expect]]`.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ExpectEntry {
+    /// A path into `report.json`: `metrics.rms_error.z`, `faults[0].recovery_time_s`.
+    pub metric: String,
+    pub equals: Option<toml::Value>,
+    pub min: Option<f64>,
+    pub max: Option<f64>,
+    /// [s] simulated, inclusive: the metric from the ticks of this window only.
+    pub window: Option<[f64; 2]>,
+    #[serde(default = "yes")]
+    pub required: bool,
+}
+
+fn yes() -> bool {
+    true
+}
+
+/// A suite file read and parsed, with its directory (paths in it are relative to it).
+pub struct Loaded {
+    pub path: PathBuf,
+    pub dir: PathBuf,
+    pub file: SuiteFile,
+    /// The document, for [`ordered_table`].
+    pub document: toml_edit::DocumentMut,
+}
+
+/// Reads and parses `path`; the error is one line naming the file, the key and the value.
+pub fn load(path: &Path) -> Result<Loaded, String> {
+    let origin = path.display().to_string();
+    let text = std::fs::read_to_string(path).map_err(|e| format!("{origin}: cannot read: {e}"))?;
+    let file: SuiteFile = parse_toml(&text, &origin).map_err(|e| e.to_string())?;
+    let document: toml_edit::DocumentMut = text
+        .parse()
+        .map_err(|e: toml_edit::TomlError| format!("{origin}: {}", one_line(&e.to_string())))?;
+    let dir = path
+        .parent()
+        .map(Path::to_path_buf)
+        .unwrap_or_else(|| PathBuf::from("."));
+    Ok(Loaded {
+        path: path.to_path_buf(),
+        dir,
+        file,
+        document,
+    })
+}
+
+/// One key of a matrix or Monte Carlo table, in file order.
+#[derive(Debug, Clone)]
+pub struct WrittenEntry {
+    /// The key, unquoted: `vehicle.mass`.
+    pub key: String,
+    /// The value.
+    pub value: toml::Value,
+    /// For an array, each element as written (`1.10` stays `1.10`).
+    pub elements_as_written: Vec<String>,
+}
+
+/// The entries of `case[index].<table>` in file order; empty if the table is absent.
+pub fn ordered_table(
+    document: &toml_edit::DocumentMut,
+    index: usize,
+    table: &str,
+) -> Vec<WrittenEntry> {
+    let Some(case) = document
+        .get("case")
+        .and_then(|c| c.as_array_of_tables())
+        .and_then(|cases| cases.get(index))
+    else {
+        return Vec::new();
+    };
+    let Some(entries) = case.get(table).and_then(|t| t.as_table_like()) else {
+        return Vec::new();
+    };
+    entries
+        .iter()
+        .filter_map(|(key, item)| {
+            let value = item.as_value()?;
+            let elements_as_written = match value.as_array() {
+                Some(array) => array.iter().map(written).collect(),
+                None => Vec::new(),
+            };
+            Some(WrittenEntry {
+                key: key.to_string(),
+                value: to_value(value)?,
+                elements_as_written,
+            })
+        })
+        .collect()
+}
+
+/// A value as the file writes it, without the whitespace around it.
+fn written(value: &toml_edit::Value) -> String {
+    let mut value = value.clone();
+    value.decor_mut().clear();
+    value.to_string()
+}
+
+/// A document value as a `toml` value.
+fn to_value(value: &toml_edit::Value) -> Option<toml::Value> {
+    let text = format!("v = {}", written(value));
+    let mut table: toml::Table = toml::from_str(&text).ok()?;
+    table.remove("v")
+}
+
+/// A multi-line message on one line.
+pub fn one_line(text: &str) -> String {
+    text.split_whitespace().collect::<Vec<_>>().join(" ")
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn matrix_keys_keep_file_order_and_values_as_written() {
+        let text = r#"
+[suite]
+name = "s"
+
+[[case]]
+name = "a"
+scenario = "exp1"
+[case.matrix]
+seed = [3, 1]
+"vehicle.mass" = [0.90, 1.1]
+"controller.tilt_limit" = [0.5]
+"#;
+        let document: toml_edit::DocumentMut = text.parse().unwrap();
+        let entries = ordered_table(&document, 0, "matrix");
+        let keys: Vec<&str> = entries.iter().map(|e| e.key.as_str()).collect();
+        assert_eq!(keys, ["seed", "vehicle.mass", "controller.tilt_limit"]);
+        assert_eq!(entries[1].elements_as_written, ["0.90", "1.1"]);
+        assert_eq!(
+            entries[0].value,
+            toml::Value::Array(vec![3.into(), 1.into()])
+        );
+        assert!(ordered_table(&document, 0, "monte_carlo").is_empty());
+        assert!(ordered_table(&document, 1, "matrix").is_empty());
+    }
+}

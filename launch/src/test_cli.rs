@@ -1,0 +1,143 @@
+//! `quadloop test` on the command line: flags into [`launch::suite::campaign::TestOptions`],
+//! `--list`, a progress bar on a terminal (one line per finished case otherwise), the
+//! campaign's totals, and `quadloop test merge`.
+
+use super::{TestArgs, TestCommand, EXIT_USAGE};
+use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+use launch::suite::campaign::{self, TestOptions};
+use launch::suite::results::{CaseResult, Results, Status};
+use std::io::{IsTerminal, Write};
+use std::process::ExitCode;
+
+/// Runs `quadloop test`: 0 every case passed, 1 some did not, 2 bad input.
+pub fn main(args: &TestArgs) -> ExitCode {
+    let usage = |e: String| {
+        eprintln!("quadloop: error: {e}");
+        ExitCode::from(EXIT_USAGE)
+    };
+    if let Some(TestCommand::Merge(m)) = &args.merge {
+        return match campaign::merge(&m.dirs, &m.out) {
+            Ok(results) => totals(&results, &m.out),
+            Err(e) => usage(e),
+        };
+    }
+    let Some(suite) = args.suite.clone() else {
+        return usage("command line: SUITE.toml: missing".into());
+    };
+    let shard = match args.shard.as_deref().map(str::parse).transpose() {
+        Ok(s) => s,
+        Err(e) => return usage(e),
+    };
+    if args.jobs == Some(0) {
+        return usage("command line: --jobs: 0: at least 1".into());
+    }
+    let opts = TestOptions {
+        suite,
+        out: args.out.clone(),
+        jobs: args.jobs,
+        filters: args.filter.clone(),
+        shard,
+        keep: args.keep,
+    };
+    let prepared = match campaign::prepare(&opts) {
+        Ok(p) => p,
+        Err(e) => return usage(e),
+    };
+    if args.list {
+        let mut stdout = std::io::stdout().lock();
+        for case in &prepared.cases {
+            let _ = writeln!(stdout, "{}", case.id);
+        }
+        return ExitCode::SUCCESS;
+    }
+    let out = match campaign::out_dir(&opts, &prepared) {
+        Ok(o) => o,
+        Err(e) => return usage(e),
+    };
+    let progress = Progress::new(prepared.cases.len() as u64);
+    let finished = |r: &CaseResult| progress.finished(r);
+    match campaign::run(&opts, &prepared, &out, &finished) {
+        Ok(results) => {
+            progress.done();
+            totals(&results, &out)
+        }
+        Err(e) => {
+            progress.done();
+            eprintln!("quadloop: error: {e}");
+            ExitCode::FAILURE
+        }
+    }
+}
+
+/// A bar on a terminal (stderr), else a line a case (stdout).
+struct Progress {
+    bar: Option<ProgressBar>,
+}
+
+impl Progress {
+    fn new(total: u64) -> Self {
+        let bar = std::io::stderr().is_terminal().then(|| {
+            let bar = ProgressBar::with_draw_target(Some(total), ProgressDrawTarget::stderr());
+            if let Ok(style) = ProgressStyle::with_template(
+                "{bar:40} {pos}/{len} cases, {elapsed} elapsed, ~{eta} left  {msg}",
+            ) {
+                bar.set_style(style);
+            }
+            bar
+        });
+        Self { bar }
+    }
+
+    fn finished(&self, r: &CaseResult) {
+        let line = format!(
+            "{:<7} {}  ({:.2} s)  {}",
+            r.status.name(),
+            r.id,
+            r.wall_time_s,
+            r.decisive()
+        );
+        match &self.bar {
+            Some(bar) => {
+                // a terminal sees what went wrong as it goes; passes only move the bar
+                if r.status != Status::Passed {
+                    bar.println(line);
+                }
+                bar.inc(1);
+            }
+            None => {
+                let _ = writeln!(std::io::stdout().lock(), "{line}");
+            }
+        }
+    }
+
+    fn done(&self) {
+        if let Some(bar) = &self.bar {
+            bar.finish_and_clear();
+        }
+    }
+}
+
+/// The totals and the files; exit code 0 only when every case passed.
+fn totals(results: &Results, out: &std::path::Path) -> ExitCode {
+    let mut stdout = std::io::stdout().lock();
+    let _ = writeln!(
+        stdout,
+        "{}: {} cases: {} passed, {} failed, {} errors, {} skipped in {:.1} s{}",
+        results.suite,
+        results.cases.len(),
+        results.count(Status::Passed),
+        results.count(Status::Failed),
+        results.count(Status::Error),
+        results.count(Status::Skipped),
+        results.wall_time_s,
+        if results.interrupted {
+            " (interrupted)"
+        } else {
+            ""
+        }
+    );
+    for file in ["junit.xml", "summary.html", "summary.md", "results.json"] {
+        let _ = writeln!(stdout, "  {}", out.join(file).display());
+    }
+    ExitCode::from(campaign::exit_code(results))
+}

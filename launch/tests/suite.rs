@@ -1,0 +1,569 @@
+//! `quadloop test SUITE.toml`: verdicts, exit codes, junit.xml against the shipped XSD,
+//! summaries, shards and merge, bad suites, lockstep against its sim twin, Ctrl-C.
+
+mod common;
+
+use common::{junit::validate_junit, serial, text, TempDir, BIN};
+use serde_json::Value;
+use std::fs;
+use std::path::Path;
+use std::process::{Command, Output, Stdio};
+use std::time::{Duration, Instant};
+
+fn write(dir: &TempDir, name: &str, body: &str) -> String {
+    let path = dir.join(name);
+    fs::write(&path, body).unwrap();
+    path.display().to_string()
+}
+
+fn test(args: &[&str]) -> Output {
+    Command::new(BIN)
+        .arg("test")
+        .args(args)
+        .stdin(Stdio::null())
+        .output()
+        .unwrap()
+}
+
+fn results(out: &Path) -> Value {
+    serde_json::from_str(&fs::read_to_string(out.join("results.json")).unwrap()).unwrap()
+}
+
+fn case<'a>(results: &'a Value, id: &str) -> &'a Value {
+    results["cases"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|c| c["id"] == id)
+        .unwrap_or_else(|| panic!("no case {id}"))
+}
+
+/// Four sim cases of a matrix, a negative test, an optional expectation that fails and a
+/// window: everything passes (exit 0), junit.xml is valid and plain, summaries have the table
+/// and the matrix's distribution, and passed cases keep only their report.
+const PASSING: &str = r#"
+[suite]
+name = "passing"
+seed = 5
+
+[[case]]
+name = "hover"
+scenario = "exp1"
+duration = 4.0
+tags = ["quick"]
+[case.matrix]
+"vehicle.mass" = [0.90, 1.1]
+"controller.tilt_limit" = [0.4, 0.5]
+[[case.expect]]
+metric = "metrics.rms_error.z"
+max = 0.5
+[[case.expect]]
+metric = "metrics.itae.z"
+window = [1.0, 4.0]
+min = 0.0
+max = 10.0
+[[case.expect]]
+metric = "metrics.max_error.x"
+max = 1e-9
+required = false
+
+[[case]]
+name = "too-strict"
+scenario = "exp1"
+duration = 3.0
+expect_verdict = "fail"
+[[case.expect]]
+metric = "metrics.rms_error.z"
+max = 1e-6
+"#;
+
+#[test]
+fn a_passing_suite_exits_0_with_valid_junit_summaries_and_reports_only() {
+    let dir = TempDir::new("suite-passing");
+    let suite = write(&dir, "suite.toml", PASSING);
+    let out = dir.join("out");
+    let o = test(&[&suite, "--out", out.to_str().unwrap()]);
+    assert_eq!(
+        o.status.code(),
+        Some(0),
+        "{}{}",
+        text(&o.stdout),
+        text(&o.stderr)
+    );
+    let stdout = text(&o.stdout);
+    assert_eq!(
+        stdout.lines().filter(|l| l.starts_with("passed ")).count(),
+        5,
+        "{stdout}"
+    );
+
+    let junit = fs::read_to_string(out.join("junit.xml")).unwrap();
+    validate_junit(&junit).unwrap();
+    let doc = roxmltree::Document::parse(&junit).unwrap();
+    assert_eq!(doc.root_element().tag_name().name(), "testsuites");
+    let cases: Vec<_> = doc
+        .descendants()
+        .filter(|n| n.has_tag_name("testcase"))
+        .collect();
+    assert_eq!(cases.len(), 5);
+    for c in &cases {
+        assert!(
+            !c.children()
+                .any(|n| n.has_tag_name("failure") || n.has_tag_name("error")),
+            "a passed case has no failure or error: {c:?}"
+        );
+    }
+    let strict = cases
+        .iter()
+        .find(|c| c.attribute("name") == Some("too-strict"))
+        .unwrap();
+    let said = strict
+        .children()
+        .find(|n| n.has_tag_name("system-out"))
+        .unwrap()
+        .text()
+        .unwrap();
+    assert!(
+        said.contains("failed, as the case expects: metrics.rms_error.z"),
+        "{said}"
+    );
+    assert!(junit.contains(
+        "name=\"hover[vehicle.mass=0.90,controller.tilt_limit=0.4].vehicle.mass\" value=\"0.90\""
+    ));
+    assert!(junit.contains("name=\"too-strict.run_dir\" value=\"cases/too-strict\""));
+
+    let r = results(&out);
+    let c = case(&r, "hover[vehicle.mass=1.1,controller.tilt_limit=0.5]");
+    assert_eq!(c["status"], "passed");
+    assert_eq!(
+        c["expectations"][3]["held"], false,
+        "the optional one failed"
+    );
+    let window = c["expectations"][2]["actual"].as_f64().unwrap();
+    let whole = fs::read_to_string(
+        out.join("cases/hover[vehicle.mass=1.1,controller.tilt_limit=0.5]/report.json"),
+    )
+    .unwrap();
+    let whole: Value = serde_json::from_str(&whole).unwrap();
+    assert!(window > 0.0 && window < whole["metrics"]["itae"]["z"].as_f64().unwrap());
+    let kept: Vec<String> = fs::read_dir(out.join("cases/too-strict"))
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    assert!(
+        kept.contains(&"report.json".to_string()) && !kept.contains(&"timeseries.csv".to_string()),
+        "{kept:?}"
+    );
+
+    let md = fs::read_to_string(out.join("summary.md")).unwrap();
+    assert!(
+        md.contains("**5 cases: 5 passed, 0 failed, 0 errors, 0 skipped**"),
+        "{md}"
+    );
+    assert!(
+        md.contains("| hover | `metrics.rms_error.z` | ≤ 0.5 |"),
+        "{md}"
+    );
+    assert!(
+        md.contains("| hover | `metrics.max_error.x` | ≤ 1e-9 |") && md.contains("0/4 (0 %)"),
+        "{md}"
+    );
+    let html = fs::read_to_string(out.join("summary.html")).unwrap();
+    assert!(html.contains("<table>") && html.contains("data:image/png;base64,"));
+}
+
+/// A required expectation that fails, a case that passes when it was to fail, and a case
+/// that times out: two failures, one error, exit 1; the failed sim case keeps its time
+/// series and figures.
+#[test]
+fn failures_and_errors_are_told_apart_and_exit_1() {
+    let _serial = serial();
+    let dir = TempDir::new("suite-failing");
+    let suite = write(
+        &dir,
+        "suite.toml",
+        r#"
+[suite]
+name = "failing"
+
+[[case]]
+name = "strict"
+scenario = "exp1"
+duration = 2.0
+[[case.expect]]
+metric = "metrics.rms_error.z"
+max = 1e-6
+
+[[case]]
+name = "wrongly-fine"
+scenario = "exp1"
+duration = 2.0
+expect_verdict = "fail"
+
+[[case]]
+name = "slow"
+scenario = "exp1"
+clock = "lockstep"
+duration = 40.0
+timeout = 0.5
+"#,
+    );
+    let out = dir.join("out");
+    let o = test(&[&suite, "--out", out.to_str().unwrap()]);
+    assert_eq!(
+        o.status.code(),
+        Some(1),
+        "{}{}",
+        text(&o.stdout),
+        text(&o.stderr)
+    );
+    let junit = fs::read_to_string(out.join("junit.xml")).unwrap();
+    validate_junit(&junit).unwrap();
+    assert!(
+        junit.contains("<testsuites name=\"failing\" tests=\"3\" failures=\"2\" errors=\"1\""),
+        "{junit}"
+    );
+    let doc = roxmltree::Document::parse(&junit).unwrap();
+    let kinds = |name: &str| -> Vec<String> {
+        let c = doc
+            .descendants()
+            .find(|n| n.has_tag_name("testcase") && n.attribute("name") == Some(name))
+            .unwrap();
+        c.children()
+            .filter(|n| n.has_tag_name("failure") || n.has_tag_name("error"))
+            .map(|n| {
+                format!(
+                    "{}:{}",
+                    n.tag_name().name(),
+                    n.attribute("type").unwrap_or("")
+                )
+            })
+            .collect()
+    };
+    assert_eq!(kinds("strict"), ["failure:expectation"]);
+    assert_eq!(kinds("wrongly-fine"), ["failure:verdict"]);
+    assert_eq!(kinds("slow"), ["error:timeout"]);
+    assert!(
+        junit.contains("metrics.rms_error.z = "),
+        "actual against expected"
+    );
+    let r = results(&out);
+    assert_eq!(case(&r, "strict")["artefacts_kept"], true);
+    assert!(out.join("cases/strict/timeseries.csv").is_file());
+    assert!(out.join("cases/strict/position.png").is_file());
+    assert!(
+        out.join("cases/slow/report.json").is_file(),
+        "the stopped run's report"
+    );
+    assert!(case(&r, "slow")["message"]
+        .as_str()
+        .unwrap()
+        .starts_with("timed out after 0.5 s"));
+}
+
+/// Each bad suite: one line naming the file, the key and the value, exit 2, nothing run and
+/// no campaign directory made.
+#[test]
+fn bad_suites_are_one_line_and_exit_2_before_anything_runs() {
+    let dir = TempDir::new("suite-bad");
+    let head =
+        "[suite]\nname = \"bad\"\n[[case]]\nname = \"c\"\nscenario = \"exp1\"\nduration = 5.0\n";
+    let bad = [
+        ("speling = 1\n", "case[0]", "unknown field `speling`"),
+        (
+            "[[case.expect]]\nmetric = \"metrics.rms_eror.z\"\nmax = 1.0\n",
+            "case[0].expect[0].metric",
+            "metrics.rms_eror.z",
+        ),
+        (
+            "[case.matrix]\n\"vehicle.masss\" = [1.0]\n",
+            "case[0].matrix.\"vehicle.masss\"",
+            "not a scenario key",
+        ),
+        (
+            "[[case.expect]]\nmetric = \"metrics.itae.z\"\nwindow = [2.0, 9.0]\nmax = 1.0\n",
+            "case[0].expect[0].window",
+            "[2, 9]",
+        ),
+        (
+            "[[case.expect]]\nmetric = \"outcome\"\nequals = \"completed\"\nmax = 1.0\n",
+            "case[0].expect[0]",
+            "equals and min/max",
+        ),
+        (
+            "[[case.expect]]\nmetric = \"deadline_misses\"\nmax = 1\n",
+            "case[0].expect[0].metric",
+            "only runs have it",
+        ),
+        ("clock = \"warp\"\n", "case[0].clock", "warp"),
+    ];
+    for (tail, path, value) in bad {
+        let suite = write(&dir, "bad.toml", &format!("{head}{tail}"));
+        let out = dir.join("never");
+        let o = test(&[&suite, "--out", out.to_str().unwrap()]);
+        let err = text(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{tail}: {err}");
+        assert_eq!(err.lines().count(), 1, "{err}");
+        assert!(
+            err.contains("bad.toml") && err.contains(path) && err.contains(value),
+            "{tail}: {err}"
+        );
+        assert!(!out.exists(), "nothing is made for a bad suite");
+        assert!(o.stdout.is_empty());
+    }
+    let good = write(&dir, "good.toml", head);
+    for args in [
+        ["--shard", "0/2"],
+        ["--shard", "3/2"],
+        ["--filter", "nothing-like-it"],
+    ] {
+        let o = test(&[&good, args[0], args[1], "--list"]);
+        assert_eq!(o.status.code(), Some(2), "{args:?}");
+        assert!(text(&o.stderr).contains(args[0]), "{}", text(&o.stderr));
+    }
+}
+
+/// `--shard I/N` deals the sorted ids round-robin: disjoint, together the whole, none
+/// empty; `--list` prints ids only; shards run apart merge into one valid junit.xml.
+#[test]
+fn shards_are_disjoint_and_whole_and_merge_back_into_one_report() {
+    let dir = TempDir::new("suite-shards");
+    let suite = write(
+        &dir,
+        "suite.toml",
+        "[suite]\nname = \"sharded\"\n[[case]]\nname = \"m\"\nscenario = \"exp1\"\nduration = 0.5\ntags = [\"t\"]\n[case.matrix]\nseed = [1, 2, 3, 4, 5, 6, 7]\n[[case]]\nname = \"other\"\nscenario = \"exp2\"\nduration = 0.5\n",
+    );
+    let list = |args: &[&str]| -> Vec<String> {
+        let mut all = vec![suite.as_str(), "--list"];
+        all.extend_from_slice(args);
+        let o = test(&all);
+        assert_eq!(o.status.code(), Some(0), "{}", text(&o.stderr));
+        text(&o.stdout).lines().map(str::to_string).collect()
+    };
+    let whole = list(&[]);
+    assert_eq!(whole.len(), 8);
+    assert!(whole.windows(2).all(|w| w[0] < w[1]), "sorted: {whole:?}");
+    assert_eq!(list(&["--filter", "tag:t"]).len(), 7);
+    assert_eq!(list(&["--filter", "other"]), ["other"]);
+    let shards: Vec<Vec<String>> = (1..=3)
+        .map(|i| list(&["--shard", &format!("{i}/3")]))
+        .collect();
+    let mut union: Vec<String> = shards.concat();
+    union.sort();
+    assert_eq!(union, whole, "disjoint and whole");
+    assert!(shards.iter().all(|s| !s.is_empty()));
+    assert_eq!(
+        shards[0],
+        [whole[0].clone(), whole[3].clone(), whole[6].clone()]
+    );
+
+    let mut dirs = Vec::new();
+    for i in 1..=3 {
+        let out = dir.join(&format!("shard{i}"));
+        let o = test(&[
+            &suite,
+            "--shard",
+            &format!("{i}/3"),
+            "--out",
+            out.to_str().unwrap(),
+        ]);
+        assert_eq!(o.status.code(), Some(0), "{}", text(&o.stderr));
+        dirs.push(out.display().to_string());
+    }
+    let merged = dir.join("merged");
+    let mut args = vec!["merge"];
+    args.extend(dirs.iter().map(String::as_str));
+    args.extend(["--out", merged.to_str().unwrap()]);
+    let o = test(&args);
+    assert_eq!(o.status.code(), Some(0), "{}", text(&o.stderr));
+    let junit = fs::read_to_string(merged.join("junit.xml")).unwrap();
+    validate_junit(&junit).unwrap();
+    assert_eq!(junit.matches("<testcase ").count(), 8);
+    let md = fs::read_to_string(merged.join("summary.md")).unwrap();
+    assert!(
+        md.contains("](../shard1/cases/"),
+        "links reach the shards' runs: {md}"
+    );
+    let twice = test(&[
+        "merge",
+        &dirs[0],
+        &dirs[0],
+        "--out",
+        dir.join("m2").to_str().unwrap(),
+    ]);
+    assert_eq!(twice.status.code(), Some(2));
+    assert!(text(&twice.stderr).contains("shards must be disjoint"));
+}
+
+/// A lockstep case and its sim twin, flown in parallel: the same metrics bit for bit, and
+/// the same figure over a window, one from the loop, one from the run's time series.
+#[test]
+fn lockstep_cases_fly_in_parallel_and_match_their_sim_twins_bit_for_bit() {
+    let _serial = serial();
+    let dir = TempDir::new("suite-twins");
+    let suite = write(
+        &dir,
+        "suite.toml",
+        r#"
+[suite]
+name = "twins"
+jobs = 2
+
+[[case]]
+name = "twin"
+scenario = "exp1"
+duration = 6.0
+[case.matrix]
+"vehicle.mass" = [0.95, 1.0]
+[[case.expect]]
+metric = "metrics.rms_error.x"
+window = [2.0, 5.5]
+max = 1.0
+
+[[case]]
+name = "twin-lockstep"
+scenario = "exp1"
+clock = "lockstep"
+duration = 6.0
+[case.matrix]
+"vehicle.mass" = [0.95, 1.0]
+[[case.expect]]
+metric = "metrics.rms_error.x"
+window = [2.0, 5.5]
+max = 1.0
+[[case.expect]]
+metric = "tick_accounting.lost"
+equals = 0
+"#,
+    );
+    let out = dir.join("out");
+    let o = test(&[&suite, "--out", out.to_str().unwrap()]);
+    assert_eq!(
+        o.status.code(),
+        Some(0),
+        "{}{}",
+        text(&o.stdout),
+        text(&o.stderr)
+    );
+    let r = results(&out);
+    for mass in ["0.95", "1.0"] {
+        let sim = case(&r, &format!("twin[vehicle.mass={mass}]"));
+        let lock = case(&r, &format!("twin-lockstep[vehicle.mass={mass}]"));
+        let bits = |c: &Value| c["expectations"][1]["actual"].as_f64().unwrap().to_bits();
+        assert_eq!(bits(sim), bits(lock), "window figure, mass {mass}");
+        let report = |c: &Value| common::report(&out.join(c["run_dir"].as_str().unwrap()));
+        assert_eq!(
+            common::metric_bits(&report(sim)),
+            common::metric_bits(&report(lock))
+        );
+        assert!(!out
+            .join(lock["run_dir"].as_str().unwrap())
+            .join("timeseries.csv")
+            .exists());
+    }
+    let namespaces: Vec<String> = ["0.95", "1.0"]
+        .iter()
+        .map(|m| {
+            let log = fs::read_to_string(
+                out.join(format!("cases/twin-lockstep[vehicle.mass={m}]/events.log")),
+            )
+            .unwrap();
+            log.split("namespace ")
+                .nth(1)
+                .unwrap()
+                .split(',')
+                .next()
+                .unwrap()
+                .to_string()
+        })
+        .collect();
+    assert_ne!(namespaces[0], namespaces[1], "each case its own namespace");
+}
+
+/// Processes of the run with `needle` in their command line.
+fn processes_with(needle: &str) -> Vec<String> {
+    let mut found = Vec::new();
+    for entry in fs::read_dir("/proc").unwrap().flatten() {
+        if let Ok(cmd) = fs::read(entry.path().join("cmdline")) {
+            let cmd = String::from_utf8_lossy(&cmd).replace('\0', " ");
+            if cmd.contains(needle) && !cmd.contains("cargo") {
+                found.push(cmd);
+            }
+        }
+    }
+    found
+}
+
+/// SIGINT in the middle of a campaign: the runner stops at once, its running case's
+/// processes are gone with their namespace, and the results so far are written: the cases
+/// done keep their verdicts, the rest are errors (interrupted) or skipped; exit code 1.
+#[test]
+fn ctrl_c_stops_the_campaign_leaves_nothing_behind_and_writes_the_results_so_far() {
+    let _serial = serial();
+    let dir = TempDir::new("suite-ctrl-c");
+    let suite = write(
+        &dir,
+        "suite.toml",
+        "[suite]\nname = \"stopped\"\njobs = 1\n[[case]]\nname = \"first\"\nscenario = \"exp1\"\nclock = \"lockstep\"\nduration = 1.0\n[[case]]\nname = \"long\"\nscenario = \"exp1\"\nclock = \"lockstep\"\nduration = 45.0\n[case.matrix]\nseed = [1, 2, 3]\n",
+    );
+    let out = dir.join("out");
+    let mut child = Command::new(BIN)
+        .args(["test", &suite, "--out", out.to_str().unwrap()])
+        .stdin(Stdio::null())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    // the sorted ids: first, then long[seed=1]: wait until long[seed=1] flies
+    let started = Instant::now();
+    let long_log = out.join("cases/long[seed=1]/events.log");
+    while !fs::read_to_string(&long_log).is_ok_and(|l| l.contains("t0 = ")) {
+        assert!(
+            started.elapsed() < Duration::from_secs(60),
+            "the second case never started"
+        );
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    let namespace = fs::read_to_string(&long_log)
+        .unwrap()
+        .split("namespace ")
+        .nth(1)
+        .unwrap()
+        .split(',')
+        .next()
+        .unwrap()
+        .to_string();
+    assert!(
+        !processes_with(&namespace).is_empty(),
+        "the case's processes run"
+    );
+    // SAFETY: kill(2) of our own child.
+    unsafe { libc::kill(child.id() as libc::pid_t, libc::SIGINT) };
+    let stopping = Instant::now();
+    let status = child.wait().unwrap();
+    assert!(
+        stopping.elapsed() < Duration::from_secs(15),
+        "stopped at once"
+    );
+    assert_eq!(status.code(), Some(1));
+    assert!(
+        processes_with(&namespace).is_empty(),
+        "{:?}",
+        processes_with(&namespace)
+    );
+    let r = results(&out);
+    assert_eq!(r["interrupted"], true);
+    assert_eq!(case(&r, "first")["status"], "passed");
+    assert_eq!(case(&r, "long[seed=1]")["status"], "error");
+    assert!(case(&r, "long[seed=1]")["message"]
+        .as_str()
+        .unwrap()
+        .starts_with("interrupted"));
+    assert_eq!(case(&r, "long[seed=3]")["status"], "skipped");
+    validate_junit(&fs::read_to_string(out.join("junit.xml")).unwrap()).unwrap();
+    let report = common::report(&out.join("cases/long[seed=1]"));
+    assert_eq!(
+        report["outcome"], "aborted",
+        "the stopped run wrote its report"
+    );
+}
