@@ -567,3 +567,39 @@ fn ctrl_c_stops_the_campaign_leaves_nothing_behind_and_writes_the_results_so_far
         "the stopped run wrote its report"
     );
 }
+
+/// The suites in `suites/` check before they run, with the cases they say; the paper's
+/// (sim only, a second) passes against the README's figures. smoke.toml is run whole by
+/// `.ci/run`; faults.toml and monte-carlo.toml are checked here, run by hand.
+#[test]
+fn the_shipped_suites_are_valid_and_the_papers_figures_hold() {
+    let suites = common::repo_root().join("suites");
+    for (file, cases) in [
+        ("paper.toml", 10),
+        ("faults.toml", 21),
+        ("smoke.toml", 11),
+        ("monte-carlo.toml", 100),
+    ] {
+        let path = suites.join(file);
+        let o = test(&[path.to_str().unwrap(), "--list"]);
+        assert_eq!(o.status.code(), Some(0), "{file}: {}", text(&o.stderr));
+        assert_eq!(text(&o.stdout).lines().count(), cases, "{file}");
+    }
+    let dir = TempDir::new("suite-paper");
+    let out = dir.join("out");
+    let paper = suites.join("paper.toml");
+    let o = test(&[paper.to_str().unwrap(), "--out", out.to_str().unwrap()]);
+    assert_eq!(
+        o.status.code(),
+        Some(0),
+        "{}{}",
+        text(&o.stdout),
+        text(&o.stderr)
+    );
+    let r = results(&out);
+    assert!(r["cases"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .all(|c| c["expectations"].as_array().unwrap().len() == 10));
+}

@@ -212,8 +212,12 @@ pub fn ordered_table(
         .collect()
 }
 
-/// A value as the file writes it, without the whitespace around it.
+/// A value as the file writes it, without the whitespace around it; a string without its
+/// quotes (`gains=fixed`, not `gains="fixed"`).
 fn written(value: &toml_edit::Value) -> String {
+    if let Some(text) = value.as_str() {
+        return text.to_string();
+    }
     let mut value = value.clone();
     value.decor_mut().clear();
     value.to_string()
@@ -221,7 +225,9 @@ fn written(value: &toml_edit::Value) -> String {
 
 /// A document value as a `toml` value.
 fn to_value(value: &toml_edit::Value) -> Option<toml::Value> {
-    let text = format!("v = {}", written(value));
+    let mut value = value.clone();
+    value.decor_mut().clear();
+    let text = format!("v = {value}");
     let mut table: toml::Table = toml::from_str(&text).ok()?;
     table.remove("v")
 }
