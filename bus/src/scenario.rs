@@ -571,7 +571,35 @@ pub struct ScenarioError {
 impl Scenario {
     /// Parses and validates a scenario; `origin` names the file in errors.
     pub fn parse(text: &str, origin: &str) -> Result<Scenario, ScenarioError> {
-        let mut scenario: Scenario = parse_toml(text, origin)?;
+        Self::resolved(parse_toml(text, origin)?, origin)
+    }
+
+    /// As [`Scenario::parse`], from a table already parsed (a scenario edited as data, as
+    /// `quadloop test` edits one for each case of a matrix).
+    pub fn from_table(table: toml::Table, origin: &str) -> Result<Scenario, ScenarioError> {
+        let scenario =
+            serde_path_to_error::deserialize(toml::Value::Table(table)).map_err(|e| {
+                let path = e.path().to_string();
+                ScenarioError {
+                    origin: origin.to_string(),
+                    field: if path.is_empty() || path == "." {
+                        "(top level)".to_string()
+                    } else {
+                        path
+                    },
+                    message: e
+                        .into_inner()
+                        .to_string()
+                        .replace('\n', " ")
+                        .trim()
+                        .to_string(),
+                }
+            })?;
+        Self::resolved(scenario, origin)
+    }
+
+    /// The scenario with what resolves at load time filled in, validated.
+    fn resolved(mut scenario: Scenario, origin: &str) -> Result<Scenario, ScenarioError> {
         // written out as it resolves, so that the run directory's copy says it
         scenario.controller.ground_rest = Some(scenario.ground_rest());
         scenario

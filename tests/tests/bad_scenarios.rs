@@ -935,6 +935,26 @@ fn every_built_in_scenario_round_trips_through_to_toml() {
     }
 }
 
+/// A scenario read from a table already parsed (`quadloop test`'s matrices) is the scenario
+/// read from its text, and its errors name the same field.
+#[test]
+fn a_scenario_from_a_parsed_table_is_the_scenario_from_its_text() {
+    for (name, text) in launch::scenarios::BUILT_IN {
+        let table: toml::Table = toml::from_str(text).unwrap();
+        let from_table = Scenario::from_table(table, name).unwrap_or_else(|e| panic!("{e}"));
+        assert_eq!(from_table, Scenario::parse(text, name).unwrap(), "{name}");
+    }
+    for bad in [
+        with_tail("[vehicle]\nmass = 500.0"),
+        with_tail("[vehicle]\nmasss = 1.0"),
+    ] {
+        let table: toml::Table = toml::from_str(&bad).unwrap();
+        let a = Scenario::from_table(table, ORIGIN).unwrap_err();
+        let b = Scenario::parse(&bad, ORIGIN).unwrap_err();
+        assert_eq!(a.field, b.field, "{a} / {b}");
+    }
+}
+
 #[test]
 fn the_minimal_scenario_round_trips_with_every_default_written_out() {
     let s = Scenario::parse(&minimal(), ORIGIN).unwrap();

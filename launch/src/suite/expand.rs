@@ -555,17 +555,34 @@ fn set_key(
     setting: &Setting,
 ) -> Result<(), String> {
     let path = expect::parse_path(key)?;
-    let mut here = toml::Value::Table(std::mem::take(table));
-    let result = set_in(
-        &mut here,
-        Some(&toml::Value::Table(resolved.clone())),
-        &path,
-        setting,
-    );
-    if let toml::Value::Table(t) = here {
-        *table = t;
+    let Some((expect::Step::Key(first), rest)) = path.split_first() else {
+        return Err("not a scenario key".into());
+    };
+    let below = resolved.get(first.as_str());
+    let value = child(table, below, first, rest.is_empty(), setting)?;
+    set_in(value, below, rest, setting)
+}
+
+/// `table[k]`, made first if absent: from `below` (the full scenario's), else empty.
+fn child<'a>(
+    table: &'a mut toml::Table,
+    below: Option<&toml::Value>,
+    k: &str,
+    last: bool,
+    setting: &Setting,
+) -> Result<&'a mut toml::Value, String> {
+    if !table.contains_key(k) {
+        let start = match (below, last) {
+            (Some(v), _) => v.clone(),
+            (None, true) if matches!(setting, Setting::Scale(_)) => {
+                return Err("not a scenario key with a value to scale".into())
+            }
+            (None, true) => toml::Value::Boolean(false),
+            (None, false) => toml::Value::Table(toml::Table::new()),
+        };
+        table.insert(k.to_string(), start);
     }
-    result
+    Ok(table.get_mut(k).expect("inserted"))
 }
 
 fn set_in(
@@ -588,23 +605,8 @@ fn set_in(
                 .as_table_mut()
                 .ok_or_else(|| format!("{k}: its parent is not a table in the scenario"))?;
             let below = resolved.and_then(|r| r.get(k.as_str()));
-            if !table.contains_key(k.as_str()) {
-                let start = match (below, rest.is_empty()) {
-                    (Some(v), _) => v.clone(),
-                    (None, true) if matches!(setting, Setting::Scale(_)) => {
-                        return Err("not a scenario key with a value to scale".into())
-                    }
-                    (None, true) => toml::Value::Boolean(false),
-                    (None, false) => toml::Value::Table(toml::Table::new()),
-                };
-                table.insert(k.clone(), start);
-            }
-            set_in(
-                table.get_mut(k.as_str()).expect("inserted"),
-                below,
-                rest,
-                setting,
-            )
+            let value = child(table, below, k, rest.is_empty(), setting)?;
+            set_in(value, below, rest, setting)
         }
         Step::Index(i) => {
             let array = here
@@ -614,12 +616,8 @@ fn set_in(
             let item = array
                 .get_mut(*i)
                 .ok_or_else(|| format!("[{i}]: the list has {len} entries"))?;
-            set_in(
-                item,
-                resolved.and_then(|r| r.as_array()).and_then(|a| a.get(*i)),
-                rest,
-                setting,
-            )
+            let below = resolved.and_then(|r| r.as_array()).and_then(|a| a.get(*i));
+            set_in(item, below, rest, setting)
         }
     }
 }
@@ -634,8 +632,7 @@ fn check_key(
 ) -> Result<(), String> {
     let mut table = written.clone();
     set_key(&mut table, resolved, key, setting)?;
-    let text = toml::to_string(&table).map_err(|e| e.to_string())?;
-    match bus::scenario::parse_toml::<Scenario>(&text, origin) {
+    match Scenario::from_table(table, origin) {
         Err(e) if e.message.starts_with("unknown field") => Err(format!(
             "not a scenario key (docs/scenarios.md): {}: {}",
             e.field, e.message
@@ -667,8 +664,7 @@ fn case_scenario(
     at: &str,
     id: &str,
 ) -> Result<Scenario, String> {
-    let text = toml::to_string(table).map_err(|e| format!("{at}: {e}"))?;
-    let mut scenario = Scenario::parse(&text, origin).map_err(|e| {
+    let mut scenario = Scenario::from_table(table.clone(), origin).map_err(|e| {
         format!(
             "{at} ({id}): the scenario as the case sets it: {}: {}",
             e.field, e.message
