@@ -61,11 +61,12 @@ pub fn run(
     let next = AtomicUsize::new(0);
     let workers = opts.jobs.clamp(1, shared.len().max(1));
     std::thread::scope(|scope| {
-        for _ in 0..workers {
-            scope.spawn(|| loop {
+        for worker in 0..workers {
+            let (next, shared, slots) = (&next, &shared, &slots);
+            scope.spawn(move || loop {
                 let n = next.fetch_add(1, Ordering::Relaxed);
                 let Some(&i) = shared.get(n) else { break };
-                let result = run_or_skip(&cases[i], opts);
+                let result = run_or_skip(&cases[i], opts, worker_cores(worker));
                 finished(&result);
                 *slots[i].lock().expect("no worker panics holding it") = Some(result);
             });
@@ -74,7 +75,7 @@ pub fn run(
     // real time: one at a time, alone
     for (i, case) in cases.iter().enumerate() {
         if case.clock == ClockName::Realtime {
-            let result = run_or_skip(case, opts);
+            let result = run_or_skip(case, opts, None);
             finished(&result);
             *slots[i].lock().expect("single-threaded here") = Some(result);
         }
@@ -91,7 +92,15 @@ pub fn run(
         .collect()
 }
 
-fn run_or_skip(case: &Case, opts: &RunnerOptions) -> CaseResult {
+/// The cores of worker w's lockstep runs: a pair of its own while the machine has enough
+/// (w = 0 gets the runs' default 0, 1), so that parallel runs do not share their pinned
+/// cores; None on one core (the default).
+fn worker_cores(worker: usize) -> Option<[usize; 2]> {
+    let n = std::thread::available_parallelism().map_or(1, |n| n.get());
+    (n >= 2).then(|| [(2 * worker) % n, (2 * worker + 1) % n])
+}
+
+fn run_or_skip(case: &Case, opts: &RunnerOptions, cores: Option<[usize; 2]>) -> CaseResult {
     if stop_requested() {
         return skipped(case);
     }
@@ -99,7 +108,7 @@ fn run_or_skip(case: &Case, opts: &RunnerOptions) -> CaseResult {
     let dir = opts.out.join("cases").join(&case.dir_name);
     let flown = match case.clock {
         ClockName::Sim => fly_in_process(case, &dir),
-        _ => fly_as_processes(case, &dir, opts.keep),
+        _ => fly_as_processes(case, &dir, opts.keep, cores),
     };
     let mut result = judge(case, flown);
     let keep = match opts.keep {
@@ -172,9 +181,9 @@ fn write_report_only(
 }
 
 /// A `quadloop run` child, stopped after the case's timeout.
-fn fly_as_processes(case: &Case, dir: &Path, keep: Keep) -> Flown {
+fn fly_as_processes(case: &Case, dir: &Path, keep: Keep, cores: Option<[usize; 2]>) -> Flown {
     let mut windows = windows_of(case);
-    let report = run_child(case, dir, keep, !windows.is_empty()).and_then(|report| {
+    let report = run_child(case, dir, keep, !windows.is_empty(), cores).and_then(|report| {
         if !windows.is_empty() {
             window::from_timeseries(&mut windows, &dir.join("timeseries.csv"))?;
         }
@@ -183,7 +192,13 @@ fn fly_as_processes(case: &Case, dir: &Path, keep: Keep) -> Flown {
     Flown { report, windows }
 }
 
-fn run_child(case: &Case, dir: &Path, keep: Keep, windows: bool) -> Result<Value, String> {
+fn run_child(
+    case: &Case,
+    dir: &Path,
+    keep: Keep,
+    windows: bool,
+    cores: Option<[usize; 2]>,
+) -> Result<Value, String> {
     let inputs = dir.with_file_name(format!(".{}.input", case.dir_name));
     std::fs::create_dir_all(&inputs).map_err(|e| format!("harness: {}: {e}", inputs.display()))?;
     let scenario_file = inputs.join("scenario.toml");
@@ -195,7 +210,7 @@ fn run_child(case: &Case, dir: &Path, keep: Keep, windows: bool) -> Result<Value
     } else {
         Recording::None
     };
-    let outcome = spawn_and_wait(case, dir, &scenario_file, &log_file, record);
+    let outcome = spawn_and_wait(case, dir, &scenario_file, &log_file, record, cores);
     // the child's output goes with its run
     let _ = std::fs::create_dir_all(dir);
     let _ = std::fs::rename(&log_file, dir.join("quadloop.log"));
@@ -235,6 +250,7 @@ fn spawn_and_wait(
     scenario: &Path,
     log: &Path,
     record: Recording,
+    cores: Option<[usize; 2]>,
 ) -> Result<Ended, String> {
     let exe =
         std::env::current_exe().map_err(|e| format!("harness: no quadloop executable: {e}"))?;
@@ -261,6 +277,9 @@ fn spawn_and_wait(
     }
     if let Some(l) = &f.launch {
         command.arg("--launch").arg(l);
+    }
+    if let Some([a, b]) = cores {
+        command.arg("--cores").arg(format!("{a},{b}"));
     }
     let mut child = command
         .stdin(Stdio::null())
