@@ -603,3 +603,40 @@ fn the_shipped_suites_are_valid_and_the_papers_figures_hold() {
         .iter()
         .all(|c| c["expectations"].as_array().unwrap().len() == 10));
 }
+
+/// A device under test that dies before the run begins is an error (`aborted`), not a
+/// failed verdict: there was no flight to judge it on.
+#[test]
+fn a_device_under_test_that_never_starts_is_an_error_not_a_failure() {
+    let _serial = serial();
+    let dir = TempDir::new("suite-dut-dead");
+    write(&dir, "dead.toml", "[controller]\ncommand = [\"sh\", \"-c\", \"echo no such controller >&2; exit 3\"]\nready_timeout = 2.0\n");
+    let suite = write(
+        &dir,
+        "suite.toml",
+        "[suite]\nname = \"dut\"\n[[case]]\nname = \"dead\"\nscenario = \"exp1\"\nlaunch = \"dead.toml\"\nduration = 2.0\n",
+    );
+    let out = dir.join("out");
+    let o = test(&[&suite, "--out", out.to_str().unwrap()]);
+    assert_eq!(
+        o.status.code(),
+        Some(1),
+        "{}{}",
+        text(&o.stdout),
+        text(&o.stderr)
+    );
+    let r = results(&out);
+    let c = case(&r, "dead");
+    assert_eq!(c["status"], "error");
+    assert_eq!(c["clock"], "lockstep", "a launch file's default clock");
+    assert!(
+        c["message"]
+            .as_str()
+            .unwrap()
+            .starts_with("the run was aborted"),
+        "{c}"
+    );
+    let junit = fs::read_to_string(out.join("junit.xml")).unwrap();
+    validate_junit(&junit).unwrap();
+    assert!(junit.contains("<error type=\"aborted\""), "{junit}");
+}

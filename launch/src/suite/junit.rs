@@ -140,7 +140,7 @@ fn testcase(xml: &mut String, suite: &str, case: &CaseResult) {
     xml.push_str("    </testcase>\n");
 }
 
-/// `timeout`, `interrupted`, `crash` or `harness`, from the error's message.
+/// `timeout`, `interrupted`, `harness`, `aborted` or `crash`, from the error's message.
 fn error_type(message: &str) -> &'static str {
     if message.starts_with("timed out") {
         "timeout"
@@ -148,6 +148,8 @@ fn error_type(message: &str) -> &'static str {
         "interrupted"
     } else if message.starts_with("harness") {
         "harness"
+    } else if message.starts_with("the run was aborted") {
+        "aborted"
     } else {
         "crash"
     }

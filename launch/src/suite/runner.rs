@@ -12,7 +12,7 @@
 //! results so far are written.
 
 use super::expand::Case;
-use super::expect::lookup;
+use super::expect::{lookup, Expectation};
 use super::file::{ClockName, Verdict};
 use super::results::{CaseResult, Judged, Status};
 use super::window::{self, WindowObserver, Windows};
@@ -355,6 +355,20 @@ fn judge(case: &Case, flown: Flown) -> CaseResult {
         }
     };
     result.outcome = report["outcome"].as_str().map(str::to_string);
+    let asks_outcome = case
+        .expectations
+        .iter()
+        .any(|e| e.metric == "outcome" && e.bound != Expectation::completed().bound);
+    if result.outcome.as_deref() == Some("aborted") && !asks_outcome {
+        // stopped from outside the flight: a process that did not start, a stop, a write
+        // that failed; nothing to judge the device on
+        result.status = Status::Error;
+        result.message = format!(
+            "the run was aborted: {}",
+            report["outcome_reason"].as_str().unwrap_or("")
+        );
+        return result;
+    }
     for e in &case.expectations {
         let actual = match e.window {
             Some(w) => flown
