@@ -25,6 +25,20 @@ fn test(args: &[&str]) -> Output {
         .unwrap()
 }
 
+/// Runs `suite` into `dir/out`, which it returns with the output; the exit code must be `code`.
+fn campaign(dir: &TempDir, suite: &str, code: i32) -> (std::path::PathBuf, Output) {
+    let out = dir.join("out");
+    let o = test(&[suite, "--out", out.to_str().unwrap()]);
+    assert_eq!(
+        o.status.code(),
+        Some(code),
+        "{}{}",
+        text(&o.stdout),
+        text(&o.stderr)
+    );
+    (out, o)
+}
+
 fn results(out: &Path) -> Value {
     serde_json::from_str(&fs::read_to_string(out.join("results.json")).unwrap()).unwrap()
 }
@@ -81,15 +95,7 @@ max = 1e-6
 fn a_passing_suite_exits_0_with_valid_junit_summaries_and_reports_only() {
     let dir = TempDir::new("suite-passing");
     let suite = write(&dir, "suite.toml", PASSING);
-    let out = dir.join("out");
-    let o = test(&[&suite, "--out", out.to_str().unwrap()]);
-    assert_eq!(
-        o.status.code(),
-        Some(0),
-        "{}{}",
-        text(&o.stdout),
-        text(&o.stderr)
-    );
+    let (out, o) = campaign(&dir, &suite, 0);
     let stdout = text(&o.stdout);
     assert_eq!(
         stdout.lines().filter(|l| l.starts_with("passed ")).count(),
@@ -208,15 +214,7 @@ duration = 40.0
 timeout = 0.5
 "#,
     );
-    let out = dir.join("out");
-    let o = test(&[&suite, "--out", out.to_str().unwrap()]);
-    assert_eq!(
-        o.status.code(),
-        Some(1),
-        "{}{}",
-        text(&o.stdout),
-        text(&o.stderr)
-    );
+    let (out, _) = campaign(&dir, &suite, 1);
     let junit = fs::read_to_string(out.join("junit.xml")).unwrap();
     validate_junit(&junit).unwrap();
     assert!(
@@ -436,15 +434,7 @@ metric = "tick_accounting.lost"
 equals = 0
 "#,
     );
-    let out = dir.join("out");
-    let o = test(&[&suite, "--out", out.to_str().unwrap()]);
-    assert_eq!(
-        o.status.code(),
-        Some(0),
-        "{}{}",
-        text(&o.stdout),
-        text(&o.stderr)
-    );
+    let (out, _) = campaign(&dir, &suite, 0);
     let r = results(&out);
     for mass in ["0.95", "1.0"] {
         let sim = case(&r, &format!("twin[vehicle.mass={mass}]"));
@@ -616,15 +606,7 @@ fn a_device_under_test_that_never_starts_is_an_error_not_a_failure() {
         "suite.toml",
         "[suite]\nname = \"dut\"\n[[case]]\nname = \"dead\"\nscenario = \"exp1\"\nlaunch = \"dead.toml\"\nduration = 2.0\n",
     );
-    let out = dir.join("out");
-    let o = test(&[&suite, "--out", out.to_str().unwrap()]);
-    assert_eq!(
-        o.status.code(),
-        Some(1),
-        "{}{}",
-        text(&o.stdout),
-        text(&o.stderr)
-    );
+    let (out, _) = campaign(&dir, &suite, 1);
     let r = results(&out);
     let c = case(&r, "dead");
     assert_eq!(c["status"], "error");
