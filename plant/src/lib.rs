@@ -54,6 +54,36 @@ struct HeldInput {
     rotor_speed: [f64; NUM_ROTORS],
 }
 
+/// sin and cos of roll φ and pitch θ at one state: taken once per state and shared by
+/// eqs. (4)–(6), the rotors' W(η)ᵀ and the tilt factor.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Attitude {
+    sphi: f64,
+    cphi: f64,
+    stheta: f64,
+    ctheta: f64,
+}
+
+impl Attitude {
+    #[inline]
+    fn of(state: &State) -> Self {
+        let (sphi, cphi) = state[ETA].sin_cos();
+        let (stheta, ctheta) = state[ETA + 1].sin_cos();
+        Self {
+            sphi,
+            cphi,
+            stheta,
+            ctheta,
+        }
+    }
+
+    /// cos φ cos θ, for the tilt check and the ground effect.
+    #[inline]
+    fn tilt_factor(&self) -> f64 {
+        self.cphi * self.ctheta
+    }
+}
+
 /// cos 80°: the tilt beyond which a run counts as diverged.
 const COS_80_DEG: f64 = 0.173_648_177_666_930_33;
 
@@ -95,8 +125,8 @@ pub struct Plant {
     held: HeldInput,
     /// The time-only disturbances at t_k, kept from the end of the last step.
     terms_now: TimeTerms,
-    /// cos φ cos θ of the current state, for the tilt check and the ground effect.
-    tilt_factor: f64,
+    /// sin and cos of φ and θ of the current state: the first RK4 stage's, and the tilt.
+    attitude: Attitude,
     applied_command_seq: u64,
     command_received_ns: u64,
     faults: PlantFaults,
@@ -144,7 +174,7 @@ impl Plant {
                 rotor_speed: [scenario.rotors.omega_min; NUM_ROTORS],
             },
             terms_now,
-            tilt_factor: pose[3].cos() * pose[4].cos(),
+            attitude: Attitude::of(&state),
             applied_command_seq: u64::MAX,
             command_received_ns: 0,
             faults: PlantFaults::new(&scenario.faults, scenario.seed),
@@ -171,6 +201,11 @@ impl Plant {
     /// True while the vehicle rests on the ground.
     pub fn on_ground(&self) -> bool {
         self.on_ground
+    }
+
+    /// cos φ cos θ of the current state (the truth sample's attitude), already taken.
+    pub fn tilt_factor(&self) -> f64 {
+        self.attitude.tilt_factor()
     }
 
     /// Writes sensor sample k: positions and angles only, with the sensor faults active at
@@ -205,9 +240,9 @@ impl Plant {
             out.velocity[i] = self.state[VEL + i];
         }
         let t = bus::tick_time(self.k);
-        let (thrust, torque) = self.actuation(&self.state);
-        let applied =
-            self.disturbances_at(t, &self.terms_now, &self.state, self.tilt_factor, thrust);
+        let (thrust, torque) = self.actuation(&self.state, &self.attitude);
+        let tilt = self.attitude.tilt_factor();
+        let applied = self.disturbances_at(t, &self.terms_now, &self.state, tilt, thrust);
         out.mass = applied.mass;
         out.force_disturbance = applied.force.into();
         out.ground_effect = applied.ground_effect;
@@ -277,13 +312,13 @@ impl Plant {
             let mid = self.disturbances.time_terms(t + 0.5 * h, mass);
             let end = self.disturbances.time_terms(t_end, mass);
             self.state = self.rk4(t, h, t_end, [&start, &mid, &end]);
+            self.attitude = Attitude::of(&self.state);
             start = end;
         }
         self.terms_now = start;
         if self.ground && !self.on_ground && self.state[POS + 2] < 0.0 {
             self.land();
         }
-        self.tilt_factor = self.state[ETA].cos() * self.state[ETA + 1].cos();
         self.k += 1;
         self.last_step
     }
@@ -307,7 +342,7 @@ impl Plant {
             return Some(Divergence::NotFinite);
         }
         // tilt = acos(cos φ cos θ) > 80° without the acos
-        if self.tilt_factor < COS_80_DEG {
+        if self.attitude.tilt_factor() < COS_80_DEG {
             return Some(Divergence::Tilt);
         }
         let distance =
@@ -327,19 +362,20 @@ impl Plant {
         for i in 0..6 {
             self.state[VEL + i] = 0.0;
         }
+        self.attitude = Attitude::of(&self.state);
     }
 
     /// Net upward force on the resting vehicle [N].
     fn net_lift(&self, t: f64) -> f64 {
-        let (thrust, _) = self.actuation(&self.state);
-        let tilt = self.tilt_factor;
+        let (thrust, _) = self.actuation(&self.state, &self.attitude);
+        let tilt = self.attitude.tilt_factor();
         let applied = self.disturbances_at(t, &self.terms_now, &self.state, tilt, thrust);
         thrust * tilt + applied.force.z - applied.mass * GRAVITY
     }
 
-    /// Thrust u and generalised torques τ_η acting at `state`.
+    /// Thrust u and generalised torques τ_η acting at `state`, whose φ, θ give `attitude`.
     #[inline]
-    fn actuation(&self, state: &State) -> (f64, Vector3<f64>) {
+    fn actuation(&self, state: &State, attitude: &Attitude) -> (f64, Vector3<f64>) {
         match self.fidelity {
             Fidelity::Ideal => {
                 let input = self.input();
@@ -360,9 +396,8 @@ impl Plant {
                 }
                 let (thrust, body_torque) =
                     actuators::thrust_and_torques(&speed, &self.rotors, self.vehicle.arm);
-                let (sphi, cphi) = state[ETA].sin_cos();
-                let (stheta, ctheta) = state[ETA + 1].sin_cos();
-                let w = euler_rate_matrix(sphi, cphi, stheta, ctheta);
+                let a = attitude;
+                let w = euler_rate_matrix(a.sphi, a.cphi, a.stheta, a.ctheta);
                 (thrust, w.transpose() * body_torque)
             }
         }
@@ -387,9 +422,16 @@ impl Plant {
         terms.with_ground_effect(self.disturbances.ground_effect(t, z, tilt, thrust))
     }
 
-    /// dx/dt at (t, state) with the held input; `terms` are the time-only disturbances at t.
+    /// dx/dt at (t, state) with the held input; `terms` are the time-only disturbances at t,
+    /// `known` the state's attitude where it was already taken.
     #[inline]
-    fn derivative(&self, t: f64, terms: &TimeTerms, state: &State) -> State {
+    fn derivative(
+        &self,
+        t: f64,
+        terms: &TimeTerms,
+        state: &State,
+        known: Option<&Attitude>,
+    ) -> State {
         let mut d = State::zeros();
         if self.fidelity == Fidelity::Rotors && self.rotors.time_constant > 0.0 {
             let speed = [
@@ -409,10 +451,15 @@ impl Plant {
         if self.on_ground {
             return d;
         }
-        let (sphi, cphi) = state[ETA].sin_cos();
-        let (stheta, ctheta) = state[ETA + 1].sin_cos();
-        let (thrust, torque) = self.actuation(state);
-        let applied = self.disturbances_at(t, terms, state, cphi * ctheta, thrust);
+        let attitude = known.copied().unwrap_or_else(|| Attitude::of(state));
+        let Attitude {
+            sphi,
+            cphi,
+            stheta,
+            ctheta,
+        } = attitude;
+        let (thrust, torque) = self.actuation(state, &attitude);
+        let applied = self.disturbances_at(t, terms, state, attitude.tilt_factor(), thrust);
         let input = BodyInput {
             thrust,
             torque,
@@ -441,15 +488,16 @@ impl Plant {
     }
 
     /// One classical Runge–Kutta step of length h from t to `t_end` (= t + h); `terms` are
-    /// the time-only disturbances at t, t + h/2 and t_end.
+    /// the time-only disturbances at t, t + h/2 and t_end. The first stage is the current
+    /// state, whose attitude is known.
     #[inline]
     fn rk4(&self, t: f64, h: f64, t_end: f64, terms: [&TimeTerms; 3]) -> State {
         let s = &self.state;
         let t_mid = t + 0.5 * h;
-        let k1 = self.derivative(t, terms[0], s);
-        let k2 = self.derivative(t_mid, terms[1], &(s + k1 * (0.5 * h)));
-        let k3 = self.derivative(t_mid, terms[1], &(s + k2 * (0.5 * h)));
-        let k4 = self.derivative(t_end, terms[2], &(s + k3 * h));
+        let k1 = self.derivative(t, terms[0], s, Some(&self.attitude));
+        let k2 = self.derivative(t_mid, terms[1], &(s + k1 * (0.5 * h)), None);
+        let k3 = self.derivative(t_mid, terms[1], &(s + k2 * (0.5 * h)), None);
+        let k4 = self.derivative(t_end, terms[2], &(s + k3 * h), None);
         s + (k1 + k2 * 2.0 + k3 * 2.0 + k4) * (h / 6.0)
     }
 }
@@ -520,6 +568,21 @@ mod tests {
             "{}",
             plant.state[POS + 2]
         );
+    }
+
+    /// The attitude kept for the first RK4 stage and the tilt is the current state's, bit
+    /// for bit, after steps in flight and after a landing.
+    #[test]
+    fn the_kept_attitude_is_the_states() {
+        let s = scenario(HOVER);
+        let mut plant = Plant::new(&s, [0.0, 0.0, 0.05, 0.05, -0.02, 0.3]);
+        plant.state[ETA_DOT] = 0.4;
+        for _ in 0..300 {
+            plant.step(None);
+            assert_eq!(plant.attitude, Attitude::of(&plant.state));
+        }
+        assert!(plant.on_ground(), "landed");
+        assert_eq!(plant.tilt_factor(), 1.0);
     }
 
     #[test]
