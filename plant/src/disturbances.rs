@@ -68,6 +68,9 @@ enum Kind {
         amplitude: [f64; 3],
         omega: [f64; 3],
         phase: [f64; 3],
+        /// The axis whose sine each axis takes: itself, or an earlier one with the same ω
+        /// and phase (Exp. 1 shakes all three at one frequency), whose sine is the same.
+        sine_of: [usize; 3],
     },
     GroundEffect {
         rho: f64,
@@ -139,6 +142,7 @@ impl Disturbances {
                         amplitude: *amplitude,
                         omega: *omega,
                         phase: *phase,
+                        sine_of: shared_sines(omega, phase),
                     },
                     Disturbance::GroundEffect {
                         rho,
@@ -206,9 +210,16 @@ impl Disturbances {
                     amplitude,
                     omega,
                     phase,
+                    sine_of,
                 } => {
+                    let mut sine = [0.0; 3];
                     for j in 0..3 {
-                        terms.force[j] += vibration(amplitude[j], omega[j], phase[j], t);
+                        sine[j] = if sine_of[j] == j {
+                            (omega[j] * t + phase[j]).sin()
+                        } else {
+                            sine[sine_of[j]]
+                        };
+                        terms.force[j] += amplitude[j] * sine[j];
                     }
                 }
                 Kind::WindGust { axes } => {
@@ -256,6 +267,15 @@ impl Disturbances {
 #[inline]
 pub fn vibration(amplitude: f64, omega: f64, phase: f64, t: f64) -> f64 {
     amplitude * (omega * t + phase).sin()
+}
+
+/// For each axis of a vibration, the first axis with bit for bit the same ω and phase: the
+/// argument ω t + φ of eq. (32), and so its sine, is then the same on both.
+fn shared_sines(omega: &[f64; 3], phase: &[f64; 3]) -> [usize; 3] {
+    let same = |i: usize, j: usize| {
+        omega[i].to_bits() == omega[j].to_bits() && phase[i].to_bits() == phase[j].to_bits()
+    };
+    std::array::from_fn(|j| (0..j).find(|&i| same(i, j)).unwrap_or(j))
 }
 
 /// Eqs. (35)–(40): the extra lift near the ground, ξ_z = u_r ρ cθ cφ (r / 4 z_r)² with
@@ -310,6 +330,29 @@ mod tests {
         let peak = 1.0 / (2.0 * PI * 0.16_f64).sqrt();
         assert!((m(20.25) - peak).abs() < 1e-12);
         assert!((m(100.0) - 0.7).abs() < 1e-12);
+    }
+
+    /// Axes with the same ω and phase share one sine, and each still gets eq. (32) bit for
+    /// bit.
+    #[test]
+    fn vibrating_axes_that_share_a_frequency_share_a_sine() {
+        let (amplitude, omega, phase) = ([1.0, 1.5, 2.0], [10.0, 7.0, 10.0], [0.0, 0.5, 0.0]);
+        assert_eq!(shared_sines(&omega, &phase), [0, 1, 0]);
+        assert_eq!(shared_sines(&[10.0; 3], &[0.0, -0.0, 0.0]), [0, 1, 0]);
+        let d = Disturbances::new(&[Disturbance::Vibration {
+            start: 0.0,
+            end: None,
+            amplitude,
+            omega,
+            phase,
+        }]);
+        for t in [0.0, 0.0125, 12.5, 44.999] {
+            let force = d.time_terms(t, 0.98).force;
+            for j in 0..3 {
+                let alone = 0.0 + vibration(amplitude[j], omega[j], phase[j], t);
+                assert_eq!(force[j].to_bits(), alone.to_bits(), "t {t} axis {j}");
+            }
+        }
     }
 
     #[test]
