@@ -204,7 +204,8 @@ pub struct Controller {
     rotors: RotorParams,
     /// `fidelity = "rotors"`: the loops integrate what the mixer realises (anti-windup).
     rotor_feedback: bool,
-    tilt_limit: f64,
+    /// sin of the tilt limit on |φ*| and |θ*| of eq. (8).
+    sin_tilt_limit: f64,
     /// Below this measured height [m] the vehicle is on the ground; `-inf` when the loops
     /// never rest (`Scenario::ground_rest` false).
     ground_height: f64,
@@ -262,7 +263,7 @@ impl Controller {
             arm: scenario.vehicle.arm,
             rotors: scenario.rotors,
             rotor_feedback: scenario.fidelity == bus::scenario::Fidelity::Rotors,
-            tilt_limit: c.tilt_limit,
+            sin_tilt_limit: c.tilt_limit.sin(),
             ground_height: if scenario.ground_rest() {
                 c.ground_height
             } else {
@@ -358,7 +359,7 @@ impl Controller {
                     thrust,
                     self.mass,
                     ctheta,
-                    self.tilt_limit,
+                    self.sin_tilt_limit,
                 );
                 if att.limited {
                     flags |= COMMAND_FLAG_TILT_LIMITED;

@@ -19,7 +19,8 @@ pub struct AttitudeReferences {
 }
 
 /// Eq. (8): θ* = asin(−m v_x / u), φ* = asin(m v_y / (u cos θ)), each sine clipped to
-/// ±sin(tilt_limit). With no thrust (u ≤ 0) there is no direction to choose: both are 0.
+/// ±`sin_tilt_limit`, the sine of the tilt limit (a constant, taken once by the caller).
+/// With no thrust (u ≤ 0) there is no direction to choose: both are 0.
 #[inline]
 pub fn attitude_references(
     v_x: f64,
@@ -27,7 +28,7 @@ pub fn attitude_references(
     thrust: f64,
     mass: f64,
     cos_theta: f64,
-    tilt_limit: f64,
+    sin_tilt_limit: f64,
 ) -> AttitudeReferences {
     if thrust <= 1e-9 || !thrust.is_finite() {
         return AttitudeReferences {
@@ -37,7 +38,7 @@ pub fn attitude_references(
             limited: v_x != 0.0 || v_y != 0.0,
         };
     }
-    let limit = tilt_limit.sin();
+    let limit = sin_tilt_limit;
     let sin_pitch = -mass * v_x / thrust;
     let sin_roll = mass * v_y / (thrust * cos_theta.max(1e-3));
     let clipped_pitch = sin_pitch.clamp(-limit, limit);
@@ -72,7 +73,7 @@ mod tests {
     #[test]
     fn inverts_eq_4_inside_the_limit() {
         let (m, u) = (0.98, 10.0);
-        let r = attitude_references(0.5, -0.3, u, m, 1.0, 0.6);
+        let r = attitude_references(0.5, -0.3, u, m, 1.0, 0.6f64.sin());
         assert!(!r.limited);
         assert!((-u * r.pitch.sin() / m - 0.5).abs() < 1e-12);
         assert!((u * r.roll.sin() / m + 0.3).abs() < 1e-12);
@@ -81,7 +82,7 @@ mod tests {
 
     #[test]
     fn clips_to_the_tilt_limit() {
-        let r = attitude_references(-100.0, 100.0, 10.0, 0.98, 1.0, 0.6);
+        let r = attitude_references(-100.0, 100.0, 10.0, 0.98, 1.0, 0.6f64.sin());
         assert!(r.limited);
         assert!((r.pitch - 0.6).abs() < 1e-12 && (r.roll - 0.6).abs() < 1e-12);
         assert!(r.realised[0] > -100.0);
