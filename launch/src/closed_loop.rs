@@ -21,6 +21,9 @@ pub struct Tick<'a> {
     pub truth: &'a TruthSample,
     pub reference: &'a ReferenceSample,
     pub command: &'a CommandSample,
+    /// [-] `logger::metrics::cos_tilt(truth)`, from the cos φ and cos θ the plant already
+    /// took for its state.
+    pub cos_tilt: f64,
 }
 
 /// Receives every tick; returns false to stop the run early (an aborted run).
@@ -134,6 +137,7 @@ impl ClosedLoop {
                 truth: &samples.truth,
                 reference: &samples.reference,
                 command: &samples.command,
+                cos_tilt: logger::metrics::cos_tilt_of(self.plant.tilt_factor()),
             };
             let keep_going = observer.record(&tick);
             let c = &samples.command;

@@ -87,10 +87,14 @@ impl<W: std::io::Write> Recorder<W> {
 impl<W: std::io::Write> TickObserver for Recorder<W> {
     #[inline]
     fn record(&mut self, t: &Tick<'_>) -> bool {
-        match self
-            .ticks
-            .record(t.k, t.sensor, t.truth, t.reference, t.command)
-        {
+        match self.ticks.record_with_cos_tilt(
+            t.k,
+            t.sensor,
+            t.truth,
+            t.reference,
+            t.command,
+            t.cos_tilt,
+        ) {
             Ok(()) => true,
             Err(e) => {
                 self.io_error = Some(format!("timeseries.csv: {e}"));

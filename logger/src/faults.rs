@@ -380,10 +380,26 @@ impl FaultTracker {
         if self.faults.is_empty() {
             return;
         }
+        let cos_tilt = crate::metrics::cos_tilt(truth);
+        self.record_with_cos_tilt(k, truth, reference, command, cos_tilt);
+    }
+
+    /// [`FaultTracker::record`] with [`crate::metrics::cos_tilt`]`(truth)` already taken.
+    #[inline]
+    pub fn record_with_cos_tilt(
+        &mut self,
+        k: u64,
+        truth: &TruthSample,
+        reference: &ReferenceSample,
+        command: &CommandSample,
+        cos_tilt: f64,
+    ) {
+        if self.faults.is_empty() {
+            return;
+        }
         let t = bus::tick_time(k);
         let e = tracking_errors(truth, reference, command);
         let error = (e[0] * e[0] + e[1] * e[1] + e[2] * e[2]).sqrt();
-        let cos_tilt = crate::metrics::cos_tilt(truth);
         for (_, acc) in &mut self.faults {
             acc.record(t, error, cos_tilt, truth.flags, command.flags);
         }

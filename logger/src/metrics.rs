@@ -231,6 +231,20 @@ impl Metrics {
         reference: &ReferenceSample,
         command: &CommandSample,
     ) {
+        self.record_with_cos_tilt(k, truth, reference, command, cos_tilt(truth));
+    }
+
+    /// [`Metrics::record`] with [`cos_tilt`]`(truth)` already taken by the caller, who needs
+    /// it too or has cos φ and cos θ at hand ([`cos_tilt_of`]).
+    #[inline]
+    pub fn record_with_cos_tilt(
+        &mut self,
+        k: u64,
+        truth: &TruthSample,
+        reference: &ReferenceSample,
+        command: &CommandSample,
+        cos_tilt: f64,
+    ) {
         let t = bus::tick_time(k);
         let weight = t * bus::DT;
         let errors = tracking_errors(truth, reference, command);
@@ -265,7 +279,7 @@ impl Metrics {
         self.z_ref_max = sticky_max(self.z_ref_max, z_ref);
         self.z_max = sticky_max(self.z_max, z);
 
-        self.min_cos_tilt = sticky_min(self.min_cos_tilt, cos_tilt(truth));
+        self.min_cos_tilt = sticky_min(self.min_cos_tilt, cos_tilt);
 
         self.ticks += 1;
     }
@@ -327,8 +341,14 @@ impl Metrics {
 /// direction against the world z axis, and `metrics.max_tilt` is its largest value.
 #[inline]
 pub fn cos_tilt(truth: &TruthSample) -> f64 {
-    (truth.position[Axis::Phi.index()].cos() * truth.position[Axis::Theta.index()].cos())
-        .clamp(-1.0, 1.0)
+    cos_tilt_of(truth.position[Axis::Phi.index()].cos() * truth.position[Axis::Theta.index()].cos())
+}
+
+/// [`cos_tilt`] from cos φ · cos θ already taken (the in-process plant has them for its
+/// state, which is the truth sample's attitude).
+#[inline]
+pub fn cos_tilt_of(cos_phi_cos_theta: f64) -> f64 {
+    cos_phi_cos_theta.clamp(-1.0, 1.0)
 }
 
 /// max(m, v) that keeps a NaN once one is seen (f64::max would drop it).

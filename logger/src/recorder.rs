@@ -49,9 +49,27 @@ impl<W: Write> TickRecorder<W> {
         reference: &ReferenceSample,
         command: &CommandSample,
     ) -> csv::Result<()> {
+        let cos_tilt = crate::metrics::cos_tilt(truth);
+        self.record_with_cos_tilt(k, sensor, truth, reference, command, cos_tilt)
+    }
+
+    /// [`TickRecorder::record`] with [`crate::metrics::cos_tilt`]`(truth)` already taken by
+    /// the caller (the in-process loop has the plant's cos φ and cos θ).
+    #[inline]
+    pub fn record_with_cos_tilt(
+        &mut self,
+        k: u64,
+        sensor: &SensorSample,
+        truth: &TruthSample,
+        reference: &ReferenceSample,
+        command: &CommandSample,
+        cos_tilt: f64,
+    ) -> csv::Result<()> {
         self.recorded += 1;
-        self.metrics.record(k, truth, reference, command);
-        self.faults.record(k, truth, reference, command);
+        self.metrics
+            .record_with_cos_tilt(k, truth, reference, command, cos_tilt);
+        self.faults
+            .record_with_cos_tilt(k, truth, reference, command, cos_tilt);
         let c = &mut self.counters;
         c.tilt_limited_ticks += u64::from(command.flags & COMMAND_FLAG_TILT_LIMITED != 0);
         c.rotor_saturated_ticks += u64::from(command.flags & COMMAND_FLAG_ROTOR_SATURATED != 0);
