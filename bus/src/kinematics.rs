@@ -1,6 +1,105 @@
-//! The Euler-rate map shared by plant and controller (docs/paper-notes.md 2 and 9).
+//! The Euler-rate maps shared by plant and controller (docs/paper-notes.md 2 and 9,
+//! docs/frames.md): body angular velocity ω = W(η) η̇ under each plant model.
 
+use crate::scenario::PlantModel;
 use nalgebra::Matrix3;
+
+/// sin and cos of roll φ and pitch θ, on which every W(η) depends (yaw does not enter).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TiltTrig {
+    pub sphi: f64,
+    pub cphi: f64,
+    pub stheta: f64,
+    pub ctheta: f64,
+}
+
+impl TiltTrig {
+    #[inline]
+    pub fn of(phi: f64, theta: f64) -> Self {
+        let (sphi, cphi) = phi.sin_cos();
+        let (stheta, ctheta) = theta.sin_cos();
+        Self {
+            sphi,
+            cphi,
+            stheta,
+            ctheta,
+        }
+    }
+
+    /// W(η) of `model`: [`euler_rate_matrix`] for `paper`, [`rigid_body_rate_matrix`] for
+    /// `rigid-body`.
+    #[inline]
+    pub fn rate_matrix(&self, model: PlantModel) -> Matrix3<f64> {
+        let Self {
+            sphi,
+            cphi,
+            stheta,
+            ctheta,
+        } = *self;
+        match model {
+            PlantModel::Paper => euler_rate_matrix(sphi, cphi, stheta, ctheta),
+            PlantModel::RigidBody => rigid_body_rate_matrix(sphi, cphi, stheta, ctheta),
+        }
+    }
+
+    /// W(η)⁻¹ of `model` (cos θ ≠ 0 for `paper`, cos φ ≠ 0 for `rigid-body`).
+    #[inline]
+    pub fn rate_matrix_inverse(&self, model: PlantModel) -> Matrix3<f64> {
+        let Self {
+            sphi,
+            cphi,
+            stheta,
+            ctheta,
+        } = *self;
+        match model {
+            PlantModel::Paper => euler_rate_matrix_inverse(sphi, cphi, stheta, ctheta),
+            PlantModel::RigidBody => rigid_body_rate_matrix_inverse(sphi, cphi, stheta, ctheta),
+        }
+    }
+}
+
+/// W(η) of the `rigid-body` model: the body rates (FLU) of R(η) = Rz(ψ) Rx(−φ) Ry(−θ)
+/// (docs/frames.md), taken through the sequence of rotations:
+///
+/// W = [[−cθ, 0, sθ cφ], [0, −1, −sφ], [sθ, 0, cθ cφ]]; det W = cφ.
+#[inline]
+pub fn rigid_body_rate_matrix(sphi: f64, cphi: f64, stheta: f64, ctheta: f64) -> Matrix3<f64> {
+    Matrix3::new(
+        -ctheta,
+        0.0,
+        stheta * cphi,
+        0.0,
+        -1.0,
+        -sphi,
+        stheta,
+        0.0,
+        ctheta * cphi,
+    )
+}
+
+/// The inverse of [`rigid_body_rate_matrix`], defined for cos φ ≠ 0:
+///
+/// W⁻¹ = [[−cθ, 0, sθ], [−tφ sθ, −1, −tφ cθ], [sθ/cφ, 0, cθ/cφ]].
+#[inline]
+pub fn rigid_body_rate_matrix_inverse(
+    sphi: f64,
+    cphi: f64,
+    stheta: f64,
+    ctheta: f64,
+) -> Matrix3<f64> {
+    let tan_phi = sphi / cphi;
+    Matrix3::new(
+        -ctheta,
+        0.0,
+        stheta,
+        -tan_phi * stheta,
+        -1.0,
+        -tan_phi * ctheta,
+        stheta / cphi,
+        0.0,
+        ctheta / cphi,
+    )
+}
 
 /// W(η) of docs/paper-notes.md 2: body angular velocity ω = W(η) η̇ for roll φ, pitch θ
 /// (yaw does not enter). `sin_cos` are (sin φ, cos φ, sin θ, cos θ).
@@ -53,6 +152,14 @@ mod tests {
             let wi = euler_rate_matrix_inverse(sp, cp, st, ct);
             let err = (w * wi - Matrix3::identity()).abs().max();
             assert!(err < 1e-12, "phi {phi} theta {theta}: |W W⁻¹ − I| = {err}");
+            let t = TiltTrig::of(phi, theta);
+            for model in [PlantModel::Paper, PlantModel::RigidBody] {
+                let err = (t.rate_matrix(model) * t.rate_matrix_inverse(model)
+                    - Matrix3::identity())
+                .abs()
+                .max();
+                assert!(err < 1e-12, "{model:?} phi {phi} theta {theta}: {err}");
+            }
         }
     }
 }

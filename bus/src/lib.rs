@@ -2,7 +2,8 @@
 //!
 //! - [`axis`]: the six controlled coordinates q = [x y z φ θ ψ]ᵀ of eq. (2);
 //! - [`params`]: Table 1's vehicle and the rotor constants the paper leaves open;
-//! - [`kinematics`]: the Euler-rate map W(η) that plant and controller share;
+//! - [`kinematics`]: the Euler-rate maps W(η) that plant and controller share;
+//! - [`frames`]: world and body frames, the paper's angles, Z-Y-X angles and quaternions;
 //! - [`topics`]: the fixed-size samples the processes exchange, one file per topic;
 //! - [`abi`]: the same samples as data (type names, layouts, fields, flags, service names),
 //!   for the bindings of controllers written in other languages;
@@ -24,6 +25,7 @@ pub mod axis;
 pub mod clock;
 pub mod exact;
 pub mod faults;
+pub mod frames;
 pub mod kinematics;
 pub mod names;
 pub mod number;

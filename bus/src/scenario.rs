@@ -70,6 +70,28 @@ impl Fidelity {
     }
 }
 
+/// The plant's equations of motion (docs/frames.md).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum PlantModel {
+    /// The paper's eqs. (4)–(5): the thrust direction (−sθ, cθ sφ, cθ cφ) ignores yaw, and
+    /// eq. (5) takes the Z-Y-X rate map W(η).
+    #[default]
+    Paper,
+    /// One rigid body of attitude R(η) = Rz(ψ) Rx(−φ) Ry(−θ): the thrust turns with yaw, and
+    /// eq. (5) takes the rate map of that R. Equal to `paper` while φ = θ = ψ = 0.
+    RigidBody,
+}
+
+impl PlantModel {
+    pub const fn name(self) -> &'static str {
+        match self {
+            PlantModel::Paper => "paper",
+            PlantModel::RigidBody => "rigid-body",
+        }
+    }
+}
+
 /// Where the gain-map parameters come from (docs/design.md, shared flags).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
@@ -103,6 +125,8 @@ pub struct PlantSettings {
     pub ground: bool,
     /// What the motors do without a valid command.
     pub failsafe: FailsafeSpec,
+    /// The equations of motion: "paper" (eqs. 4–5 as printed) or "rigid-body".
+    pub model: PlantModel,
 }
 
 impl Default for PlantSettings {
@@ -111,6 +135,7 @@ impl Default for PlantSettings {
             substeps: 1,
             ground: true,
             failsafe: FailsafeSpec::default(),
+            model: PlantModel::Paper,
         }
     }
 }
