@@ -58,6 +58,18 @@ impl TiltTrig {
     }
 }
 
+/// The horizontal vector (x, y) turned by yaw ψ about the world z axis, given as
+/// (sin ψ, cos ψ): Rz(ψ) (x, y). The `rigid-body` plant turns eq. (4)'s thrust with it
+/// (R(η) = Rz(ψ) Rx(−φ) Ry(−θ)); the controller takes eq. (8)'s virtual controls into the
+/// yaw frame with (−sin ψ, cos ψ). At ψ = 0 it returns (x, y) to the bit.
+#[inline]
+pub fn turn_by_yaw(x: f64, y: f64, spsi: f64, cpsi: f64) -> (f64, f64) {
+    if spsi == 0.0 && cpsi == 1.0 {
+        return (x, y);
+    }
+    (cpsi * x - spsi * y, spsi * x + cpsi * y)
+}
+
 /// W(η) of the `rigid-body` model: the body rates (FLU) of R(η) = Rz(ψ) Rx(−φ) Ry(−θ)
 /// (docs/frames.md), taken through the sequence of rotations:
 ///

@@ -92,6 +92,26 @@ impl PlantModel {
     }
 }
 
+/// The frame in which the controller's eq. (8) reads the virtual controls (v_x, v_y).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Eq8Frame {
+    /// `yaw` under `plant.model = "rigid-body"`, `world` under `paper`.
+    #[default]
+    Auto,
+    /// Rotated into the yaw frame, (v_x', v_y') = Rz(−ψ) (v_x, v_y): what a plant whose
+    /// thrust turns with yaw needs.
+    Yaw,
+    /// As the paper prints eq. (8): world-frame v_x, v_y, right for a plant that ignores yaw.
+    World,
+}
+
+impl Eq8Frame {
+    pub fn is_auto(&self) -> bool {
+        *self == Eq8Frame::Auto
+    }
+}
+
 /// Where the gain-map parameters come from (docs/design.md, shared flags).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
@@ -293,6 +313,9 @@ pub struct ControllerSpec {
     /// [rad/s] corner of the washout that turns the reconstructor ê into the networks' rate
     /// input (module `bsann` of the `controller` crate).
     pub rate_washout: f64,
+    /// The frame in which eq. (8) reads the virtual controls v_x, v_y (docs/frames.md).
+    #[serde(skip_serializing_if = "Eq8Frame::is_auto")]
+    pub eq8_frame: Eq8Frame,
     pub x: AxisGains,
     pub y: AxisGains,
     pub z: AxisGains,
@@ -312,6 +335,7 @@ impl Default for ControllerSpec {
             ground_height: 0.02,
             ground_rest: None,
             rate_washout: 1.0,
+            eq8_frame: Eq8Frame::Auto,
             x: AxisGains::binomial(2.0, 1.0),
             y: AxisGains::binomial(2.0, 1.0),
             z: AxisGains::binomial(3.0, 1.0),
@@ -642,6 +666,17 @@ impl Scenario {
     /// one, and a loop resting at z = 0 would let it fall).
     pub fn ground_rest(&self) -> bool {
         self.controller.ground_rest.unwrap_or(self.plant.ground)
+    }
+
+    /// Whether the controller's eq. (8) reads the virtual controls in the yaw frame:
+    /// `controller.eq8_frame`, or, where it is "auto", whether the plant turns its thrust
+    /// with yaw (`plant.model = "rigid-body"`).
+    pub fn eq8_in_yaw_frame(&self) -> bool {
+        match self.controller.eq8_frame {
+            Eq8Frame::Auto => self.plant.model == PlantModel::RigidBody,
+            Eq8Frame::Yaw => true,
+            Eq8Frame::World => false,
+        }
     }
 
     /// The scenario as TOML, every default filled in (the run directory's copy).

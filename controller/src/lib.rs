@@ -34,7 +34,8 @@ pub mod mixer;
 pub mod underactuation;
 
 use bsann::{BsplineNetwork, Washout};
-use bus::scenario::{AxisGains, GainsMode, Polynomial, Scenario};
+use bus::kinematics::{self, TiltTrig};
+use bus::scenario::{AxisGains, GainsMode, PlantModel, Polynomial, Scenario};
 use bus::topics::{
     COMMAND_FLAG_IDLE, COMMAND_FLAG_REFERENCE_HELD, COMMAND_FLAG_ROTOR_SATURATED,
     COMMAND_FLAG_SENSOR_HELD, COMMAND_FLAG_TILT_LIMITED, MAX_GAIN_PARAMS,
@@ -206,6 +207,10 @@ pub struct Controller {
     rotor_feedback: bool,
     /// sin of the tilt limit on |φ*| and |θ*| of eq. (8).
     sin_tilt_limit: f64,
+    /// Eq. (8) reads (v_x, v_y) turned into the yaw frame ([`Scenario::eq8_in_yaw_frame`]).
+    eq8_in_yaw_frame: bool,
+    /// The plant model whose W(η) converts τ_η to body torques for the mixer.
+    model: PlantModel,
     /// Below this measured height [m] the vehicle is on the ground; `-inf` when the loops
     /// never rest (`Scenario::ground_rest` false).
     ground_height: f64,
@@ -264,6 +269,8 @@ impl Controller {
             rotors: scenario.rotors,
             rotor_feedback: scenario.fidelity == bus::scenario::Fidelity::Rotors,
             sin_tilt_limit: c.tilt_limit.sin(),
+            eq8_in_yaw_frame: scenario.eq8_in_yaw_frame(),
+            model: scenario.plant.model,
             ground_height: if scenario.ground_rest() {
                 c.ground_height
             } else {
@@ -287,6 +294,36 @@ impl Controller {
             axis.coast(ticks);
         }
         ticks
+    }
+
+    /// Eq. (8) for the virtual controls (v_x, v_y) at measured yaw ψ, in the frame of
+    /// [`Scenario::eq8_in_yaw_frame`]: the references and the world-frame (v_x, v_y) they
+    /// realise, exactly the asked ones unless the tilt limit clipped them.
+    #[inline]
+    fn plane_references(
+        &self,
+        v_x: f64,
+        v_y: f64,
+        thrust: f64,
+        psi: f64,
+        cos_theta: f64,
+    ) -> (underactuation::AttitudeReferences, [f64; 2]) {
+        let limit = self.sin_tilt_limit;
+        if !self.eq8_in_yaw_frame {
+            let att =
+                underactuation::attitude_references(v_x, v_y, thrust, self.mass, cos_theta, limit);
+            return (att, att.realised);
+        }
+        let (spsi, cpsi) = psi.sin_cos();
+        let (x, y) = kinematics::turn_by_yaw(v_x, v_y, -spsi, cpsi);
+        let att = underactuation::attitude_references(x, y, thrust, self.mass, cos_theta, limit);
+        let realised = if att.limited {
+            let (x, y) = kinematics::turn_by_yaw(att.realised[0], att.realised[1], spsi, cpsi);
+            [x, y]
+        } else {
+            [v_x, v_y]
+        };
+        (att, realised)
     }
 
     /// One tick: command k from sensor k and reference k. Sets every field of `out` but
@@ -353,19 +390,12 @@ impl Controller {
                     self.axes[i].schedule(error[i], true);
                     v[i] = self.axes[i].output(error[i]);
                 }
-                let att = underactuation::attitude_references(
-                    v[0],
-                    v[1],
-                    thrust,
-                    self.mass,
-                    ctheta,
-                    self.sin_tilt_limit,
-                );
+                let (att, realised) = self.plane_references(v[0], v[1], thrust, q[5], ctheta);
                 if att.limited {
                     flags |= COMMAND_FLAG_TILT_LIMITED;
                 }
                 for i in [0, 1] {
-                    self.axes[i].update(error[i], att.realised[i], att.realised[i] != v[i]);
+                    self.axes[i].update(error[i], realised[i], realised[i] != v[i]);
                 }
                 attitude_ref = [att.roll, att.pitch];
             }
@@ -379,13 +409,16 @@ impl Controller {
             }
         }
         let torque = input_map::torques([v[3], v[4], v[5]], &self.inertia);
-        let mixed = mixer::mix_at(
-            thrust,
-            &torque,
-            [sphi, cphi, stheta, ctheta],
-            &self.rotors,
-            self.arm,
+        let frame = mixer::TorqueFrame::new(
+            self.model,
+            TiltTrig {
+                sphi,
+                cphi,
+                stheta,
+                ctheta,
+            },
         );
+        let mixed = mixer::mix_at(thrust, &torque, &frame, &self.rotors, self.arm);
         let (rotor_speed, saturated) = (mixed.speed, mixed.saturated);
         if !idle {
             // with rotors, the loops integrate what the mixer could realise of their demand

@@ -2,7 +2,7 @@
 //! rotor speed commands, with saturation.
 //!
 //! The generalised torques of eq. (26) become body torques τ_b = W(η)⁻ᵀ τ_η (the plant
-//! applies τ_η = Wᵀ τ_b), then, with F_i = k_f ω_i² and τ_Mi = s_i k_m ω_i²:
+//! applies τ_η = Wᵀ τ_b, with the W of its model: [`TorqueFrame`]), then, with F_i = k_f ω_i² and τ_Mi = s_i k_m ω_i²:
 //! F₁ + F₃ = (u + τ_ψ k_f/k_m) / 2, F₂ + F₄ = (u − τ_ψ k_f/k_m) / 2,
 //! F₃ − F₁ = τ_θ / l, F₂ − F₄ = τ_φ / l.
 //!
@@ -12,23 +12,58 @@
 //!
 //! References: Yañez-Badillo et al., Mathematics 2021, 9(19), 2367, eq. (1).
 
-use bus::kinematics::{euler_rate_matrix, euler_rate_matrix_inverse};
+use bus::kinematics::TiltTrig;
+use bus::scenario::PlantModel;
 use bus::{RotorParams, NUM_ROTORS};
 use nalgebra::Vector3;
 
-/// Rotor speeds for u [N] and generalised torques τ_η [N m] at roll φ, pitch θ, inside
-/// [ω_min, ω_max]. Returns the speeds and whether the demand had to be reduced to fit.
+/// Where generalised torques τ_η and body torques τ_b convert: the plant model's W(η) at
+/// the measured roll and pitch. The cosine that makes W singular (cos θ under `paper`,
+/// cos φ under `rigid-body`) is kept at least 1e-3, so that a vehicle near the singularity
+/// gets finite torques.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TorqueFrame {
+    model: PlantModel,
+    trig: TiltTrig,
+}
+
+impl TorqueFrame {
+    #[inline]
+    pub fn new(model: PlantModel, trig: TiltTrig) -> Self {
+        let mut trig = trig;
+        match model {
+            PlantModel::Paper => trig.ctheta = trig.ctheta.max(1e-3),
+            PlantModel::RigidBody => trig.cphi = trig.cphi.max(1e-3),
+        }
+        Self { model, trig }
+    }
+
+    /// τ_b = W⁻ᵀ τ_η.
+    #[inline]
+    pub fn body(&self, generalised: &[f64; 3]) -> Vector3<f64> {
+        self.trig.rate_matrix_inverse(self.model).transpose() * Vector3::from(*generalised)
+    }
+
+    /// τ_η = Wᵀ τ_b.
+    #[inline]
+    pub fn generalised(&self, body: &Vector3<f64>) -> Vector3<f64> {
+        self.trig.rate_matrix(self.model).transpose() * body
+    }
+}
+
+/// Rotor speeds for u [N] and generalised torques τ_η [N m] of `model` at roll φ, pitch θ,
+/// inside [ω_min, ω_max]. Returns the speeds and whether the demand had to be reduced.
 pub fn rotor_speeds(
     thrust: f64,
     torque: &[f64; 3],
+    model: PlantModel,
     roll: f64,
     pitch: f64,
     rotors: &RotorParams,
     arm: f64,
 ) -> ([f64; NUM_ROTORS], bool) {
-    let (sphi, cphi) = roll.sin_cos();
-    let (stheta, ctheta) = pitch.sin_cos();
-    rotor_speeds_at(thrust, torque, [sphi, cphi, stheta, ctheta], rotors, arm)
+    let frame = TorqueFrame::new(model, TiltTrig::of(roll, pitch));
+    rotor_speeds_at(thrust, torque, &frame, rotors, arm)
 }
 
 /// What the mixer commands and what eq. (1) makes of it.
@@ -50,11 +85,11 @@ pub struct Mixed {
 pub fn mix_at(
     thrust: f64,
     torque: &[f64; 3],
-    sin_cos: [f64; 4],
+    frame: &TorqueFrame,
     rotors: &RotorParams,
     arm: f64,
 ) -> Mixed {
-    let (force, saturated) = rotor_forces_at(thrust, torque, sin_cos, rotors, arm);
+    let (force, saturated) = rotor_forces_at(thrust, torque, frame, rotors, arm);
     let speed = speeds_of(&force, rotors);
     if !saturated {
         return Mixed {
@@ -64,7 +99,6 @@ pub fn mix_at(
             torque: *torque,
         };
     }
-    let [sphi, cphi, stheta, ctheta] = sin_cos;
     let yaw: f64 = (0..NUM_ROTORS)
         .map(|i| RotorParams::SPIN[i] * force[i])
         .sum();
@@ -73,7 +107,7 @@ pub fn mix_at(
         (force[2] - force[0]) * arm,
         yaw * rotors.k_drag / rotors.k_thrust,
     );
-    let generalised = euler_rate_matrix(sphi, cphi, stheta, ctheta.max(1e-3)).transpose() * body;
+    let generalised = frame.generalised(&body);
     Mixed {
         speed,
         saturated,
@@ -82,16 +116,16 @@ pub fn mix_at(
     }
 }
 
-/// [`rotor_speeds`] with (sin φ, cos φ, sin θ, cos θ) already at hand.
+/// [`rotor_speeds`] with the torque frame already at hand.
 #[inline]
 pub fn rotor_speeds_at(
     thrust: f64,
     torque: &[f64; 3],
-    sin_cos: [f64; 4],
+    frame: &TorqueFrame,
     rotors: &RotorParams,
     arm: f64,
 ) -> ([f64; NUM_ROTORS], bool) {
-    let (force, saturated) = rotor_forces_at(thrust, torque, sin_cos, rotors, arm);
+    let (force, saturated) = rotor_forces_at(thrust, torque, frame, rotors, arm);
     (speeds_of(&force, rotors), saturated)
 }
 
@@ -131,14 +165,13 @@ fn speeds_of(force: &[f64; NUM_ROTORS], rotors: &RotorParams) -> [f64; NUM_ROTOR
 pub fn rotor_forces_at(
     thrust: f64,
     torque: &[f64; 3],
-    [sphi, cphi, stheta, ctheta]: [f64; 4],
+    frame: &TorqueFrame,
     rotors: &RotorParams,
     arm: f64,
 ) -> ([f64; NUM_ROTORS], bool) {
     let f_min = rotors.k_thrust * rotors.omega_min * rotors.omega_min;
     let f_max = rotors.k_thrust * rotors.omega_max * rotors.omega_max;
-    let w_inv = euler_rate_matrix_inverse(sphi, cphi, stheta, ctheta.max(1e-3));
-    let body = w_inv.transpose() * Vector3::from(*torque);
+    let body = frame.body(torque);
     if !(thrust.is_finite() && body.iter().all(|t| t.is_finite())) {
         return ([f_min; NUM_ROTORS], true);
     }
@@ -227,8 +260,8 @@ mod tests {
         )
     }
 
-    fn level() -> [f64; 4] {
-        [0.0, 1.0, 0.0, 1.0]
+    fn level() -> TorqueFrame {
+        TorqueFrame::new(PlantModel::Paper, TiltTrig::of(0.0, 0.0))
     }
 
     #[test]
@@ -243,7 +276,7 @@ mod tests {
                 for &ty in &grid {
                     for &tz in &[-1.0, -0.05, 0.0, 0.1] {
                         let (force, saturated) =
-                            rotor_forces_at(u, &[tx, ty, tz], level(), &rotors, ARM);
+                            rotor_forces_at(u, &[tx, ty, tz], &level(), &rotors, ARM);
                         assert!(
                             force.iter().all(|f| (f_min..=f_max + 1e-12).contains(f)),
                             "u {u} τ {tx} {ty} {tz}: {force:?}"
@@ -272,7 +305,7 @@ mod tests {
     #[test]
     fn at_low_thrust_roll_and_pitch_shrink_instead_of_lifting_the_vehicle() {
         let rotors = RotorParams::default();
-        let (force, saturated) = rotor_forces_at(2.0, &[1.0, 0.0, 0.0], level(), &rotors, ARM);
+        let (force, saturated) = rotor_forces_at(2.0, &[1.0, 0.0, 0.0], &level(), &rotors, ARM);
         assert!(saturated);
         let (thrust, body) = eq_1(&force, &rotors);
         assert!((thrust - 2.0).abs() < 1e-12);
@@ -283,7 +316,7 @@ mod tests {
     #[test]
     fn yaw_gives_way_to_thrust_roll_and_pitch() {
         let rotors = RotorParams::default();
-        let (force, saturated) = rotor_forces_at(9.6, &[0.2, -0.1, 2.0], level(), &rotors, ARM);
+        let (force, saturated) = rotor_forces_at(9.6, &[0.2, -0.1, 2.0], &level(), &rotors, ARM);
         assert!(saturated);
         let (thrust, body) = eq_1(&force, &rotors);
         assert!((thrust - 9.6).abs() < 1e-12);
@@ -293,15 +326,20 @@ mod tests {
 
     #[test]
     fn mix_at_reports_what_eq_1_makes_of_its_speeds() {
+        for model in [PlantModel::Paper, PlantModel::RigidBody] {
+            mix_at_reports_what_eq_1_makes_of_its_speeds_under(model);
+        }
+    }
+
+    fn mix_at_reports_what_eq_1_makes_of_its_speeds_under(model: PlantModel) {
         let rotors = RotorParams::default();
-        let (sphi, cphi) = 0.2f64.sin_cos();
-        let (stheta, ctheta) = (-0.3f64).sin_cos();
-        let at = [sphi, cphi, stheta, ctheta];
+        let trig = TiltTrig::of(0.2, -0.3);
+        let at = TorqueFrame::new(model, trig);
         for (u, torque) in [(9.6, [0.05, -0.02, 0.01]), (40.0, [0.6, -1.5, 0.3])] {
-            let m = mix_at(u, &torque, at, &rotors, ARM);
+            let m = mix_at(u, &torque, &at, &rotors, ARM);
             let force = m.speed.map(|w| rotors.k_thrust * w * w);
             let (thrust, body) = eq_1(&force, &rotors);
-            let tau = euler_rate_matrix(sphi, cphi, stheta, ctheta).transpose() * body;
+            let tau = trig.rate_matrix(model).transpose() * body;
             assert!(
                 (m.thrust - thrust).abs() < 1e-9,
                 "u {u}: {} vs {thrust}",
@@ -319,7 +357,7 @@ mod tests {
     fn a_non_finite_demand_stops_the_rotors() {
         let rotors = RotorParams::default();
         for (u, torque) in [(f64::NAN, [0.0; 3]), (9.6, [0.0, f64::INFINITY, 0.0])] {
-            let (speed, saturated) = rotor_speeds_at(u, &torque, level(), &rotors, ARM);
+            let (speed, saturated) = rotor_speeds_at(u, &torque, &level(), &rotors, ARM);
             assert!(saturated);
             assert_eq!(speed, [rotors.omega_min; NUM_ROTORS]);
         }

@@ -1,6 +1,6 @@
 //! `quadloop`: the command line. Parses arguments and calls the `launch` library.
 
-use bus::scenario::{Fidelity, GainsMode};
+use bus::scenario::{Fidelity, GainsMode, PlantModel};
 use clap::{Args, Parser, Subcommand, ValueEnum};
 use launch::roles::logger::LoggerArgs;
 use launch::roles::{ClockArg, RoleArgs, RtArg, TransportArg, WaitArg};
@@ -269,6 +269,9 @@ struct SharedArgs {
     /// How u and τ reach the rigid body.
     #[arg(long, value_enum)]
     fidelity: Option<FidelityArg>,
+    /// The plant's equations of motion, overriding `plant.model` (docs/frames.md).
+    #[arg(long, value_enum)]
+    model: Option<ModelArg>,
     /// Seed for everything random in the run.
     #[arg(long)]
     seed: Option<u64>,
@@ -390,6 +393,14 @@ enum FidelityArg {
     Rotors,
 }
 
+#[derive(Clone, Copy, Debug, ValueEnum)]
+enum ModelArg {
+    /// Eqs. (4)–(5) as the paper prints them: the thrust ignores yaw.
+    Paper,
+    /// One rigid body: the thrust turns with yaw.
+    RigidBody,
+}
+
 impl SharedArgs {
     fn overrides(&self) -> Overrides {
         Overrides {
@@ -402,6 +413,10 @@ impl SharedArgs {
             fidelity: self.fidelity.map(|f| match f {
                 FidelityArg::Ideal => Fidelity::Ideal,
                 FidelityArg::Rotors => Fidelity::Rotors,
+            }),
+            model: self.model.map(|m| match m {
+                ModelArg::Paper => PlantModel::Paper,
+                ModelArg::RigidBody => PlantModel::RigidBody,
             }),
             seed: self.seed,
             weights: self.weights.clone(),

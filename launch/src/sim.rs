@@ -2,7 +2,7 @@
 
 use crate::closed_loop::{ClosedLoop, Tick, TickObserver};
 use bus::faults::Fault;
-use bus::scenario::{Fidelity, GainsMode, Scenario};
+use bus::scenario::{Fidelity, GainsMode, PlantModel, Scenario};
 use bus::weights::WeightsFile;
 use logger::faults::FaultTracker;
 use logger::recorder::TickRecorder;
@@ -22,6 +22,8 @@ pub struct Overrides {
     pub duration: Option<f64>,
     pub gains: Option<GainsMode>,
     pub fidelity: Option<Fidelity>,
+    /// `--model`: the plant's equations of motion.
+    pub model: Option<PlantModel>,
     pub seed: Option<u64>,
     /// A weights file (`quadloop tune`) whose networks replace the scenario's.
     pub weights: Option<PathBuf>,
@@ -44,6 +46,9 @@ impl Overrides {
         }
         if let Some(f) = self.fidelity {
             scenario.fidelity = f;
+        }
+        if let Some(m) = self.model {
+            scenario.plant.model = m;
         }
         if let Some(s) = self.seed {
             scenario.seed = s;
@@ -143,6 +148,7 @@ fn build_report<W: std::io::Write>(
         clock: "sim".into(),
         gains: scenario.gains.name().into(),
         fidelity: scenario.fidelity.name().into(),
+        model: scenario.plant.model.name().into(),
         duration_s: bus::tick_time(result.ticks),
         ticks: result.ticks,
         wall_time_s: result.wall_time_s,

@@ -74,6 +74,10 @@ pub struct Report {
     pub clock: String,
     pub gains: String,
     pub fidelity: String,
+    /// The plant's equations of motion: "paper" or "rigid-body" (reports from before the
+    /// key: paper).
+    #[serde(default = "paper")]
+    pub model: String,
     /// [s] simulated time that ran.
     pub duration_s: f64,
     pub ticks: u64,
@@ -212,6 +216,10 @@ pub struct Settings {
     /// (a launch file's `controller.command`, its words joined by spaces).
     #[serde(default = "built_in")]
     pub controller: String,
+}
+
+fn paper() -> String {
+    "paper".into()
 }
 
 fn iceoryx2() -> String {
@@ -480,6 +488,7 @@ mod tests {
             clock: "sim".into(),
             gains: "fixed".into(),
             fidelity: "ideal".into(),
+            model: "paper".into(),
             duration_s: 1.0,
             ticks: 1000,
             wall_time_s: 0.0,

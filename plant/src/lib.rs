@@ -25,8 +25,8 @@ pub mod failsafe;
 pub mod faults;
 pub mod rigid_body;
 
-use bus::kinematics::euler_rate_matrix;
-use bus::scenario::{Fidelity, Scenario};
+use bus::kinematics::TiltTrig;
+use bus::scenario::{Fidelity, PlantModel, Scenario};
 use bus::topics::{TRUTH_FLAG_FAILSAFE, TRUTH_FLAG_ON_GROUND, TRUTH_FLAG_REJECTED};
 use bus::{
     CommandSample, RotorParams, SensorSample, TruthSample, VehicleParams, DT, GRAVITY, NUM_ROTORS,
@@ -35,7 +35,7 @@ use disturbances::{Disturbances, TimeTerms};
 use failsafe::{check_command, CommandLimits, Failsafe, Mode, Rejection};
 use faults::{PlantFaults, RotorCondition};
 use nalgebra::{SVector, Vector3};
-use rigid_body::BodyInput;
+use rigid_body::{BodyInput, RateMap};
 
 /// Integration state: position, attitude, their rates, rotor speeds.
 pub type State = SVector<f64, 16>;
@@ -54,33 +54,35 @@ struct HeldInput {
     rotor_speed: [f64; NUM_ROTORS],
 }
 
-/// sin and cos of roll φ and pitch θ at one state: taken once per state and shared by
-/// eqs. (4)–(6), the rotors' W(η)ᵀ and the tilt factor.
+/// sin and cos of roll φ and pitch θ at one state, and of yaw ψ where the model needs it:
+/// taken once per state and shared by eqs. (4)–(6), the rotors' W(η)ᵀ and the tilt factor.
 #[derive(Debug, Clone, Copy, PartialEq)]
 struct Attitude {
-    sphi: f64,
-    cphi: f64,
-    stheta: f64,
-    ctheta: f64,
+    trig: TiltTrig,
+    /// sin ψ, cos ψ under `rigid-body`; (0, 1) under `paper`, which ignores yaw.
+    spsi: f64,
+    cpsi: f64,
 }
 
 impl Attitude {
     #[inline]
-    fn of(state: &State) -> Self {
-        let (sphi, cphi) = state[ETA].sin_cos();
-        let (stheta, ctheta) = state[ETA + 1].sin_cos();
+    fn of(state: &State, model: PlantModel) -> Self {
+        let (spsi, cpsi) = match model {
+            PlantModel::Paper => (0.0, 1.0),
+            PlantModel::RigidBody => state[ETA + 2].sin_cos(),
+        };
         Self {
-            sphi,
-            cphi,
-            stheta,
-            ctheta,
+            trig: TiltTrig::of(state[ETA], state[ETA + 1]),
+            spsi,
+            cpsi,
         }
     }
 
-    /// cos φ cos θ, for the tilt check and the ground effect.
+    /// cos φ cos θ, for the tilt check and the ground effect: the world z component of
+    /// the body z axis in both models.
     #[inline]
     fn tilt_factor(&self) -> f64 {
-        self.cphi * self.ctheta
+        self.trig.cphi * self.trig.ctheta
     }
 }
 
@@ -116,6 +118,7 @@ pub struct Plant {
     rotors: RotorParams,
     inertia: Vector3<f64>,
     fidelity: Fidelity,
+    model: PlantModel,
     ground: bool,
     substeps: u32,
     disturbances: Disturbances,
@@ -162,6 +165,7 @@ impl Plant {
             rotors: scenario.rotors,
             inertia: Vector3::from(scenario.vehicle.inertia),
             fidelity: scenario.fidelity,
+            model: scenario.plant.model,
             ground,
             substeps: scenario.plant.substeps,
             disturbances,
@@ -174,7 +178,7 @@ impl Plant {
                 rotor_speed: [scenario.rotors.omega_min; NUM_ROTORS],
             },
             terms_now,
-            attitude: Attitude::of(&state),
+            attitude: Attitude::of(&state, scenario.plant.model),
             applied_command_seq: u64::MAX,
             command_received_ns: 0,
             faults: PlantFaults::new(&scenario.faults, scenario.seed),
@@ -312,7 +316,7 @@ impl Plant {
             let mid = self.disturbances.time_terms(t + 0.5 * h, mass);
             let end = self.disturbances.time_terms(t_end, mass);
             self.state = self.rk4(t, h, t_end, [&start, &mid, &end]);
-            self.attitude = Attitude::of(&self.state);
+            self.attitude = Attitude::of(&self.state, self.model);
             start = end;
         }
         self.terms_now = start;
@@ -362,7 +366,7 @@ impl Plant {
         for i in 0..6 {
             self.state[VEL + i] = 0.0;
         }
-        self.attitude = Attitude::of(&self.state);
+        self.attitude = Attitude::of(&self.state, self.model);
     }
 
     /// Net upward force on the resting vehicle [N].
@@ -396,8 +400,7 @@ impl Plant {
                 }
                 let (thrust, body_torque) =
                     actuators::thrust_and_torques(&speed, &self.rotors, self.vehicle.arm);
-                let a = attitude;
-                let w = euler_rate_matrix(a.sphi, a.cphi, a.stheta, a.ctheta);
+                let w = attitude.trig.rate_matrix(self.model);
                 (thrust, w.transpose() * body_torque)
             }
         }
@@ -451,13 +454,9 @@ impl Plant {
         if self.on_ground {
             return d;
         }
-        let attitude = known.copied().unwrap_or_else(|| Attitude::of(state));
-        let Attitude {
-            sphi,
-            cphi,
-            stheta,
-            ctheta,
-        } = attitude;
+        let attitude = known
+            .copied()
+            .unwrap_or_else(|| Attitude::of(state, self.model));
         let (thrust, torque) = self.actuation(state, &attitude);
         let applied = self.disturbances_at(t, terms, state, attitude.tilt_factor(), thrust);
         let input = BodyInput {
@@ -468,16 +467,24 @@ impl Plant {
             mass: applied.mass,
         };
         let eta_dot = Vector3::new(state[ETA_DOT], state[ETA_DOT + 1], state[ETA_DOT + 2]);
-        let acc = rigid_body::translational_acceleration(sphi, cphi, stheta, ctheta, &input);
-        let alpha = rigid_body::angular_acceleration(
-            sphi,
-            cphi,
-            stheta,
-            ctheta,
-            &eta_dot,
-            &self.inertia,
-            &input,
-        );
+        let trig = &attitude.trig;
+        let acc = match self.model {
+            PlantModel::Paper => rigid_body::translational_acceleration(
+                trig.sphi,
+                trig.cphi,
+                trig.stheta,
+                trig.ctheta,
+                &input,
+            ),
+            PlantModel::RigidBody => rigid_body::rigid_body_translational_acceleration(
+                trig,
+                attitude.spsi,
+                attitude.cpsi,
+                &input,
+            ),
+        };
+        let map = RateMap::of(self.model, trig);
+        let alpha = rigid_body::angular_acceleration(&map, &eta_dot, &self.inertia, &input);
         for i in 0..3 {
             d[POS + i] = state[VEL + i];
             d[ETA + i] = state[ETA_DOT + i];
@@ -518,10 +525,18 @@ mod tests {
         z = { kind = "constant", value = 1.0 }
     "#;
 
-    /// Torque-free rotation conserves ½ η̇ᵀ J η̇ (docs/paper-notes.md 3), to RK4 accuracy.
+    /// Torque-free rotation conserves ½ η̇ᵀ J η̇ (docs/paper-notes.md 3), to RK4 accuracy,
+    /// under both models.
     #[test]
     fn torque_free_rotation_conserves_energy() {
-        let s = scenario(HOVER);
+        for model in [PlantModel::Paper, PlantModel::RigidBody] {
+            torque_free_rotation_conserves_energy_under(model);
+        }
+    }
+
+    fn torque_free_rotation_conserves_energy_under(model: PlantModel) {
+        let mut s = scenario(HOVER);
+        s.plant.model = model;
         let mut plant = Plant::new(&s, [0.0, 0.0, 100.0, 0.2, -0.3, 0.5]);
         plant.state[ETA_DOT] = 1.5;
         plant.state[ETA_DOT + 1] = -0.8;
@@ -529,7 +544,7 @@ mod tests {
         let energy = |p: &Plant| {
             let eta = Vector3::new(p.state[ETA], p.state[ETA + 1], p.state[ETA + 2]);
             let rate = Vector3::new(p.state[ETA_DOT], p.state[ETA_DOT + 1], p.state[ETA_DOT + 2]);
-            rigid_body::rotational_energy(&eta, &rate, &p.inertia)
+            rigid_body::rotational_energy(p.model, &eta, &rate, &p.inertia)
         };
         let e0 = energy(&plant);
         let mut worst: f64 = 0.0;
@@ -537,7 +552,7 @@ mod tests {
             plant.step(None);
             worst = worst.max((energy(&plant) - e0).abs() / e0);
         }
-        assert!(worst < 1e-9, "relative energy drift {worst}");
+        assert!(worst < 1e-9, "{model:?}: relative energy drift {worst}");
         // and the body really tumbled: the Euler rates changed
         assert!((plant.state[ETA_DOT] - 1.5).abs() > 1e-3);
     }
@@ -579,7 +594,7 @@ mod tests {
         plant.state[ETA_DOT] = 0.4;
         for _ in 0..300 {
             plant.step(None);
-            assert_eq!(plant.attitude, Attitude::of(&plant.state));
+            assert_eq!(plant.attitude, Attitude::of(&plant.state, plant.model));
         }
         assert!(plant.on_ground(), "landed");
         assert_eq!(plant.tilt_factor(), 1.0);

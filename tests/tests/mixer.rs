@@ -2,7 +2,7 @@
 //! attitude torques beyond them, and the `rotors` fidelity flies the built-in scenarios.
 
 use bus::kinematics::euler_rate_matrix;
-use bus::scenario::{Fidelity, GainsMode, Scenario};
+use bus::scenario::{Fidelity, GainsMode, PlantModel, Scenario};
 use bus::RotorParams;
 use launch::scenarios::{built_in, BUILT_IN};
 use logger::report::{Outcome, Report};
@@ -28,8 +28,15 @@ fn mixer_then_eq_1_is_the_identity_inside_the_limits() {
                 for &tpsi in &[-0.01, 0.0, 0.012] {
                     let (roll, pitch) = (0.1 * i as f64 - 0.1, 0.2 - 0.15 * i as f64);
                     let torque = [tphi, ttheta, tpsi];
-                    let (speed, saturated) =
-                        controller::mixer::rotor_speeds(u, &torque, roll, pitch, &rotors, arm);
+                    let (speed, saturated) = controller::mixer::rotor_speeds(
+                        u,
+                        &torque,
+                        PlantModel::Paper,
+                        roll,
+                        pitch,
+                        &rotors,
+                        arm,
+                    );
                     assert!(!saturated, "u {u} τ {torque:?} saturated: {speed:?}");
                     let (thrust, generalised) = realised(&speed, roll, pitch, &rotors);
                     assert!((thrust - u).abs() < 1e-9, "u {u} → {thrust}");
@@ -47,12 +54,26 @@ fn mixer_then_eq_1_is_the_identity_inside_the_limits() {
 fn mixer_reports_saturation_beyond_the_limits() {
     let rotors = RotorParams::default();
     let total = 4.0 * rotors.max_rotor_thrust();
-    let (speed, saturated) =
-        controller::mixer::rotor_speeds(total + 8.0, &[0.0; 3], 0.0, 0.0, &rotors, 0.25);
+    let (speed, saturated) = controller::mixer::rotor_speeds(
+        total + 8.0,
+        &[0.0; 3],
+        PlantModel::Paper,
+        0.0,
+        0.0,
+        &rotors,
+        0.25,
+    );
     assert!(saturated);
     assert!(speed.iter().all(|w| *w == rotors.omega_max));
-    let (_, saturated) =
-        controller::mixer::rotor_speeds(9.6, &[0.0, 0.0, 2.0], 0.0, 0.0, &rotors, 0.25);
+    let (_, saturated) = controller::mixer::rotor_speeds(
+        9.6,
+        &[0.0, 0.0, 2.0],
+        PlantModel::Paper,
+        0.0,
+        0.0,
+        &rotors,
+        0.25,
+    );
     assert!(saturated, "Exp. 4's 2 N m of yaw is beyond four rotors");
 }
 
@@ -67,8 +88,15 @@ fn beyond_full_thrust_the_roll_and_pitch_torques_are_kept() {
     let total = 4.0 * rotors.max_rotor_thrust();
     for &(roll, pitch) in &[(0.0, 0.0), (0.1, -0.05)] {
         let torque = [0.3, -0.8, 0.05];
-        let (speed, saturated) =
-            controller::mixer::rotor_speeds(1.3 * total, &torque, roll, pitch, &rotors, 0.25);
+        let (speed, saturated) = controller::mixer::rotor_speeds(
+            1.3 * total,
+            &torque,
+            PlantModel::Paper,
+            roll,
+            pitch,
+            &rotors,
+            0.25,
+        );
         assert!(saturated);
         let (thrust, tau) = realised(&speed, roll, pitch, &rotors);
         // the body torques are what the attitude loop asked; yaw gives way first

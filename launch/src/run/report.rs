@@ -48,6 +48,7 @@ pub(super) fn compose(
         clock: clock_name(opts.clock).into(),
         gains: scenario.gains.name().into(),
         fidelity: scenario.fidelity.name().into(),
+        model: scenario.plant.model.name().into(),
         duration_s: bus::tick_time(ticks_seen),
         ticks: ticks_seen,
         wall_time_s,
