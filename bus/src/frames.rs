@@ -13,8 +13,8 @@
 //!   (v_world = q v_body q*), the convention of ROS `geometry_msgs/Quaternion` and Eigen.
 //!
 //! Every function here is exact up to rounding; each conversion has its inverse and a
-//! round-trip test. The Python bindings (`bindings/python/quadloop_bus.py`) carry the
-//! same functions, checked against these (`tests/tests/python_frames.rs`).
+//! round-trip test. The hand-written Python module `bindings/python/quadloop_frames.py`
+//! carries the same functions, checked against these (`tests/tests/python_frames.rs`).
 
 use crate::kinematics;
 use crate::scenario::PlantModel;
