@@ -27,6 +27,7 @@ pub const BUILT_IN: &[(&str, &str)] = &[
         "exp5-ground",
         include_str!("../../scenarios/exp5-ground.toml"),
     ),
+    ("yaw-turn", include_str!("../../scenarios/yaw-turn.toml")),
 ];
 
 /// The default scenario of `quadloop sim` and `quadloop run`.

@@ -77,6 +77,44 @@ fn lockstep_run_reproduces_sim_bit_for_bit() {
     );
 }
 
+/// Invariant I1 under the rigid body: `yaw-turn` (rigid-body plant, rotors, eq. (8) in
+/// the yaw frame) through the first 20 s of its half turn, lockstep against sim, bit for
+/// bit in the metrics and the time series.
+#[test]
+fn lockstep_reproduces_sim_bit_for_bit_under_the_rigid_body() {
+    let _serial = serial();
+    let dir = TempDir::new("lockstep-rigid-body");
+    let (sim, run) = (dir.join("sim"), dir.join("run"));
+    let common = ["yaw-turn", "--duration", "20", "--no-plots"];
+    let o = quadloop(&[&["sim"], &common[..], &["--out", sim.to_str().unwrap()]].concat());
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    let o = quadloop(
+        &[
+            &["run"],
+            &common[..],
+            &["--clock", "lockstep", "--out", run.to_str().unwrap()],
+        ]
+        .concat(),
+    );
+    assert!(o.status.success(), "{}{}", text(&o.stdout), text(&o.stderr));
+    let (rs, rr) = (report(&sim), report(&run));
+    assert_eq!(rr["outcome"], "completed", "{}", rr["outcome_reason"]);
+    assert_eq!(
+        (&rs["model"], &rr["model"]),
+        (&"rigid-body".into(), &"rigid-body".into())
+    );
+    assert_eq!(rr["ticks"], 20_000);
+    assert_eq!(metric_bits(&rs), metric_bits(&rr));
+    let (ts, tr) = (
+        fs::read(sim.join("timeseries.csv")).unwrap(),
+        fs::read(run.join("timeseries.csv")).unwrap(),
+    );
+    assert!(
+        ts == tr,
+        "the rigid-body lockstep time series differs from sim's"
+    );
+}
+
 /// Invariant I1 on a real-time run, as far as it held: the rows of `run` before its first
 /// miss, overrun or unrecorded tick are `sim`'s, byte for byte (a miss at tick k changes
 /// the flags of row k and the state after it). Returns that first tick, `ticks` when none.

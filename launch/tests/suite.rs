@@ -567,7 +567,7 @@ fn the_shipped_suites_are_valid_and_the_papers_figures_hold() {
     for (file, cases) in [
         ("paper.toml", 10),
         ("faults.toml", 21),
-        ("smoke.toml", 11),
+        ("smoke.toml", 13),
         ("monte-carlo.toml", 100),
     ] {
         let path = suites.join(file);

@@ -232,7 +232,8 @@ fn resolve_scenario(scenario: &str, dir: &Path) -> String {
     dir.join(scenario).display().to_string()
 }
 
-/// The case's own duration, gains, fidelity and seed, set in the scenario like matrix keys.
+/// The case's own duration, gains, fidelity, model and seed, set in the scenario like
+/// matrix keys.
 fn case_overrides(entry: &CaseEntry) -> Vec<(&'static str, toml::Value)> {
     let mut set = Vec::new();
     if let Some(d) = entry.duration {
@@ -243,6 +244,9 @@ fn case_overrides(entry: &CaseEntry) -> Vec<(&'static str, toml::Value)> {
     }
     if let Some(f) = entry.fidelity {
         set.push(("fidelity", toml::Value::String(f.name().into())));
+    }
+    if let Some(m) = entry.model {
+        set.push(("plant.model", toml::Value::String(m.name().into())));
     }
     if let Some(s) = entry.seed {
         set.push(("seed", toml::Value::Integer(s.min(i64::MAX as u64) as i64)));

@@ -8,7 +8,7 @@
 //! both go into case ids.
 
 use bus::faults::Fault;
-use bus::scenario::{parse_toml, Fidelity, GainsMode};
+use bus::scenario::{parse_toml, Fidelity, GainsMode, PlantModel};
 use serde::Deserialize;
 use std::path::{Path, PathBuf};
 
@@ -91,6 +91,8 @@ pub struct CaseEntry {
     pub duration: Option<f64>,
     pub gains: Option<GainsMode>,
     pub fidelity: Option<Fidelity>,
+    /// `plant.model`: "paper" or "rigid-body" (`--model`).
+    pub model: Option<PlantModel>,
     pub seed: Option<u64>,
     /// A weights file (`quadloop tune`), relative to the suite file.
     pub weights: Option<PathBuf>,
