@@ -42,8 +42,8 @@ def largest_change(r, base):
         return "–"
     a, b = flat(r["metrics"]), flat(base["metrics"])
     name, change = max(
-        ((k, abs(a[k] - b[k]) / abs(b[k])) for k in a if b[k] not in (0, None) and a[k] is not None),
-        key=lambda kv: kv[1],
+        ((k, (a[k] - b[k]) / abs(b[k])) for k in a if b[k] not in (0, None) and a[k] is not None),
+        key=lambda kv: abs(kv[1]),
     )
     return f"{name} {100 * change:+.2g} %" if change else "none"
 
