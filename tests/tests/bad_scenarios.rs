@@ -288,6 +288,18 @@ fn wrong_types_are_rejected_with_the_value() {
             Line("bad.toml: fidelity: unknown variant `rotor`, expected `ideal` or `rotors`"),
         ),
         case(
+            "unknown plant model",
+            with_tail("[plant]\nmodel = \"rigid\""),
+            "plant.model",
+            Line("bad.toml: plant.model: unknown variant `rigid`, expected `paper` or `rigid-body`"),
+        ),
+        case(
+            "unknown eq. (8) frame",
+            with_tail("[controller]\neq8_frame = \"body\""),
+            "controller.eq8_frame",
+            Line("bad.toml: controller.eq8_frame: unknown variant `body`, expected one of `auto`, `yaw`, `world`"),
+        ),
+        case(
             "unknown gains mode",
             with_top("gains = \"learned\""),
             "gains",
