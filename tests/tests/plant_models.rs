@@ -19,8 +19,8 @@ fn with_model(mut s: Scenario, model: PlantModel) -> Scenario {
 /// Every metric of the two reports, pairwise.
 fn metric_pairs(a: &Report, b: &Report) -> Vec<(String, f64, f64)> {
     let (a, b) = (
-        serde_json::to_value(&a.metrics).unwrap(),
-        serde_json::to_value(&b.metrics).unwrap(),
+        serde_json::to_value(a.metrics).unwrap(),
+        serde_json::to_value(b.metrics).unwrap(),
     );
     let mut pairs = Vec::new();
     for (key, value) in a.as_object().unwrap() {
