@@ -4,7 +4,8 @@
 //! - [`compensator`]: eqs. (11), (13)–(14), (20)–(22);
 //! - [`gains`]: eqs. (16)–(17), (34), (45);
 //! - [`bsann`]: eqs. (27)–(28), with the decisions the paper leaves open;
-//! - [`underactuation`]: eq. (8); [`input_map`]: eq. (26); [`mixer`]: inverse of eq. (1);
+//! - [`underactuation`]: eq. (8), read in the yaw frame under the rigid body
+//!   ([`Scenario::eq8_in_yaw_frame`]); [`input_map`]: eq. (26); [`mixer`]: inverse of eq. (1);
 //! - [`input_guard`]: what is let into the compensators (invalid values are held);
 //! - [`checkpoint`]: the evolving state as numbers, for a restarted controller;
 //! - [`Controller`]: one tick, from a sensor and a reference sample to a command.
