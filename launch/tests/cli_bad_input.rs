@@ -237,7 +237,7 @@ fn sim_of_an_unknown_scenario_name() {
     assert_eq!(
         line,
         "quadloop: error: exp9: scenario: no built-in scenario of that name \
-         (built-in: exp1, exp2, exp2-case1, exp3, exp4, exp5, exp1-ground, exp4-ground, exp5-ground) and no such file"
+         (built-in: exp1, exp2, exp2-case1, exp3, exp4, exp5, exp1-ground, exp4-ground, exp5-ground, yaw-turn) and no such file"
     );
 }
 
