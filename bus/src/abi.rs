@@ -14,8 +14,8 @@
 use crate::names::{self, roles};
 use crate::ports::Topic;
 use crate::topics::{
-    CheckpointSample, CommandSample, ReferenceSample, SensorSample, StatusSample, TruthSample,
-    CHECKPOINT_CAPACITY, MAX_GAIN_PARAMS,
+    CheckpointSample, CommandSample, ReferenceSample, SensorSample, StateSample, StatusSample,
+    TruthSample, CHECKPOINT_CAPACITY, MAX_GAIN_PARAMS,
 };
 use crate::{NUM_AXES, NUM_ROTORS};
 
@@ -358,6 +358,7 @@ pub fn topics() -> Vec<WireTopic> {
         WireTopic::of::<ReferenceSample>(roles::REFERENCE, &[]),
         WireTopic::of::<CommandSample>(roles::CONTROLLER, crate::topics::COMMAND_FLAGS),
         WireTopic::of::<TruthSample>(roles::PLANT, crate::topics::TRUTH_FLAGS),
+        WireTopic::of::<StateSample>(roles::PLANT, &[]),
         WireTopic::of::<StatusSample>(roles::LOGGER, &[]),
         WireTopic::of::<CheckpointSample>(roles::CONTROLLER, &[]),
     ]
@@ -475,6 +476,7 @@ mod tests {
         check::<ReferenceSample>();
         check::<CommandSample>();
         check::<TruthSample>();
+        check::<StateSample>();
         check::<StatusSample>();
         check::<CheckpointSample>();
     }
@@ -489,6 +491,24 @@ mod tests {
         assert_eq!(by_name("sensor").type_name, "quadloop::SensorSample");
         assert_eq!(by_name("reference").type_name, "quadloop::ReferenceSample");
         assert_eq!(by_name("command").type_name, "quadloop::CommandSample");
+        assert_eq!(by_name("state").size, 120);
+        assert_eq!(by_name("state").type_name, "quadloop::StateSample");
+        let offsets: Vec<(&str, usize)> = by_name("state")
+            .fields
+            .iter()
+            .map(|f| (f.name, f.offset))
+            .collect();
+        assert_eq!(
+            offsets,
+            [
+                ("seq", 0),
+                ("stamp_ns", 8),
+                ("position", 16),
+                ("velocity", 40),
+                ("quaternion", 64),
+                ("body_rates", 96)
+            ]
+        );
     }
 
     /// Every field has a doc that opens with its unit (conventions, habit 3), every topic and
@@ -541,6 +561,7 @@ mod tests {
             include_str!("topics/mod.rs"),
             include_str!("topics/reference.rs"),
             include_str!("topics/sensor.rs"),
+            include_str!("topics/state.rs"),
             include_str!("topics/status.rs"),
             include_str!("topics/truth.rs"),
         ];

@@ -40,7 +40,7 @@ pub mod weights;
 
 pub use axis::{Axis, AXES, NUM_AXES};
 pub use params::{RotorParams, VehicleParams, NUM_ROTORS};
-pub use topics::{CommandSample, ReferenceSample, SensorSample, TruthSample};
+pub use topics::{CommandSample, ReferenceSample, SensorSample, StateSample, TruthSample};
 
 /// [s] The tick: every process advances by one 1 ms step (docs/design.md, "Time").
 pub const DT: f64 = 1e-3;

@@ -212,12 +212,13 @@ impl IoxBus {
     /// Creates (or opens) every topic's services and holds them ([`HeldServices`]).
     pub(super) fn hold_services(&self) -> Result<HeldServices, BusError> {
         use crate::topics::{CheckpointSample, StatusSample};
-        use crate::{CommandSample, ReferenceSample, SensorSample, TruthSample};
+        use crate::{CommandSample, ReferenceSample, SensorSample, StateSample, TruthSample};
         let mut held = HeldServices { topics: Vec::new() };
         self.hold::<SensorSample>(&mut held)?;
         self.hold::<ReferenceSample>(&mut held)?;
         self.hold::<CommandSample>(&mut held)?;
         self.hold::<TruthSample>(&mut held)?;
+        self.hold::<StateSample>(&mut held)?;
         self.hold::<StatusSample>(&mut held)?;
         self.hold::<CheckpointSample>(&mut held)?;
         Ok(held)

@@ -96,6 +96,9 @@ topic! { crate::CommandSample, "command", [PLANT, LOGGER], Command, |s, i| match
     _ => &mut s.rotor_speed[i - 4],
 } }
 topic! { crate::topics::StatusSample, "status", [PLANT, LAUNCHER] }
+// a foreign controller may subscribe too, on iceoryx2 (which needs no list); uds, which sends
+// to each role listed, carries no external controller
+topic! { crate::StateSample, "state", [LOGGER] }
 
 /// Only the newest checkpoint matters, and each is 4 KiB.
 // SAFETY: `#[repr(C)]` numbers and an f64 array without padding (`crate::topics`).

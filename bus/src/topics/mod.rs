@@ -1,4 +1,4 @@
-//! The samples of the four topics (docs/design.md, "Topics"), one file each.
+//! The samples of the topics (docs/design.md, "Topics"), one file each.
 //!
 //! Every sample is `#[repr(C)]`, `Copy`, fixed size and made of numbers and fixed arrays
 //! only, so it can live in shared memory as it is. Every sample starts with `seq` (the tick
@@ -12,6 +12,7 @@ mod checkpoint;
 mod command;
 mod reference;
 mod sensor;
+mod state;
 mod status;
 mod truth;
 
@@ -23,6 +24,7 @@ pub use command::{
 };
 pub use reference::ReferenceSample;
 pub use sensor::SensorSample;
+pub use state::StateSample;
 pub use status::StatusSample;
 pub use truth::{
     TruthSample, TRUTH_FLAGS, TRUTH_FLAG_FAILSAFE, TRUTH_FLAG_MISS, TRUTH_FLAG_ON_GROUND,
@@ -55,6 +57,10 @@ mod tests {
         assert_eq!(
             (size_of::<TruthSample>(), align_of::<TruthSample>()),
             (288, 8)
+        );
+        assert_eq!(
+            (size_of::<StateSample>(), align_of::<StateSample>()),
+            (120, 8)
         );
     }
 }
