@@ -38,6 +38,7 @@
 #define QUADLOOP_TOPIC_REFERENCE "reference"
 #define QUADLOOP_TOPIC_COMMAND "command"
 #define QUADLOOP_TOPIC_TRUTH "truth"
+#define QUADLOOP_TOPIC_STATE "state"
 #define QUADLOOP_TOPIC_STATUS "status"
 #define QUADLOOP_TOPIC_CHECKPOINT "checkpoint"
 
@@ -326,6 +327,56 @@ QUADLOOP_STATIC_ASSERT(offsetof(quadloop_TruthSample, applied_torque) == 232,
 QUADLOOP_STATIC_ASSERT(offsetof(quadloop_TruthSample, rotor_speed) == 256,
                        "offset of rotor_speed differs from the Rust TruthSample");
 
+/* Topic `state`: the true state at tick k as a standard controller expects a full state
+ * estimate: position and velocity in the world frame (ENU), attitude as a unit quaternion, body
+ * rates in the body frame (FLU) (docs/frames.md). Made from truth_k by
+ * [`StateSample::from_truth`]. The paper's controller never reads it (it measures positions and
+ * angles only, `sensor`); it is there for foreign controllers.
+ *
+ * Published every tick that has a sensor sample, just before it: a controller woken by sensor_k
+ * finds state_k already there. Ticks a real-time plant integrates as overruns have neither.
+ *
+ * Publisher: plant. Subscribers: logger, and any foreign controller that asks (iceoryx2). */
+typedef struct quadloop_StateSample {
+#ifdef __cplusplus
+    /* The iceoryx2 payload type name: the Rust #[type_name]. */
+    static constexpr const char* IOX2_TYPE_NAME = "quadloop::StateSample";
+#endif
+    /* [-] tick k. */
+    uint64_t seq;
+    /* [ns] CLOCK_MONOTONIC when published. */
+    uint64_t stamp_ns;
+    /* [m] world frame (ENU, z up): true (x, y, z). */
+    double position[3];
+    /* [m/s] world frame: true (ẋ, ẏ, ż). */
+    double velocity[3];
+    /* [-] unit quaternion (w, x, y, z), Hamilton, body (FLU) to world, w ≥ 0: the attitude R(η)
+     * = Rz(ψ) Rx(−φ) Ry(−θ) of the true angles η = (φ, θ, ψ). */
+    double quaternion[4];
+    /* [rad/s] body frame (FLU): true body rates ω of that attitude, q̇ = ½ q ⊗ (0, ω). */
+    double body_rates[3];
+} quadloop_StateSample;
+
+#define QUADLOOP_STATE_SAMPLE_TYPE_NAME "quadloop::StateSample"
+#define QUADLOOP_STATE_SAMPLE_SIZE 120
+#define QUADLOOP_STATE_SAMPLE_ALIGNMENT 8
+QUADLOOP_STATIC_ASSERT(sizeof(quadloop_StateSample) == 120,
+                       "size differs from the Rust StateSample");
+QUADLOOP_STATIC_ASSERT(QUADLOOP_ALIGNOF(quadloop_StateSample) == 8,
+                       "alignment differs from the Rust StateSample");
+QUADLOOP_STATIC_ASSERT(offsetof(quadloop_StateSample, seq) == 0,
+                       "offset of seq differs from the Rust StateSample");
+QUADLOOP_STATIC_ASSERT(offsetof(quadloop_StateSample, stamp_ns) == 8,
+                       "offset of stamp_ns differs from the Rust StateSample");
+QUADLOOP_STATIC_ASSERT(offsetof(quadloop_StateSample, position) == 16,
+                       "offset of position differs from the Rust StateSample");
+QUADLOOP_STATIC_ASSERT(offsetof(quadloop_StateSample, velocity) == 40,
+                       "offset of velocity differs from the Rust StateSample");
+QUADLOOP_STATIC_ASSERT(offsetof(quadloop_StateSample, quaternion) == 64,
+                       "offset of quaternion differs from the Rust StateSample");
+QUADLOOP_STATIC_ASSERT(offsetof(quadloop_StateSample, body_rates) == 96,
+                       "offset of body_rates differs from the Rust StateSample");
+
 /* Topic `status`: the logger's progress and live figures, ten times a second and at the end.
  * The launcher shows it on its status line; in lockstep the plant throttles to it so the logger
  * never falls a buffer behind (nothing lost in a fault-free lockstep run: I2).
@@ -418,6 +469,7 @@ using SensorSample = ::quadloop_SensorSample;
 using ReferenceSample = ::quadloop_ReferenceSample;
 using CommandSample = ::quadloop_CommandSample;
 using TruthSample = ::quadloop_TruthSample;
+using StateSample = ::quadloop_StateSample;
 using StatusSample = ::quadloop_StatusSample;
 using CheckpointSample = ::quadloop_CheckpointSample;
 } /* namespace quadloop */

@@ -25,6 +25,7 @@ __all__ = [
     "TOPIC_REFERENCE",
     "TOPIC_COMMAND",
     "TOPIC_TRUTH",
+    "TOPIC_STATE",
     "TOPIC_STATUS",
     "TOPIC_CHECKPOINT",
     "NUM_AXES",
@@ -50,6 +51,7 @@ __all__ = [
     "ReferenceSample",
     "CommandSample",
     "TruthSample",
+    "StateSample",
     "StatusSample",
     "CheckpointSample",
     "TOPICS",
@@ -70,6 +72,7 @@ TOPIC_SENSOR = "sensor"
 TOPIC_REFERENCE = "reference"
 TOPIC_COMMAND = "command"
 TOPIC_TRUTH = "truth"
+TOPIC_STATE = "state"
 TOPIC_STATUS = "status"
 TOPIC_CHECKPOINT = "checkpoint"
 
@@ -307,6 +310,47 @@ class TruthSample(ctypes.Structure):
         return "quadloop::TruthSample"
 
 
+class StateSample(ctypes.Structure):
+    """Topic `state`: the true state at tick k as a standard controller expects a full state
+    estimate: position and velocity in the world frame (ENU), attitude as a unit quaternion,
+    body rates in the body frame (FLU) (docs/frames.md). Made from truth_k by
+    [`StateSample::from_truth`]. The paper's controller never reads it (it measures positions
+    and angles only, `sensor`); it is there for foreign controllers.
+
+    Published every tick that has a sensor sample, just before it: a controller woken by
+    sensor_k finds state_k already there. Ticks a real-time plant integrates as overruns have
+    neither.
+
+    Publisher: plant. Subscribers: logger, and any foreign controller that asks (iceoryx2).
+    """
+
+    _fields_ = [
+        # [-] tick k.
+        ("seq", ctypes.c_uint64),
+        # [ns] CLOCK_MONOTONIC when published.
+        ("stamp_ns", ctypes.c_uint64),
+        # [m] world frame (ENU, z up): true (x, y, z).
+        ("position", ctypes.c_double * 3),
+        # [m/s] world frame: true (ẋ, ẏ, ż).
+        ("velocity", ctypes.c_double * 3),
+        # [-] unit quaternion (w, x, y, z), Hamilton, body (FLU) to world, w ≥ 0: the attitude
+        # R(η) = Rz(ψ) Rx(−φ) Ry(−θ) of the true angles η = (φ, θ, ψ).
+        ("quaternion", ctypes.c_double * 4),
+        # [rad/s] body frame (FLU): true body rates ω of that attitude, q̇ = ½ q ⊗ (0, ω).
+        ("body_rates", ctypes.c_double * 3),
+    ]
+
+    # The topic, and the size and alignment iceoryx2 matches, in bytes.
+    TOPIC = "state"
+    SIZE = 120
+    ALIGNMENT = 8
+
+    @staticmethod
+    def type_name() -> str:
+        """The iceoryx2 payload type name: the Rust #[type_name]."""
+        return "quadloop::StateSample"
+
+
 class StatusSample(ctypes.Structure):
     """Topic `status`: the logger's progress and live figures, ten times a second and at the
     end. The launcher shows it on its status line; in lockstep the plant throttles to it so the
@@ -381,6 +425,7 @@ TOPICS = {
     TOPIC_REFERENCE: ReferenceSample,
     TOPIC_COMMAND: CommandSample,
     TOPIC_TRUTH: TruthSample,
+    TOPIC_STATE: StateSample,
     TOPIC_STATUS: StatusSample,
     TOPIC_CHECKPOINT: CheckpointSample,
 }

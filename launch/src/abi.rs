@@ -593,7 +593,7 @@ pub fn field_tables(names: &[&str]) -> String {
 }
 
 /// The topics a controller reads or writes, whose fields docs/controller-interface.md lists.
-pub const CONTROLLER_TOPICS: [&str; 3] = ["sensor", "reference", "command"];
+pub const CONTROLLER_TOPICS: [&str; 4] = ["sensor", "reference", "command", "state"];
 
 /// What `quadloop abi` prints without a language: the types table and the controller's
 /// topics' fields, as docs/controller-interface.md has them.

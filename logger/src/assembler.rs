@@ -1,11 +1,15 @@
-//! Joins the four topics of a run back into ticks. Samples of one tick arrive on four topics
+//! Joins the topics of a run back into ticks. Samples of one tick arrive on five topics
 //! at different times (the reference ahead, the command after the sensor); the assembler
 //! keeps them in a ring by sequence number and hands out ticks in order. A tick whose
 //! samples have not all come once later ticks are [`MAX_LAG`] ahead is handed out incomplete,
 //! and each missing sample is counted as lost on its topic: nothing is lost silently (I2).
+//!
+//! `state` (for foreign controllers) is waited for and accounted like the others, but a tick
+//! is complete, recorded, with the loop's four: a tick whose state sample alone was lost is
+//! recorded, and the sample counted in `lost_samples.state`.
 
 use bus::topics::{TRUTH_FLAG_MISS, TRUTH_FLAG_OVERRUN};
-use bus::{CommandSample, ReferenceSample, SensorSample, TruthSample};
+use bus::{CommandSample, ReferenceSample, SensorSample, StateSample, TruthSample};
 use serde::{Deserialize, Serialize};
 
 /// Ticks the ring holds.
@@ -21,11 +25,14 @@ pub struct LostSamples {
     pub truth: u64,
     pub reference: u64,
     pub command: u64,
+    /// Absent from runs written before the `state` topic.
+    #[serde(default)]
+    pub state: u64,
 }
 
 impl LostSamples {
     pub fn total(&self) -> u64 {
-        self.sensor + self.truth + self.reference + self.command
+        self.sensor + self.truth + self.reference + self.command + self.state
     }
 }
 
@@ -34,7 +41,8 @@ impl LostSamples {
 /// ticks handed out.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
 pub struct TickAccounting {
-    /// All four samples came: a row of `timeseries.csv`, in the metrics.
+    /// All four samples of the loop came: a row of `timeseries.csv`, in the metrics (its
+    /// `state` sample may be lost, and counted so).
     pub recorded: u64,
     /// Integrated by a plant that fell behind the clock (an overrun): no sensor sample and
     /// no command, by design.
@@ -63,10 +71,11 @@ pub struct AssembledTick {
     pub truth: Option<TruthSample>,
     pub reference: Option<ReferenceSample>,
     pub command: Option<CommandSample>,
+    pub state: Option<StateSample>,
 }
 
 impl AssembledTick {
-    /// All four samples, if all came.
+    /// The loop's four samples, if all came.
     pub fn complete(
         &self,
     ) -> Option<(
@@ -198,7 +207,19 @@ impl Assembler {
         self.late_or_duplicate += u64::from(duplicate);
     }
 
-    /// The next tick, if complete, or if it is given up: later truths are `MAX_LAG` ahead,
+    pub fn push_state(&mut self, s: StateSample) {
+        let duplicate = match self.slot(s.seq) {
+            Some(slot) if slot.state.is_some() => true,
+            Some(slot) => {
+                slot.state = Some(s);
+                false
+            }
+            None => false,
+        };
+        self.late_or_duplicate += u64::from(duplicate);
+    }
+
+    /// The next tick, if complete (its state sample too), or if it is given up: later truths are `MAX_LAG` ahead,
     /// or `flush` says nothing more will come (then only up to the newest truth: the ticks
     /// the plant produced).
     pub fn pop(&mut self, flush: bool) -> Option<AssembledTick> {
@@ -217,20 +238,23 @@ impl Assembler {
             }
         };
         let complete = tick.complete().is_some();
+        let ready = complete && tick.state.is_some();
         let overtaken = self.newest_truth.is_some_and(|n| n >= k + MAX_LAG);
         // a flush gives up what the plant produced and never came; ticks the plant never
         // reached (it died, the run stopped) are not handed out at all
         let produced = self.newest_truth.is_some_and(|n| n >= k);
-        if !(complete || overtaken || (flush && produced)) {
+        if !(ready || overtaken || (flush && produced)) {
             return None;
         }
         let lost_before = self.lost.total();
+        // an overrun tick has no state sample either, by design
+        let overrun = tick
+            .truth
+            .is_some_and(|t| t.flags & TRUTH_FLAG_OVERRUN != 0);
+        self.lost.state += u64::from(tick.state.is_none() && !overrun);
         let mut overrun_or_missed = (false, false);
         if !complete {
             // an overrun tick has no sensor or command by design (docs/design.md, "Clocks")
-            let overrun = tick
-                .truth
-                .is_some_and(|t| t.flags & TRUTH_FLAG_OVERRUN != 0);
             if tick.truth.is_none() {
                 self.lost.truth += 1;
             }
@@ -288,6 +312,12 @@ mod tests {
         }
         if skip != "command" {
             a.push_command(CommandSample {
+                seq: k,
+                ..Default::default()
+            });
+        }
+        if skip != "state" {
+            a.push_state(StateSample {
                 seq: k,
                 ..Default::default()
             });
@@ -355,7 +385,8 @@ mod tests {
                 sensor: 2,
                 truth: 1,
                 reference: 3,
-                command: 2
+                command: 2,
+                state: 2
             }
         );
     }
@@ -439,8 +470,41 @@ mod tests {
                 sensor: 1,
                 truth: 0,
                 reference: 2,
-                command: 1
+                command: 1,
+                state: 1
             }
         );
+    }
+
+    /// A tick waits for its state sample as for the others; one that never comes is counted
+    /// lost on `state`, and the tick, whose loop samples all came, is still recorded.
+    #[test]
+    fn a_lost_state_sample_is_counted_and_its_tick_recorded() {
+        let mut a = Assembler::new(0, 10_000);
+        push_all(&mut a, 0, "state");
+        assert!(a.pop(false).is_none(), "tick 0 waits for its state");
+        for k in 1..=MAX_LAG {
+            push_all(&mut a, k, "");
+        }
+        let t = a.pop(false).unwrap();
+        assert_eq!((t.k, t.state.is_none(), t.complete().is_some()), (0, true, true));
+        assert_eq!(
+            a.lost,
+            LostSamples {
+                state: 1,
+                ..Default::default()
+            }
+        );
+        assert_eq!(a.accounting.recorded, 1);
+        // an overrun tick has none by design
+        let mut a = Assembler::new(0, 3);
+        a.push_truth(TruthSample {
+            seq: 0,
+            flags: TRUTH_FLAG_OVERRUN,
+            ..Default::default()
+        });
+        a.push_reference(ReferenceSample::default());
+        while a.pop(true).is_some() {}
+        assert_eq!((a.lost, a.accounting.overrun), (LostSamples::default(), 1));
     }
 }

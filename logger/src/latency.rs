@@ -157,6 +157,9 @@ pub struct LatencyFigures {
     pub hop_reference: Figure,
     /// command published → received by the plant.
     pub hop_command: Figure,
+    /// state published by the plant → received by the logger (the logger polls every
+    /// 100 µs when idle, so this is mostly its poll period).
+    pub hop_state: Figure,
 }
 
 /// `report.json`'s `latency` object.
@@ -174,6 +177,9 @@ pub struct HopSummary {
     pub sensor: Summary,
     pub reference: Summary,
     pub command: Summary,
+    /// Absent from runs written before the `state` topic.
+    #[serde(default)]
+    pub state: Summary,
 }
 
 impl LatencyFigures {
@@ -186,12 +192,13 @@ impl LatencyFigures {
                 sensor: self.hop_sensor.summary(),
                 reference: self.hop_reference.summary(),
                 command: self.hop_command.summary(),
+                state: self.hop_state.summary(),
             },
         }
     }
 
     /// (file stem, figure) of every figure, for `latency/<figure>.hgrm`.
-    pub fn named(&self) -> [(&'static str, &Figure); 6] {
+    pub fn named(&self) -> [(&'static str, &Figure); 7] {
         [
             ("sense_to_actuate", &self.sense_to_actuate),
             ("controller_compute", &self.controller_compute),
@@ -199,6 +206,7 @@ impl LatencyFigures {
             ("hop_sensor", &self.hop_sensor),
             ("hop_reference", &self.hop_reference),
             ("hop_command", &self.hop_command),
+            ("hop_state", &self.hop_state),
         ]
     }
 }

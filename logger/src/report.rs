@@ -374,6 +374,7 @@ impl Report {
             row(&mut md, "hop sensor", &lat.hop.sensor);
             row(&mut md, "hop reference", &lat.hop.reference);
             row(&mut md, "hop command", &lat.hop.command);
+            row(&mut md, "hop state (plant → logger)", &lat.hop.state);
         }
         if let (Some(misses), Some(lost)) = (self.deadline_misses, &self.lost_samples) {
             let _ = writeln!(md, "\n## Misses and losses\n");
@@ -397,6 +398,7 @@ impl Report {
                 "| lost sensor / truth / reference / command | {} / {} / {} / {} |",
                 lost.sensor, lost.truth, lost.reference, lost.command
             );
+            let _ = writeln!(md, "| lost state | {} |", lost.state);
         }
         if let Some(p) = &self.processes {
             let c = &p.cpu_percent;

@@ -21,7 +21,7 @@ use bus::topics::{
     StatusSample, COMMAND_FLAG_PREVIOUS_SENT_LATE, COMMAND_FLAG_SKIPPED_LATE, TRUTH_FLAG_MISS,
     TRUTH_FLAG_OVERRUN,
 };
-use bus::{CommandSample, ReferenceSample, SensorSample, TruthSample};
+use bus::{CommandSample, ReferenceSample, SensorSample, StateSample, TruthSample};
 use logger::assembler::{AssembledTick, Assembler};
 use logger::latency::LatencyFigures;
 use logger::misses::{MissCause, MissLog, MissRecord, MissTiming};
@@ -287,6 +287,9 @@ pub fn run(args: &LoggerArgs) -> Result<(), String> {
     let reference_sub = bus
         .subscriber::<ReferenceSample>(buffer, false)
         .map_err(|e| e.to_string())?;
+    let state_sub = bus
+        .subscriber::<StateSample>(buffer, false)
+        .map_err(|e| e.to_string())?;
     let mut command_sub = bus
         .subscriber::<CommandSample>(buffer, false)
         .map_err(|e| e.to_string())?;
@@ -408,6 +411,15 @@ pub fn run(args: &LoggerArgs) -> Result<(), String> {
         }
         while let Ok(Some(v)) = command_sub.try_recv() {
             assembler.push_command(v);
+            got += 1;
+        }
+        // before truth, which may close the run; its hop is measured here, at receipt
+        while let Ok(Some(v)) = state_sub.try_recv() {
+            figures
+                .latency
+                .hop_state
+                .record(monotonic_ns().saturating_sub(v.stamp_ns));
+            assembler.push_state(v);
             got += 1;
         }
         while let Ok(Some(v)) = truth_sub.try_recv() {
@@ -556,6 +568,7 @@ pub fn run(args: &LoggerArgs) -> Result<(), String> {
         command_sub.transport_counters(),
         command_sub.refused_peers(),
     );
+    stats.add_transport(state_sub.transport_counters(), state_sub.refused_peers());
     print_stats(&stats);
     Ok(())
 }
@@ -682,6 +695,7 @@ mod tests {
                 stamp_ns: t0 + 4_000,
                 ..CommandSample::default()
             }),
+            state: None,
         }
     }
 

@@ -1,7 +1,8 @@
 //! `quadloop plant`: the simulated world, and the owner of time.
 //!
-//! Real time: tick k starts at t0 + k · dt (absolute sleep); the plant publishes sensor_k and
-//! truth_k, waits for command_k until shortly before tick k+1 is due, integrates
+//! Real time: tick k starts at t0 + k · dt (absolute sleep); the plant publishes state_k (for
+//! foreign controllers, just before sensor_k so that it is there when sensor_k wakes one),
+//! sensor_k and truth_k, waits for command_k until shortly before tick k+1 is due, integrates
 //! [t_k, t_k+1] with it, or holds the last command and counts a deadline miss. When the
 //! plant itself wakes more than a tick late (a stall, a host pause), it integrates the
 //! elapsed ticks with the held command so that physics keeps to wall time, publishing their
@@ -15,7 +16,7 @@ use bus::names::roles;
 use bus::ports::{Bus, WaitStrategy};
 use bus::rt::RtPolicy;
 use bus::topics::{StatusSample, TRUTH_FLAG_MISS, TRUTH_FLAG_OVERRUN};
-use bus::{CommandSample, SensorSample, TruthSample};
+use bus::{CommandSample, SensorSample, StateSample, TruthSample};
 use plant::failsafe::{Mode, Rejection};
 use plant::{Plant, StepOutcome};
 use reference::ReferenceGenerator;
@@ -38,6 +39,9 @@ pub fn run(args: &RoleArgs) -> Result<(), String> {
         .publisher::<TruthSample>()
         .map_err(|e| e.to_string())?
         .with_faults(&s.faults, s.seed);
+    let state_pub = bus
+        .publisher::<StateSample>()
+        .map_err(|e| e.to_string())?;
     let mut command_sub = bus
         .subscriber::<CommandSample>(16, setup.wait.wakes())
         .map_err(|e| e.to_string())?;
@@ -79,6 +83,7 @@ pub fn run(args: &RoleArgs) -> Result<(), String> {
         // deadline, so that the tick's critical path is a stamp and a send
         plant.sense(&mut sensor);
         plant.truth(&mut truth);
+        let mut state = StateSample::from_truth(&truth, 0); // stamped when sent
         let (tick_start, deadline) = if realtime {
             let deadline = clock.deadline(k);
             // the send and the command's queue back in the cache before the deadline. Under
@@ -120,6 +125,11 @@ pub fn run(args: &RoleArgs) -> Result<(), String> {
             }
             (0, 0)
         };
+        if k < end {
+            // state_k before sensor_k: a foreign controller woken by sensor_k finds it there
+            state.stamp_ns = monotonic_ns();
+            state_pub.send(&state).map_err(send_err)?;
+        }
         sensor.stamp_ns = monotonic_ns();
         truth.sensor_stamp_ns = sensor.stamp_ns;
         truth.flags |= flags;
@@ -236,6 +246,7 @@ pub fn run(args: &RoleArgs) -> Result<(), String> {
     stats.add_fault_counters(&command_sub.fault_counters());
     stats.add_transport(sensor_pub.transport_counters(), sensor_pub.refused_peers());
     stats.add_transport(truth_pub.transport_counters(), truth_pub.refused_peers());
+    stats.add_transport(state_pub.transport_counters(), state_pub.refused_peers());
     stats.add_transport(
         command_sub.transport_counters(),
         command_sub.refused_peers(),
