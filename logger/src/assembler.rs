@@ -487,7 +487,10 @@ mod tests {
             push_all(&mut a, k, "");
         }
         let t = a.pop(false).unwrap();
-        assert_eq!((t.k, t.state.is_none(), t.complete().is_some()), (0, true, true));
+        assert_eq!(
+            (t.k, t.state.is_none(), t.complete().is_some()),
+            (0, true, true)
+        );
         assert_eq!(
             a.lost,
             LostSamples {

@@ -39,9 +39,7 @@ pub fn run(args: &RoleArgs) -> Result<(), String> {
         .publisher::<TruthSample>()
         .map_err(|e| e.to_string())?
         .with_faults(&s.faults, s.seed);
-    let state_pub = bus
-        .publisher::<StateSample>()
-        .map_err(|e| e.to_string())?;
+    let state_pub = bus.publisher::<StateSample>().map_err(|e| e.to_string())?;
     let mut command_sub = bus
         .subscriber::<CommandSample>(16, setup.wait.wakes())
         .map_err(|e| e.to_string())?;
@@ -94,6 +92,7 @@ pub fn run(args: &RoleArgs) -> Result<(), String> {
             // none of 16 without), so it sleeps twice instead (`sleep_until_warmed`), as it
             // does on `event`, which never polls
             let warm_up = || {
+                state_pub.warm();
                 sensor_pub.warm();
                 command_sub.warm();
             };
