@@ -157,8 +157,9 @@ pub struct LatencyFigures {
     pub hop_reference: Figure,
     /// command published → received by the plant.
     pub hop_command: Figure,
-    /// state published by the plant → received by the logger (the logger polls every
-    /// 100 µs when idle, so this is mostly its poll period).
+    /// state published by the plant → received by the logger. Mostly the logger's own
+    /// schedule, not the transport: in real time it wakes once a tick, halfway between
+    /// deadlines (about 0.5 ms here), and in lockstep it drains in batches.
     pub hop_state: Figure,
 }
 
