@@ -1,7 +1,7 @@
 //! `timeseries.mcap`: a run's `timeseries.csv` as an MCAP file (<https://mcap.dev>), so that
 //! Foxglove and PlotJuggler open a run as it is, without plugins.
 //!
-//! Each CSV row (one tick k) becomes four messages, one on each topic of the loop, all
+//! Each CSV row (one tick k) becomes five messages, one on each topic of the loop, all
 //! logged and published at the tick's simulated time t in nanoseconds (`round(t · 1e9)`),
 //! with k as their sequence number:
 //!
@@ -14,7 +14,11 @@
 //!   theta_ref`, `u tau_phi tau_theta tau_psi`, rotor speed commands `rotor1 … rotor4`
 //!   (columns `rotor*_cmd`), virtual controls `v_*`, gain-map parameters (`gamma_*`, or
 //!   `zeta_* omega_* pole_*` for eq. 45), leading gains `lead_gain_*` and the
-//!   controller's flags `idle tilt_limited rotor_saturated sensor_held reference_held`.
+//!   controller's flags `idle tilt_limited rotor_saturated sensor_held reference_held`;
+//! - `/state`: what the `state` topic carries (`bus::topics::StateSample`), derived from
+//!   the true q and q̇ by `StateSample::from_truth`: `x y z` and `x_dot y_dot z_dot`
+//!   (world ENU), the attitude quaternion `qw qx qy qz` of R(η) (docs/frames.md) and the
+//!   body rates `wx wy wz` (FLU).
 //!
 //! The column `t` is the time of every message rather than a field; every other column is
 //! one field of one channel. [`COLUMNS`] is that mapping, one entry per column, and the
@@ -46,15 +50,21 @@ pub enum Topic {
     Reference,
     /// `/command`: the controller's answer.
     Command,
+    /// `/state`: the full state estimate of the `state` topic, derived from the truth.
+    State,
 }
 
+/// The number of channels.
+pub const NUM_TOPICS: usize = 5;
+
 impl Topic {
-    /// The four channels, in the order they are added to the file.
-    pub const ALL: [Topic; 4] = [
+    /// The channels, in the order they are added to the file.
+    pub const ALL: [Topic; NUM_TOPICS] = [
         Topic::Sensor,
         Topic::Truth,
         Topic::Reference,
         Topic::Command,
+        Topic::State,
     ];
 
     /// The channel's topic name in the file.
@@ -64,6 +74,7 @@ impl Topic {
             Topic::Truth => "/truth",
             Topic::Reference => "/reference",
             Topic::Command => "/command",
+            Topic::State => "/state",
         }
     }
 
@@ -74,6 +85,7 @@ impl Topic {
             Topic::Truth => "quadloop.Truth",
             Topic::Reference => "quadloop.Reference",
             Topic::Command => "quadloop.Command",
+            Topic::State => "quadloop.State",
         }
     }
 
@@ -91,6 +103,10 @@ impl Topic {
             Topic::Command => {
                 "The controller's answer to sensor sample k: attitude references, thrust and \
                  torques, rotor speed commands, virtual controls, gains and flags"
+            }
+            Topic::State => {
+                "The state sample k (quadloop::StateSample): world ENU position and velocity, \
+                 attitude quaternion of R(eta), FLU body rates; derived from the truth"
             }
         }
     }
@@ -294,7 +310,7 @@ pub struct McapSummary {
     /// Data rows of the CSV (ticks).
     pub rows: u64,
     /// Messages written per channel, in the order of [`Topic::ALL`].
-    pub messages: [(Topic, u64); 4],
+    pub messages: [(Topic, u64); NUM_TOPICS],
 }
 
 /// One field of a channel: which header column it comes from.
@@ -308,9 +324,45 @@ struct Field {
 struct Plan {
     columns: Vec<&'static Column>,
     time: usize,
-    /// Per channel, in the order of [`Topic::ALL`].
-    fields: [Vec<Field>; 4],
+    /// Per channel, in the order of [`Topic::ALL`] (none for `/state`, which is derived).
+    fields: [Vec<Field>; NUM_TOPICS],
+    /// The columns of the true q and q̇ that `/state` is derived from, in
+    /// [`STATE_INPUTS`]'s order.
+    state_inputs: [usize; 12],
 }
+
+/// The truth columns `/state` is derived from: q = (x, y, z, φ, θ, ψ), then q̇.
+const STATE_INPUTS: [&str; 12] = [
+    "x",
+    "y",
+    "z",
+    "phi",
+    "theta",
+    "psi",
+    "x_dot",
+    "y_dot",
+    "z_dot",
+    "phi_dot",
+    "theta_dot",
+    "psi_dot",
+];
+
+/// The fields of a `/state` message, with "[unit] meaning".
+const STATE_FIELDS: [(&str, &str); 13] = [
+    ("x", "[m] position x, world frame (ENU)"),
+    ("y", "[m] position y, world frame (ENU)"),
+    ("z", "[m] position z, world frame (ENU, up)"),
+    ("x_dot", "[m/s] velocity, world frame"),
+    ("y_dot", "[m/s] velocity, world frame"),
+    ("z_dot", "[m/s] velocity, world frame"),
+    ("qw", "[-] attitude quaternion w of R(eta) = Rz(psi) Rx(-phi) Ry(-theta), body (FLU) to world, w >= 0"),
+    ("qx", "[-] attitude quaternion x"),
+    ("qy", "[-] attitude quaternion y"),
+    ("qz", "[-] attitude quaternion z"),
+    ("wx", "[rad/s] body rate about body x (FLU)"),
+    ("wy", "[rad/s] body rate about body y (FLU)"),
+    ("wz", "[rad/s] body rate about body z (FLU)"),
+];
 
 impl Plan {
     /// Checks `header` against [`COLUMNS`]; the error names the offending columns.
@@ -383,15 +435,78 @@ impl Plan {
                 })
                 .collect()
         });
+        let state_inputs = STATE_INPUTS.map(|name| {
+            columns
+                .iter()
+                .position(|c| c.name == name)
+                .expect("a truth column is not a gain column, so it is present")
+        });
         Ok(Self {
             columns,
             time,
             fields,
+            state_inputs,
         })
+    }
+
+    /// The JSON Schema of the derived `/state` messages.
+    fn state_schema(&self) -> Vec<u8> {
+        let mut properties = serde_json::Map::new();
+        for (field, description) in STATE_FIELDS {
+            properties.insert(
+                field.to_string(),
+                json!({ "type": ["number", "null"], "description": description }),
+            );
+        }
+        let required: Vec<&str> = STATE_FIELDS.iter().map(|(f, _)| *f).collect();
+        let schema = json!({
+            "$schema": "https://json-schema.org/draft/2020-12/schema",
+            "title": Topic::State.schema_name(),
+            "description": format!(
+                "{}; logged at the tick's simulated time, sequence = tick index k",
+                Topic::State.description()
+            ),
+            "type": "object",
+            "properties": properties,
+            "required": required,
+            "additionalProperties": false,
+        });
+        serde_json::to_vec(&schema).expect("a JSON value serialises")
+    }
+
+    /// The `/state` message of one row, as `StateSample::from_truth` makes it.
+    fn state_values(&self, values: &[Value]) -> [Option<f64>; 13] {
+        let input = self.state_inputs.map(|column| match values[column] {
+            Value::Number(Some(v)) => v,
+            _ => f64::NAN,
+        });
+        let mut truth = bus::TruthSample::default();
+        truth.position.copy_from_slice(&input[..6]);
+        truth.velocity.copy_from_slice(&input[6..]);
+        let state = bus::topics::StateSample::from_truth(&truth, 0);
+        let all = [
+            state.position[0],
+            state.position[1],
+            state.position[2],
+            state.velocity[0],
+            state.velocity[1],
+            state.velocity[2],
+            state.quaternion[0],
+            state.quaternion[1],
+            state.quaternion[2],
+            state.quaternion[3],
+            state.body_rates[0],
+            state.body_rates[1],
+            state.body_rates[2],
+        ];
+        all.map(|v| Some(v).filter(|v| v.is_finite()))
     }
 
     /// The JSON Schema of `topic`'s messages.
     fn schema(&self, topic: Topic) -> Vec<u8> {
+        if topic == Topic::State {
+            return self.state_schema();
+        }
         let fields = &self.fields[topic_index(topic)];
         let mut properties = serde_json::Map::new();
         for f in fields {
@@ -501,6 +616,17 @@ fn write_message(buf: &mut Vec<u8>, fields: &[Field], values: &[Value]) -> serde
     map.end()
 }
 
+/// Writes the JSON object of one `/state` message into `buf`, which it clears first.
+fn write_state_message(buf: &mut Vec<u8>, values: &[Option<f64>; 13]) -> serde_json::Result<()> {
+    buf.clear();
+    let mut ser = serde_json::Serializer::new(&mut *buf);
+    let mut map = ser.serialize_map(Some(values.len()))?;
+    for ((field, _), v) in STATE_FIELDS.iter().zip(values) {
+        map.serialize_entry(field, v)?;
+    }
+    map.end()
+}
+
 /// A one-line message for a CSV reading error, naming the file and the line.
 fn csv_error(csv_path: &Path, e: &csv::Error) -> String {
     match e.kind() {
@@ -571,7 +697,7 @@ fn convert(
     let mut writer = mcap::WriteOptions::new()
         .create(BufWriter::with_capacity(1 << 20, file))
         .map_err(|e| out(&e))?;
-    let mut channel_ids = [0u16; 4];
+    let mut channel_ids = [0u16; NUM_TOPICS];
     for (id, topic) in channel_ids.iter_mut().zip(Topic::ALL) {
         let schema = writer
             .add_schema(topic.schema_name(), "jsonschema", &plan.schema(topic))
@@ -610,8 +736,13 @@ fn convert(
                 "tick {tick} is beyond the 2³² ticks an MCAP sequence number holds"
             ))
         })?;
-        for (&channel_id, fields) in channel_ids.iter().zip(&plan.fields) {
-            write_message(&mut buf, fields, &values).map_err(|e| out(&e))?;
+        for ((&channel_id, fields), topic) in channel_ids.iter().zip(&plan.fields).zip(Topic::ALL) {
+            if topic == Topic::State {
+                write_state_message(&mut buf, &plan.state_values(&values))
+            } else {
+                write_message(&mut buf, fields, &values)
+            }
+            .map_err(|e| out(&e))?;
             let header = MessageHeader {
                 channel_id,
                 sequence,

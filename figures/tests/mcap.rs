@@ -78,6 +78,53 @@ fn lands(column: &str) -> Lands {
         .lands
 }
 
+/// `/state` is `StateSample::from_truth` of each row's true q and q̇ (the `state` topic's
+/// conversion, bus::frames), at every tick.
+fn check_state_channel(
+    header: &[String],
+    rows: &[Vec<String>],
+    messages: &[(u64, u64, u32, Value)],
+    fields: &BTreeSet<String>,
+) {
+    let expected: BTreeSet<String> = [
+        "x", "y", "z", "x_dot", "y_dot", "z_dot", "qw", "qx", "qy", "qz", "wx", "wy", "wz",
+    ]
+    .map(String::from)
+    .into();
+    assert_eq!(*fields, expected);
+    let column = |name: &str| header.iter().position(|c| c == name).unwrap();
+    let q = ["x", "y", "z", "phi", "theta", "psi"].map(column);
+    let q_dot = ["x_dot", "y_dot", "z_dot", "phi_dot", "theta_dot", "psi_dot"].map(column);
+    let (mut turned, mut tilted) = (false, false);
+    for (r, row) in rows.iter().enumerate() {
+        let value = |c: usize| row[c].parse::<f64>().unwrap();
+        let mut truth = bus::TruthSample::default();
+        truth.position = q.map(value);
+        truth.velocity = q_dot.map(value);
+        let state = bus::StateSample::from_truth(&truth, 0);
+        let m = &messages[r].3;
+        let got = |f: &str| m[f].as_f64().unwrap();
+        assert_eq!(messages[r].2 as usize, r);
+        assert_eq!([got("x"), got("y"), got("z")], state.position, "row {r}");
+        assert_eq!([got("x_dot"), got("y_dot"), got("z_dot")], state.velocity);
+        assert_eq!(
+            [got("qw"), got("qx"), got("qy"), got("qz")],
+            state.quaternion,
+            "row {r}"
+        );
+        assert_eq!(
+            [got("wx"), got("wy"), got("wz")],
+            state.body_rates,
+            "row {r}"
+        );
+        let norm: f64 = state.quaternion.iter().map(|c| c * c).sum();
+        assert!((norm - 1.0).abs() < 1e-12, "row {r}: |q|² = {norm}");
+        turned |= state.quaternion[0] < 1.0 - 1e-9;
+        tilted |= truth.position[3..].iter().any(|a| a.abs() > 1e-6);
+    }
+    assert_eq!(turned, tilted, "the quaternion leaves identity when η does");
+}
+
 /// Converts `run`'s CSV and checks the MCAP file against it, value for value.
 fn check_round_trip(run: &Path) -> Vec<String> {
     let csv_path = run.join("timeseries.csv");
@@ -95,8 +142,8 @@ fn check_round_trip(run: &Path) -> Vec<String> {
         .unwrap()
         .expect("a summary section");
     let stats = file.stats.as_ref().unwrap();
-    assert_eq!(stats.message_count, 4 * rows.len() as u64);
-    assert_eq!(file.channels.len(), 4);
+    assert_eq!(stats.message_count, 5 * rows.len() as u64);
+    assert_eq!(file.channels.len(), 5);
     let mut schema_fields: HashMap<String, BTreeSet<String>> = HashMap::new();
     for topic in Topic::ALL {
         let channel = file
@@ -139,10 +186,17 @@ fn check_round_trip(run: &Path) -> Vec<String> {
             }
         }
     }
+    // /state is derived from the truth, not a column's channel
+    let state_fields = schema_fields.remove("/state").expect("a /state channel");
     assert_eq!(mapped, schema_fields);
 
     let messages = read_messages(&bytes);
-    assert_eq!(messages.len(), 4);
+    assert_eq!(messages.len(), 5);
+    check_state_channel(&header, &rows, &messages["/state"], &state_fields);
+    let messages: HashMap<_, _> = messages
+        .into_iter()
+        .filter(|(t, _)| t != "/state")
+        .collect();
     for (topic, list) in &messages {
         assert_eq!(list.len(), rows.len(), "{topic}");
         let fields: BTreeSet<String> = list[0].3.as_object().unwrap().keys().cloned().collect();

@@ -11,8 +11,9 @@ use std::str::FromStr;
 /// but rarely more than 15 in a flight (exp1: 15.2 on average, exp2: 7.7).
 pub const CSV_BYTES_PER_CELL: u64 = 16;
 
-/// [bytes] The same for `timeseries.mcap`, JSON messages in compressed chunks (exp1: 7.6).
-pub const MCAP_BYTES_PER_CELL: u64 = 8;
+/// [bytes] The same for `timeseries.mcap`, JSON messages in compressed chunks, per CSV cell:
+/// the `/state` channel adds 13 derived fields a row (exp1: 9.3).
+pub const MCAP_BYTES_PER_CELL: u64 = 10;
 
 /// [bytes] What a run writes besides the time series: figures, `report.html` with its
 /// images, latency distributions, the reports (a few MB).
@@ -138,11 +139,12 @@ mod tests {
         assert_eq!(Recording::None.rows(25), 0);
     }
 
-    /// The estimate bounds what exp1 wrote (45 s: 46 MB of CSV, 23 MB of MCAP, 73 columns).
+    /// The estimate bounds what exp1 wrote (45 s, 73 columns: 50.1 MB of CSV, 30.5 MB of
+    /// MCAP with its five channels), without being far above it.
     #[test]
     fn the_estimate_is_an_upper_bound_of_a_measured_run() {
         let estimate = Recording::All.expected_bytes(45_000, 73);
-        assert!((69_000_000..100_000_000).contains(&estimate), "{estimate}");
+        assert!((80_700_000..110_000_000).contains(&estimate), "{estimate}");
         assert_eq!(Recording::None.expected_bytes(45_000, 73), FIXED_BYTES);
     }
 }
