@@ -98,9 +98,11 @@ fn check_state_channel(
     let (mut turned, mut tilted) = (false, false);
     for (r, row) in rows.iter().enumerate() {
         let value = |c: usize| row[c].parse::<f64>().unwrap();
-        let mut truth = bus::TruthSample::default();
-        truth.position = q.map(value);
-        truth.velocity = q_dot.map(value);
+        let truth = bus::TruthSample {
+            position: q.map(value),
+            velocity: q_dot.map(value),
+            ..Default::default()
+        };
         let state = bus::StateSample::from_truth(&truth, 0);
         let m = &messages[r].3;
         let got = |f: &str| m[f].as_f64().unwrap();
