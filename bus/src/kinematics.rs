@@ -30,30 +30,22 @@ impl TiltTrig {
     /// `rigid-body`.
     #[inline]
     pub fn rate_matrix(&self, model: PlantModel) -> Matrix3<f64> {
-        let Self {
-            sphi,
-            cphi,
-            stheta,
-            ctheta,
-        } = *self;
+        let t = self;
         match model {
-            PlantModel::Paper => euler_rate_matrix(sphi, cphi, stheta, ctheta),
-            PlantModel::RigidBody => rigid_body_rate_matrix(sphi, cphi, stheta, ctheta),
+            PlantModel::Paper => euler_rate_matrix(t.sphi, t.cphi, t.stheta, t.ctheta),
+            PlantModel::RigidBody => rigid_body_rate_matrix(t.sphi, t.cphi, t.stheta, t.ctheta),
         }
     }
 
     /// W(η)⁻¹ of `model` (cos θ ≠ 0 for `paper`, cos φ ≠ 0 for `rigid-body`).
     #[inline]
     pub fn rate_matrix_inverse(&self, model: PlantModel) -> Matrix3<f64> {
-        let Self {
-            sphi,
-            cphi,
-            stheta,
-            ctheta,
-        } = *self;
+        let t = self;
         match model {
-            PlantModel::Paper => euler_rate_matrix_inverse(sphi, cphi, stheta, ctheta),
-            PlantModel::RigidBody => rigid_body_rate_matrix_inverse(sphi, cphi, stheta, ctheta),
+            PlantModel::Paper => euler_rate_matrix_inverse(t.sphi, t.cphi, t.stheta, t.ctheta),
+            PlantModel::RigidBody => {
+                rigid_body_rate_matrix_inverse(t.sphi, t.cphi, t.stheta, t.ctheta)
+            }
         }
     }
 }
