@@ -219,9 +219,9 @@ impl Assembler {
         self.late_or_duplicate += u64::from(duplicate);
     }
 
-    /// The next tick, if complete (its state sample too), or if it is given up: later truths are `MAX_LAG` ahead,
-    /// or `flush` says nothing more will come (then only up to the newest truth: the ticks
-    /// the plant produced).
+    /// The next tick, if complete (its state sample too), or if it is given up: later truths
+    /// are `MAX_LAG` ahead, or `flush` says nothing more will come (then only up to the
+    /// newest truth: the ticks the plant produced).
     pub fn pop(&mut self, flush: bool) -> Option<AssembledTick> {
         if self.next >= self.end {
             return None;

@@ -743,8 +743,8 @@ mod tests {
     static GLOBAL: bus::alloc_count::CountingAllocator = bus::alloc_count::CountingAllocator;
     use bus::alloc_count as counting;
 
-    /// docs/conventions.md, habit 6: [`FaultTracker::record`] is in the hot path: zero allocations over 20 000
-    /// ticks of three faults with every window and reaction exercised.
+    /// docs/conventions.md, habit 6: [`FaultTracker::record`] is in the hot path: zero
+    /// allocations over 20 000 ticks of three faults with every window and reaction exercised.
     #[test]
     fn record_allocates_nothing_per_tick() {
         let faults = [
