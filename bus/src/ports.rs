@@ -11,6 +11,8 @@
 //! the packet is its own wake-up).
 
 mod iox;
+mod iox_service;
+mod pooled_rc;
 mod topic;
 mod uds;
 mod wait;

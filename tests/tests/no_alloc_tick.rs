@@ -28,16 +28,17 @@ fn ten_thousand_ticks_allocate_nothing() {
     }
 }
 
-/// The plant's work on the `state` topic each tick: the sample made from the tick's truth
-/// (`StateSample::from_truth`, bus::frames' conversions) and taken by a subscriber as the
-/// logger does allocates nothing; publishing it over iceoryx2 (as the plant role does)
-/// allocates what publishing the sensor sample does, the transport's own cost, the same for
-/// every topic (iceoryx2 0.10: one allocation a sample, inside its send). Counted after a few
-/// warm-up ticks, in which iceoryx2 connects the ports.
+/// The plant's work on the `state` topic each tick allocates nothing: the sample made from
+/// the tick's truth (`StateSample::from_truth`, bus::frames' conversions), published over
+/// iceoryx2 as the plant role does, and taken by a subscriber as the logger does; and the
+/// same for the sensor sample beside it, sent with its wake-up and awaited on it as the
+/// controller does. iceoryx2's per-loan bookkeeping comes from
+/// recycled blocks (`bus/src/ports/pooled_rc.rs`); counted after a few warm-up ticks, in
+/// which iceoryx2 connects the ports and the pool gets its blocks.
 #[test]
-fn the_state_sample_of_each_tick_allocates_nothing_of_its_own() {
+fn publishing_and_taking_the_state_sample_allocates_nothing() {
     use bus::names::{roles, ServiceNames};
-    use bus::ports::Bus;
+    use bus::ports::{Bus, WaitStrategy};
     use bus::{SensorSample, StateSample};
     let s = launch::scenarios::built_in("exp1").unwrap().unwrap();
     let mut lp = ClosedLoop::new(&s, s.gains);
@@ -48,9 +49,9 @@ fn the_state_sample_of_each_tick_allocates_nothing_of_its_own() {
     let state_pub = plant.publisher::<StateSample>().unwrap();
     let sensor_pub = plant.publisher::<SensorSample>().unwrap();
     let state_sub = logger.subscriber::<StateSample>(64, false).unwrap();
-    let sensor_sub = logger.subscriber::<SensorSample>(64, false).unwrap();
+    let sensor_sub = logger.subscriber::<SensorSample>(64, true).unwrap();
     let count = bus::alloc_count::on_this_thread;
-    // allocations: (state made and taken, state published, sensor published)
+    // allocations: (state made and taken, state published, sensor published and taken)
     let mut counts = [0u64; 3];
     let mut received = 0u64;
     for k in 0..10_010 {
@@ -67,25 +68,29 @@ fn the_state_sample_of_each_tick_allocates_nothing_of_its_own() {
             received += 1;
         }
         let c4 = count();
-        while let Ok(Some(_)) = sensor_sub.try_recv() {}
+        // as the controller takes it: woken by the sensor's event, then the wake-up drained
+        let give_up = bus::clock::monotonic_ns() + 100_000_000;
+        let sensed = sensor_sub.wait(WaitStrategy::Event, None, give_up, |sub| {
+            sub.try_recv().ok().flatten()
+        });
+        sensor_sub.drain_wake_ups();
+        let c5 = count();
+        assert_eq!(sensed, Some(samples.sensor));
         lp.actuate(&samples);
         if k >= 10 {
             counts[0] += (c1 - c0) + (c4 - c3);
             counts[1] += c2 - c1;
-            counts[2] += c3 - c2;
+            counts[2] += (c3 - c2) + (c5 - c4);
         }
     }
     eprintln!(
-        "10 000 ticks: state made and taken {} allocations, state published {}, sensor published {}",
+        "10 000 ticks: state made and taken {} allocations, state published {}, sensor published and taken {}",
         counts[0], counts[1], counts[2]
     );
     assert_eq!(
-        counts[0], 0,
-        "StateSample::from_truth or the subscriber allocated"
-    );
-    assert!(
-        counts[1] <= counts[2],
-        "publishing state allocates more than publishing sensor: {counts:?}"
+        counts,
+        [0, 0, 0],
+        "allocations in 10 000 ticks: (state made and taken, state published, sensor published and taken)"
     );
     assert_eq!(received, 10_010);
 }

@@ -19,8 +19,9 @@ use iceoryx2::port::update_connections::UpdateConnections;
 use iceoryx2::prelude::*;
 use std::fmt::Debug;
 
-/// The iceoryx2 service flavour: shared memory between processes.
-pub type Ipc = ipc::Service;
+/// The iceoryx2 service flavour: shared memory between processes, as `ipc::Service`, with
+/// loans that do not allocate (ports/iox_service.rs).
+pub type Ipc = super::iox_service::Quadloop;
 
 fn err<E: Debug>(what: &str) -> impl FnOnce(E) -> BusError + '_ {
     move |e| BusError(format!("iceoryx2: {what}: {e:?}"))
