@@ -1,7 +1,10 @@
 #!/usr/bin/env python3
 """Benchmarks of `quadloop test` (not in CI; the figures go into the README and the note).
 
-1. 1000 `sim` cases of exp1 (45 s each, --keep failed) on this machine's cores: wall time.
+1. 1000 `sim` cases of exp1 (45 s each, --keep failed) on this machine's cores: wall time,
+   next to what the cores could do at that moment: one case timed alone on each CPU just
+   before and just after (a shared host's CPUs can each run at half speed for minutes, so
+   the wall time alone says little), and the wall time those per-case times predict.
 2. The runner's overhead on a lockstep case: `quadloop test` of one exp1 lockstep case
    against the bare `quadloop run --clock lockstep` it wraps, both with the same recording,
    interleaved, REPEATS pairs; medians.
@@ -30,6 +33,13 @@ metric = "metrics.rms_error.z"
 max = 0.05
 """
 
+ONE_SIM = """[suite]
+name = "one-sim"
+[[case]]
+name = "exp1"
+scenario = "exp1"
+"""
+
 ONE = """[suite]
 name = "one"
 [[case]]
@@ -48,6 +58,27 @@ def timed(cmd):
     return time.monotonic() - start
 
 
+def calibrate(q, work, repeats=5):
+    """[s] The shortest wall time of one exp1 sim case through `quadloop test`, per CPU."""
+    suite = os.path.join(work, "one-sim.toml")
+    with open(suite, "w") as f:
+        f.write(ONE_SIM)
+    cpus = sorted(os.sched_getaffinity(0))
+    best = {}
+    for cpu in cpus:
+        times = []
+        for _ in range(repeats):
+            out = tempfile.mkdtemp(prefix=f"calibrate-{cpu}-", dir=work)
+            os.rmdir(out)
+            times.append(timed(["taskset", "-c", str(cpu), q, "test", suite, "--jobs", "1", "--out", out]))
+        best[cpu] = min(times)
+    return best
+
+
+def describe(best):
+    return ", ".join(f"cpu {c} {1000 * t:.0f} ms" for c, t in best.items())
+
+
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--quadloop", default="target/release/quadloop")
@@ -60,8 +91,14 @@ def main():
         suite = os.path.join(work, "thousand.toml")
         with open(suite, "w") as f:
             f.write(THOUSAND.format(cases=args.cases))
+        before = calibrate(q, work)
         wall = timed([q, "test", suite, "--out", os.path.join(work, "thousand")])
+        after = calibrate(q, work)
         print(f"{args.cases} sim cases of exp1 (45 s each, --keep failed), {os.cpu_count()} cores: {wall:.1f} s wall")
+        # each CPU's rate: the mean of its two calibrations; the cases share the CPUs
+        rate = sum(2 / (before[c] + after[c]) for c in before)
+        print(f"one case alone, before: {describe(before)}; after: {describe(after)}")
+        print(f"predicted from those: {args.cases / rate:.1f} s wall")
 
         one = os.path.join(work, "one.toml")
         with open(one, "w") as f:
