@@ -1,5 +1,7 @@
-//! A controller quadloop did not write, in Python with the official iceoryx2 package,
-//! flies exp1 as the device under test (issue 15, `examples/python/pd_controller.py`). The
+//! Controllers quadloop did not write, in Python with the official iceoryx2 package, fly as
+//! the device under test: a PD controller on the paper's `sensor` topic
+//! (`examples/python/pd_controller.py`) and a standard geometric one on the `state` topic
+//! (`examples/python/state_controller.py`). The
 //! test makes the pinned environment itself (`examples/python/venv.sh`, under `target/`).
 
 mod common;
@@ -170,4 +172,72 @@ fn the_python_pd_controller_meets_a_kill_a_stall_and_dropped_and_corrupted_comma
             .map(|f| f["recovery_time_s"].as_f64().unwrap())
             .collect::<Vec<_>>()
     );
+}
+
+/// A standard controller written from docs/controller-interface.md and docs/frames.md
+/// (`examples/python/state_controller.py`: geometric, on SO(3), reading the `state` topic's
+/// quaternion, body rates and velocity) flies the yaw-turn, a path flown while the heading
+/// turns to 2.1 rad by 25 s, on the rigid-body plant: in `rotors` fidelity, where it inverts
+/// eq. (1) itself, and in `ideal`, where it sends τ_η = W(η)ᵀ τ_b. On the `paper` model,
+/// whose torques act on other angles than the quaternion's (frames.md), the same controller
+/// tips over within the first second, which is why the docs send it to `rigid-body`.
+#[test]
+fn a_standard_controller_on_the_state_topic_flies_the_yaw_turn_on_the_rigid_body() {
+    let _serial = serial();
+    let venv = python_venv();
+    let dir = TempDir::new("python-state");
+    let launch = repo_root().join("examples/python/state.toml");
+    let fly = |name: &str, extra: &[&str]| {
+        let out = dir.join(name);
+        let mut args = vec![
+            "run",
+            "yaw-turn",
+            "--clock",
+            "lockstep",
+            "--wait",
+            "event",
+            "--duration",
+            "25",
+            "--no-plots",
+            "--launch",
+            launch.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+        ];
+        args.extend_from_slice(extra);
+        let o = run_with_venv(&venv, &args);
+        (o, out)
+    };
+    for (name, extra) in [("rotors", vec![]), ("ideal", vec!["--fidelity", "ideal"])] {
+        let (o, out) = fly(name, &extra);
+        assert!(o.status.success(), "{}{}", text(&o.stdout), text(&o.stderr));
+        let r = report(&out);
+        assert_eq!(r["outcome"], "completed", "{name}: {}", r["outcome_reason"]);
+        assert_eq!(r["model"], "rigid-body");
+        assert_eq!(r["lost_samples"]["state"], 0, "{name}");
+        let plant = &r["processes"]["role_counters"]["plant"];
+        for k in [
+            "commands_not_finite",
+            "commands_out_of_range",
+            "commands_out_of_sequence",
+            "deadline_misses",
+        ] {
+            assert_eq!(plant[k], 0, "{name}: {k}: {plant}");
+        }
+        let rms = &r["metrics"]["rms_error"];
+        println!("the state controller, yaw-turn 25 s, {name}: RMS error {rms}");
+        for (axis, bound) in [("x", 0.03), ("y", 0.03), ("z", 0.1), ("psi", 0.1)] {
+            let e = rms[axis].as_f64().unwrap();
+            assert!(e < bound, "{name}: RMS {axis} {e}");
+        }
+        let log = std::fs::read_to_string(out.join("controller.log")).unwrap();
+        assert!(!log.contains("no state sample"), "{name}: {log}");
+    }
+    let (o, out) = fly("paper", &["--fidelity", "ideal", "--model", "paper"]);
+    let r = report(&out);
+    assert_eq!(o.status.code(), Some(1), "a diverged run exits 1");
+    assert_eq!(r["outcome"], "diverged", "{}", r["outcome_reason"]);
+    let ticks = r["ticks"].as_u64().unwrap();
+    println!("the state controller on the paper model: diverged after {ticks} ticks");
+    assert!(ticks < 1000, "{ticks} ticks");
 }
