@@ -25,7 +25,7 @@ import iceoryx2 as iox2
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "bindings", "python"))
 import quadloop_bus as qb  # noqa: E402
-from quadloop_run import Run, wait  # noqa: E402
+from quadloop_run import ControllerPorts, Run, newest, wait  # noqa: E402
 
 GRAVITY = 9.81
 TILT_LIMIT = 0.5  # [rad]
@@ -94,60 +94,30 @@ def main():
     with open(os.environ["QUADLOOP_SCENARIO"], "rb") as f:
         controller = PdController(tomllib.load(f), dt)
     run = Run()
-    pubsub, event = run.pubsub, run.event
-
-    sensor = pubsub(qb.TOPIC_SENSOR, qb.SensorSample).subscriber_builder().buffer_size(8).create()
-    references = pubsub(qb.TOPIC_REFERENCE, qb.ReferenceSample).subscriber_builder().buffer_size(256).create()
-    command = pubsub(qb.TOPIC_COMMAND, qb.CommandSample).publisher_builder().create()
-    sensor_wake = event(qb.TOPIC_SENSOR).listener_builder().create()
-    command_wake = event(qb.TOPIC_COMMAND).notifier_builder().create()
+    ports = ControllerPorts(run)
     print(f"pd_controller: flying run {run.id}", flush=True)
 
-    pending = {}  # reference samples by seq, until their tick passes
-    latest_reference = None
     timeout = iox2.Duration.from_millis(10)
+    nan = float("nan")
     while not run.stopping:
-        wait(sensor_wake, timeout)
-        newest = None
-        while True:
-            sample = sensor.receive()
-            if sample is None:
-                break
-            s = sample.payload().contents
-            newest = (s.seq, s.stamp_ns, list(s.measured), time.monotonic_ns())
-        if newest is None:
+        wait(ports.sensor_wake, timeout)
+        s = newest(ports.sensor)
+        if s is None:
             continue
-        k, sensor_stamp, q, received = newest
-        while True:
-            sample = references.receive()
-            if sample is None:
-                break
-            r = sample.payload().contents
-            pending[r.seq] = (r.seq, r.stamp_ns, list(r.position) + [r.yaw], time.monotonic_ns())
-        for seq in [s for s in pending if s <= k]:
-            latest_reference = pending.pop(seq)
-        if latest_reference is None:
-            # the reference of the first tick may come after its sensor sample: hold the
-            # measured pose rather than leave the tick unanswered
-            ref_seq, ref_stamp, reference, ref_received = k, 0, [q[0], q[1], q[2], q[5]], 0
-        else:
-            ref_seq, ref_stamp, reference, ref_received = latest_reference
-        u, tau, attitude_ref = controller.step(q, reference)
-        c = qb.CommandSample()
-        c.seq = k
-        c.sensor_stamp_ns = sensor_stamp
-        c.sensor_received_ns = received
-        c.reference_seq = ref_seq
-        c.reference_stamp_ns = ref_stamp
-        c.reference_received_ns = ref_received
-        c.thrust = u
-        c.torque[:] = tau
-        c.attitude_ref[:] = attitude_ref
-        nan = float("nan")
-        c.rotor_speed[:] = [nan] * qb.NUM_ROTORS
-        c.stamp_ns = time.monotonic_ns()
-        command.send_copy(c)
-        command_wake.notify()
+        k, sensor_stamp, q, received = s.seq, s.stamp_ns, list(s.measured), time.monotonic_ns()
+        reference = ports.reference_for(k)
+        # before the first reference: hold the measured pose rather than leave the tick
+        # unanswered
+        target = reference[2] if reference else [q[0], q[1], q[2], q[5]]
+        u, tau, attitude_ref = controller.step(q, target)
+
+        def fill(c):
+            c.thrust = u
+            c.torque[:] = tau
+            c.attitude_ref[:] = attitude_ref
+            c.rotor_speed[:] = [nan] * qb.NUM_ROTORS
+
+        ports.send(k, sensor_stamp, received, reference, fill)
     print("pd_controller: stopped", flush=True)
 
 

@@ -32,9 +32,8 @@ import iceoryx2 as iox2
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, os.path.join(HERE, "..", "..", "bindings", "python"))
-import quadloop_bus as qb  # noqa: E402
 import quadloop_frames as qf  # noqa: E402
-from quadloop_run import Run, wait  # noqa: E402
+from quadloop_run import ControllerPorts, Run, newest, wait  # noqa: E402
 
 GRAVITY = 9.81
 TILT_LIMIT = 0.5  # [rad] largest angle of the wanted thrust from the vertical
@@ -167,74 +166,41 @@ class GeometricController:
         return u, tau_eta, speeds
 
 
-def newest(subscriber):
-    """The newest sample's payload of `subscriber`, or None; older ones are dropped."""
-    last = None
-    while True:
-        sample = subscriber.receive()
-        if sample is None:
-            return last
-        last = sample.payload().contents
-
-
 def main():
     dt = int(os.environ.get("QUADLOOP_DT_NS", "1000000")) * 1e-9
     with open(os.environ["QUADLOOP_SCENARIO"], "rb") as f:
         controller = GeometricController(tomllib.load(f), dt)
     run = Run()
-    pubsub, event = run.pubsub, run.event
-    sensor = pubsub(qb.TOPIC_SENSOR, qb.SensorSample).subscriber_builder().buffer_size(8).create()
-    state = pubsub(qb.TOPIC_STATE, qb.StateSample).subscriber_builder().buffer_size(8).create()
-    references = pubsub(qb.TOPIC_REFERENCE, qb.ReferenceSample).subscriber_builder().buffer_size(256).create()
-    command = pubsub(qb.TOPIC_COMMAND, qb.CommandSample).publisher_builder().create()
-    sensor_wake = event(qb.TOPIC_SENSOR).listener_builder().create()
-    command_wake = event(qb.TOPIC_COMMAND).notifier_builder().create()
+    ports = ControllerPorts(run, state=True)
     print(f"state_controller: flying run {run.id} ({controller.model}, {controller.fidelity})", flush=True)
 
-    pending = {}  # reference samples by seq, until their tick passes
-    reference = None
-    last_state = None
     timeout = iox2.Duration.from_millis(10)
+    state = None
     while not run.stopping:
-        wait(sensor_wake, timeout)
-        s = newest(sensor)
+        wait(ports.sensor_wake, timeout)
+        s = newest(ports.sensor)
         if s is None:
             continue
         k, sensor_stamp, received = s.seq, s.stamp_ns, time.monotonic_ns()
         # state k is published just before sensor k
-        got = newest(state)
-        if got is not None:
-            last_state = (got.seq, got)
-        if last_state is None or last_state[0] != k:
+        state = newest(ports.state) or state
+        if state is None or state.seq != k:
             print(f"state_controller: no state sample for tick {k}", flush=True)
-            if last_state is None:
+            if state is None:
                 continue
-        while True:
-            sample = references.receive()
-            if sample is None:
-                break
-            r = sample.payload().contents
-            pending[r.seq] = (r.seq, r.stamp_ns, list(r.position) + [r.yaw], time.monotonic_ns())
-        for seq in [seq for seq in pending if seq <= k]:
-            reference = pending.pop(seq)
-        x = last_state[1]
-        ref_seq, ref_stamp, target, ref_received = reference or (
-            k, 0, list(x.position) + [qf.euler_from_quaternion(list(x.quaternion))[2]], 0
+        reference = ports.reference_for(k)
+        # before the first reference: hold the present pose
+        target = reference[2] if reference else (
+            list(state.position) + [qf.euler_from_quaternion(list(state.quaternion))[2]]
         )
-        u, tau_eta, speeds = controller.step(x, target)
-        c = qb.CommandSample()
-        c.seq = k
-        c.sensor_stamp_ns = sensor_stamp
-        c.sensor_received_ns = received
-        c.reference_seq = ref_seq
-        c.reference_stamp_ns = ref_stamp
-        c.reference_received_ns = ref_received
-        c.thrust = u
-        c.torque[:] = tau_eta
-        c.rotor_speed[:] = speeds
-        c.stamp_ns = time.monotonic_ns()
-        command.send_copy(c)
-        command_wake.notify()
+        u, tau_eta, speeds = controller.step(state, target)
+
+        def fill(c):
+            c.thrust = u
+            c.torque[:] = tau_eta
+            c.rotor_speed[:] = speeds
+
+        ports.send(k, sensor_stamp, received, reference, fill)
     print("state_controller: stopped", flush=True)
 
 

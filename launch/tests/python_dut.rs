@@ -8,6 +8,19 @@ mod common;
 
 use common::*;
 
+/// The plant took every command of the run `what`: none rejected, none late.
+fn assert_every_command_taken(r: &serde_json::Value, what: &str) {
+    let plant = &r["processes"]["role_counters"]["plant"];
+    for k in [
+        "commands_not_finite",
+        "commands_out_of_range",
+        "commands_out_of_sequence",
+        "deadline_misses",
+    ] {
+        assert_eq!(plant[k], 0, "{what}: {k}: {plant}");
+    }
+}
+
 #[test]
 fn the_python_pd_controller_flies_exp1_in_lockstep() {
     let _serial = serial();
@@ -39,15 +52,7 @@ fn the_python_pd_controller_flies_exp1_in_lockstep() {
     );
     assert_eq!(r["outcome"], "completed", "{}", r["outcome_reason"]);
     assert_eq!(r["tick_accounting"]["recorded"], 45_000);
-    let plant = &r["processes"]["role_counters"]["plant"];
-    for k in [
-        "commands_not_finite",
-        "commands_out_of_range",
-        "commands_out_of_sequence",
-        "deadline_misses",
-    ] {
-        assert_eq!(plant[k], 0, "{k}: {plant}");
-    }
+    assert_every_command_taken(&r, "exp1");
     let rms = &r["metrics"]["rms_error"];
     println!("RMS error: {rms}");
     for (axis, bound) in [("x", 0.05), ("y", 0.05), ("z", 0.1)] {
@@ -215,15 +220,7 @@ fn a_standard_controller_on_the_state_topic_flies_the_yaw_turn_on_the_rigid_body
         assert_eq!(r["outcome"], "completed", "{name}: {}", r["outcome_reason"]);
         assert_eq!(r["model"], "rigid-body");
         assert_eq!(r["lost_samples"]["state"], 0, "{name}");
-        let plant = &r["processes"]["role_counters"]["plant"];
-        for k in [
-            "commands_not_finite",
-            "commands_out_of_range",
-            "commands_out_of_sequence",
-            "deadline_misses",
-        ] {
-            assert_eq!(plant[k], 0, "{name}: {k}: {plant}");
-        }
+        assert_every_command_taken(&r, name);
         let rms = &r["metrics"]["rms_error"];
         println!("the state controller, yaw-turn 25 s, {name}: RMS error {rms}");
         for (axis, bound) in [("x", 0.03), ("y", 0.03), ("z", 0.1), ("psi", 0.1)] {
