@@ -340,6 +340,25 @@ mod tests {
     }
 
     #[test]
+    fn each_thread_recycles_its_own_blocks_and_frees_them_when_it_ends() {
+        let layout = Layout::new::<Counted<[u64; 3]>>();
+        let on_the_thread = std::thread::spawn(move || {
+            let cells: Vec<_> = (0..5)
+                .map(|i| PooledRc::try_new([i as u64; 3]).unwrap())
+                .collect();
+            drop(cells);
+            let kept = free_list::free_blocks(layout);
+            let again = PooledRc::try_new([9u64; 3]).unwrap();
+            (kept, free_list::free_blocks(layout), again[2])
+        })
+        .join()
+        .unwrap();
+        // five blocks went onto that thread's list, one came back off it; the list itself
+        // went back to the allocator with the thread (a leak would show under valgrind)
+        assert_eq!(on_the_thread, (5, 4, 9));
+    }
+
+    #[test]
     fn blocks_are_aligned_for_their_value() {
         let cells: Vec<_> = (0..4u128).map(|v| PooledRc::try_new(v).unwrap()).collect();
         for (v, cell) in cells.iter().enumerate() {
