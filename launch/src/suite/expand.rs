@@ -638,10 +638,20 @@ fn check_key(
     set_key(&mut table, resolved, key, setting)?;
     match Scenario::from_table(table, origin) {
         Err(e) if e.message.starts_with("unknown field") => Err(format!(
-            "not a scenario key (docs/scenarios.md): {}: {}",
-            e.field, e.message
+            "not a scenario key (docs/scenarios.md){}: {}: {}",
+            scenario_key_of_case_key(key),
+            e.field,
+            e.message
         )),
         _ => Ok(()),
+    }
+}
+
+/// A hint for a case key that the scenario spells another way (`model` is `plant.model`).
+fn scenario_key_of_case_key(key: &str) -> &'static str {
+    match key {
+        "model" => "; the plant model's scenario key is \"plant.model\"",
+        _ => "",
     }
 }
 
@@ -866,6 +876,10 @@ mod tests {
             (
                 "[case.matrix]\n\"vehicle.mass\" = [500.0]\n",
                 "vehicle.mass",
+            ),
+            (
+                "[case.matrix]\nmodel = [\"paper\", \"rigid-body\"]\n",
+                "not a scenario key (docs/scenarios.md); the plant model's scenario key is \"plant.model\"",
             ),
             (
                 "[case.matrix]\n\"vehicle.mass\" = 3\n",
