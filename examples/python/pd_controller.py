@@ -25,6 +25,7 @@ import iceoryx2 as iox2
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "bindings", "python"))
 import quadloop_bus as qb  # noqa: E402
+from pd_laws import RateEstimate, pd_gains  # noqa: E402
 from quadloop_run import ControllerPorts, Run, newest, wait  # noqa: E402
 
 GRAVITY = 9.81
@@ -36,25 +37,6 @@ ATTITUDE = (30.0, 0.9)
 YAW = (12.0, 1.0)
 RATE_FILTER_S = 0.004  # [s] time constant of the velocity estimate's low-pass
 
-class RateEstimate:
-    """d/dt of a measured signal: a finite difference through a first-order low-pass."""
-
-    def __init__(self, dt):
-        self.alpha = dt / (RATE_FILTER_S + dt)
-        self.last = None
-        self.rate = 0.0
-
-    def update(self, value, dt):
-        if self.last is not None:
-            self.rate += self.alpha * ((value - self.last) / dt - self.rate)
-        self.last = value
-        return self.rate
-
-
-def gains(loop):
-    omega, zeta = loop
-    return omega * omega, 2.0 * zeta * omega
-
 
 class PdController:
     def __init__(self, scenario, dt):
@@ -62,18 +44,18 @@ class PdController:
         self.mass = vehicle.get("mass", 0.98)
         self.inertia = vehicle.get("inertia", [0.012450, 0.012450, 0.024752])
         self.dt = dt
-        self.rates = [RateEstimate(dt) for _ in range(6)]
-        self.reference_rates = [RateEstimate(dt) for _ in range(4)]
+        self.rates = [RateEstimate(dt, RATE_FILTER_S) for _ in range(6)]
+        self.reference_rates = [RateEstimate(dt, RATE_FILTER_S) for _ in range(4)]
 
     def step(self, q, reference):
         """Command fields (thrust, torque, attitude_ref) for measured q and reference
         (x*, y*, z*, ψ*)."""
         dq = [self.rates[i].update(q[i], self.dt) for i in range(6)]
         dr = [self.reference_rates[i].update(reference[i], self.dt) for i in range(4)]
-        kp, kd = gains(POSITION)
+        kp, kd = pd_gains(POSITION)
         ax = kp * (reference[0] - q[0]) + kd * (dr[0] - dq[0])
         ay = kp * (reference[1] - q[1]) + kd * (dr[1] - dq[1])
-        kp, kd = gains(HEIGHT)
+        kp, kd = pd_gains(HEIGHT)
         az = kp * (reference[2] - q[2]) + kd * (dr[2] - dq[2])
         phi, theta = q[3], q[4]
         u = self.mass * (GRAVITY + az) / max(math.cos(phi) * math.cos(theta), 0.5)
@@ -81,10 +63,10 @@ class PdController:
         clip = lambda v: max(-TILT_LIMIT, min(TILT_LIMIT, v))  # noqa: E731
         theta_ref = clip(math.asin(max(-1.0, min(1.0, -self.mass * ax / u))))
         phi_ref = clip(math.asin(max(-1.0, min(1.0, self.mass * ay / (u * math.cos(theta))))))
-        kp, kd = gains(ATTITUDE)
+        kp, kd = pd_gains(ATTITUDE)
         tau_phi = self.inertia[0] * (kp * (phi_ref - phi) - kd * dq[3])
         tau_theta = self.inertia[1] * (kp * (theta_ref - theta) - kd * dq[4])
-        kp, kd = gains(YAW)
+        kp, kd = pd_gains(YAW)
         tau_psi = self.inertia[2] * (kp * (reference[3] - q[5]) - kd * dq[5])
         return u, (tau_phi, tau_theta, tau_psi), (phi_ref, theta_ref)
 

@@ -33,6 +33,7 @@ import iceoryx2 as iox2
 HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, os.path.join(HERE, "..", "..", "bindings", "python"))
 import quadloop_frames as qf  # noqa: E402
+from pd_laws import RateEstimate, pd_gains  # noqa: E402
 from quadloop_run import ControllerPorts, Run, newest, wait  # noqa: E402
 
 GRAVITY = 9.81
@@ -68,27 +69,6 @@ def vee_of_skew_part(a, b):
     return [0.5 * (m[2][1] - m[1][2]), 0.5 * (m[0][2] - m[2][0]), 0.5 * (m[1][0] - m[0][1])]
 
 
-class ReferenceRate:
-    """d/dt of the reference position: a finite difference through a first-order low-pass."""
-
-    def __init__(self, dt):
-        self.alpha = dt / (RATE_FILTER_S + dt)
-        self.last = None
-        self.rate = [0.0, 0.0, 0.0]
-
-    def update(self, position, dt):
-        if self.last is not None:
-            for i in range(3):
-                self.rate[i] += self.alpha * ((position[i] - self.last[i]) / dt - self.rate[i])
-        self.last = list(position)
-        return self.rate
-
-
-def pd(loop):
-    omega, zeta = loop
-    return omega * omega, 2.0 * zeta * omega
-
-
 class GeometricController:
     def __init__(self, scenario, dt):
         vehicle = scenario.get("vehicle", {})
@@ -102,14 +82,14 @@ class GeometricController:
         self.model = scenario.get("plant", {}).get("model", "paper")
         self.fidelity = scenario.get("fidelity", "ideal")
         self.dt = dt
-        self.reference_rate = ReferenceRate(dt)
+        self.reference_rates = [RateEstimate(dt, RATE_FILTER_S) for _ in range(3)]
 
     def force(self, state, reference):
         """The force wanted in the world frame [N]."""
-        v_ref = self.reference_rate.update(reference[:3], self.dt)
+        v_ref = [rate.update(reference[i], self.dt) for i, rate in enumerate(self.reference_rates)]
         force = []
         for i in range(3):
-            kp, kv = pd(HEIGHT if i == 2 else POSITION)
+            kp, kv = pd_gains(HEIGHT if i == 2 else POSITION)
             e_p = state.position[i] - reference[i]
             e_v = state.velocity[i] - v_ref[i]
             force.append(self.mass * (-kp * e_p - kv * e_v))
@@ -135,7 +115,7 @@ class GeometricController:
         gyro = cross(omega, i_omega)
         tau = []
         for i in range(3):
-            k_r, k_w = pd(YAW if i == 2 else ATTITUDE)
+            k_r, k_w = pd_gains(YAW if i == 2 else ATTITUDE)
             tau.append(self.inertia[i] * (-k_r * e_r[i] - k_w * omega[i]) + gyro[i])
         return tau
 
