@@ -178,15 +178,15 @@ pub struct Metrics {
     /// [-] ticks recorded.
     ticks: u64,
     /// Σ t |e| Δt per axis.
-    itae: [CompensatedSum; NUM_AXES],
+    itae: CompensatedSums<NUM_AXES>,
     /// Σ t e² Δt per axis.
-    itse: [CompensatedSum; NUM_AXES],
+    itse: CompensatedSums<NUM_AXES>,
     /// Σ e² per axis.
-    square_error: [CompensatedSum; NUM_AXES],
+    square_error: CompensatedSums<NUM_AXES>,
     /// [m or rad] max |e| per axis.
     max_error: [f64; NUM_AXES],
     /// Σ u² Δt, Σ τ² Δt.
-    isci: [CompensatedSum; NUM_INPUTS],
+    isci: CompensatedSums<NUM_INPUTS>,
     /// [m] z_0, the true height at the first recorded tick.
     z_start: f64,
     /// [m] max z*.
@@ -204,11 +204,11 @@ impl Metrics {
         Self {
             objective,
             ticks: 0,
-            itae: [CompensatedSum::ZERO; NUM_AXES],
-            itse: [CompensatedSum::ZERO; NUM_AXES],
-            square_error: [CompensatedSum::ZERO; NUM_AXES],
+            itae: CompensatedSums::ZERO,
+            itse: CompensatedSums::ZERO,
+            square_error: CompensatedSums::ZERO,
             max_error: [0.0; NUM_AXES],
-            isci: [CompensatedSum::ZERO; NUM_INPUTS],
+            isci: CompensatedSums::ZERO,
             z_start: 0.0,
             z_ref_max: f64::NEG_INFINITY,
             z_max: f64::NEG_INFINITY,
@@ -248,13 +248,13 @@ impl Metrics {
         let t = bus::tick_time(k);
         let weight = t * bus::DT;
         let errors = tracking_errors(truth, reference, command);
-        for (i, e) in errors.into_iter().enumerate() {
-            let abs = e.abs();
-            let square = e * e;
-            self.itae[i].add(weight * abs);
-            self.itse[i].add(weight * square);
-            self.square_error[i].add(square);
-            self.max_error[i] = sticky_max(self.max_error[i], abs);
+        let abs = errors.map(f64::abs);
+        let square = errors.map(|e| e * e);
+        self.itae.add(abs.map(|a| weight * a));
+        self.itse.add(square.map(|s| weight * s));
+        self.square_error.add(square);
+        for (max, a) in self.max_error.iter_mut().zip(abs) {
+            *max = sticky_max(*max, a);
         }
 
         let inputs = [
@@ -265,11 +265,13 @@ impl Metrics {
         ];
         // a value corrupted in transit (a fault) is not the controller's effort: the plant
         // rejected it; the recorder counts such ticks (`nonfinite_command_ticks`)
-        for (sum, input) in self.isci.iter_mut().zip(inputs) {
+        self.isci.add(inputs.map(|input| {
             if input.is_finite() {
-                sum.add(input * input * bus::DT);
+                input * input * bus::DT
+            } else {
+                0.0
             }
-        }
+        }));
 
         let z = truth.position[Axis::Z.index()];
         let z_ref = reference.position[Axis::Z.index()];
@@ -291,17 +293,17 @@ impl Metrics {
 
     /// The figures so far; see [`MetricsSummary`] for each.
     pub fn summary(&self) -> MetricsSummary {
-        let itae = AxisFigures::from_array(self.itae.map(|s| s.value()));
-        let itse = AxisFigures::from_array(self.itse.map(|s| s.value()));
-        let rms_error = AxisFigures::from_array(self.square_error.map(|s| {
+        let itae = AxisFigures::from_array(self.itae.values());
+        let itse = AxisFigures::from_array(self.itse.values());
+        let rms_error = AxisFigures::from_array(self.square_error.values().map(|s| {
             if self.ticks == 0 {
                 0.0
             } else {
-                (s.value() / self.ticks as f64).sqrt()
+                (s / self.ticks as f64).sqrt()
             }
         }));
         let max_error = AxisFigures::from_array(self.max_error);
-        let isci = EffortFigures::from_array(self.isci.map(|s| s.value()));
+        let isci = EffortFigures::from_array(self.isci.values());
         let overshoot_z = self.overshoot_z();
         let f_o = self.objective.epsilon * (overshoot_z + itae.z) + self.objective.kappa * isci.u;
         MetricsSummary {
@@ -369,39 +371,71 @@ fn sticky_max(m: f64, v: f64) -> f64 {
     }
 }
 
-/// A sum with Neumaier's compensation: the rounding error of each addition is kept apart
-/// and added back at the end, so a sum of 10⁷ terms stays exact to a few ulps.
+/// N sums side by side, each with Neumaier's compensation: the rounding error of each
+/// addition is kept apart and added back at the end, so a sum of 10⁷ terms stays exact to a
+/// few ulps. The error is Knuth's TwoSum, exact in either order of magnitude and without a
+/// branch, so that the N lanes go through the vector unit together.
 #[derive(Debug, Clone, Copy, Serialize, Deserialize)]
-struct CompensatedSum {
-    sum: f64,
-    compensation: f64,
+#[serde(try_from = "SumsAsLists", into = "SumsAsLists")]
+struct CompensatedSums<const N: usize> {
+    sum: [f64; N],
+    compensation: [f64; N],
 }
 
-impl CompensatedSum {
+/// [`CompensatedSums`] as serde writes it (serde has no arrays of any length N).
+#[derive(Serialize, Deserialize)]
+struct SumsAsLists {
+    sum: Vec<f64>,
+    compensation: Vec<f64>,
+}
+
+impl<const N: usize> From<CompensatedSums<N>> for SumsAsLists {
+    fn from(s: CompensatedSums<N>) -> Self {
+        Self {
+            sum: s.sum.to_vec(),
+            compensation: s.compensation.to_vec(),
+        }
+    }
+}
+
+impl<const N: usize> TryFrom<SumsAsLists> for CompensatedSums<N> {
+    type Error = String;
+
+    fn try_from(lists: SumsAsLists) -> Result<Self, String> {
+        let length = |v: Vec<f64>| {
+            let n = v.len();
+            <[f64; N]>::try_from(v).map_err(|_| format!("{n} sums where {N} belong"))
+        };
+        Ok(Self {
+            sum: length(lists.sum)?,
+            compensation: length(lists.compensation)?,
+        })
+    }
+}
+
+impl<const N: usize> CompensatedSums<N> {
     const ZERO: Self = Self {
-        sum: 0.0,
-        compensation: 0.0,
+        sum: [0.0; N],
+        compensation: [0.0; N],
     };
 
+    /// Adds `x[i]` to sum i.
     #[inline]
-    fn add(&mut self, x: f64) {
-        let t = self.sum + x;
-        if !t.is_finite() {
-            // An infinity or NaN: keep it as it is rather than turn ∞ − ∞ into NaN.
-            self.sum = t;
-            return;
+    fn add(&mut self, x: [f64; N]) {
+        for ((sum, compensation), x) in self.sum.iter_mut().zip(&mut self.compensation).zip(x) {
+            let t = *sum + x;
+            let x_part = t - *sum;
+            let sum_part = t - x_part;
+            let error = (*sum - sum_part) + (x - x_part);
+            // an infinity or NaN stays as it is: its error (∞ − ∞) is not kept
+            *compensation += if t.is_finite() { error } else { 0.0 };
+            *sum = t;
         }
-        if self.sum.abs() >= x.abs() {
-            self.compensation += (self.sum - t) + x;
-        } else {
-            self.compensation += (x - t) + self.sum;
-        }
-        self.sum = t;
     }
 
     #[inline]
-    fn value(&self) -> f64 {
-        self.sum + self.compensation
+    fn values(&self) -> [f64; N] {
+        std::array::from_fn(|i| self.sum[i] + self.compensation[i])
     }
 }
 
@@ -843,10 +877,10 @@ mod tests {
     #[test]
     fn compensated_sum_keeps_the_digits_of_a_long_run() {
         // 10⁷ terms, as a three-hour run has ticks: a naive sum of 0.1 drifts far past 1e-15.
-        let mut sum = CompensatedSum::ZERO;
+        let mut sum = CompensatedSums::<1>::ZERO;
         for _ in 0..10_000_000 {
-            sum.add(0.1);
+            sum.add([0.1]);
         }
-        assert_relative(sum.value(), 1e6, 1e-15, "Σ 0.1");
+        assert_relative(sum.values()[0], 1e6, 1e-15, "Σ 0.1");
     }
 }
