@@ -58,22 +58,24 @@ fn quadratic_bspline(x: f64) -> f64 {
     }
 }
 
-/// The two normalised basis functions of one input magnitude scaled by `range`.
+/// The two normalised basis functions of one input magnitude scaled by its range, given
+/// as 1 / range: multiplications where the divider is the loop's bottleneck.
 #[inline]
-fn input_pair(magnitude: f64, range: f64) -> [f64; 2] {
-    let s = (magnitude / range).min(1.0);
+fn input_pair(magnitude: f64, per_range: f64) -> [f64; 2] {
+    let s = (magnitude * per_range).min(1.0);
     let s = if s.is_nan() { 1.0 } else { s };
     let low = quadratic_bspline(s);
     let high = quadratic_bspline(s - 1.0);
-    let sum = low + high;
-    [low / sum, high / sum]
+    let per_sum = 1.0 / (low + high);
+    [low * per_sum, high * per_sum]
 }
 
-/// Eq. (27)'s basis vector a for error magnitude |e| and rate magnitude |ė̂|.
+/// Eq. (27)'s basis vector a for error magnitude |e| and rate magnitude |ė̂|, with the
+/// inputs' ranges given as their reciprocals.
 #[inline]
-pub fn basis(error: f64, rate: f64, input_range: &[f64; 2]) -> [f64; NUM_WEIGHTS] {
-    let [a1, a2] = input_pair(error.abs(), input_range[0]);
-    let [a3, a4] = input_pair(rate.abs(), input_range[1]);
+pub fn basis(error: f64, rate: f64, per_range: &[f64; 2]) -> [f64; NUM_WEIGHTS] {
+    let [a1, a2] = input_pair(error.abs(), per_range[0]);
+    let [a3, a4] = input_pair(rate.abs(), per_range[1]);
     [a1, a2, a3, a4]
 }
 
@@ -83,8 +85,10 @@ pub struct BsplineNetwork {
     weights: [f64; NUM_WEIGHTS],
     initial: [f64; NUM_WEIGHTS],
     learning_rate: f64,
-    input_range: [f64; 2],
-    error_scale: f64,
+    /// 1 / `input_range` of each input.
+    per_range: [f64; 2],
+    /// 1 / `error_scale` (E of e_i).
+    per_error_scale: f64,
     leak: f64,
     bounds: [f64; 2],
     map: OutputMap,
@@ -112,8 +116,8 @@ impl BsplineNetwork {
             weights: spec.weights,
             initial: spec.weights,
             learning_rate: if learning { spec.learning_rate } else { 0.0 },
-            input_range: spec.input_range,
-            error_scale: spec.error_scale,
+            per_range: spec.input_range.map(|r| 1.0 / r),
+            per_error_scale: 1.0 / spec.error_scale,
             leak: spec.leak,
             bounds: spec.bounds,
             map: spec.map,
@@ -150,7 +154,7 @@ impl BsplineNetwork {
     /// The parameter for these inputs, without learning, through the smoothing low-pass.
     #[inline]
     pub fn evaluate(&mut self, error: f64, rate: f64) -> f64 {
-        let a = basis(error, rate, &self.input_range);
+        let a = basis(error, rate, &self.per_range);
         let p = self.map_output(Self::raw_output(&self.weights, &a));
         self.smooth(p)
     }
@@ -168,12 +172,12 @@ impl BsplineNetwork {
     /// The parameter for this tick's inputs, then one learning step of eq. (28).
     #[inline]
     pub fn step(&mut self, error: f64, rate: f64) -> f64 {
-        let a = basis(error, rate, &self.input_range);
+        let a = basis(error, rate, &self.per_range);
         let y = Self::raw_output(&self.weights, &a);
         let parameter = self.smooth(self.map_output(y));
         if self.learning_rate > 0.0 && error.is_finite() {
             let y0 = Self::raw_output(&self.initial, &a);
-            let signal = error.abs() / self.error_scale - self.leak * (y - y0);
+            let signal = error.abs() * self.per_error_scale - self.leak * (y - y0);
             let pinned = self.map == OutputMap::Identity
                 && ((y >= self.bounds[1] && signal > 0.0) || (y <= self.bounds[0] && signal < 0.0));
             if !pinned {

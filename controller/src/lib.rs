@@ -133,7 +133,8 @@ impl AxisLoop {
             } else {
                 0.0
             };
-            for (param, net) in self.params.iter_mut().zip(self.networks.iter_mut()) {
+            let n = self.polynomial.num_params();
+            for (param, net) in self.params[..n].iter_mut().zip(&mut self.networks[..n]) {
                 if let Some(net) = net {
                     *param = if learn {
                         net.step(error, rate)
@@ -221,10 +222,13 @@ pub struct Controller {
     coast_limit: u64,
 }
 
-/// Wraps an angle difference into (−π, π].
+/// Wraps an angle difference into (−π, π]; one already there is returned as it is.
 #[inline]
 fn wrap_angle(a: f64) -> f64 {
     use std::f64::consts::{PI, TAU};
+    if a > -PI && a <= PI {
+        return a;
+    }
     let w = a.rem_euclid(TAU);
     if w > PI {
         w - TAU

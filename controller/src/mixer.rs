@@ -133,8 +133,10 @@ pub fn rotor_speeds_at(
 /// only guards against rounding at the ends.
 #[inline]
 fn speeds_of(force: &[f64; NUM_ROTORS], rotors: &RotorParams) -> [f64; NUM_ROTORS] {
+    // one division for the four (the divider bounds the loop's speed)
+    let per_k_thrust = 1.0 / rotors.k_thrust;
     force.map(|f| {
-        (f.max(0.0) / rotors.k_thrust)
+        (f.max(0.0) * per_k_thrust)
             .sqrt()
             .clamp(rotors.omega_min, rotors.omega_max)
     })
@@ -178,8 +180,9 @@ pub fn rotor_forces_at(
     let mut saturated = false;
 
     // roll and pitch: F₂ − F₄ = τ_φ / l, F₃ − F₁ = τ_θ / l, split evenly about the collective
-    let mut roll = 0.5 * body.x / arm;
-    let mut pitch = 0.5 * body.y / arm;
+    let half_per_arm = 0.5 / arm;
+    let mut roll = body.x * half_per_arm;
+    let mut pitch = body.y * half_per_arm;
     let range = f_max - f_min;
     let spread = 2.0 * roll.abs().max(pitch.abs());
     if spread > range {
