@@ -25,7 +25,7 @@ pub mod failsafe;
 pub mod faults;
 pub mod rigid_body;
 
-use bus::kinematics::TiltTrig;
+use bus::kinematics::{self, TiltTrig};
 use bus::scenario::{Fidelity, PlantModel, Scenario};
 use bus::topics::{TRUTH_FLAG_FAILSAFE, TRUTH_FLAG_ON_GROUND, TRUTH_FLAG_REJECTED};
 use bus::{
@@ -78,6 +78,25 @@ impl Attitude {
         }
     }
 
+    /// The attitude of `state`, which is the state of `self` moved by `step`: by angle
+    /// addition from `self` ([`kinematics::sin_cos_near`]), for the RK4 stages.
+    #[inline]
+    fn near(&self, state: &State, step: &State, model: PlantModel) -> Self {
+        let (spsi, cpsi) = match model {
+            PlantModel::Paper => (0.0, 1.0),
+            PlantModel::RigidBody => {
+                kinematics::sin_cos_near(state[ETA + 2], (self.spsi, self.cpsi), step[ETA + 2])
+            }
+        };
+        Self {
+            trig: self
+                .trig
+                .near(state[ETA], state[ETA + 1], step[ETA], step[ETA + 1]),
+            spsi,
+            cpsi,
+        }
+    }
+
     /// cos φ cos θ, for the tilt check and the ground effect: the world z component of
     /// the body z axis in both models.
     #[inline]
@@ -116,7 +135,7 @@ impl Divergence {
 pub struct Plant {
     vehicle: VehicleParams,
     rotors: RotorParams,
-    inertia: Vector3<f64>,
+    inertia: rigid_body::Inertia,
     fidelity: Fidelity,
     model: PlantModel,
     ground: bool,
@@ -163,7 +182,7 @@ impl Plant {
         Self {
             vehicle: scenario.vehicle,
             rotors: scenario.rotors,
-            inertia: Vector3::from(scenario.vehicle.inertia),
+            inertia: rigid_body::Inertia::new(Vector3::from(scenario.vehicle.inertia)),
             fidelity: scenario.fidelity,
             model: scenario.plant.model,
             ground,
@@ -426,15 +445,9 @@ impl Plant {
     }
 
     /// dx/dt at (t, state) with the held input; `terms` are the time-only disturbances at t,
-    /// `known` the state's attitude where it was already taken.
+    /// `attitude` the state's attitude, taken by the caller.
     #[inline]
-    fn derivative(
-        &self,
-        t: f64,
-        terms: &TimeTerms,
-        state: &State,
-        known: Option<&Attitude>,
-    ) -> State {
+    fn derivative(&self, t: f64, terms: &TimeTerms, state: &State, attitude: &Attitude) -> State {
         let mut d = State::zeros();
         if self.fidelity == Fidelity::Rotors && self.rotors.time_constant > 0.0 {
             let speed = [
@@ -454,9 +467,7 @@ impl Plant {
         if self.on_ground {
             return d;
         }
-        let attitude = known
-            .copied()
-            .unwrap_or_else(|| Attitude::of(state, self.model));
+        let attitude = *attitude;
         let (thrust, torque) = self.actuation(state, &attitude);
         let applied = self.disturbances_at(t, terms, state, attitude.tilt_factor(), thrust);
         let input = BodyInput {
@@ -496,15 +507,20 @@ impl Plant {
 
     /// One classical Runge–Kutta step of length h from t to `t_end` (= t + h); `terms` are
     /// the time-only disturbances at t, t + h/2 and t_end. The first stage is the current
-    /// state, whose attitude is known.
+    /// state, whose attitude is known; the others turn it by their step's angles.
     #[inline]
     fn rk4(&self, t: f64, h: f64, t_end: f64, terms: [&TimeTerms; 3]) -> State {
         let s = &self.state;
         let t_mid = t + 0.5 * h;
-        let k1 = self.derivative(t, terms[0], s, Some(&self.attitude));
-        let k2 = self.derivative(t_mid, terms[1], &(s + k1 * (0.5 * h)), None);
-        let k3 = self.derivative(t_mid, terms[1], &(s + k2 * (0.5 * h)), None);
-        let k4 = self.derivative(t_end, terms[2], &(s + k3 * h), None);
+        let stage = |t: f64, terms: &TimeTerms, step: State| {
+            let state = s + step;
+            let attitude = self.attitude.near(&state, &step, self.model);
+            self.derivative(t, terms, &state, &attitude)
+        };
+        let k1 = self.derivative(t, terms[0], s, &self.attitude);
+        let k2 = stage(t_mid, terms[1], k1 * (0.5 * h));
+        let k3 = stage(t_mid, terms[1], k2 * (0.5 * h));
+        let k4 = stage(t_end, terms[2], k3 * h);
         s + (k1 + k2 * 2.0 + k3 * 2.0 + k4) * (h / 6.0)
     }
 }
@@ -544,7 +560,7 @@ mod tests {
         let energy = |p: &Plant| {
             let eta = Vector3::new(p.state[ETA], p.state[ETA + 1], p.state[ETA + 2]);
             let rate = Vector3::new(p.state[ETA_DOT], p.state[ETA_DOT + 1], p.state[ETA_DOT + 2]);
-            rigid_body::rotational_energy(p.model, &eta, &rate, &p.inertia)
+            rigid_body::rotational_energy(p.model, &eta, &rate, &p.inertia.moments)
         };
         let e0 = energy(&plant);
         let mut worst: f64 = 0.0;

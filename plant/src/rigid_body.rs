@@ -40,11 +40,12 @@ fn level_thrust(sphi: f64, cphi: f64, stheta: f64, ctheta: f64, u: f64) -> Vecto
 /// λ̈ = (thrust + ζ) / m − g e_z for a world-frame thrust force.
 #[inline]
 fn acceleration_of(thrust: Vector3<f64>, input: &BodyInput) -> Vector3<f64> {
-    let m = input.mass;
+    // one division, not three: the divider is this loop's bottleneck
+    let per_kg = 1.0 / input.mass;
     Vector3::new(
-        (thrust.x + input.force_disturbance.x) / m,
-        (thrust.y + input.force_disturbance.y) / m,
-        (thrust.z + input.force_disturbance.z) / m - GRAVITY,
+        (thrust.x + input.force_disturbance.x) * per_kg,
+        (thrust.y + input.force_disturbance.y) * per_kg,
+        (thrust.z + input.force_disturbance.z) * per_kg - GRAVITY,
     )
 }
 
@@ -180,17 +181,40 @@ pub fn rotational_energy(
     0.5 * omega.dot(&inertia.component_mul(&omega))
 }
 
-/// Eq. (5): η̈ = J⁻¹ (τ_η − C(η, η̇) η̇ + ξ_η), with the Coriolis/centrifugal term derived
-/// from J itself (docs/paper-notes.md 3): C η̇ = J̇ η̇ − ½ ∇_η(η̇ᵀ J η̇), so J̇ − 2C is skew.
+/// The principal moments of inertia I = diag(I_xx, I_yy, I_zz) [kg m²] and their
+/// reciprocals, taken once: eq. (5)'s J⁻¹ divides by them every stage.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Inertia {
+    pub moments: Vector3<f64>,
+    pub reciprocals: Vector3<f64>,
+}
+
+impl Inertia {
+    pub fn new(moments: Vector3<f64>) -> Self {
+        Self {
+            moments,
+            reciprocals: moments.map(|i| 1.0 / i),
+        }
+    }
+}
+
+/// Eq. (5), J(η) η̈ + C(η, η̇) η̇ = τ_η + ξ_η, solved for η̈, with J = Wᵀ I W and the
+/// Coriolis/centrifugal term derived from J itself (docs/paper-notes.md 3):
+/// C η̇ = J̇ η̇ − ½ ∇_η(η̇ᵀ J η̇), so J̇ − 2C is skew.
 ///
-/// With ω = W η̇ and W_φ = ∂W/∂φ, W_θ = ∂W/∂θ (W does not depend on ψ):
-/// J̇ η̇ = Ẇᵀ I ω + Wᵀ I Ẇ η̇ and ½ ∂(η̇ᵀ J η̇)/∂η_i = (W_i η̇)ᵀ I ω.
-/// J⁻¹ = W⁻¹ I⁻¹ W⁻ᵀ in closed form (defined where W is invertible).
+/// Both models' W is the rate map of a rotation sequence (ω = W η̇ is the body's angular
+/// velocity), and for such a W eq. (5) is Euler's equation I ω̇ + ω × I ω = W⁻ᵀ (τ_η + ξ_η)
+/// with ω̇ = W η̈ + Ẇ η̇, term for term: J η̈ + C η̇ = Wᵀ (I ω̇ + ω × I ω). So
+///
+/// η̈ = W⁻¹ (I⁻¹ (W⁻ᵀ (τ_η + ξ_η) − ω × I ω) − Ẇ η̇), Ẇ = W_φ φ̇ + W_θ θ̇
+///
+/// (W does not depend on ψ): five products with a 3 × 3 matrix where J and C take nine.
+/// The tests hold it to C from finite differences of J.
 #[inline]
 pub fn angular_acceleration(
     map: &RateMap,
     eta_dot: &Vector3<f64>,
-    inertia: &Vector3<f64>,
+    inertia: &Inertia,
     input: &BodyInput,
 ) -> Vector3<f64> {
     let RateMap {
@@ -200,19 +224,11 @@ pub fn angular_acceleration(
         w_inv,
     } = map;
     let omega = w * eta_dot;
-    let i_omega = inertia.component_mul(&omega);
-    let w_dot = w_phi * eta_dot.x + w_theta * eta_dot.y;
-    let w_dot_eta_dot = w_dot * eta_dot;
-    let j_dot_eta_dot =
-        w_dot.transpose() * i_omega + w.transpose() * inertia.component_mul(&w_dot_eta_dot);
-    let half_gradient = Vector3::new(
-        (w_phi * eta_dot).dot(&i_omega),
-        (w_theta * eta_dot).dot(&i_omega),
-        0.0,
-    );
-    let coriolis = j_dot_eta_dot - half_gradient;
-    let rhs = input.torque - coriolis + input.torque_disturbance;
-    w_inv * (w_inv.transpose() * rhs).component_div(inertia)
+    let i_omega = inertia.moments.component_mul(&omega);
+    let w_dot_eta_dot = w_phi * (eta_dot * eta_dot.x) + w_theta * (eta_dot * eta_dot.y);
+    let body_torque = w_inv.transpose() * (input.torque + input.torque_disturbance);
+    let omega_dot = (body_torque - omega.cross(&i_omega)).component_mul(&inertia.reciprocals);
+    w_inv * (omega_dot - w_dot_eta_dot)
 }
 
 #[cfg(test)]
@@ -270,7 +286,7 @@ mod tests {
             }
         }
         let map = RateMap::of(model, &TiltTrig::of(eta.x, eta.y));
-        let acc = angular_acceleration(&map, &eta_dot, &inertia, &free(1.0));
+        let acc = angular_acceleration(&map, &eta_dot, &Inertia::new(inertia), &free(1.0));
         let lhs = inertia_matrix(model, &eta, &inertia) * acc;
         let err = (lhs + c_eta_dot).abs().max();
         assert!(
@@ -305,7 +321,7 @@ mod tests {
         let map = RateMap::of(PlantModel::RigidBody, &TiltTrig::of(eta.x, eta.y));
         let mut input = free(1.0);
         input.torque = map.w.transpose() * tau_b;
-        let eta_ddot = angular_acceleration(&map, &eta_dot, &inertia, &input);
+        let eta_ddot = angular_acceleration(&map, &eta_dot, &Inertia::new(inertia), &input);
         let omega = map.w * eta_dot;
         let omega_dot =
             (map.w_phi * eta_dot.x + map.w_theta * eta_dot.y) * eta_dot + map.w * eta_ddot;
