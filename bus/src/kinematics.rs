@@ -128,7 +128,7 @@ pub fn rigid_body_rate_matrix_inverse(
     stheta: f64,
     ctheta: f64,
 ) -> Matrix3<f64> {
-    // one division, not three (the divider bounds the closed loop's speed)
+    // one division, not three: a division costs several multiplications
     let sec_phi = 1.0 / cphi;
     let tan_phi = sphi * sec_phi;
     Matrix3::new(
@@ -168,7 +168,7 @@ pub fn euler_rate_matrix(sphi: f64, cphi: f64, stheta: f64, ctheta: f64) -> Matr
 /// W⁻¹ = [[1, sφ tθ, cφ tθ], [0, cφ, −sφ], [0, sφ/cθ, cφ/cθ]].
 #[inline]
 pub fn euler_rate_matrix_inverse(sphi: f64, cphi: f64, stheta: f64, ctheta: f64) -> Matrix3<f64> {
-    // one division, not three (the divider bounds the closed loop's speed)
+    // one division, not three: a division costs several multiplications
     let sec_theta = 1.0 / ctheta;
     let tan_theta = stheta * sec_theta;
     Matrix3::new(

@@ -59,7 +59,7 @@ fn quadratic_bspline(x: f64) -> f64 {
 }
 
 /// The two normalised basis functions of one input magnitude scaled by its range, given
-/// as 1 / range: multiplications where the divider is the loop's bottleneck.
+/// as 1 / range, so that the tick multiplies where it would divide.
 #[inline]
 fn input_pair(magnitude: f64, per_range: f64) -> [f64; 2] {
     let s = (magnitude * per_range).min(1.0);

@@ -133,7 +133,7 @@ pub fn rotor_speeds_at(
 /// only guards against rounding at the ends.
 #[inline]
 fn speeds_of(force: &[f64; NUM_ROTORS], rotors: &RotorParams) -> [f64; NUM_ROTORS] {
-    // one division for the four (the divider bounds the loop's speed)
+    // one division for the four, not one each
     let per_k_thrust = 1.0 / rotors.k_thrust;
     force.map(|f| {
         (f.max(0.0) * per_k_thrust)

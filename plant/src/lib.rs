@@ -467,8 +467,7 @@ impl Plant {
         if self.on_ground {
             return d;
         }
-        let attitude = *attitude;
-        let (thrust, torque) = self.actuation(state, &attitude);
+        let (thrust, torque) = self.actuation(state, attitude);
         let applied = self.disturbances_at(t, terms, state, attitude.tilt_factor(), thrust);
         let input = BodyInput {
             thrust,

@@ -40,7 +40,7 @@ fn level_thrust(sphi: f64, cphi: f64, stheta: f64, ctheta: f64, u: f64) -> Vecto
 /// λ̈ = (thrust + ζ) / m − g e_z for a world-frame thrust force.
 #[inline]
 fn acceleration_of(thrust: Vector3<f64>, input: &BodyInput) -> Vector3<f64> {
-    // one division, not three: the divider is this loop's bottleneck
+    // one division, not three: a division costs several multiplications
     let per_kg = 1.0 / input.mass;
     Vector3::new(
         (thrust.x + input.force_disturbance.x) * per_kg,
