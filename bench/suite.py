@@ -4,7 +4,8 @@
 1. 1000 `sim` cases of exp1 (45 s each, --keep failed) on this machine's cores: wall time,
    next to what the cores could do at that moment: one case timed alone on each CPU just
    before and just after (a shared host's CPUs can each run at half speed for minutes, so
-   the wall time alone says little), and the wall time those per-case times predict.
+   the wall time alone says little), the wall time those per-case times predict, and the
+   spread of the cases' own loop times during the run (their reports' `wall_time_s`).
 2. The runner's overhead on a lockstep case: `quadloop test` of one exp1 lockstep case
    against the bare `quadloop run --clock lockstep` it wraps, both with the same recording,
    interleaved, REPEATS pairs; medians.
@@ -12,6 +13,7 @@
     python3 bench/suite.py [--quadloop target/release/quadloop] [--repeats 5] [--cases 1000]
 """
 import argparse
+import json
 import os
 import shutil
 import statistics
@@ -75,6 +77,21 @@ def calibrate(q, work, repeats=5):
     return best
 
 
+def loop_times(out):
+    """[s] Every case's loop wall time (report.json `wall_time_s`), sorted."""
+    cases = os.path.join(out, "cases")
+    times = []
+    for case in os.listdir(cases):
+        with open(os.path.join(cases, case, "report.json")) as f:
+            times.append(json.load(f)["wall_time_s"])
+    return sorted(times)
+
+
+def describe_spread(times):
+    at = lambda q: 1000 * times[min(len(times) - 1, int(q * len(times)))]
+    return f"min {at(0):.1f} ms, p10 {at(0.1):.1f}, p50 {at(0.5):.1f}, p90 {at(0.9):.1f}, max {1000 * times[-1]:.1f}"
+
+
 def describe(best):
     return ", ".join(f"cpu {c} {1000 * t:.0f} ms" for c, t in best.items())
 
@@ -99,6 +116,13 @@ def main():
         rate = sum(2 / (before[c] + after[c]) for c in before)
         print(f"one case alone, before: {describe(before)}; after: {describe(after)}")
         print(f"predicted from those: {args.cases / rate:.1f} s wall")
+        loops = loop_times(os.path.join(work, "thousand"))
+        if loops:
+            print(
+                f"the cases' own loops during the run (report wall_time_s): {describe_spread(loops)};"
+                f" at the fastest, {len(loops)} cases on {len(before)} CPUs take"
+                f" {len(loops) * loops[0] / len(before):.1f} s"
+            )
 
         one = os.path.join(work, "one.toml")
         with open(one, "w") as f:
