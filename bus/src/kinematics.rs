@@ -70,8 +70,9 @@ pub const NEAR_ANGLE_STEP: f64 = 1.0 / 512.0;
 
 /// (sin α, cos α) for α = α₀ + δ, given (sin α₀, cos α₀) = `base`: by angle addition with
 /// cos δ − 1 and sin δ from their Taylor series when |δ| ≤ [`NEAR_ANGLE_STEP`], else
-/// `alpha.sin_cos()`. Within about 2 ulp of the library's value, at a fifth of its cost:
-/// the RK4 stages of the plant turn the tick's attitude by h φ̇ ≈ 10⁻³ rad.
+/// `alpha.sin_cos()`. Within 4 ε of the library's value (the bound its test holds), at about a
+/// fifth of its instructions: the RK4 stages of the plant turn the tick's attitude by
+/// h φ̇ ≈ 10⁻³ rad.
 #[inline]
 pub fn sin_cos_near(alpha: f64, base: (f64, f64), delta: f64) -> (f64, f64) {
     if delta.abs() > NEAR_ANGLE_STEP || !delta.is_finite() {

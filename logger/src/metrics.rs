@@ -375,26 +375,35 @@ fn sticky_max(m: f64, v: f64) -> f64 {
 /// addition is kept apart and added back at the end, so a sum of 10⁷ terms stays exact to a
 /// few ulps. The error is Knuth's TwoSum, exact in either order of magnitude and without a
 /// branch, so that the N lanes go through the vector unit together.
-#[derive(Debug, Clone, Copy, Serialize, Deserialize)]
-#[serde(try_from = "SumsAsLists", into = "SumsAsLists")]
+#[derive(Debug, Clone, Copy, Deserialize)]
+#[serde(try_from = "SumsAsLists")]
 struct CompensatedSums<const N: usize> {
     sum: [f64; N],
     compensation: [f64; N],
 }
 
-/// [`CompensatedSums`] as serde writes it (serde has no arrays of any length N).
-#[derive(Serialize, Deserialize)]
+/// [`CompensatedSums`] as serde writes it, two sequences (serde has no arrays of any
+/// length N); written from borrowed slices, so a logger's state save copies nothing.
+#[derive(Serialize)]
+struct SumsAsSlices<'a> {
+    sum: &'a [f64],
+    compensation: &'a [f64],
+}
+
+/// The same two sequences, read back.
+#[derive(Deserialize)]
 struct SumsAsLists {
     sum: Vec<f64>,
     compensation: Vec<f64>,
 }
 
-impl<const N: usize> From<CompensatedSums<N>> for SumsAsLists {
-    fn from(s: CompensatedSums<N>) -> Self {
-        Self {
-            sum: s.sum.to_vec(),
-            compensation: s.compensation.to_vec(),
+impl<const N: usize> Serialize for CompensatedSums<N> {
+    fn serialize<S: serde::Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
+        SumsAsSlices {
+            sum: &self.sum,
+            compensation: &self.compensation,
         }
+        .serialize(serializer)
     }
 }
 
