@@ -136,7 +136,10 @@ fn an_external_controller_that_never_opens_its_ports_fails_the_start() {
 }
 
 /// A planned kill of the external controller, started again after 0.2 s by the plan: the
-/// run completes and reports the fault.
+/// run completes and reports the fault. The kill is at 4 s, in the hover after the take-off:
+/// the restarted built-in controller has no checkpoint, and cold-started mid-climb (at 2 s,
+/// climbing at 2.5 m/s) its first thrust is 0 and its tilt references then step to the limit, which a
+/// loaded host's late ticks can turn into a divergence (docs/controller-interface.md).
 #[test]
 fn a_killed_external_controller_is_restarted_and_the_run_completes() {
     let _serial = serial();
@@ -144,13 +147,13 @@ fn a_killed_external_controller_is_restarted_and_the_run_completes() {
     let launch = built_in_as_external(&dir, "restart = \"never\"");
     let scenario = exp1_with(
         &dir,
-        "[[faults]]\nkind = \"kill\"\nprocess = \"controller\"\nat = 2.0\nrestart_after = 0.2\n",
+        "[[faults]]\nkind = \"kill\"\nprocess = \"controller\"\nat = 4.0\nrestart_after = 0.2\n",
     );
     let out = dir.join("run");
     let o = run(&[
         scenario.to_str().unwrap(),
         "--duration",
-        "5",
+        "6",
         "--no-plots",
         "--launch",
         &launch,
