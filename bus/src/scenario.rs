@@ -147,6 +147,13 @@ pub struct PlantSettings {
     pub failsafe: FailsafeSpec,
     /// The equations of motion: "paper" (eqs. 4–5 as printed) or "rigid-body".
     pub model: PlantModel,
+    /// [-] The mass the plant flies, as a factor of `vehicle.mass`, the model the controller
+    /// is given: 1.1 flies a vehicle 10 % heavier than the controller knows.
+    pub mass_factor: f64,
+    /// [-] The moments of inertia the plant flies, as factors of `vehicle.inertia`, axis by
+    /// axis.
+    #[serde(deserialize_with = "crate::exact::array")]
+    pub inertia_factor: [f64; 3],
 }
 
 impl Default for PlantSettings {
@@ -156,6 +163,8 @@ impl Default for PlantSettings {
             ground: true,
             failsafe: FailsafeSpec::default(),
             model: PlantModel::Paper,
+            mass_factor: 1.0,
+            inertia_factor: [1.0; 3],
         }
     }
 }
@@ -684,6 +693,19 @@ impl Scenario {
         toml::to_string(self).expect("a validated scenario serialises")
     }
 
+    /// The rigid body the plant flies: `vehicle` with its mass and moments of inertia
+    /// scaled by `plant.mass_factor` and `plant.inertia_factor`. The controller is given
+    /// `vehicle` itself, so the factors are the model error it must be robust to.
+    pub fn plant_vehicle(&self) -> VehicleParams {
+        let v = self.vehicle;
+        let f = &self.plant;
+        VehicleParams {
+            mass: v.mass * f.mass_factor,
+            arm: v.arm,
+            inertia: [0, 1, 2].map(|i| v.inertia[i] * f.inertia_factor[i]),
+        }
+    }
+
     /// Number of 1 ms ticks.
     pub fn ticks(&self) -> u64 {
         (self.duration / crate::DT).round() as u64
@@ -720,6 +742,10 @@ impl Scenario {
         }
         v.range("rotors.time_constant", rot.time_constant, 0.0, 10.0);
         v.range_u32("plant.substeps", self.plant.substeps, 1, 64);
+        v.range("plant.mass_factor", self.plant.mass_factor, 0.5, 2.0);
+        for (i, f) in self.plant.inertia_factor.iter().enumerate() {
+            v.range(&format!("plant.inertia_factor[{i}]"), *f, 0.5, 2.0);
+        }
         for (name, val) in [
             ("x", self.start.x),
             ("y", self.start.y),
@@ -743,7 +769,8 @@ impl Scenario {
             let field = format!("disturbances[{i}]");
             v.disturbance(&field, d);
             if let Disturbance::MassVariation { b, d, .. } = d {
-                let lightest = veh.mass + b.min(*d);
+                let flown = veh.mass * self.plant.mass_factor;
+                let lightest = flown + b.min(*d);
                 if !greater(lightest, 0.1 * veh.mass) {
                     let key = if b <= d { "b" } else { "d" };
                     v.fail(

@@ -394,7 +394,9 @@ fn shards_are_disjoint_and_whole_and_merge_back_into_one_report() {
 }
 
 /// A lockstep case and its sim twin, flown in parallel: the same metrics bit for bit, and
-/// the same figure over a window, one from the loop, one from the run's time series.
+/// the same figure over a window, one from the loop, one from the run's time series. The
+/// matrix is a model error (`plant.mass_factor`), which the plant process reads from the
+/// run's scenario.toml as the sim reads it from the case.
 #[test]
 fn lockstep_cases_fly_in_parallel_and_match_their_sim_twins_bit_for_bit() {
     let _serial = serial();
@@ -412,7 +414,7 @@ name = "twin"
 scenario = "exp1"
 duration = 6.0
 [case.matrix]
-"vehicle.mass" = [0.95, 1.0]
+"plant.mass_factor" = [0.95, 1.05]
 [[case.expect]]
 metric = "metrics.rms_error.x"
 window = [2.0, 5.5]
@@ -424,7 +426,7 @@ scenario = "exp1"
 clock = "lockstep"
 duration = 6.0
 [case.matrix]
-"vehicle.mass" = [0.95, 1.0]
+"plant.mass_factor" = [0.95, 1.05]
 [[case.expect]]
 metric = "metrics.rms_error.x"
 window = [2.0, 5.5]
@@ -436,9 +438,9 @@ equals = 0
     );
     let (out, _) = campaign(&dir, &suite, 0);
     let r = results(&out);
-    for mass in ["0.95", "1.0"] {
-        let sim = case(&r, &format!("twin[vehicle.mass={mass}]"));
-        let lock = case(&r, &format!("twin-lockstep[vehicle.mass={mass}]"));
+    for mass in ["0.95", "1.05"] {
+        let sim = case(&r, &format!("twin[plant.mass_factor={mass}]"));
+        let lock = case(&r, &format!("twin-lockstep[plant.mass_factor={mass}]"));
         let bits = |c: &Value| c["expectations"][1]["actual"].as_f64().unwrap().to_bits();
         assert_eq!(bits(sim), bits(lock), "window figure, mass {mass}");
         let report = |c: &Value| common::report(&out.join(c["run_dir"].as_str().unwrap()));
@@ -451,12 +453,12 @@ equals = 0
             .join("timeseries.csv")
             .exists());
     }
-    let namespaces: Vec<String> = ["0.95", "1.0"]
+    let namespaces: Vec<String> = ["0.95", "1.05"]
         .iter()
         .map(|m| {
-            let log = fs::read_to_string(
-                out.join(format!("cases/twin-lockstep[vehicle.mass={m}]/events.log")),
-            )
+            let log = fs::read_to_string(out.join(format!(
+                "cases/twin-lockstep[plant.mass_factor={m}]/events.log"
+            )))
             .unwrap();
             log.split("namespace ")
                 .nth(1)

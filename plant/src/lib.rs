@@ -133,6 +133,8 @@ impl Divergence {
 /// The simulated vehicle.
 #[derive(Debug, Clone)]
 pub struct Plant {
+    /// The rigid body flown: `vehicle` scaled by the scenario's `plant` factors
+    /// ([`Scenario::plant_vehicle`]), which the controller is not told.
     vehicle: VehicleParams,
     rotors: RotorParams,
     inertia: rigid_body::Inertia,
@@ -178,11 +180,12 @@ impl Plant {
         }
         let ground = scenario.plant.ground;
         let disturbances = Disturbances::new(&scenario.disturbances);
-        let terms_now = disturbances.time_terms(0.0, scenario.vehicle.mass);
+        let vehicle = scenario.plant_vehicle();
+        let terms_now = disturbances.time_terms(0.0, vehicle.mass);
         Self {
-            vehicle: scenario.vehicle,
+            vehicle,
             rotors: scenario.rotors,
-            inertia: rigid_body::Inertia::new(Vector3::from(scenario.vehicle.inertia)),
+            inertia: rigid_body::Inertia::new(Vector3::from(vehicle.inertia)),
             fidelity: scenario.fidelity,
             model: scenario.plant.model,
             ground,

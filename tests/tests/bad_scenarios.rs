@@ -495,6 +495,24 @@ fn out_of_range_values_are_rejected_with_the_value() {
             "plant.substeps",
             Line("bad.toml: plant.substeps: 65 is out of range [1, 64]"),
         ),
+        case(
+            "plant.mass_factor 0.4",
+            with_tail("[plant]\nmass_factor = 0.4"),
+            "plant.mass_factor",
+            Line("bad.toml: plant.mass_factor: 0.4 is out of range [0.5, 2]"),
+        ),
+        case(
+            "plant.inertia_factor[2] 3",
+            with_tail("[plant]\ninertia_factor = [1.0, 1.0, 3.0]"),
+            "plant.inertia_factor[2]",
+            Line("bad.toml: plant.inertia_factor[2]: 3 is out of range [0.5, 2]"),
+        ),
+        case(
+            "plant.inertia_factor one number",
+            with_tail("[plant]\ninertia_factor = 1.1"),
+            "plant.inertia_factor",
+            Has("1.1"),
+        ),
         case("start.z below ground", with_tail("[start]\nz = -1.0"), "start.z", Line("bad.toml: start.z: -1 is out of range [0, 1e4]")),
         case(
             "controller.taylor_order 7",
