@@ -695,8 +695,8 @@ impl Scenario {
 
     /// The rigid body the plant flies: `vehicle` with its mass (m of eq. 4) and moments of
     /// inertia (I of eq. 5) scaled by `plant.mass_factor` and `plant.inertia_factor`. The
-    /// controller is given
-    /// `vehicle` itself, so the factors are the model error it must be robust to.
+    /// controller is given `vehicle` itself, so the factors are the model error it must be
+    /// robust to.
     pub fn plant_vehicle(&self) -> VehicleParams {
         let v = self.vehicle;
         let f = &self.plant;
