@@ -136,10 +136,11 @@ fn an_external_controller_that_never_opens_its_ports_fails_the_start() {
 }
 
 /// A planned kill of the external controller, started again after 0.2 s by the plan: the
-/// run completes and reports the fault. The kill is at 4 s, in the hover after the take-off:
-/// the restarted built-in controller has no checkpoint, and cold-started mid-climb (at 2 s,
-/// climbing at 2.5 m/s) its first thrust is 0 and its tilt references then step to the limit, which a
-/// loaded host's late ticks can turn into a divergence (docs/controller-interface.md).
+/// run completes and reports the fault. The kill is at 4 s, in the hover after the
+/// take-off. The restarted built-in controller has no checkpoint: cold-started mid-climb
+/// (at 2 s, climbing at 2.5 m/s), its first thrust is 0 and its tilt references then step
+/// to the limit, which a loaded host's late ticks can turn into a divergence
+/// (docs/controller-interface.md).
 #[test]
 fn a_killed_external_controller_is_restarted_and_the_run_completes() {
     let _serial = serial();

@@ -70,7 +70,7 @@ fn plant_factors_are_a_model_error_the_controller_is_not_told() {
 }
 
 #[test]
-fn plant_factors_travel_with_the_scenario_file_and_default_to_none() {
+fn plant_factors_travel_with_the_scenario_file_and_default_to_one() {
     let nominal = exp1_before_the_vibration();
     assert_eq!(nominal.plant_vehicle(), nominal.vehicle);
     let written = nominal.to_toml();
