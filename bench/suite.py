@@ -5,7 +5,9 @@
    next to what the cores could do at that moment: one case timed alone on each CPU just
    before and just after (a shared host's CPUs can each run at half speed for minutes, so
    the wall time alone says little), the wall time those per-case times predict, and the
-   spread of the cases' own loop times during the run (their reports' `wall_time_s`).
+   spread of the cases' own loop times during the run (their reports' `wall_time_s`), and
+   each CPU's effective clock before and after (bench/host_clock.c: a chain of dependent
+   adds, one a cycle, so its rate is the GHz the host gave; needs a C compiler, `cc`).
 2. The runner's overhead on a lockstep case: `quadloop test` of one exp1 lockstep case
    against the bare `quadloop run --clock lockstep` it wraps, both with the same recording,
    interleaved, REPEATS pairs; medians.
@@ -77,6 +79,22 @@ def calibrate(q, work, repeats=5):
     return best
 
 
+def host_clock(work):
+    """{cpu: [GHz]} each CPU's effective clock (bench/host_clock.c), or None without `cc`."""
+    source = os.path.join(os.path.dirname(os.path.abspath(__file__)), "host_clock.c")
+    exe = os.path.join(work, "host_clock")
+    if shutil.which("cc") is None or subprocess.run(["cc", "-O2", "-o", exe, source]).returncode != 0:
+        return None
+    return {
+        cpu: float(subprocess.run(["taskset", "-c", str(cpu), exe], check=True, capture_output=True, text=True).stdout)
+        for cpu in sorted(os.sched_getaffinity(0))
+    }
+
+
+def describe_clock(ghz):
+    return "no C compiler" if ghz is None else ", ".join(f"cpu {c} {g:.2f} GHz" for c, g in ghz.items())
+
+
 def loop_times(out):
     """[s] Every case's loop wall time (report.json `wall_time_s`), sorted."""
     cases = os.path.join(out, "cases")
@@ -108,14 +126,17 @@ def main():
         suite = os.path.join(work, "thousand.toml")
         with open(suite, "w") as f:
             f.write(THOUSAND.format(cases=args.cases))
+        clock_before = host_clock(work)
         before = calibrate(q, work)
         wall = timed([q, "test", suite, "--out", os.path.join(work, "thousand")])
         after = calibrate(q, work)
+        clock_after = host_clock(work)
         print(f"{args.cases} sim cases of exp1 (45 s each, --keep failed), {os.cpu_count()} cores: {wall:.1f} s wall")
         # each CPU's rate: the mean of its two calibrations; the cases share the CPUs
         rate = sum(2 / (before[c] + after[c]) for c in before)
         print(f"one case alone, before: {describe(before)}; after: {describe(after)}")
         print(f"predicted from those: {args.cases / rate:.1f} s wall")
+        print(f"effective clock (dependent adds a second), before: {describe_clock(clock_before)}; after: {describe_clock(clock_after)}")
         loops = loop_times(os.path.join(work, "thousand"))
         if loops:
             print(
