@@ -183,6 +183,33 @@ pub fn simulate_to_dir(
     plots: bool,
     recording: Recording,
 ) -> Result<(Report, PathBuf), String> {
+    simulate_to_dir_until(scenario, out, plots, recording, None)
+}
+
+/// Stops the run when `ticks` ticks are recorded, as the observer of a first flight that
+/// stopped there did (the loop is deterministic: the same ticks, the same aborted outcome).
+struct StopAfter<'a, W: std::io::Write> {
+    recorder: &'a mut Recorder<W>,
+    ticks: u64,
+}
+
+impl<W: std::io::Write> TickObserver for StopAfter<'_, W> {
+    #[inline]
+    fn record(&mut self, t: &Tick<'_>) -> bool {
+        self.recorder.record(t) && t.k + 1 < self.ticks
+    }
+}
+
+/// As [`simulate_to_dir`]; with `stop_after` Some(n), the run is stopped after its n-th tick
+/// (aborted there), so that a flight stopped from outside (a test suite's timeout) is flown
+/// again to the same end.
+pub fn simulate_to_dir_until(
+    scenario: &Scenario,
+    out: PathBuf,
+    plots: bool,
+    recording: Recording,
+    stop_after: Option<u64>,
+) -> Result<(Report, PathBuf), String> {
     let dir = crate::run_dir::RunDir::create(&out)?;
     let io = |e: std::io::Error| format!("{}: {e}", dir.path().display());
     dir.write("scenario.toml", &scenario.to_toml())
@@ -197,7 +224,14 @@ pub fn simulate_to_dir(
     };
     let mut recorder = Recorder::new(scenario, ts);
     recorder.ticks.recording = recording;
-    let result = ClosedLoop::new(scenario, scenario.gains).run(&mut recorder);
+    let mut closed_loop = ClosedLoop::new(scenario, scenario.gains);
+    let result = match stop_after {
+        Some(ticks) => closed_loop.run(&mut StopAfter {
+            recorder: &mut recorder,
+            ticks,
+        }),
+        None => closed_loop.run(&mut recorder),
+    };
     if let Some(e) = recorder.io_error.take() {
         return Err(e);
     }

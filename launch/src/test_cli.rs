@@ -17,7 +17,17 @@ pub fn main(args: &TestArgs) -> ExitCode {
     };
     if let Some(TestCommand::Merge(m)) = &args.merge {
         return match campaign::merge(&m.dirs, &m.out) {
-            Ok(results) => totals(&results, &m.out),
+            Ok(results) => {
+                let missing = campaign::missing_shards(&results);
+                if !missing.is_empty() {
+                    eprintln!(
+                        "quadloop: warning: merged {} shards, without {}: the merged report is not the whole suite",
+                        results.merged_shards.len(),
+                        missing.join(", ")
+                    );
+                }
+                totals(&results, &m.out)
+            }
             Err(e) => usage(e),
         };
     }

@@ -176,6 +176,18 @@ fn a_passing_suite_exits_0_with_valid_junit_summaries_and_reports_only() {
     );
     let html = fs::read_to_string(out.join("summary.html")).unwrap();
     assert!(html.contains("<table>") && html.contains("data:image/png;base64,"));
+    // each histogram is named after its case and figure, numbered as drawn
+    let mut plots: Vec<String> = fs::read_dir(out.join("plots"))
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().to_string())
+        .filter(|n| n.ends_with(".png"))
+        .collect();
+    plots.sort();
+    assert_eq!(
+        plots[0], "spread-001-hover-metrics.rms_error.z.png",
+        "{plots:?}"
+    );
+    assert!(plots.iter().all(|p| p.contains("-hover-")), "{plots:?}");
 }
 
 /// A required expectation that fails, a case that passes when it was to fail, and a case
@@ -259,6 +271,68 @@ timeout = 0.5
         .starts_with("timed out after 0.5 s"));
 }
 
+/// A `sim` case that timed out is kept (`--keep failed`) as the flight that was judged: flown
+/// again to the tick where the timeout stopped it, not to its end. A window the flight never
+/// reached has no figure, which fails its bound (a negative case whose vehicle diverges
+/// early), rather than a figure of 0 or of the whole run.
+#[test]
+fn a_timed_out_sim_case_keeps_the_judged_flight_and_an_unreached_window_has_no_figure() {
+    let _serial = serial();
+    let dir = TempDir::new("suite-sim-timeout");
+    let suite = write(
+        &dir,
+        "suite.toml",
+        r#"
+[suite]
+name = "sim-timeout"
+jobs = 1
+
+[[case]]
+name = "slow"
+scenario = "exp4"
+timeout = 0.001
+
+[[case]]
+name = "lost-early"
+scenario = "exp1"
+duration = 10.0
+fidelity = "rotors"
+expect_verdict = "fail"
+[[case.faults]]
+kind = "rotor-stuck"
+rotor = 1
+at = 1.0
+speed = 0.0
+[[case.expect]]
+metric = "outcome"
+equals = "diverged"
+[[case.expect]]
+metric = "metrics.rms_error.z"
+window = [8.0, 10.0]
+max = 1e9
+"#,
+    );
+    let (out, _) = campaign(&dir, &suite, 1);
+    let r = results(&out);
+    assert_eq!(case(&r, "slow")["status"], "error");
+    let kept = common::report(&out.join("cases/slow"));
+    assert_eq!(kept["outcome"], "aborted", "{kept}");
+    let ticks = kept["ticks"].as_u64().unwrap();
+    assert!(ticks < 65_000, "stopped early: {ticks}");
+    let rows = fs::read_to_string(out.join("cases/slow/timeseries.csv"))
+        .unwrap()
+        .lines()
+        .count() as u64;
+    assert_eq!(rows, ticks + 1, "the header and one row per tick flown");
+    let lost = case(&r, "lost-early");
+    assert_eq!(lost["verdict"], "fail", "{lost}");
+    assert_eq!(lost["status"], "passed", "{lost}");
+    let window = &lost["expectations"][1];
+    assert_eq!(window["present"], false, "{window}");
+    assert_eq!(window["actual"], Value::Null, "{window}");
+    assert_eq!(window["held"], false, "{window}");
+}
+
 /// Each bad suite: one line naming the file, the key and the value, exit 2, nothing run and
 /// no campaign directory made.
 #[test]
@@ -294,6 +368,16 @@ fn bad_suites_are_one_line_and_exit_2_before_anything_runs() {
             "only runs have it",
         ),
         ("clock = \"warp\"\n", "case[0].clock", "warp"),
+        (
+            "[[case.faults]]\nkind = \"sensor-bias\"\nchannel = \"x\"\nat = 1.0\nbias = 0.1\n[case.matrix]\n\"faults[0].at\" = [1.0, 2.0]\n",
+            "case[0].matrix.\"faults[0].at\"",
+            "not the case's [[case.faults]]",
+        ),
+        (
+            "[[case.expect]]\nmetric = \"metrics.itae.z\"\nwindow = [5.0, 5.0]\nmax = 1.0\n",
+            "case[0].expect[0].window",
+            "holds no tick",
+        ),
     ];
     for (tail, path, value) in bad {
         let suite = write(&dir, "bad.toml", &format!("{head}{tail}"));
@@ -309,6 +393,14 @@ fn bad_suites_are_one_line_and_exit_2_before_anything_runs() {
         assert!(!out.exists(), "nothing is made for a bad suite");
         assert!(o.stdout.is_empty());
     }
+    let empty = write(&dir, "empty.toml", "[suite]\nname = \"empty\"\n");
+    let o = test(&[&empty, "--list"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        text(&o.stderr).contains("empty.toml: case: no [[case]]"),
+        "{}",
+        text(&o.stderr)
+    );
     let good = write(&dir, "good.toml", head);
     for args in [
         ["--shard", "0/2"],
@@ -374,6 +466,36 @@ fn shards_are_disjoint_and_whole_and_merge_back_into_one_report() {
     args.extend(["--out", merged.to_str().unwrap()]);
     let o = test(&args);
     assert_eq!(o.status.code(), Some(0), "{}", text(&o.stderr));
+    assert!(o.stderr.is_empty(), "every shard: {}", text(&o.stderr));
+    assert_eq!(
+        results(&merged)["merged_shards"],
+        serde_json::json!(["1/3", "2/3", "3/3"])
+    );
+    let again = test(&args);
+    assert_eq!(
+        again.status.code(),
+        Some(2),
+        "--out must be absent or empty"
+    );
+    assert!(
+        text(&again.stderr).contains("not empty"),
+        "{}",
+        text(&again.stderr)
+    );
+    let partial = dir.join("partial");
+    let o = test(&[
+        "merge",
+        &dirs[0],
+        &dirs[2],
+        "--out",
+        partial.to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(0), "{}", text(&o.stderr));
+    assert!(
+        text(&o.stderr).contains("without 2/3"),
+        "a missing shard is told: {}",
+        text(&o.stderr)
+    );
     let junit = fs::read_to_string(merged.join("junit.xml")).unwrap();
     validate_junit(&junit).unwrap();
     assert_eq!(junit.matches("<testcase ").count(), 8);
@@ -552,6 +674,11 @@ fn ctrl_c_stops_the_campaign_leaves_nothing_behind_and_writes_the_results_so_far
         .unwrap()
         .starts_with("interrupted"));
     assert_eq!(case(&r, "long[seed=3]")["status"], "skipped");
+    // a case not run has no directory, so nothing points at one
+    assert_eq!(case(&r, "long[seed=3]")["run_dir"], Value::Null);
+    assert!(!out.join("cases/long[seed=3]").exists());
+    let summary = fs::read_to_string(out.join("summary.md")).unwrap();
+    assert!(!summary.contains("long%5Bseed=3%5D"), "{summary}");
     validate_junit(&fs::read_to_string(out.join("junit.xml")).unwrap()).unwrap();
     let report = common::report(&out.join("cases/long[seed=1]"));
     assert_eq!(

@@ -36,21 +36,34 @@ const NUM_INPUTS: usize = 4;
 /// [m] Reference spans below this count as no step: the overshoot is then 0.
 const MIN_STEP_SPAN: f64 = 1e-9;
 
+/// A figure read back from JSON: serde_json writes a NaN figure as null (the report's
+/// contract: "a NaN or null figure meets no bound"), so null reads back as NaN and a run
+/// whose figure was NaN (a foreign controller's NaN attitude reference) still reads.
+fn nan_if_null<'de, D: serde::Deserializer<'de>>(d: D) -> Result<f64, D::Error> {
+    Ok(Option::<f64>::deserialize(d)?.unwrap_or(f64::NAN))
+}
+
 /// One figure per controlled coordinate, in the order of eq. (2); serialised with the axis
 /// names as keys.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct AxisFigures {
     /// [m or derived] along x.
+    #[serde(deserialize_with = "nan_if_null")]
     pub x: f64,
     /// [m or derived] along y.
+    #[serde(deserialize_with = "nan_if_null")]
     pub y: f64,
     /// [m or derived] along z.
+    #[serde(deserialize_with = "nan_if_null")]
     pub z: f64,
     /// [rad or derived] about roll φ.
+    #[serde(deserialize_with = "nan_if_null")]
     pub phi: f64,
     /// [rad or derived] about pitch θ.
+    #[serde(deserialize_with = "nan_if_null")]
     pub theta: f64,
     /// [rad or derived] about yaw ψ.
+    #[serde(deserialize_with = "nan_if_null")]
     pub psi: f64,
 }
 
@@ -89,12 +102,16 @@ impl AxisFigures {
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct EffortFigures {
     /// [N² s] for the integrals: main thrust u.
+    #[serde(deserialize_with = "nan_if_null")]
     pub u: f64,
     /// [N² m² s] for the integrals: roll torque τ_φ.
+    #[serde(deserialize_with = "nan_if_null")]
     pub tau_phi: f64,
     /// [N² m² s] for the integrals: pitch torque τ_θ.
+    #[serde(deserialize_with = "nan_if_null")]
     pub tau_theta: f64,
     /// [N² m² s] for the integrals: yaw torque τ_ψ.
+    #[serde(deserialize_with = "nan_if_null")]
     pub tau_psi: f64,
 }
 
@@ -138,12 +155,15 @@ pub struct MetricsSummary {
     /// height at the first recorded tick (stepinfo's initial value, so a step at t = 0
     /// counts from where the vehicle stood). 0 when z* never rises above z_0 by 1e-9 m or
     /// more (a hover, a landing).
+    #[serde(deserialize_with = "nan_if_null")]
     pub overshoot_z: f64,
     /// Eq. (41): f_o = ε (M_p + ITAE) + κ ISCI = ε (`overshoot_z` + `itae.z`) + κ `isci.u`,
     /// with ε, κ from the scenario's `objective`.
+    #[serde(deserialize_with = "nan_if_null")]
     pub f_o: f64,
     /// [rad] max over ticks of the true tilt acos(cos φ cos θ), the angle between the body
     /// and world z axes.
+    #[serde(deserialize_with = "nan_if_null")]
     pub max_tilt: f64,
 }
 
@@ -762,6 +782,21 @@ mod tests {
             tracking_errors(&truth, &reference, &command),
             [0.5, -0.5, 0.0, 0.0, 0.0, 0.25]
         );
+    }
+
+    /// A NaN figure is written as null and read back as NaN, so that a run whose attitude
+    /// reference was NaN (the controller's to send) still gives its report.
+    #[test]
+    fn a_nan_figure_is_null_in_json_and_reads_back_as_nan() {
+        let mut summary = step_response(0.0, 1.0, 1.25).summary();
+        summary.itae.phi = f64::NAN;
+        summary.f_o = f64::NAN;
+        let json = serde_json::to_string(&summary).unwrap();
+        assert!(json.contains("\"phi\":null"), "{json}");
+        let back: MetricsSummary = serde_json::from_str(&json).unwrap();
+        assert!(back.itae.phi.is_nan() && back.f_o.is_nan());
+        assert_eq!(back.itae.z, summary.itae.z);
+        assert_eq!(back.rms_error, summary.rms_error);
     }
 
     #[test]

@@ -92,6 +92,7 @@ pub fn run(
         hostname: hostname(),
         wall_time_s: started.elapsed().as_secs_f64(),
         interrupted: crate::roles::stop_requested(),
+        merged_shards: Vec::new(),
         cases,
     };
     write_outputs(&results, out, &super::summary::own_link)?;
@@ -102,7 +103,7 @@ pub fn run(
 pub fn write_outputs(
     results: &Results,
     out: &Path,
-    link: &dyn Fn(&CaseResult) -> String,
+    link: &dyn Fn(&CaseResult) -> Option<String>,
 ) -> Result<(), String> {
     let io = |p: &Path, e: std::io::Error| format!("{}: {e}", p.display());
     let junit = out.join("junit.xml");
@@ -120,12 +121,16 @@ pub fn exit_code(results: &Results) -> u8 {
 }
 
 /// `quadloop test merge DIR… --out OUT`: the shards' cases in one `junit.xml`, summary and
-/// `results.json`. Shards of one suite only, each case once.
+/// `results.json`. Shards of one suite only, each case once; OUT absent or empty, as for a
+/// campaign.
 pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<Results, String> {
+    crate::run_dir::check_available(out)?;
     let mut merged: Option<Results> = None;
     let mut seen = std::collections::BTreeMap::new();
+    let mut shards = Vec::new();
     for dir in dirs {
         let mut shard = Results::read(dir)?;
+        shards.push(shard.shard.clone().unwrap_or_else(|| "whole".into()));
         for case in &mut shard.cases {
             if let Some(other) = seen.insert(case.id.clone(), dir.clone()) {
                 return Err(format!(
@@ -135,7 +140,7 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<Results, String> {
                     other.display()
                 ));
             }
-            case.run_dir = link_from(out, &dir.join(&case.run_dir));
+            case.run_dir = case.run_dir.as_ref().map(|d| link_from(out, &dir.join(d)));
         }
         merged = Some(match merged {
             None => shard,
@@ -159,9 +164,33 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<Results, String> {
     let mut all = merged.ok_or("quadloop test merge: no directory given")?;
     all.cases.sort_by(|a, b| a.id.cmp(&b.id));
     all.shard = None;
+    all.merged_shards = shards;
     std::fs::create_dir_all(out).map_err(|e| format!("{}: --out: {e}", out.display()))?;
     write_outputs(&all, out, &super::summary::own_link)?;
     Ok(all)
+}
+
+/// The shards of an `I/N` split that a merge lacks (`["3/3"]`), when every directory merged
+/// was a shard of the same N; empty otherwise.
+pub fn missing_shards(merged: &Results) -> Vec<String> {
+    let parsed: Vec<Option<Shard>> = merged
+        .merged_shards
+        .iter()
+        .map(|s| s.parse().ok())
+        .collect();
+    let Some(Some(first)) = parsed.first() else {
+        return Vec::new();
+    };
+    if parsed
+        .iter()
+        .any(|s| s.is_none_or(|s| s.count != first.count))
+    {
+        return Vec::new();
+    }
+    (1..=first.count)
+        .filter(|i| !parsed.iter().flatten().any(|s| s.index == *i))
+        .map(|i| format!("{i}/{}", first.count))
+        .collect()
 }
 
 /// `target` as seen from `from`: relative when both are relative or both absolute and

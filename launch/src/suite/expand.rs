@@ -562,6 +562,17 @@ fn set_key(
     let Some((expect::Step::Key(first), rest)) = path.split_first() else {
         return Err("not a scenario key".into());
     };
+    if let (true, Some(expect::Step::Index(i))) = (first == "faults", rest.first()) {
+        let len = table
+            .get("faults")
+            .and_then(toml::Value::as_array)
+            .map_or(0, Vec::len);
+        if *i >= len {
+            return Err(format!(
+                "[{i}]: the scenario file has {len} [[faults]]: a matrix varies the scenario's own faults, not the case's [[case.faults]] (to vary a fault, put it in a scenario file)"
+            ));
+        }
+    }
     let below = resolved.get(first.as_str());
     let value = child(table, below, first, rest.is_empty(), setting)?;
     set_in(value, below, rest, setting)

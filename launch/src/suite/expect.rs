@@ -164,6 +164,17 @@ pub fn check(
                 Short(duration)
             ));
         }
+        let ticks = (duration / bus::DT).round() as u64;
+        let (first, last) = super::window::tick_range([t1, t2]);
+        if first > last || first >= ticks {
+            return Err(format!(
+                "{at}.window: [{}, {}]: holds no tick (the case's ticks are at 0, {:.3}, …, {:.3} s)",
+                Short(t1),
+                Short(t2),
+                bus::DT,
+                bus::tick_time(ticks.saturating_sub(1))
+            ));
+        }
     }
     Ok(Expectation {
         metric: entry.metric.clone(),
@@ -449,6 +460,14 @@ mod tests {
         let e = check(&windowed, "case[1].expect[0]", ClockName::Sim, 10.0).unwrap_err();
         assert!(e.starts_with("case[1].expect[0].window: [5, 12]"), "{e}");
         windowed.window = Some([5.0, 10.0]);
+        assert!(check(&windowed, "e", ClockName::Sim, 10.0).is_ok());
+        // within the duration but between ticks, or at t = duration, where no tick is
+        for empty in [[10.0, 10.0], [5.0004, 5.0006]] {
+            windowed.window = Some(empty);
+            let e = check(&windowed, "e", ClockName::Sim, 10.0).unwrap_err();
+            assert!(e.contains("holds no tick") && e.contains("9.999 s"), "{e}");
+        }
+        windowed.window = Some([9.999, 10.0]);
         assert!(check(&windowed, "e", ClockName::Sim, 10.0).is_ok());
         let mut outcome = entry("outcome");
         outcome.window = Some([0.0, 1.0]);

@@ -155,6 +155,11 @@ pub fn load(path: &Path) -> Result<Loaded, String> {
     let origin = path.display().to_string();
     let text = std::fs::read_to_string(path).map_err(|e| format!("{origin}: cannot read: {e}"))?;
     let file: SuiteFile = parse_toml(&text, &origin).map_err(|e| e.to_string())?;
+    if file.cases.is_empty() {
+        return Err(format!(
+            "{origin}: case: no [[case]]: a suite flies at least one case"
+        ));
+    }
     let document: toml_edit::DocumentMut = text
         .parse()
         .map_err(|e: toml_edit::TomlError| format!("{origin}: {}", one_line(&e.to_string())))?;

@@ -85,10 +85,12 @@ pub fn case_properties(case: &CaseResult) -> Vec<(String, String)> {
                 case.faults.join("; ")
             },
         ),
-        ("run_dir".to_string(), case.run_dir.clone()),
         ("clock".to_string(), case.clock.clone()),
         ("scenario".to_string(), case.scenario.clone()),
     ];
+    if let Some(dir) = &case.run_dir {
+        p.insert(2, ("run_dir".to_string(), dir.clone()));
+    }
     for (key, value) in case.params.iter().chain(&case.drawn) {
         if !p.iter().any(|(name, _)| name == key) {
             p.push((key.clone(), value.clone()));

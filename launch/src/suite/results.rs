@@ -75,10 +75,10 @@ impl Judged {
             ),
             None => self.metric.clone(),
         };
-        let actual = if self.present {
-            format!("= {}", shown(&self.actual))
-        } else {
-            "is absent from the report".into()
+        let actual = match (self.present, self.window) {
+            (true, _) => format!("= {}", shown(&self.actual)),
+            (false, Some(_)) => "has no tick: the flight ended before the window".into(),
+            (false, None) => "is absent from the report".into(),
         };
         format!("{what} {actual}, expected {}", self.bound.describe())
     }
@@ -137,8 +137,9 @@ pub struct CaseResult {
     pub expectations: Vec<Judged>,
     /// [s] of wall time the case took.
     pub wall_time_s: f64,
-    /// The run directory, relative to the campaign directory.
-    pub run_dir: String,
+    /// The run directory, relative to the campaign directory; null for a case not run,
+    /// which has none.
+    pub run_dir: Option<String>,
     /// The run directory's time series and figures are kept.
     pub artefacts_kept: bool,
 }
@@ -183,6 +184,10 @@ pub struct Results {
     pub wall_time_s: f64,
     /// Ctrl-C or SIGTERM stopped it.
     pub interrupted: bool,
+    /// For `quadloop test merge`: each merged directory's `shard` (`I/N`, or `whole`), in the
+    /// order given; empty for a campaign that flew its cases itself.
+    #[serde(default)]
+    pub merged_shards: Vec<String>,
     pub cases: Vec<CaseResult>,
 }
 

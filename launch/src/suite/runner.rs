@@ -370,15 +370,16 @@ fn judge(case: &Case, flown: Flown) -> CaseResult {
         return result;
     }
     for e in &case.expectations {
-        let actual = match e.window {
-            Some(w) => flown
+        // a window's figures come from its own ticks only; one the flight never reached
+        // has none, which meets no bound
+        let windowed = e.window.map(|w| {
+            flown
                 .windows
                 .summary(w)
                 .and_then(|m| serde_json::to_value(m).ok())
-                .map(|m| serde_json::json!({ "metrics": m })),
-            None => None,
-        };
-        let source = actual.as_ref().unwrap_or(&report);
+                .map_or(Value::Null, |m| serde_json::json!({ "metrics": m }))
+        });
+        let source = windowed.as_ref().unwrap_or(&report);
         result
             .expectations
             .push(Judged::new(e, lookup(source, &e.path, false)));
@@ -420,7 +421,7 @@ fn blank(case: &Case) -> CaseResult {
         outcome: None,
         expectations: Vec::new(),
         wall_time_s: 0.0,
-        run_dir: format!("cases/{}", case.dir_name),
+        run_dir: Some(format!("cases/{}", case.dir_name)),
         artefacts_kept: false,
     }
 }
@@ -428,11 +429,13 @@ fn blank(case: &Case) -> CaseResult {
 fn skipped(case: &Case) -> CaseResult {
     let mut result = blank(case);
     result.message = "not run: the campaign was stopped first".into();
+    result.run_dir = None;
     result
 }
 
 /// Keeps or removes a finished case's time series and figures. A kept `sim` case is flown
-/// again into its directory with its time series; a kept run gets its figures drawn.
+/// again into its directory with its time series, to the tick where the judged flight
+/// ended (a timed-out one was stopped there); a kept run gets its figures drawn.
 fn artefacts(case: &Case, dir: &Path, keep: bool) -> Result<(), String> {
     if !dir.exists() || stop_requested() {
         return Ok(());
@@ -441,8 +444,17 @@ fn artefacts(case: &Case, dir: &Path, keep: bool) -> Result<(), String> {
         return remove_heavy_files(dir);
     }
     if case.clock == ClockName::Sim {
+        let judged = figures::run_files::read_report(dir)?;
+        let stop_after =
+            (judged.outcome == logger::report::Outcome::Aborted).then_some(judged.ticks);
         std::fs::remove_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
-        crate::sim::simulate_to_dir(&case.scenario, dir.to_path_buf(), true, Recording::All)?;
+        crate::sim::simulate_to_dir_until(
+            &case.scenario,
+            dir.to_path_buf(),
+            true,
+            Recording::All,
+            stop_after,
+        )?;
         return Ok(());
     }
     let report = figures::run_files::read_report(dir)?;

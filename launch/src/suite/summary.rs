@@ -87,7 +87,7 @@ pub fn spreads(cases: &[CaseResult]) -> Vec<Spread> {
 pub fn write(
     results: &Results,
     out: &Path,
-    link: &dyn Fn(&CaseResult) -> String,
+    link: &dyn Fn(&CaseResult) -> Option<String>,
 ) -> Result<(), String> {
     let spreads = spreads(&results.cases);
     let plots = out.join("plots");
@@ -95,10 +95,7 @@ pub fn write(
     if spreads.iter().any(|s| !s.values.is_empty()) {
         std::fs::create_dir_all(&plots).map_err(|e| format!("{}: {e}", plots.display()))?;
     }
-    for (i, s) in spreads.iter().enumerate() {
-        if s.values.is_empty() {
-            continue;
-        }
+    for (n, s) in spreads.iter().filter(|s| !s.values.is_empty()).enumerate() {
         let title = format!("{}: {} ({})", s.name, s.what, s.bound_text);
         let [png, _svg] = figures::histogram::Histogram {
             title: &title,
@@ -106,7 +103,7 @@ pub fn write(
             values: &s.values,
             bounds: s.bound,
         }
-        .save(&plots, &format!("spread-{i:03}"))?;
+        .save(&plots, &plot_name(n + 1, s))?;
         images.push(figures::html::Image {
             png,
             caption: title,
@@ -125,11 +122,28 @@ pub fn write(
     Ok(())
 }
 
+/// `spread-001-<case>-<figure>`: numbered in the order they are drawn, named after
+/// what it shows, with characters other than letters, digits, `.`, `_` and `-` as `_`.
+fn plot_name(n: usize, s: &Spread) -> String {
+    let safe = |text: &str| -> String {
+        text.chars()
+            .map(|c| {
+                if c.is_ascii_alphanumeric() || "._-".contains(c) {
+                    c
+                } else {
+                    '_'
+                }
+            })
+            .collect()
+    };
+    format!("spread-{n:03}-{}-{}", safe(&s.name), safe(&s.what))
+}
+
 /// The Markdown of the summary.
 pub fn markdown(
     results: &Results,
     spreads: &[Spread],
-    link: &dyn Fn(&CaseResult) -> String,
+    link: &dyn Fn(&CaseResult) -> Option<String>,
 ) -> String {
     let mut md = format!("# quadloop test: {}\n\n", results.suite);
     if !results.description.is_empty() {
@@ -167,14 +181,14 @@ pub fn markdown(
     for c in &results.cases {
         let _ = writeln!(
             md,
-            "| `{}` | {} | {} | {} | {} | {} | [report]({}) |",
+            "| `{}` | {} | {} | {} | {} | {} | {} |",
             c.id,
             c.clock,
             c.verdict.map_or("–", |v| v.name()),
             c.expect_verdict.name(),
             mark(c.status),
             cell(&c.decisive()),
-            link(c)
+            link(c).map_or("–".to_string(), |l| format!("[report]({l})"))
         );
     }
     if !spreads.is_empty() {
@@ -184,7 +198,7 @@ pub fn markdown(
                 if x.is_nan() {
                     "–".to_string()
                 } else {
-                    Short(x).to_string()
+                    Short(super::results::six_significant(x)).to_string()
                 }
             };
             let _ = writeln!(
@@ -220,14 +234,17 @@ fn cell(text: &str) -> String {
     text.replace('|', "\\|").replace('\n', " ")
 }
 
-/// The run directory's report, relative to `out`, for a campaign written in `out`.
-pub fn own_link(case: &CaseResult) -> String {
-    let path = format!("{}/report.md", case.run_dir);
+/// The run directory's report, relative to `out`, for a campaign written in `out`; None
+/// for a case not run.
+pub fn own_link(case: &CaseResult) -> Option<String> {
+    let path = format!("{}/report.md", case.run_dir.as_ref()?);
     // a Markdown link's destination: brackets and spaces percent-encoded
-    path.replace('%', "%25")
-        .replace(' ', "%20")
-        .replace('[', "%5B")
-        .replace(']', "%5D")
+    Some(
+        path.replace('%', "%25")
+            .replace(' ', "%20")
+            .replace('[', "%5B")
+            .replace(']', "%5D"),
+    )
 }
 
 #[cfg(test)]

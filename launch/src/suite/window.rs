@@ -55,11 +55,12 @@ impl Windows {
         }
     }
 
-    /// The figures of window `w`, as the report's `metrics` object.
+    /// The figures of window `w`, as the report's `metrics` object; None when no tick of
+    /// the flight fell in it (the flight ended before t1).
     pub fn summary(&self, w: [f64; 2]) -> Option<MetricsSummary> {
         self.windows
             .iter()
-            .find(|(_, seen, _)| *seen == w)
+            .find(|(_, seen, m)| *seen == w && m.ticks() > 0)
             .map(|(_, _, m)| m.summary())
     }
 }
