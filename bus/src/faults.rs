@@ -276,6 +276,8 @@ impl FaultTopic {
                 "rotor2",
                 "rotor3",
                 "rotor4",
+                "phi_ref",
+                "theta_ref",
             ],
         }
     }

@@ -134,6 +134,27 @@ fn corrupt_commands_are_rejected_and_the_last_valid_one_held() {
     assert_every_tick(&r, 7000, 0);
 }
 
+/// A NaN attitude reference (eq. 8's φ*, which the plant does not check: a foreign
+/// controller may send NaN there) flies on: the run completes, its φ figures are NaN (null in
+/// `report.json`, which reads back), and the plant took every command.
+#[test]
+fn a_nan_attitude_reference_leaves_the_run_whole_and_its_figures_null() {
+    let _serial = serial();
+    let dir = TempDir::new("fault-nan-attitude-ref");
+    let s = exp1_with(
+        &dir,
+        "[[faults]]\nkind = \"corrupt\"\ntopic = \"command\"\nat = 1.0\ncount = 3\nfield = \"phi_ref\"\nvalue = \"nan\"\n",
+    );
+    let r = run(&dir, "run", &s, "lockstep", "2");
+    assert_eq!(counter(&r, "controller", "fault.command.corrupt"), 3);
+    assert_eq!(counter(&r, "plant", "commands_not_finite"), 0);
+    assert_eq!(r["metrics"]["itae"]["phi"], Value::Null, "{}", r["metrics"]);
+    assert_eq!(r["metrics"]["rms_error"]["phi"], Value::Null);
+    assert!(r["metrics"]["itae"]["theta"].as_f64().unwrap().is_finite());
+    assert!(r["metrics"]["rms_error"]["z"].as_f64().unwrap() < 0.1);
+    assert_every_tick(&r, 2000, 0);
+}
+
 #[test]
 fn a_corrupt_sensor_channel_is_held_by_the_controller() {
     let _serial = serial();

@@ -93,7 +93,8 @@ topic! { crate::ReferenceSample, "reference", [CONTROLLER, LOGGER], Reference, |
 topic! { crate::CommandSample, "command", [PLANT, LOGGER], Command, |s, i| match i {
     0 => &mut s.thrust,
     1..=3 => &mut s.torque[i - 1],
-    _ => &mut s.rotor_speed[i - 4],
+    4..=7 => &mut s.rotor_speed[i - 4],
+    _ => &mut s.attitude_ref[i - 8],
 } }
 topic! { crate::topics::StatusSample, "status", [PLANT, LAUNCHER] }
 // a foreign controller may subscribe too, on iceoryx2 (which needs no list); uds, which sends
