@@ -12,6 +12,7 @@
 
 mod iox;
 mod iox_service;
+mod peers;
 mod pooled_rc;
 mod topic;
 mod uds;
@@ -22,6 +23,7 @@ pub use iox::{
     remove_dead_nodes, HeldServices, Ipc, MAX_BORROWED_SAMPLES, MAX_LISTENERS, MAX_NODES,
     MAX_NOTIFIERS, MAX_PUBLISHERS, MAX_SUBSCRIBERS,
 };
+pub use peers::{same_user_peers, PEERS_VAR};
 pub use topic::Topic;
 pub use uds::{remove_socket_dir, socket_dir, Peer};
 pub use wait::{sleep_until_warmed, WaitStrategy};
@@ -186,7 +188,7 @@ impl<T: Topic> TopicPublisher<T> {
     pub fn refused_peers(&self) -> Vec<String> {
         match &self.port {
             PublisherPort::Iceoryx2(_) => Vec::new(),
-            PublisherPort::Uds(p) => refusal_lines(T::NAME, "listener", &p.refused().1),
+            PublisherPort::Uds(p) => refusal_lines("uds", T::NAME, "listener", &p.refused().1),
         }
     }
 
@@ -375,22 +377,31 @@ impl<T: Topic> TopicSubscriber<T> {
         }
     }
 
-    /// What the transport counted at this subscriber: on uds, the peers refused at its
-    /// socket (`uds_refused.<topic>`: not of the run); nothing on iceoryx2. For the role's
-    /// exit stats.
+    /// What the transport counted at this subscriber: the peers not of the run it refused,
+    /// on uds at its socket (`uds_refused.<topic>`), on iceoryx2 the publishers whose samples
+    /// it dropped (`iox_refused.<topic>`, and the samples `iox_refused_samples.<topic>`). For
+    /// the role's exit stats.
     pub fn transport_counters(&self) -> Vec<(String, u64)> {
         match &self.port {
-            SubscriberPort::Iceoryx2(_) => Vec::new(),
+            SubscriberPort::Iceoryx2(s) => {
+                let (publishers, _, samples) = s.refused();
+                vec![
+                    (format!("iox_refused.{}", T::NAME), publishers),
+                    (format!("iox_refused_samples.{}", T::NAME), samples),
+                ]
+            }
             SubscriberPort::Uds(s) => vec![(format!("uds_refused.{}", T::NAME), s.refused().0)],
         }
     }
 
-    /// The first peers refused at this subscriber's socket, as
-    /// [`TopicPublisher::refused_peers`] gives them.
+    /// The first peers this subscriber refused, as [`TopicPublisher::refused_peers`] gives
+    /// them (iceoryx2: `iceoryx2: <topic>: refused publisher pid P uid U`).
     pub fn refused_peers(&self) -> Vec<String> {
         match &self.port {
-            SubscriberPort::Iceoryx2(_) => Vec::new(),
-            SubscriberPort::Uds(s) => refusal_lines(T::NAME, "peer", &s.refused().1),
+            SubscriberPort::Iceoryx2(s) => {
+                refusal_lines("iceoryx2", T::NAME, "publisher", &s.refused().1)
+            }
+            SubscriberPort::Uds(s) => refusal_lines("uds", T::NAME, "peer", &s.refused().1),
         }
     }
 
@@ -430,10 +441,15 @@ impl<T: Topic> TopicSubscriber<T> {
 }
 
 /// `uds: <topic>: refused <what> pid P uid U`, one line a peer.
-fn refusal_lines(topic: &str, what: &str, peers: &[uds::Peer]) -> Vec<String> {
+fn refusal_lines(transport: &str, topic: &str, what: &str, peers: &[peers::Peer]) -> Vec<String> {
     peers
         .iter()
-        .map(|p| format!("uds: {topic}: refused {what} pid {} uid {}", p.pid, p.uid))
+        .map(|p| {
+            format!(
+                "{transport}: {topic}: refused {what} pid {} uid {}",
+                p.pid, p.uid
+            )
+        })
         .collect()
 }
 

@@ -7,9 +7,11 @@
 //! which it detects by sequence number, and never blocks the publisher: invariant I2), up to
 //! two publishers (a restarted process publishes again) and four subscribers.
 
+use super::peers::{Peer, Refusals, RunPeers};
 use super::wait::ppoll_readable;
 use super::{BusError, Topic};
 use crate::names::ServiceNames;
+use iceoryx2::identifiers::UniqueNodeId;
 use iceoryx2::node::NodeState;
 use iceoryx2::port::listener::Listener;
 use iceoryx2::port::notifier::Notifier;
@@ -17,6 +19,7 @@ use iceoryx2::port::publisher::Publisher;
 use iceoryx2::port::subscriber::Subscriber;
 use iceoryx2::port::update_connections::UpdateConnections;
 use iceoryx2::prelude::*;
+use std::cell::Cell;
 use std::fmt::Debug;
 
 /// The iceoryx2 service flavour: shared memory between processes, as `ipc::Service`, with
@@ -27,10 +30,11 @@ fn err<E: Debug>(what: &str) -> impl FnOnce(E) -> BusError + '_ {
     move |e| BusError(format!("iceoryx2: {what}: {e:?}"))
 }
 
-/// One process's iceoryx2 node in a run.
+/// One process's iceoryx2 node in a run, and who may be its peers.
 pub(super) struct IoxBus {
     node: Node<Ipc>,
     names: ServiceNames,
+    peers: RunPeers,
 }
 
 /// What each publish-subscribe service of a run admits, as the launcher creates it (with a
@@ -61,7 +65,11 @@ impl IoxBus {
             .signal_handling_mode(SignalHandlingMode::Disabled)
             .create::<Ipc>()
             .map_err(err("creating the node"))?;
-        Ok(Self { node, names })
+        Ok(Self {
+            node,
+            names,
+            peers: RunPeers::of_role(role),
+        })
     }
 
     pub(super) fn names(&self) -> &ServiceNames {
@@ -137,8 +145,8 @@ impl IoxBus {
         buffer: usize,
         wake: bool,
     ) -> Result<IoxSubscriber<T>, BusError> {
-        let subscriber = self
-            .pubsub::<T>()?
+        let service = self.pubsub::<T>()?;
+        let subscriber = service
             .subscriber_builder()
             .buffer_size(buffer)
             .create()
@@ -156,6 +164,14 @@ impl IoxBus {
         Ok(IoxSubscriber {
             subscriber,
             listener,
+            origin: Origins {
+                service,
+                peers: self.peers,
+                admitted: Cell::new([NO_PUBLISHER; KNOWN_PUBLISHERS]),
+                refused: Cell::new([NO_PUBLISHER; KNOWN_PUBLISHERS]),
+                refusals: Refusals::default(),
+                dropped: Cell::new(0),
+            },
         })
     }
 }
@@ -165,11 +181,13 @@ trait HeldTopic {
     fn name(&self) -> &'static str;
     fn publishers(&self) -> usize;
     fn subscribers(&self) -> usize;
+    /// Every port on the topic's two services: (what it is, the node that made it).
+    fn ports(&self, each: &mut dyn FnMut(&'static str, UniqueNodeId));
 }
 
 struct Held<T: Topic> {
     pubsub: iceoryx2::service::port_factory::publish_subscribe::PortFactory<Ipc, T, ()>,
-    _event: iceoryx2::service::port_factory::event::PortFactory<Ipc>,
+    event: iceoryx2::service::port_factory::event::PortFactory<Ipc>,
 }
 
 impl<T: Topic> HeldTopic for Held<T> {
@@ -182,6 +200,26 @@ impl<T: Topic> HeldTopic for Held<T> {
     fn subscribers(&self) -> usize {
         self.pubsub.dynamic_config().number_of_subscribers()
     }
+    fn ports(&self, each: &mut dyn FnMut(&'static str, UniqueNodeId)) {
+        let pubsub = self.pubsub.dynamic_config();
+        pubsub.list_publishers(|p| {
+            each("publisher", p.node_id);
+            CallbackProgression::Continue
+        });
+        pubsub.list_subscribers(|s| {
+            each("subscriber", s.node_id);
+            CallbackProgression::Continue
+        });
+        let event = self.event.dynamic_config();
+        event.list_notifiers(|n| {
+            each("notifier", n.node_id);
+            CallbackProgression::Continue
+        });
+        event.list_listeners(|l| {
+            each("listener", l.node_id);
+            CallbackProgression::Continue
+        });
+    }
 }
 
 /// Every service of a run, created with the quality of service of the module docs and held
@@ -189,6 +227,7 @@ impl<T: Topic> HeldTopic for Held<T> {
 /// on each, from iceoryx2's dynamic configuration.
 pub struct HeldServices {
     topics: Vec<Box<dyn HeldTopic>>,
+    peers: RunPeers,
 }
 
 impl HeldServices {
@@ -199,13 +238,44 @@ impl HeldServices {
             .find(|t| t.name() == topic)
             .map(|t| (t.publishers(), t.subscribers()))
     }
+
+    /// Every port on the run's services that a living process not of the run made (a
+    /// process of the same user that opened them: another user cannot, by the files' modes), as
+    /// (topic, "publisher" | "subscriber" | "notifier" | "listener", the process). For the
+    /// launcher, which calls it while the run goes on (not each tick: it allocates).
+    pub fn foreign_ports(&self) -> Vec<(&'static str, &'static str, Peer)> {
+        let mut found = Vec::new();
+        for topic in &self.topics {
+            topic.ports(&mut |what, node| {
+                let peer = node_peer(node);
+                // a port whose process has ended (SIGKILL leaves it until iceoryx2 cleans
+                // up) can neither read nor publish: only the living are judged
+                let alive = peer.uid != u32::MAX;
+                if alive && !self.peers.admits(peer) {
+                    found.push((topic.name(), what, peer));
+                }
+            });
+        }
+        found
+    }
+}
+
+/// The process that made iceoryx2 node `node` (its id holds the pid); pid 0 if unknown.
+fn node_peer(node: UniqueNodeId) -> Peer {
+    node.pid::<Ipc>().map_or(
+        Peer {
+            pid: 0,
+            uid: u32::MAX,
+        },
+        |pid| Peer::of_pid(pid.value() as u32),
+    )
 }
 
 impl IoxBus {
     fn hold<T: Topic>(&self, held: &mut HeldServices) -> Result<(), BusError> {
         held.topics.push(Box::new(Held::<T> {
             pubsub: self.pubsub::<T>()?,
-            _event: self.event::<T>()?,
+            event: self.event::<T>()?,
         }));
         Ok(())
     }
@@ -214,7 +284,10 @@ impl IoxBus {
     pub(super) fn hold_services(&self) -> Result<HeldServices, BusError> {
         use crate::topics::{CheckpointSample, StatusSample};
         use crate::{CommandSample, ReferenceSample, SensorSample, StateSample, TruthSample};
-        let mut held = HeldServices { topics: Vec::new() };
+        let mut held = HeldServices {
+            topics: Vec::new(),
+            peers: self.peers,
+        };
         self.hold::<SensorSample>(&mut held)?;
         self.hold::<ReferenceSample>(&mut held)?;
         self.hold::<CommandSample>(&mut held)?;
@@ -282,13 +355,92 @@ impl<T: Topic> IoxPublisher<T> {
 pub(super) struct IoxSubscriber<T: Topic> {
     subscriber: Subscriber<Ipc, T, ()>,
     listener: Option<Listener<Ipc>>,
+    origin: Origins<T>,
+}
+
+/// Publishers a subscriber remembers having checked, admitted and refused each.
+const KNOWN_PUBLISHERS: usize = 4;
+/// An empty slot of [`Origins`]' lists (no iceoryx2 id is 0: it holds a pid and a time).
+const NO_PUBLISHER: u128 = 0;
+
+/// Where a subscriber's samples come from: each publisher's process is checked once, on its
+/// first sample (docs/design.md, "Who is in the loop"); the samples of a publisher not of
+/// the run are dropped and counted. The hot path compares the sample's publisher id with
+/// the few admitted ones and allocates nothing.
+struct Origins<T: Topic> {
+    service: iceoryx2::service::port_factory::publish_subscribe::PortFactory<Ipc, T, ()>,
+    peers: RunPeers,
+    admitted: Cell<[u128; KNOWN_PUBLISHERS]>,
+    refused: Cell<[u128; KNOWN_PUBLISHERS]>,
+    refusals: Refusals,
+    dropped: Cell<u64>,
+}
+
+impl<T: Topic> Origins<T> {
+    /// Whether the publisher with id `id` is of the run; checked once, then remembered.
+    #[inline]
+    fn admits(&self, id: u128) -> bool {
+        if self.admitted.get().contains(&id) {
+            return true;
+        }
+        if self.refused.get().contains(&id) {
+            self.dropped.set(self.dropped.get() + 1);
+            return false;
+        }
+        self.check(id)
+    }
+
+    #[cold]
+    fn check(&self, id: u128) -> bool {
+        let mut peer = Peer {
+            pid: 0,
+            uid: u32::MAX,
+        };
+        self.service.dynamic_config().list_publishers(|p| {
+            if p.publisher_id.value() == id {
+                peer = node_peer(p.node_id);
+                CallbackProgression::Stop
+            } else {
+                CallbackProgression::Continue
+            }
+        });
+        let admitted = self.peers.admits(peer);
+        let list = if admitted {
+            &self.admitted
+        } else {
+            self.refusals.add(peer);
+            self.dropped.set(self.dropped.get() + 1);
+            &self.refused
+        };
+        // newest first, the oldest forgotten (a restarted process's new publisher)
+        let mut ids = list.get();
+        ids.rotate_right(1);
+        ids[0] = id;
+        list.set(ids);
+        admitted
+    }
 }
 
 impl<T: Topic> IoxSubscriber<T> {
-    /// The next unread sample, if any.
+    /// The next unread sample of a publisher of the run, if any; samples of others are
+    /// dropped ([`Origins`]).
     #[inline]
     pub(super) fn try_recv(&self) -> Result<Option<T>, BusError> {
-        Ok(self.subscriber.receive().map_err(err(T::NAME))?.map(|s| *s))
+        loop {
+            let Some(sample) = self.subscriber.receive().map_err(err(T::NAME))? else {
+                return Ok(None);
+            };
+            if self.origin.admits(sample.header().publisher_id().value()) {
+                return Ok(Some(*sample));
+            }
+        }
+    }
+
+    /// Publishers not of the run whose samples were dropped: (how many publishers, the
+    /// first of them, how many samples).
+    pub(super) fn refused(&self) -> (u64, Vec<Peer>, u64) {
+        let (n, first) = self.origin.refusals.get();
+        (n, first, self.origin.dropped.get())
     }
 
     /// Looks for samples without taking one.

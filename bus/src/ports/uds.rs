@@ -25,7 +25,7 @@
 //!   refused peer is closed at once (it reads EOF), so it neither waits in the listen
 //!   backlog nor holds the socket. Every refusal is counted
 //!   ([`UdsSubscriber::refused`], [`UdsPublisher::refused`]) and the first
-//!   [`KEPT_REFUSALS`] peers are kept by pid and uid for the run's report.
+//!   [`super::peers::KEPT_REFUSALS`] peers are kept by pid and uid for the run's report.
 //! - The launcher removes the run's directory at its end; a subscriber removes its socket
 //!   file when dropped, and the directory once it is empty.
 //!
@@ -55,9 +55,11 @@
 //! publisher at a time per subscriber; a subscriber takes the next connection of the run
 //! once its publisher hung up.
 
+pub use super::peers::Peer;
+use super::peers::{Refusals, RunPeers};
 use super::wait::ppoll_any_readable;
 use super::{BusError, Topic};
-use crate::names::{roles, ServiceNames};
+use crate::names::ServiceNames;
 use std::cell::Cell;
 use std::ffi::CString;
 use std::marker::PhantomData;
@@ -77,9 +79,6 @@ const BACKLOG: libc::c_int = 4;
 /// Waiting connections a subscriber accepts at one poll at the most: the backlog, and a few
 /// that came while it was emptied; the next poll takes the rest.
 const ACCEPTS_PER_POLL: usize = BACKLOG as usize + 4;
-
-/// Refused peers kept by pid and uid for the report; all of them are counted.
-pub const KEPT_REFUSALS: usize = 4;
 
 /// [bytes] The longest socket path (`sun_path` less its NUL).
 const MAX_SOCKET_PATH: usize = 107;
@@ -211,122 +210,38 @@ fn close(fd: RawFd) {
     }
 }
 
-/// The process on the other end of a connection, as the kernel saw it connect
+/// The process on the other end of connected socket `fd`, as the kernel saw it connect
 /// (SO_PEERCRED).
-#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
-pub struct Peer {
-    pub pid: u32,
-    pub uid: u32,
+fn peer_of(fd: RawFd) -> Option<Peer> {
+    // SAFETY: ucred is plain old data; all zeroes is valid.
+    let mut cred: libc::ucred = unsafe { std::mem::zeroed() };
+    let mut len = size_of::<libc::ucred>() as libc::socklen_t;
+    // SAFETY: a valid socket, and a ucred-sized buffer with its length.
+    let rc = unsafe {
+        libc::getsockopt(
+            fd,
+            libc::SOL_SOCKET,
+            libc::SO_PEERCRED,
+            (&mut cred as *mut libc::ucred).cast(),
+            &mut len,
+        )
+    };
+    (rc == 0).then_some(Peer {
+        pid: cred.pid as u32,
+        uid: cred.uid,
+    })
 }
 
-impl Peer {
-    /// The peer of connected socket `fd`.
-    fn of(fd: RawFd) -> Option<Peer> {
-        // SAFETY: ucred is plain old data; all zeroes is valid.
-        let mut cred: libc::ucred = unsafe { std::mem::zeroed() };
-        let mut len = size_of::<libc::ucred>() as libc::socklen_t;
-        // SAFETY: a valid socket, and a ucred-sized buffer with its length.
-        let rc = unsafe {
-            libc::getsockopt(
-                fd,
-                libc::SOL_SOCKET,
-                libc::SO_PEERCRED,
-                (&mut cred as *mut libc::ucred).cast(),
-                &mut len,
-            )
-        };
-        (rc == 0).then_some(Peer {
-            pid: cred.pid as u32,
-            uid: cred.uid,
-        })
-    }
-}
-
-/// The parent of process `pid` (field 4 of `/proc/<pid>/stat`), read without allocating;
-/// None if it is gone or unreadable.
-fn parent_of(pid: u32) -> Option<u32> {
-    let mut path = [0u8; 32];
-    let mut w = std::io::Cursor::new(&mut path[..]);
-    std::io::Write::write_fmt(&mut w, format_args!("/proc/{pid}/stat\0")).ok()?;
-    let mut text = [0u8; 512];
-    // SAFETY: a NUL-terminated path in a stack buffer; the descriptor is closed below.
-    let fd = unsafe { libc::open(path.as_ptr().cast(), libc::O_RDONLY | libc::O_CLOEXEC) };
-    if fd < 0 {
-        return None;
-    }
-    // SAFETY: a valid descriptor and a buffer of that length.
-    let n = unsafe { libc::read(fd, text.as_mut_ptr().cast(), text.len()) };
-    close(fd);
-    let text = &text[..usize::try_from(n).ok()?];
-    // "<pid> (<comm>) <state> <ppid> …": comm may hold ')' and spaces, so from the last ')'
-    let after = &text[text.iter().rposition(|b| *b == b')')? + 1..];
-    let mut fields = after.split(|b| *b == b' ').filter(|f| !f.is_empty());
-    let ppid = fields.nth(1)?;
-    std::str::from_utf8(ppid).ok()?.parse().ok()
-}
-
-/// Who may be on the other end of this process's sockets (module docs): its own user, and
-/// itself, the run's launcher (`leader`) or a child of the launcher.
-#[derive(Debug, Clone, Copy)]
-pub(super) struct RunPeers {
-    uid: u32,
-    me: u32,
-    leader: u32,
-}
-
-impl RunPeers {
-    /// The peers of a process of `role`: the launcher leads its own run; every other role
-    /// was started by the launcher (or, started by hand, by one shell), its parent.
-    fn of_role(role: &str) -> Self {
-        // SAFETY: geteuid, getpid and getppid cannot fail.
-        let (uid, me, parent) = unsafe { (libc::geteuid(), libc::getpid(), libc::getppid()) };
-        Self {
-            uid,
-            me: me as u32,
-            leader: if role == roles::LAUNCHER { me } else { parent } as u32,
-        }
-    }
-
-    /// Ok if the peer of connected socket `fd` is one of the run's, else who it is.
-    fn admit(&self, fd: RawFd) -> Result<(), Peer> {
-        let peer = Peer::of(fd).unwrap_or(Peer {
-            pid: 0,
-            uid: u32::MAX,
-        });
-        let of_run = peer.pid == self.me
-            || peer.pid == self.leader
-            || parent_of(peer.pid) == Some(self.leader);
-        if peer.uid == self.uid && of_run {
-            Ok(())
-        } else {
-            Err(peer)
-        }
-    }
-}
-
-/// The peers a port refused: how many, and the first [`KEPT_REFUSALS`] of them.
-#[derive(Default)]
-struct Refusals {
-    count: Cell<u64>,
-    first: Cell<[Peer; KEPT_REFUSALS]>,
-}
-
-impl Refusals {
-    fn add(&self, peer: Peer) {
-        let n = self.count.get();
-        if (n as usize) < KEPT_REFUSALS {
-            let mut first = self.first.get();
-            first[n as usize] = peer;
-            self.first.set(first);
-        }
-        self.count.set(n + 1);
-    }
-
-    /// (count, the first peers refused).
-    fn get(&self) -> (u64, Vec<Peer>) {
-        let n = self.count.get();
-        let kept = (n as usize).min(KEPT_REFUSALS);
-        (n, self.first.get()[..kept].to_vec())
+/// Ok if the peer of connected socket `fd` is one of the run's, else who it is.
+fn admit(peers: &RunPeers, fd: RawFd) -> Result<(), Peer> {
+    let peer = peer_of(fd).unwrap_or(Peer {
+        pid: 0,
+        uid: u32::MAX,
+    });
+    if peers.admits(peer) {
+        Ok(())
+    } else {
+        Err(peer)
     }
 }
 
@@ -475,7 +390,7 @@ impl Destination {
         if rc != 0 && errno() != libc::EISCONN {
             return false;
         }
-        match self.peers.admit(self.fd.get()) {
+        match admit(&self.peers, self.fd.get()) {
             Ok(()) => self.connected.set(true),
             Err(peer) => {
                 if self.last_refused.replace(Some(peer)) != Some(peer) {
@@ -598,7 +513,7 @@ impl<T: Topic> UdsSubscriber<T> {
             if fd < 0 {
                 return;
             }
-            match self.peers.admit(fd) {
+            match admit(&self.peers, fd) {
                 Ok(()) if self.connection.get() == NONE => self.connection.set(fd),
                 Ok(()) => close(self.pending.replace(fd)),
                 Err(peer) => {

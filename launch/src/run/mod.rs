@@ -12,6 +12,7 @@
 //! and `report.rs` composes the report.
 
 mod fault_plan;
+mod intruders;
 mod report;
 mod start;
 mod supervisor;
@@ -208,6 +209,8 @@ struct Watch {
     tty: bool,
     /// [ns] When the live status line was last shown.
     last_live: u64,
+    /// Processes not of the run found on its iceoryx2 services.
+    intruders: intruders::Intruders,
 }
 
 impl Watch {
@@ -230,6 +233,14 @@ impl Watch {
             latest_checkpoint: None,
             tty: opts.live && unsafe { libc::isatty(2) } == 1,
             last_live: 0,
+            intruders: intruders::Intruders::default(),
+        }
+    }
+
+    /// Looks for processes not of the run on its services, every 100 ms (iceoryx2).
+    fn audit(&mut self, now: u64, events: &mut Events) {
+        if let Ok((_, _, _, Some(held))) = &self.live_status {
+            self.intruders.audit_due(held, now, events);
         }
     }
 
@@ -298,6 +309,7 @@ fn supervise(
             sup.restart_due(now, events, &mut ending.failure);
         }
         watch.show(now);
+        watch.audit(now, events);
         sup.reap(now, events, ending);
         if sup.stopping_since.is_none() && stop_due(sup, watch, now, events, ending) {
             // a stalled process cannot stop
@@ -380,6 +392,12 @@ fn prepare(
         names.run(),
         opts.transport
     ));
+    if bus::ports::same_user_peers() {
+        events.add(format!(
+            "security: {}=same-user: every process of this user is of the run",
+            bus::ports::PEERS_VAR
+        ));
+    }
     Ok((dir, names, events))
 }
 

@@ -31,7 +31,13 @@ pub(super) fn compose(
     events: &mut Events,
 ) -> Result<(Report, PathBuf), String> {
     let wall_time_s = (monotonic_ns() - watch.loop_start) as f64 * 1e-9;
-    let refused_peers = close_services(watch.live_status, sup, opts, events);
+    let intruders = watch.intruders.count();
+    let refused = close_services(watch.live_status, sup, opts, events);
+    // uds: the connections refused; iceoryx2: the processes not of the run on its services
+    let refused_peers = match opts.transport {
+        Transport::Uds => refused,
+        Transport::Iceoryx2 => intruders,
+    };
     let measurements: Option<Measurements> = std::fs::read_to_string(dir.file("measurements.json"))
         .ok()
         .and_then(|t| serde_json::from_str(&t).ok());
@@ -69,7 +75,7 @@ pub(super) fn compose(
         logger_gap_ticks: m.and_then(|m| (m.logger_restarts > 0).then_some(m.logger_gap_ticks)),
         recording: Some(opts.recording.to_string()),
         tick_accounting: m.map(|m| m.tick_accounting),
-        refused_peers: (opts.transport == Transport::Uds).then_some(refused_peers),
+        refused_peers: Some(refused_peers),
         processes: Some(process_figures(sup, &stats, m)),
     };
     dir.complete(&report, opts.plots).map_err(io_error(dir))?;
@@ -245,15 +251,16 @@ fn process_figures(
     }
 }
 
-/// Writes the peers the ports refused (uds) into `events.log`, one line each as the roles
-/// kept them and a total; returns the total of every role's `uds_refused.*` counters.
+/// Writes the peers the ports refused into `events.log`, one line each as the roles kept
+/// them and a total; returns the total of every role's `uds_refused.*` and
+/// `iox_refused.*` counters (each transport counts only its own).
 fn log_refused_peers<'a>(events: &mut Events, stats: impl Iterator<Item = &'a RoleStats>) -> u64 {
     let mut total = 0;
     for s in stats {
         let count: u64 = s
             .counters
             .iter()
-            .filter(|(k, _)| k.starts_with("uds_refused."))
+            .filter(|(k, _)| k.starts_with("uds_refused.") || k.starts_with("iox_refused."))
             .map(|(_, n)| n)
             .sum();
         for line in &s.refused_peers {

@@ -120,6 +120,14 @@ impl Spawner<'_> {
             .env("QUADLOOP_RUN_DIR", absolute(&self.run_dir))
             .env("QUADLOOP_COMMAND_FAULTS_ON_RECEIPT", "true")
             .env("QUADLOOP_WAIT", wait_name(self.opts.wait))
+            .env(
+                bus::ports::PEERS_VAR,
+                if bus::ports::same_user_peers() {
+                    "same-user"
+                } else {
+                    "run"
+                },
+            )
             .envs(&external.env)
             .stdin(Stdio::null())
             .stdout(log)
@@ -212,6 +220,9 @@ impl Spawner<'_> {
             if key.to_string_lossy().starts_with("QUADLOOP_") {
                 cmd.env_remove(key);
             }
+        }
+        if bus::ports::same_user_peers() {
+            cmd.env(bus::ports::PEERS_VAR, "same-user");
         }
         cmd.arg(role)
             .arg("--scenario")
