@@ -149,13 +149,18 @@ fn fly(opts: &CheckOptions, dir: &Path, budget_s: f64) -> Result<Flown, String> 
 /// The verdict from what the run left in `dir`.
 fn judge(x: &External, opts: &CheckOptions, dir: &Path, flown: &Flown) -> Result<Verdict, String> {
     let read = |name: &str| std::fs::read_to_string(dir.join(name)).unwrap_or_default();
-    let report: Value = serde_json::from_str(&read("report.json")).map_err(|_| {
-        format!(
-            "the run wrote no report.json in {}: {}",
-            dir.display(),
-            flown.stderr.lines().last().unwrap_or("(no output)")
-        )
-    })?;
+    let Ok(report) = serde_json::from_str::<Value>(&read("report.json")) else {
+        // the run could not start it at all (a command that is not there)
+        let line = flown.stderr.lines().last().unwrap_or("(no output)").trim();
+        return Ok(Verdict {
+            passed: false,
+            lines: vec![format!(
+                "FAILED: it did not start: {} (the run wrote no report.json in {})",
+                line.strip_prefix("quadloop: error: ").unwrap_or(line),
+                dir.display()
+            )],
+        });
+    };
     let events = read("events.log");
     let log = read("controller.log");
     let run_id = events
