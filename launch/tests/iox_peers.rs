@@ -6,22 +6,27 @@
 
 mod common;
 
-use bus::names::ServiceNames;
 use bus::ports::Bus;
 use bus::{CommandSample, SensorSample};
 use common::*;
-use std::process::{Command, Stdio};
-use std::time::{Duration, Instant};
+use std::process::{Child, Command, Stdio};
+use std::time::Duration;
 
-/// The run id from `events.log`'s first line, `start: namespace <run id>, …`.
-fn namespace(log: &str) -> ServiceNames {
-    let first = log.lines().next().expect("a first line");
-    let run = first
-        .split("start: namespace ")
-        .nth(1)
-        .and_then(|rest| rest.split(',').next())
-        .unwrap_or_else(|| panic!("first line {first:?}"));
-    ServiceNames::new(run).unwrap()
+/// `quadloop run exp1 --clock lockstep` into `run`, nothing recorded, with or without
+/// `QUADLOOP_PEERS=same-user`.
+fn lockstep_exp1(run: &std::path::Path, duration: &str, same_user: bool) -> Child {
+    let mut cmd = Command::new(BIN);
+    cmd.args(["run", "exp1", "--clock", "lockstep", "--duration", duration])
+        .args(["--record", "none", "--no-plots", "--out"])
+        .arg(run)
+        .stdin(Stdio::null())
+        .stdout(Stdio::null());
+    if same_user {
+        cmd.env(bus::ports::PEERS_VAR, "same-user");
+    } else {
+        cmd.env_remove(bus::ports::PEERS_VAR);
+    }
+    cmd.spawn().unwrap()
 }
 
 /// `QUADLOOP_PEERS=same-user` for this process's own ports; set after the launcher child
@@ -36,21 +41,8 @@ fn a_stranger_on_the_services_is_found_and_its_commands_are_dropped() {
     let dir = TempDir::new("iox-peers");
     let run = dir.join("run");
     let duration = "8";
-    let mut child = Command::new(BIN)
-        .args(["run", "exp1", "--clock", "lockstep", "--duration", duration])
-        .args([
-            "--record",
-            "none",
-            "--no-plots",
-            "--out",
-            run.to_str().unwrap(),
-        ])
-        .env_remove(bus::ports::PEERS_VAR)
-        .stdin(Stdio::null())
-        .stdout(Stdio::null())
-        .spawn()
-        .unwrap();
-    let names = namespace(&wait_for_event(&run, "t0 = "));
+    let mut child = lockstep_exp1(&run, duration, false);
+    let names = run_names(&wait_for_event(&run, "t0 = "));
     // the stray's own ports take the run's processes for peers (else its subscriber would
     // drop the plant's samples: the plant is not of the stray's run)
     admit_everyone_of_this_user();
@@ -59,16 +51,8 @@ fn a_stranger_on_the_services_is_found_and_its_commands_are_dropped() {
     let command = stray.publisher::<CommandSample>().unwrap();
 
     // answer every sensor sample seen first, with thrust 0: the vehicle would fall
-    let started = Instant::now();
     let mut sent = 0u64;
-    let status = loop {
-        if let Some(s) = child.try_wait().unwrap() {
-            break s;
-        }
-        assert!(
-            started.elapsed() < Duration::from_secs(120),
-            "the run hangs"
-        );
+    let status = until_exit(&mut child, 120, || {
         while let Ok(Some(s)) = sensor.try_recv() {
             let c = CommandSample {
                 seq: s.seq,
@@ -80,7 +64,7 @@ fn a_stranger_on_the_services_is_found_and_its_commands_are_dropped() {
             }
         }
         std::thread::sleep(Duration::from_micros(200));
-    };
+    });
     assert!(status.success(), "{status}");
     assert!(sent > 100, "the stranger answered {sent} sensor samples");
     drop((sensor, command, stray));
@@ -130,34 +114,18 @@ fn same_user_peers_admit_a_process_started_by_hand() {
     let _serial = serial();
     let dir = TempDir::new("iox-peers-same-user");
     let run = dir.join("run");
-    let mut child = Command::new(BIN)
-        .args(["run", "exp1", "--clock", "lockstep", "--duration", "4"])
-        .args([
-            "--record",
-            "none",
-            "--no-plots",
-            "--out",
-            run.to_str().unwrap(),
-        ])
-        .env(bus::ports::PEERS_VAR, "same-user")
-        .stdin(Stdio::null())
-        .stdout(Stdio::null())
-        .spawn()
-        .unwrap();
-    let names = namespace(&wait_for_event(&run, "t0 = "));
+    let mut child = lockstep_exp1(&run, "4", true);
+    let names = run_names(&wait_for_event(&run, "t0 = "));
     admit_everyone_of_this_user();
     let reader = Bus::open(names, "by-hand").unwrap();
     let sensor = reader.subscriber::<SensorSample>(8, false).unwrap();
     let mut read = 0;
-    let status = loop {
-        if let Some(s) = child.try_wait().unwrap() {
-            break s;
-        }
+    let status = until_exit(&mut child, 120, || {
         while let Ok(Some(_)) = sensor.try_recv() {
             read += 1;
         }
         std::thread::sleep(Duration::from_millis(1));
-    };
+    });
     assert!(status.success(), "{status}");
     assert!(read > 0);
     let r = report(&run);

@@ -5,23 +5,11 @@
 
 mod common;
 
-use bus::names::ServiceNames;
 use common::*;
 use std::os::unix::net::UnixStream;
 use std::path::Path;
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
-
-/// The run id from `events.log`'s first line, `start: namespace <run id>, …`.
-fn namespace(log: &str) -> ServiceNames {
-    let first = log.lines().next().expect("a first line");
-    let run = first
-        .split("start: namespace ")
-        .nth(1)
-        .and_then(|rest| rest.split(',').next())
-        .unwrap_or_else(|| panic!("first line {first:?}"));
-    ServiceNames::new(run).unwrap()
-}
 
 /// A SOCK_SEQPACKET connection to `path` from this process.
 fn connect_seqpacket(path: &Path) -> std::io::Result<std::os::fd::OwnedFd> {
@@ -122,7 +110,7 @@ fn strangers_are_refused_while_a_uds_run_completes_with_nothing_lost() {
         .spawn()
         .unwrap();
     let log = wait_for_event(&run, "t0 = ");
-    let names = namespace(&log);
+    let names = run_names(&log);
     let socket = bus::ports::socket_dir(&names).join(names.socket_file("command", "plant"));
     assert!(socket.exists(), "{}", socket.display());
 
@@ -146,17 +134,9 @@ fn strangers_are_refused_while_a_uds_run_completes_with_nothing_lost() {
     // a stream socket cannot even connect to a packet socket
     assert!(UnixStream::connect(&socket).is_err());
 
-    let started = Instant::now();
-    let status = loop {
-        if let Some(s) = child.try_wait().unwrap() {
-            break s;
-        }
-        assert!(
-            started.elapsed() < Duration::from_secs(120),
-            "the run hangs"
-        );
-        std::thread::sleep(Duration::from_millis(50));
-    };
+    let status = until_exit(&mut child, 120, || {
+        std::thread::sleep(Duration::from_millis(50))
+    });
     assert!(status.success(), "{status}");
     let r = report(&run);
     assert_eq!(r["outcome"], "completed", "{}", r["outcome_reason"]);

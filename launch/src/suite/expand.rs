@@ -539,15 +539,7 @@ pub fn case_id(name: &str, params: &[(String, String)]) -> String {
 
 /// The id with what a directory name should not hold replaced by `_`.
 fn dir_name(id: &str) -> String {
-    id.chars()
-        .map(|c| {
-            if c.is_ascii_alphanumeric() || "._-+=,[]".contains(c) {
-                c
-            } else {
-                '_'
-            }
-        })
-        .collect()
+    super::file_name_of(id, "._-+=,[]")
 }
 
 /// Sets `key` (dotted, with `[n]`) in `table`, the scenario as written; a table or list the

@@ -21,3 +21,17 @@ pub mod runner;
 pub mod select;
 pub mod summary;
 pub mod window;
+
+/// `text` as a file name: letters, digits and the characters of `kept` stay, every other
+/// character becomes `_` (a case's run directory, a histogram's file).
+fn file_name_of(text: &str, kept: &str) -> String {
+    text.chars()
+        .map(|c| {
+            if c.is_ascii_alphanumeric() || kept.contains(c) {
+                c
+            } else {
+                '_'
+            }
+        })
+        .collect()
+}

@@ -125,17 +125,7 @@ pub fn write(
 /// `spread-001-<case>-<figure>`: numbered in the order they are drawn, named after
 /// what it shows, with characters other than letters, digits, `.`, `_` and `-` as `_`.
 fn plot_name(n: usize, s: &Spread) -> String {
-    let safe = |text: &str| -> String {
-        text.chars()
-            .map(|c| {
-                if c.is_ascii_alphanumeric() || "._-".contains(c) {
-                    c
-                } else {
-                    '_'
-                }
-            })
-            .collect()
-    };
+    let safe = |text: &str| super::file_name_of(text, "._-");
     format!("spread-{n:03}-{}-{}", safe(&s.name), safe(&s.what))
 }
 

@@ -87,6 +87,37 @@ pub fn text(b: &[u8]) -> String {
     String::from_utf8_lossy(b).into_owned()
 }
 
+/// The run's service names from `events.log`'s first line, `start: namespace <run id>, …`.
+pub fn run_names(log: &str) -> bus::names::ServiceNames {
+    let first = log.lines().next().expect("a first line");
+    let run = first
+        .split("start: namespace ")
+        .nth(1)
+        .and_then(|rest| rest.split(',').next())
+        .unwrap_or_else(|| panic!("first line {first:?}"));
+    bus::names::ServiceNames::new(run).unwrap()
+}
+
+/// Waits for `child` to end, calling `meanwhile` between looks; fails the test past
+/// `limit_s` (a run that hangs).
+pub fn until_exit(
+    child: &mut std::process::Child,
+    limit_s: u64,
+    mut meanwhile: impl FnMut(),
+) -> std::process::ExitStatus {
+    let started = Instant::now();
+    loop {
+        if let Some(s) = child.try_wait().unwrap() {
+            return s;
+        }
+        assert!(
+            started.elapsed() < Duration::from_secs(limit_s),
+            "the run hangs"
+        );
+        meanwhile();
+    }
+}
+
 /// Waits until `events.log` in `run` has a line containing `needle`; returns the log.
 pub fn wait_for_event(run: &Path, needle: &str) -> String {
     let started = Instant::now();
