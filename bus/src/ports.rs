@@ -440,7 +440,7 @@ impl<T: Topic> TopicSubscriber<T> {
     }
 }
 
-/// `uds: <topic>: refused <what> pid P uid U`, one line a peer.
+/// `<transport>: <topic>: refused <what> pid P uid U`, one line a peer.
 fn refusal_lines(transport: &str, topic: &str, what: &str, peers: &[peers::Peer]) -> Vec<String> {
     peers
         .iter()

@@ -250,8 +250,7 @@ impl HeldServices {
                 let peer = node_peer(node);
                 // a port whose process has ended (SIGKILL leaves it until iceoryx2 cleans
                 // up) can neither read nor publish: only the living are judged
-                let alive = peer.uid != u32::MAX;
-                if alive && !self.peers.admits(peer) {
+                if !peer.is_gone() && !self.peers.admits(peer) {
                     found.push((topic.name(), what, peer));
                 }
             });

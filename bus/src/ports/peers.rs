@@ -1,6 +1,7 @@
 //! Who may be on the other end of a run's ports (docs/design.md, "Who is in the loop"): the
 //! same user, and this process, the run's launcher or a process the launcher started (its
-//! descendant, so that a launch file's command may be a wrapper script). Both transports ask
+//! descendant, so that a launch file's command may be a wrapper script, but not through
+//! another role's process: a role starts no one). Both transports ask
 //! the same question: uds of a connected socket's peer (SO_PEERCRED), iceoryx2 of the
 //! process that created a port on one of the run's services (the pid in its iceoryx2 id).
 //!
@@ -25,8 +26,11 @@ pub struct Peer {
 }
 
 impl Peer {
-    /// The process `pid` with the owner of its `/proc` entry as its uid (u32::MAX when it
-    /// is gone).
+    /// The uid of a process that is gone (or was never there).
+    const GONE: u32 = u32::MAX;
+
+    /// The process `pid` with the owner of its `/proc` entry as its uid ([`Peer::is_gone`]
+    /// when there is none).
     pub fn of_pid(pid: u32) -> Self {
         let mut path = [0u8; 24];
         let mut w = std::io::Cursor::new(&mut path[..]);
@@ -38,12 +42,17 @@ impl Peer {
             if rc == 0 {
                 st.st_uid
             } else {
-                u32::MAX
+                Self::GONE
             }
         } else {
-            u32::MAX
+            Self::GONE
         };
         Self { pid, uid }
+    }
+
+    /// The process has ended: it has no `/proc` entry.
+    pub fn is_gone(&self) -> bool {
+        self.uid == Self::GONE
     }
 }
 

@@ -2,8 +2,8 @@
 //! Another user cannot open them (the files' modes); a process of the same user can, and
 //! iceoryx2 cannot turn it away. So the run's subscribers drop the samples of its
 //! publishers (`bus::ports`, counted as `iox_refused.<topic>`), and the launcher looks at
-//! every port on the run's services every [`AUDIT_EVERY_NS`] and at the end, and writes each
-//! process not of the run into `events.log` once, with what it had open. The report's
+//! every port on the run's services every [`AUDIT_EVERY_NS`] while the run goes on, and
+//! writes each port of a process not of the run into `events.log` once. The report's
 //! `refused_peers` counts those processes.
 
 use super::Events;
@@ -29,7 +29,7 @@ impl Intruders {
     }
 
     /// Lists the ports now and logs each port of a process not of the run not seen before.
-    pub(super) fn audit(&mut self, held: &HeldServices, events: &mut Events) {
+    fn audit(&mut self, held: &HeldServices, events: &mut Events) {
         for (topic, what, peer) in held.foreign_ports() {
             let port = format!("{what} on {topic}");
             let i = match self.seen.iter().position(|(p, _)| p.pid == peer.pid) {

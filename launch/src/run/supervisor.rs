@@ -83,6 +83,16 @@ pub(super) struct Spawner<'a> {
     pub(super) t0_ns: Option<u64>,
 }
 
+/// `QUADLOOP_PEERS` for a process of the run: the launcher's own (`same-user`), else `run`,
+/// so that no process inherits a wider setting than the launcher's.
+fn peers_mode() -> &'static str {
+    if bus::ports::same_user_peers() {
+        "same-user"
+    } else {
+        "run"
+    }
+}
+
 impl Spawner<'_> {
     /// Starts role `i` of [`ROLES`], built in or external; `restarted` when it joins a run
     /// under way.
@@ -120,14 +130,7 @@ impl Spawner<'_> {
             .env("QUADLOOP_RUN_DIR", absolute(&self.run_dir))
             .env("QUADLOOP_COMMAND_FAULTS_ON_RECEIPT", "true")
             .env("QUADLOOP_WAIT", wait_name(self.opts.wait))
-            .env(
-                bus::ports::PEERS_VAR,
-                if bus::ports::same_user_peers() {
-                    "same-user"
-                } else {
-                    "run"
-                },
-            )
+            .env(bus::ports::PEERS_VAR, peers_mode())
             .envs(&external.env)
             .stdin(Stdio::null())
             .stdout(log)
@@ -221,9 +224,7 @@ impl Spawner<'_> {
                 cmd.env_remove(key);
             }
         }
-        if bus::ports::same_user_peers() {
-            cmd.env(bus::ports::PEERS_VAR, "same-user");
-        }
+        cmd.env(bus::ports::PEERS_VAR, peers_mode());
         cmd.arg(role)
             .arg("--scenario")
             .arg(&self.scenario_path)
