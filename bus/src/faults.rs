@@ -303,7 +303,7 @@ impl Channel {
 }
 
 /// What a `corrupt` fault writes: a number, or `"nan"`, `"inf"`, `"-inf"`.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 #[serde(untagged)]
 pub enum CorruptValue {
     Number(f64),
@@ -319,6 +319,38 @@ pub enum SpecialValue {
     Inf,
     #[serde(rename = "-inf")]
     NegInf,
+}
+
+/// Reads a number or one of the three names, and names the value it refuses (an untagged
+/// enum's error would not).
+impl<'de> Deserialize<'de> for CorruptValue {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        struct Expect;
+        impl serde::de::Visitor<'_> for Expect {
+            type Value = CorruptValue;
+            fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+                f.write_str(r#"a number, "nan", "inf" or "-inf""#)
+            }
+            fn visit_f64<E: serde::de::Error>(self, v: f64) -> Result<CorruptValue, E> {
+                Ok(CorruptValue::Number(v))
+            }
+            fn visit_i64<E: serde::de::Error>(self, v: i64) -> Result<CorruptValue, E> {
+                Ok(CorruptValue::Number(v as f64))
+            }
+            fn visit_u64<E: serde::de::Error>(self, v: u64) -> Result<CorruptValue, E> {
+                Ok(CorruptValue::Number(v as f64))
+            }
+            fn visit_str<E: serde::de::Error>(self, v: &str) -> Result<CorruptValue, E> {
+                match v {
+                    "nan" => Ok(CorruptValue::Special(SpecialValue::Nan)),
+                    "inf" => Ok(CorruptValue::Special(SpecialValue::Inf)),
+                    "-inf" => Ok(CorruptValue::Special(SpecialValue::NegInf)),
+                    _ => Err(E::invalid_value(serde::de::Unexpected::Str(v), &self)),
+                }
+            }
+        }
+        d.deserialize_any(Expect)
+    }
 }
 
 impl CorruptValue {
@@ -474,6 +506,12 @@ impl Fault {
                 1e-3
             };
             range("duration", d, lo, 1e6)?;
+        }
+        if self.count() == Some(0) {
+            return Err((
+                "count".into(),
+                "0 must be at least 1 (leave it out for no limit)".into(),
+            ));
         }
         match self {
             Fault::Kill {

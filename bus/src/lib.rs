@@ -7,7 +7,8 @@
 //! - [`topics`]: the fixed-size samples the processes exchange, one file per topic;
 //! - [`abi`]: the same samples as data (type names, layouts, fields, flags, service names),
 //!   for the bindings of controllers written in other languages;
-//! - [`exact`]: fixed-size arrays that refuse a wrong length in a file;
+//! - [`exact`]: fixed-size arrays that refuse a wrong length in a file; [`pinpoint`]: the
+//!   key an error inside a `kind` table is about;
 //! - [`scenario`]: the TOML schema of an experiment, with its validation;
 //! - [`weights`]: a weights file, the networks `quadloop tune` trained, loaded over a scenario's;
 //! - [`faults`]: the scenario's fault plan; [`shim`]: its sample faults, applied in the
@@ -30,6 +31,7 @@ pub mod kinematics;
 pub mod names;
 pub mod number;
 pub mod params;
+pub mod pinpoint;
 pub mod ports;
 pub mod rt;
 pub mod scenario;

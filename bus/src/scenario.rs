@@ -45,8 +45,8 @@ pub struct Scenario {
     pub disturbances: Vec<Disturbance>,
     #[serde(default)]
     pub objective: Objective,
-    /// The fault plan (`[[faults]]`), empty by default.
-    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    /// The fault plan (`[[faults]]`), empty by default (written out as `faults = []`).
+    #[serde(default)]
     pub faults: Vec<Fault>,
 }
 
@@ -104,12 +104,6 @@ pub enum Eq8Frame {
     Yaw,
     /// As the paper prints eq. (8): world-frame v_x, v_y, right for a plant that ignores yaw.
     World,
-}
-
-impl Eq8Frame {
-    pub fn is_auto(&self) -> bool {
-        *self == Eq8Frame::Auto
-    }
 }
 
 /// Where the gain-map parameters come from (docs/design.md, shared flags).
@@ -323,7 +317,6 @@ pub struct ControllerSpec {
     /// input (module `bsann` of the `controller` crate).
     pub rate_washout: f64,
     /// The frame in which eq. (8) reads the virtual controls v_x, v_y (docs/frames.md).
-    #[serde(skip_serializing_if = "Eq8Frame::is_auto")]
     pub eq8_frame: Eq8Frame,
     pub x: AxisGains,
     pub y: AxisGains,
@@ -635,24 +628,25 @@ impl Scenario {
     /// As [`Scenario::parse`], from a table already parsed (a scenario edited as data, as
     /// `quadloop test` edits one for each case of a matrix).
     pub fn from_table(table: toml::Table, origin: &str) -> Result<Scenario, ScenarioError> {
-        let scenario =
-            serde_path_to_error::deserialize(toml::Value::Table(table)).map_err(|e| {
-                let path = e.path().to_string();
-                ScenarioError {
-                    origin: origin.to_string(),
-                    field: if path.is_empty() || path == "." {
-                        "(top level)".to_string()
-                    } else {
-                        path
-                    },
-                    message: e
-                        .into_inner()
-                        .to_string()
-                        .replace('\n', " ")
-                        .trim()
-                        .to_string(),
-                }
-            })?;
+        let doc = toml::Value::Table(table);
+        let scenario = serde_path_to_error::deserialize(doc.clone()).map_err(|e| {
+            let path = e.path().to_string();
+            let message = e
+                .into_inner()
+                .to_string()
+                .replace('\n', " ")
+                .trim()
+                .to_string();
+            ScenarioError {
+                origin: origin.to_string(),
+                field: if path.is_empty() || path == "." {
+                    "(top level)".to_string()
+                } else {
+                    crate::pinpoint::pinpoint(&doc, &path, &message).unwrap_or(path)
+                },
+                message,
+            }
+        })?;
         Self::resolved(scenario, origin)
     }
 
@@ -837,7 +831,10 @@ pub fn parse_toml<T: serde::de::DeserializeOwned>(
                 None => "(top level)".to_string(),
             }
         } else {
-            path
+            toml::from_str::<toml::Value>(text)
+                .ok()
+                .and_then(|doc| crate::pinpoint::pinpoint(&doc, &path, &message))
+                .unwrap_or(path)
         };
         ScenarioError {
             origin: origin.to_string(),
@@ -1010,8 +1007,9 @@ impl Validator {
             self.fail(
                 &format!("{f}.networks"),
                 format!(
-                    "{} network(s) given, {n} needed {:?}",
+                    "{} network(s) given, {n} needed for polynomial = {:?}: {:?}",
                     networks.len(),
+                    polynomial.name(),
                     polynomial.param_names()
                 ),
             );

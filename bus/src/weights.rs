@@ -330,7 +330,7 @@ mod tests {
         two.controller.z.as_mut().unwrap().networks.pop();
         assert_eq!(
             err(&two.to_toml()),
-            "w.toml: controller.z.networks: 2 network(s) given, 3 needed [\"zeta\", \"omega\", \"pole\"]"
+            "w.toml: controller.z.networks: 2 network(s) given, 3 needed for polynomial = \"pair\": [\"zeta\", \"omega\", \"pole\"]"
         );
         let mut none = file_for(&s);
         none.controller = AxisTables::default();

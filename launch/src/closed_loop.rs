@@ -67,6 +67,21 @@ pub fn start_pose(scenario: &Scenario, reference: &ReferenceGenerator) -> [f64; 
     ]
 }
 
+/// The scenario as it ran, for the run directory's `scenario.toml`: `[start]` filled in with
+/// the pose the vehicle started from ([`start_pose`]), so that the copy names every value
+/// and flies the same run again.
+pub fn as_ran(scenario: &Scenario) -> Scenario {
+    let [x, y, z, _, _, psi] = start_pose(scenario, &ReferenceGenerator::new(&scenario.reference));
+    let mut copy = scenario.clone();
+    copy.start = bus::scenario::StartSpec {
+        x: Some(x),
+        y: Some(y),
+        z: Some(z),
+        psi: Some(psi),
+    };
+    copy
+}
+
 /// The four samples of one tick, owned by the caller and reused every tick.
 #[derive(Debug, Clone, Copy, Default)]
 pub struct Samples {

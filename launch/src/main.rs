@@ -272,8 +272,8 @@ struct SharedArgs {
     /// The plant's equations of motion, overriding `plant.model` (docs/frames.md).
     #[arg(long, value_enum)]
     model: Option<ModelArg>,
-    /// Seed for everything random in the run.
-    #[arg(long)]
+    /// Seed for everything random in the run, in [0, 2^63 − 1].
+    #[arg(long, value_parser = seed_arg, allow_negative_numbers = true)]
     seed: Option<u64>,
     /// A weights file from `quadloop tune`: its networks replace the scenario's.
     #[arg(long, value_name = "FILE")]
@@ -338,7 +338,7 @@ struct TuneArgs {
           default_values_t = [-5.0, 5.0], value_name = "LO,HI")]
     bounds: Vec<f64>,
     /// Seed of the swarm (the scenario's own seed still drives its disturbances).
-    #[arg(long, default_value_t = 1)]
+    #[arg(long, default_value_t = 1, value_parser = seed_arg, allow_negative_numbers = true)]
     seed: u64,
     /// The weights of eq. (41), f_o = ε (M_p + ITAE) + κ ISCI, over the scenario's
     /// [objective]: epsilon=E,kappa=K (either or both).
@@ -524,6 +524,9 @@ fn prepare(shared: &SharedArgs) -> Result<(bus::scenario::Scenario, PathBuf), Ex
         .map_err(|e| e.to_string())
         .and_then(|s| shared.overrides().apply(s))
         .map_err(usage)?;
+    for warning in plan_warnings(&scenario, shared.weights.is_some()) {
+        eprintln!("quadloop: warning: {warning}");
+    }
     let out = shared
         .out
         .clone()
@@ -533,6 +536,33 @@ fn prepare(shared: &SharedArgs) -> Result<(bus::scenario::Scenario, PathBuf), Ex
         launch::disk_space::check(&out, &scenario, shared.record).map_err(usage)?;
     }
     Ok((scenario, out))
+}
+
+/// What the scenario asks that will have no effect: faults that hit after its end, and a
+/// weights file under fixed gains.
+fn plan_warnings(scenario: &bus::scenario::Scenario, weights: bool) -> Vec<String> {
+    let mut warnings: Vec<String> = scenario
+        .faults
+        .iter()
+        .enumerate()
+        .filter(|(_, f)| f.window().at >= scenario.duration)
+        .map(|(i, f)| {
+            format!(
+                "faults[{i}].at: {} s is not before the run's end at {} s: {} never hits",
+                f.window().at,
+                scenario.duration,
+                f.kind()
+            )
+        })
+        .collect();
+    if weights && scenario.gains == bus::scenario::GainsMode::Fixed {
+        warnings.push(
+            "--weights: gains = \"fixed\" uses no networks (the axes' `fixed` values are the \
+             gains): the weights file has no effect"
+                .to_string(),
+        );
+    }
+    warnings
 }
 
 /// Prints a finished run's summary; exit code 0 only for a completed run.
@@ -723,6 +753,16 @@ fn bench_transport(args: &BenchTransportArgs) -> ExitCode {
             eprintln!("quadloop: error: {e}");
             ExitCode::FAILURE
         }
+    }
+}
+
+/// `--seed`: a non-negative integer; whether a scenario file can hold it (TOML integers are
+/// i64) is checked with the scenario.
+fn seed_arg(text: &str) -> Result<u64, String> {
+    match text.parse::<i128>() {
+        Ok(seed) if seed >= 0 => u64::try_from(seed).map_err(|e| e.to_string()),
+        Ok(_) => Err(format!("{text} is out of range [0, {}]", i64::MAX)),
+        Err(e) => Err(e.to_string()),
     }
 }
 

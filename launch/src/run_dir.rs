@@ -14,14 +14,31 @@ pub struct RunDir {
     path: PathBuf,
 }
 
-/// Where a run goes: `--out DIR`, or `runs/<scenario>-<UTC stamp>`.
+/// Where a run goes: `--out DIR`, or `runs/<scenario>-<UTC stamp>`, with `-2`, `-3`, … after
+/// the stamp when a run of the same second already took it.
 pub fn default_path(scenario: &str) -> PathBuf {
+    default_path_with(scenario, "")
+}
+
+/// As [`default_path`] for a file of that name with `extension` (".toml").
+pub fn default_file(scenario: &str, extension: &str) -> PathBuf {
+    default_path_with(scenario, extension)
+}
+
+fn default_path_with(scenario: &str, extension: &str) -> PathBuf {
     let stamp = humantime::format_rfc3339_seconds(std::time::SystemTime::now())
         .to_string()
         .replace([':', '-'], "")
         .trim_end_matches('Z')
         .to_string();
-    PathBuf::from("runs").join(format!("{scenario}-{stamp}"))
+    let base = format!("{scenario}-{stamp}");
+    (1..)
+        .map(|n| match n {
+            1 => PathBuf::from("runs").join(format!("{base}{extension}")),
+            n => PathBuf::from("runs").join(format!("{base}-{n}{extension}")),
+        })
+        .find(|path| !path.exists())
+        .expect("some suffix is free")
 }
 
 /// Checks that `path` can become a run directory: absent, or an empty directory, so that no
@@ -70,6 +87,15 @@ impl RunDir {
     /// The path of a file in the run directory.
     pub fn file(&self, name: &str) -> PathBuf {
         self.path.join(name)
+    }
+
+    /// Writes `scenario.toml`: the scenario as it ran, every default written out
+    /// ([`crate::closed_loop::as_ran`]).
+    pub fn write_scenario(&self, scenario: &bus::scenario::Scenario) -> io::Result<()> {
+        self.write(
+            "scenario.toml",
+            &crate::closed_loop::as_ran(scenario).to_toml(),
+        )
     }
 
     /// Writes a whole file.

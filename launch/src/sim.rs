@@ -212,8 +212,7 @@ pub fn simulate_to_dir_until(
 ) -> Result<(Report, PathBuf), String> {
     let dir = crate::run_dir::RunDir::create(&out)?;
     let io = |e: std::io::Error| format!("{}: {e}", dir.path().display());
-    dir.write("scenario.toml", &scenario.to_toml())
-        .map_err(io)?;
+    dir.write_scenario(scenario).map_err(io)?;
     let ts = if recording.has_timeseries() {
         let file = File::create(dir.file("timeseries.csv")).map_err(io)?;
         let writer = TimeseriesWriter::new(BufWriter::with_capacity(1 << 20, file), scenario)

@@ -8,7 +8,6 @@ use indicatif::{ProgressBar, ProgressStyle};
 use launch::pso::Swarm;
 use launch::sim::Overrides;
 use launch::tune::{self, TuneOptions, TuneProgress};
-use std::path::PathBuf;
 use std::process::ExitCode;
 use std::sync::Arc;
 
@@ -65,8 +64,7 @@ pub fn main(args: &TuneArgs) -> ExitCode {
         },
     };
     let out = args.out.clone().unwrap_or_else(|| {
-        let dir = launch::run_dir::default_path(&format!("{}-weights", scenario.name));
-        PathBuf::from(format!("{}.toml", dir.display()))
+        launch::run_dir::default_file(&format!("{}-weights", scenario.name), ".toml")
     });
     if out.is_dir() {
         return usage(format!(

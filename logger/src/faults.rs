@@ -21,8 +21,9 @@
 //!   true position and the planned reference, from eq. (7)'s
 //!   [`crate::metrics::tracking_errors`]. **Tilt** = acos(cos φ cos θ) [rad] from the true
 //!   attitude, as `metrics.max_tilt`.
-//! - **Reactions** ([`FaultReactions`]): the ticks in [at, end + [`REACTION_S`]) whose
-//!   truth carries `TRUTH_FLAG_MISS`, `TRUTH_FLAG_REJECTED`, `TRUTH_FLAG_FAILSAFE` or
+//! - **Reactions** ([`FaultReactions`]): the ticks in [at, end + [`REACTION_S`]), cut short
+//!   at the `at` of the next fault that hits after this one's end (its reactions are the
+//!   next fault's), whose truth carries `TRUTH_FLAG_MISS`, `TRUTH_FLAG_REJECTED`, `TRUTH_FLAG_FAILSAFE` or
 //!   `TRUTH_FLAG_OVERRUN`, or whose command carries `COMMAND_FLAG_SENSOR_HELD` or
 //!   `COMMAND_FLAG_REFERENCE_HELD`, counted per flag.
 //! - **Detected** (`detected_s`): the first tick of that same interval on which any of those
@@ -36,7 +37,8 @@
 //!   grow past it, and so shows as `sensor_held_ticks`. In real time a
 //!   deadline miss or overrun unrelated to the fault (a host stall) inside the interval also
 //!   counts: read `detected_s` next to `deadline_misses` of the whole run. Overlapping faults
-//!   each count every flag in their own interval.
+//!   (one hits while the other's window is open) each count every flag in their own
+//!   interval.
 //! - **During** (`max_error_during_m`, `max_tilt_during_rad`): the maxima over [at, end);
 //!   null for a zero-length window. **After** (`max_error_after_m`, `max_tilt_after_rad`):
 //!   over [end, end + [`AFTER_S`]); null for an open-ended fault.
@@ -93,7 +95,8 @@ const TRUTH_REACTIONS: u64 =
 /// The command flags that show a reaction.
 const COMMAND_REACTIONS: u64 = COMMAND_FLAG_SENSOR_HELD | COMMAND_FLAG_REFERENCE_HELD;
 
-/// Ticks with each reaction in [at, end + 1 s); the field names are `report.json` keys.
+/// Ticks with each reaction in [at, end + 1 s) (cut at the next fault, module docs); the
+/// field names are `report.json` keys.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
 pub struct FaultReactions {
     /// Ticks whose truth carries `TRUTH_FLAG_MISS`: the plant held the last command because
@@ -234,6 +237,9 @@ struct Accumulator {
     open_ended: bool,
     /// [s] where the recovery search starts: `end`, or `at` when open-ended.
     recovery_from: f64,
+    /// [s] the end of the interval whose reactions are this fault's: end + [`REACTION_S`],
+    /// or the next fault's `at` if that comes first, after this fault's end.
+    reactions_until: f64,
     baseline: Extremes,
     during: Extremes,
     after: Extremes,
@@ -247,7 +253,9 @@ struct Accumulator {
 }
 
 impl Accumulator {
-    fn new(fault: &Fault) -> Self {
+    /// `next_at`: the earliest `at` of the plan's other faults that hit after this one has
+    /// ended (∞ if none does).
+    fn new(fault: &Fault, next_at: f64) -> Self {
         let window = fault.window();
         let end = window.end();
         let open_ended = end.is_infinite();
@@ -256,6 +264,7 @@ impl Accumulator {
             end,
             open_ended,
             recovery_from: if open_ended { window.at } else { end },
+            reactions_until: (end + REACTION_S).min(next_at),
             baseline: Extremes::EMPTY,
             during: Extremes::EMPTY,
             after: Extremes::EMPTY,
@@ -294,7 +303,7 @@ impl Accumulator {
         } else if t < self.end + AFTER_S {
             self.after.add(error, cos_tilt);
         }
-        if t < self.end + REACTION_S
+        if t < self.reactions_until
             && (truth_flags & TRUTH_REACTIONS != 0 || command_flags & COMMAND_REACTIONS != 0)
         {
             self.reactions.count(truth_flags, command_flags);
@@ -352,10 +361,18 @@ mod faults_as_json {
 impl FaultTracker {
     /// One accumulator per fault of the plan, allocated here and never again.
     pub fn new(faults: &[Fault]) -> Self {
+        let next_at = |fault: &Fault| {
+            let own = fault.window();
+            faults
+                .iter()
+                .map(|other| other.window().at)
+                .filter(|&at| at > own.at && at >= own.end())
+                .fold(f64::INFINITY, f64::min)
+        };
         Self {
             faults: faults
                 .iter()
-                .map(|f| (f.clone(), Accumulator::new(f)))
+                .map(|f| (f.clone(), Accumulator::new(f, next_at(f))))
                 .collect(),
         }
     }
@@ -582,6 +599,44 @@ mod tests {
         // 0.2 (3500.5 − k) / 1000 ≤ 0.05 from k = 3251 on
         assert!(close(o.recovered_s, 3.251), "{:?}", o.recovered_s);
         assert!(close(o.recovery_time_s, 0.751), "{:?}", o.recovery_time_s);
+    }
+
+    /// A dropout 0.5 s after an earlier dropout's end: its held ticks are its own, not the
+    /// earlier one's, whose reaction interval stops where the later one hits; a fault that
+    /// overlaps another counts what shows in its own window as well.
+    #[test]
+    fn a_later_fault_takes_its_own_reactions() {
+        let held = |k: u64| (2000..2500).contains(&k) || (3000..3200).contains(&k);
+        let faults = [
+            dropout(2.0, Some(0.5)),
+            dropout(3.0, Some(0.2)),
+            // open while the second hits: overlapping, so it counts the second's too
+            dropout(2.9, Some(0.2)),
+        ];
+        let tracker = run(&faults, 6000, |k| {
+            let flags = if held(k) { COMMAND_FLAG_SENSOR_HELD } else { 0 };
+            (0.0, 0.0, 0, flags)
+        });
+        let o = tracker.outcomes();
+        // the first's interval [2, 3.5) is cut at 2.9, where the third hits
+        assert_eq!(o[0].reactions.sensor_held_ticks, 500, "{:?}", o[0]);
+        assert!(close(o[0].detected_s, 2.0));
+        assert_eq!(o[1].reactions.sensor_held_ticks, 200, "{:?}", o[1]);
+        assert!(close(o[1].detected_s, 3.0));
+        assert_eq!(o[2].reactions.sensor_held_ticks, 200, "{:?}", o[2]);
+        assert!(close(o[2].detected_s, 3.0));
+        // with the second only, the cut is at 3.0
+        let alone = run(&faults[..2], 6000, |k| {
+            let flags = if held(k) { COMMAND_FLAG_SENSOR_HELD } else { 0 };
+            (0.0, 0.0, 0, flags)
+        });
+        assert_eq!(alone.outcomes()[0].reactions.sensor_held_ticks, 500);
+        // alone, its interval [2, 3.5) holds the ticks held from 3 s as well
+        let no_cut = run(&faults[..1], 6000, |k| {
+            let flags = if held(k) { COMMAND_FLAG_SENSOR_HELD } else { 0 };
+            (0.0, 0.0, 0, flags)
+        });
+        assert_eq!(no_cut.outcomes()[0].reactions.sensor_held_ticks, 700);
     }
 
     /// The tolerance is twice a large baseline; a single excursion restarts the hold; a

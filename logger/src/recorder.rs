@@ -9,7 +9,7 @@ use crate::timeseries::TimeseriesWriter;
 use bus::scenario::Scenario;
 use bus::topics::{
     COMMAND_FLAG_IDLE, COMMAND_FLAG_ROTOR_SATURATED, COMMAND_FLAG_TILT_LIMITED,
-    TRUTH_FLAG_ON_GROUND,
+    TRUTH_FLAG_FAILSAFE, TRUTH_FLAG_ON_GROUND, TRUTH_FLAG_REJECTED,
 };
 use bus::{CommandSample, ReferenceSample, SensorSample, TruthSample};
 use std::io::Write;
@@ -77,6 +77,8 @@ impl<W: Write> TickRecorder<W> {
         c.on_ground_ticks += u64::from(truth.flags & TRUTH_FLAG_ON_GROUND != 0);
         let finite = command.thrust.is_finite() && command.torque.iter().all(|t| t.is_finite());
         c.nonfinite_command_ticks += u64::from(!finite);
+        c.rejected_command_ticks += u64::from(truth.flags & TRUTH_FLAG_REJECTED != 0);
+        c.failsafe_ticks += u64::from(truth.flags & TRUTH_FLAG_FAILSAFE != 0);
         match &mut self.timeseries {
             Some(ts) if self.recording.keeps(k) => {
                 ts.write(bus::tick_time(k), sensor, truth, reference, command)

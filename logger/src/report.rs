@@ -60,6 +60,13 @@ pub struct Counters {
     /// ISCI).
     #[serde(default)]
     pub nonfinite_command_ticks: u64,
+    /// Ticks whose command the plant rejected (not finite, out of range: `plant.failsafe`),
+    /// holding the last valid one.
+    #[serde(default)]
+    pub rejected_command_ticks: u64,
+    /// Ticks the plant's failsafe ramped the motors down.
+    #[serde(default)]
+    pub failsafe_ticks: u64,
 }
 
 /// `report.json`. Keys are a contract (docs/design.md): add, never rename.
@@ -128,9 +135,9 @@ pub struct Report {
     /// Runs only: CPU, steal time and other figures of the processes.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub processes: Option<ProcessFigures>,
-    /// One entry per fault of the scenario's plan, in plan order ([`crate::faults`]);
-    /// absent without faults.
-    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    /// One entry per fault of the plan as flown, in plan order ([`crate::faults`]); `[]`
+    /// without faults (`quadloop sim` flies only the plant's faults).
+    #[serde(default)]
     pub faults: Vec<FaultOutcome>,
 }
 
@@ -519,9 +526,12 @@ mod tests {
         let plain = report(Vec::new());
         assert!(!plain.to_markdown().contains("## Faults"));
         let json = serde_json::to_string(&plain).unwrap();
-        assert!(!json.contains("\"faults\""), "{json}");
+        // the key is in every report.json (design.md), empty without faults
+        assert!(json.contains("\"faults\":[]"), "{json}");
         // an older report.json without the key still reads
-        let back: Report = serde_json::from_str(&json).unwrap();
+        let older = json.replace(",\"faults\":[]", "");
+        assert!(!older.contains("\"faults\""), "{older}");
+        let back: Report = serde_json::from_str(&older).unwrap();
         assert!(back.faults.is_empty());
 
         let bias = Fault::SensorBias {

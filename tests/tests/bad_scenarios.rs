@@ -248,14 +248,14 @@ fn wrong_types_are_rejected_with_the_value() {
         case(
             "string inside a disturbance's array",
             with_tail("[[disturbances]]\nkind = \"vibration\"\namplitude = [1.0, \"x\", 1.0]\nomega = [1.0, 1.0, 1.0]"),
-            "disturbances[0]",
-            Line("bad.toml: disturbances[0]: invalid type: string \"x\", expected f64"),
+            "disturbances[0].amplitude[1]",
+            Line("bad.toml: disturbances[0].amplitude[1]: invalid type: string \"x\", expected f64"),
         ),
         case(
             "string for a reference coordinate",
             with_reference("xy = { kind = \"hold\", x = \"a\", y = 0.0 }\nz = { kind = \"constant\", value = 1.0 }"),
-            "reference.xy",
-            Line("bad.toml: reference.xy: invalid type: string \"a\", expected f64"),
+            "reference.xy.x",
+            Line("bad.toml: reference.xy.x: invalid type: string \"a\", expected f64"),
         ),
         case(
             "negative seed",
@@ -332,8 +332,8 @@ fn wrong_types_are_rejected_with_the_value() {
         case(
             "vibration amplitude of two values",
             with_tail("[[disturbances]]\nkind = \"vibration\"\namplitude = [1.0, 1.0]\nomega = [1.0, 1.0, 1.0]"),
-            "disturbances[0]",
-            Line("bad.toml: disturbances[0]: invalid length 2, expected an array of length 3"),
+            "disturbances[0].amplitude",
+            Line("bad.toml: disturbances[0].amplitude: invalid length 2, expected an array of length 3"),
         ),
         case(
             "bezier segment of three points",
@@ -341,8 +341,8 @@ fn wrong_types_are_rejected_with_the_value() {
                 "xy = { kind = \"bezier-path\", segments = [{ t1 = 0.0, t2 = 1.0, points = [[0.0, 0.0], [1.0, 0.0], [1.0, 1.0]] }] }\n\
                  z = { kind = \"constant\", value = 1.0 }",
             ),
-            "reference.xy",
-            Line("bad.toml: reference.xy: invalid length 3, expected an array of length 4"),
+            "reference.xy.segments[0].points",
+            Line("bad.toml: reference.xy.segments[0].points: invalid length 3, expected an array of length 4"),
         ),
     ]);
 }
@@ -548,13 +548,13 @@ fn out_of_range_values_are_rejected_with_the_value() {
             "one network for the three parameters of pair",
             with_tail("[controller.z]\npolynomial = \"pair\"\nfixed = [1.0, 3.0, 5.0]\nnetworks = [{}]"),
             "controller.z.networks",
-            Line("bad.toml: controller.z.networks: 1 network(s) given, 3 needed [\"zeta\", \"omega\", \"pole\"]"),
+            Line("bad.toml: controller.z.networks: 1 network(s) given, 3 needed for polynomial = \"pair\": [\"zeta\", \"omega\", \"pole\"]"),
         ),
         case(
             "two networks for binomial",
             with_tail("[controller.z]\nfixed = [3.0]\nnetworks = [{}, {}]"),
             "controller.z.networks",
-            Line("bad.toml: controller.z.networks: 2 network(s) given, 1 needed [\"gamma\"]"),
+            Line("bad.toml: controller.z.networks: 2 network(s) given, 1 needed for polynomial = \"binomial\": [\"gamma\"]"),
         ),
         case(
             "fixed of two values for binomial",
@@ -999,6 +999,9 @@ fn the_minimal_scenario_round_trips_with_every_default_written_out() {
     ] {
         assert!(text.contains(table), "{table} missing from\n{text}");
     }
+    for key in ["faults = []", "disturbances = []", "eq8_frame = \"auto\""] {
+        assert!(text.contains(key), "{key} missing from\n{text}");
+    }
     assert_eq!(Scenario::parse(&text, "x").unwrap(), s);
 }
 
@@ -1042,6 +1045,30 @@ fn bad_fault_plans_are_rejected_and_good_ones_round_trip() {
             with_tail("[[faults]]\nkind = \"kill\"\nprocess = \"plant\"\nat = 1.0\nrestart_after = 0.1"),
             "faults[0].restart_after",
             Has("simulated world"),
+        ),
+        case(
+            "corrupt value neither a number nor a name",
+            with_tail("[[faults]]\nkind = \"corrupt\"\ntopic = \"command\"\nat = 1.0\nfield = \"thrust\"\nvalue = \"banana\""),
+            "faults[0].value",
+            Line("bad.toml: faults[0].value: invalid value: string \"banana\", expected a number, \"nan\", \"inf\" or \"-inf\""),
+        ),
+        case(
+            "unknown sensor channel",
+            with_tail("[[faults]]\nkind = \"sensor-bias\"\nchannel = \"w\"\nat = 1.0\nbias = 0.1"),
+            "faults[0].channel",
+            Has("unknown variant `w`"),
+        ),
+        case(
+            "wrong type inside a fault",
+            with_tail("[[faults]]\nkind = \"sensor-bias\"\nchannel = \"x\"\nat = \"one\"\nbias = 0.1"),
+            "faults[0].at",
+            Line("bad.toml: faults[0].at: invalid type: string \"one\", expected f64"),
+        ),
+        case(
+            "a count of no samples",
+            with_tail("[[faults]]\nkind = \"duplicate\"\ntopic = \"sensor\"\nat = 1.0\ncount = 0"),
+            "faults[0].count",
+            Line("bad.toml: faults[0].count: 0 must be at least 1 (leave it out for no limit)"),
         ),
         case(
             "negative failsafe hold",

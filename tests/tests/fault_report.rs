@@ -79,13 +79,14 @@ fn a_height_dropout_is_detected_held_and_recovered_from() {
 }
 
 #[test]
-fn a_fault_free_run_has_no_faults_section() {
+fn a_fault_free_run_has_an_empty_faults_list_and_no_faults_section() {
     let mut s = launch::scenarios::built_in("exp1").unwrap().unwrap();
     s.duration = 2.0;
     let report = evaluate(&s);
     assert!(report.faults.is_empty());
     let json = serde_json::to_value(&report).unwrap();
-    assert!(json.get("faults").is_none());
+    // the key is always there (docs/design.md), so a script can index it without a guard
+    assert_eq!(json.get("faults"), Some(&serde_json::json!([])));
     assert!(!report.to_markdown().contains("## Faults"));
 }
 

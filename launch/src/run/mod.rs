@@ -374,8 +374,7 @@ fn prepare(
     out: &Path,
 ) -> Result<(RunDir, ServiceNames, Events), String> {
     let dir = RunDir::create(out)?;
-    dir.write("scenario.toml", &scenario.to_toml())
-        .map_err(io_error(&dir))?;
+    dir.write_scenario(scenario).map_err(io_error(&dir))?;
     let names = ServiceNames::new(&format!(
         "{}-{}-{}",
         scenario.name,

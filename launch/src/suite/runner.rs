@@ -174,9 +174,7 @@ fn write_report_only(
 ) -> Result<(), String> {
     let run_dir = crate::run_dir::RunDir::create(dir)?;
     let io = |e: std::io::Error| format!("{}: {e}", dir.display());
-    run_dir
-        .write("scenario.toml", &case.scenario.to_toml())
-        .map_err(io)?;
+    run_dir.write_scenario(&case.scenario).map_err(io)?;
     run_dir.complete_report_only(report).map_err(io)
 }
 
