@@ -29,6 +29,7 @@ use logger::recorder::TickRecorder;
 use logger::recording::Recording;
 use logger::report::{Measurements, MissCauses};
 use logger::timeseries::TimeseriesWriter;
+use std::borrow::Cow;
 use std::fs::File;
 use std::io::BufWriter;
 use std::path::PathBuf;
@@ -49,14 +50,17 @@ pub const SNAPSHOT_TICKS: u64 = 1000;
 pub const STATE_FILE: &str = "logger.state";
 
 /// What a restarted logger needs to continue a run (postcard: exact f64s, NaN included).
+/// The large parts are borrowed when a snapshot is written: a copy of the seven latency
+/// histograms alone took 1.1–1.4 ms here, which, on the plant's core, made the plant late
+/// once a snapshot (tick 1000, 2000, …).
 #[derive(serde::Serialize, serde::Deserialize)]
-struct LoggerState {
+struct LoggerState<'a> {
     next_tick: u64,
     ticks_recorded: u64,
-    metrics: logger::Metrics,
+    metrics: Cow<'a, logger::Metrics>,
     counters: logger::report::Counters,
-    faults: logger::faults::FaultTracker,
-    latency: LatencyFigures,
+    faults: Cow<'a, logger::faults::FaultTracker>,
+    latency: Cow<'a, LatencyFigures>,
     deadline_misses: u64,
     host_stall_ticks: u64,
     overruns: u64,
@@ -360,10 +364,10 @@ pub fn run(args: &LoggerArgs) -> Result<(), String> {
     let (mut gap_ticks, mut restarts, mut ticks_recorded) = (0u64, 0u64, 0u64);
     let mut awaiting_first_truth = None;
     if let Some(state) = restored {
-        recorder.metrics = state.metrics;
+        recorder.metrics = state.metrics.into_owned();
         recorder.counters = state.counters;
-        recorder.faults = state.faults;
-        figures.latency = state.latency;
+        recorder.faults = state.faults.into_owned();
+        figures.latency = state.latency.into_owned();
         figures.deadline_misses = state.deadline_misses;
         figures.host_stall_ticks = state.host_stall_ticks;
         figures.overruns = state.overruns;
@@ -380,6 +384,7 @@ pub fn run(args: &LoggerArgs) -> Result<(), String> {
     }
     // a state to continue from before the first tick: a logger killed before its first
     // regular snapshot is restarted from the run's start, not refused for want of one
+    let lengths = flush_logs(&args.out, &mut recorder, &mut miss_log)?;
     let state = state_now(
         &recorder,
         &figures,
@@ -387,8 +392,9 @@ pub fn run(args: &LoggerArgs) -> Result<(), String> {
         gap_ticks,
         restarts,
         ticks_recorded,
+        lengths,
     );
-    save_state(&args.out, state, &mut recorder, &mut miss_log)?;
+    write_state(&args.out, &state)?;
     let mut last_snapshot = ticks_recorded;
     let steal_start = bus::rt::steal_ticks();
     let clock = args.role.ready_then_t0()?;
@@ -464,6 +470,7 @@ pub fn run(args: &LoggerArgs) -> Result<(), String> {
             }
         }
         if ticks_recorded >= last_snapshot + SNAPSHOT_TICKS {
+            let lengths = flush_logs(&args.out, &mut recorder, &mut miss_log)?;
             let state = state_now(
                 &recorder,
                 &figures,
@@ -471,8 +478,9 @@ pub fn run(args: &LoggerArgs) -> Result<(), String> {
                 gap_ticks,
                 restarts,
                 ticks_recorded,
+                lengths,
             );
-            save_state(&args.out, state, &mut recorder, &mut miss_log)?;
+            write_state(&args.out, &state)?;
             last_snapshot = ticks_recorded;
         }
         let now = monotonic_ns();
@@ -573,23 +581,24 @@ pub fn run(args: &LoggerArgs) -> Result<(), String> {
     Ok(())
 }
 
-/// The state of a logger that has seen the ticks before `assembler.next_tick()`; the files'
-/// lengths are [`save_state`]'s to fill in.
-fn state_now(
-    recorder: &TickRecorder<BufWriter<File>>,
-    figures: &LoopFigures,
+/// The state of a logger that has seen the ticks before `assembler.next_tick()`, borrowing
+/// its large parts; `lengths` are the flushed files' ([`flush_logs`]).
+fn state_now<'a>(
+    recorder: &'a TickRecorder<BufWriter<File>>,
+    figures: &'a LoopFigures,
     assembler: &Assembler,
     gap_ticks: u64,
     restarts: u64,
     ticks_recorded: u64,
-) -> LoggerState {
+    (timeseries_len, misses_len): (u64, u64),
+) -> LoggerState<'a> {
     LoggerState {
         next_tick: assembler.next_tick(),
         ticks_recorded,
-        metrics: recorder.metrics.clone(),
+        metrics: Cow::Borrowed(&recorder.metrics),
         counters: recorder.counters,
-        faults: recorder.faults.clone(),
-        latency: figures.latency.clone(),
+        faults: Cow::Borrowed(&recorder.faults),
+        latency: Cow::Borrowed(&figures.latency),
         deadline_misses: figures.deadline_misses,
         host_stall_ticks: figures.host_stall_ticks,
         overruns: figures.overruns,
@@ -606,34 +615,42 @@ fn state_now(
         late_or_duplicate: assembler.late_or_duplicate,
         gap_ticks,
         restarts,
-        timeseries_len: 0,
-        misses_len: 0,
+        timeseries_len,
+        misses_len,
     }
 }
 
-/// Flushes the time series and the miss log and writes `state` (with their lengths)
-/// atomically.
-fn save_state(
+/// Flushes the time series and the miss log; returns their lengths [bytes], which a
+/// snapshot records.
+fn flush_logs(
     dir: &std::path::Path,
-    mut state: LoggerState,
     recorder: &mut TickRecorder<BufWriter<File>>,
     miss_log: &mut MissLog<BufWriter<File>>,
-) -> Result<(), String> {
+) -> Result<(u64, u64), String> {
     let io = |e: std::io::Error| format!("{}: {e}", dir.display());
-    if let Some(ts) = recorder.timeseries.as_mut() {
-        ts.flush().map_err(io)?;
-        state.timeseries_len = ts.get_ref().get_ref().metadata().map_err(io)?.len();
-    }
+    let timeseries_len = match recorder.timeseries.as_mut() {
+        Some(ts) => {
+            ts.flush().map_err(io)?;
+            ts.get_ref().get_ref().metadata().map_err(io)?.len()
+        }
+        None => 0,
+    };
     miss_log.flush().map_err(io)?;
-    state.misses_len = miss_log.get_ref().get_ref().metadata().map_err(io)?.len();
-    let bytes = postcard::to_stdvec(&state).map_err(|e| format!("{STATE_FILE}: {e}"))?;
+    let misses_len = miss_log.get_ref().get_ref().metadata().map_err(io)?.len();
+    Ok((timeseries_len, misses_len))
+}
+
+/// Writes `state` atomically (a temporary file and a rename).
+fn write_state(dir: &std::path::Path, state: &LoggerState<'_>) -> Result<(), String> {
+    let io = |e: std::io::Error| format!("{}: {e}", dir.display());
+    let bytes = postcard::to_stdvec(state).map_err(|e| format!("{STATE_FILE}: {e}"))?;
     let tmp = dir.join(format!("{STATE_FILE}.tmp"));
     std::fs::write(&tmp, bytes).map_err(io)?;
     std::fs::rename(&tmp, dir.join(STATE_FILE)).map_err(io)
 }
 
 /// The last snapshot a logger of this run wrote.
-fn load_state(dir: &std::path::Path) -> Result<LoggerState, String> {
+fn load_state(dir: &std::path::Path) -> Result<LoggerState<'static>, String> {
     let path = dir.join(STATE_FILE);
     let bytes = std::fs::read(&path)
         .map_err(|e| format!("{}: cannot continue the run: {e}", path.display()))?;
