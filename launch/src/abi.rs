@@ -67,11 +67,12 @@ pub fn write(dir: &Path, langs: &[Lang]) -> Result<Vec<PathBuf>, String> {
 /// each that is missing or differs, saying where and how to make it again.
 pub fn check(dir: &Path, langs: &[Lang]) -> Vec<String> {
     let mut problems = Vec::new();
+    let regenerate = format!("quadloop abi --out {}", dir.display());
     for lang in langs {
         let path = dir.join(lang.path());
         let want = lang.generate();
         match std::fs::read_to_string(&path) {
-            Err(e) => problems.push(format!("{}: {e}; run `{REGENERATE}`", path.display())),
+            Err(e) => problems.push(format!("{}: {e}; run `{regenerate}`", path.display())),
             Ok(have) if have != want => {
                 let line = have
                     .lines()
@@ -80,7 +81,7 @@ pub fn check(dir: &Path, langs: &[Lang]) -> Vec<String> {
                     .unwrap_or_else(|| have.lines().count().min(want.lines().count()))
                     + 1;
                 problems.push(format!(
-                    "{}: differs from the Rust sample types from line {line} on; run `{REGENERATE}`",
+                    "{}: differs from the Rust sample types from line {line} on; run `{regenerate}`",
                     path.display()
                 ));
             }

@@ -73,8 +73,10 @@ pub fn check(
 
 /// Runs the bench into `out`: for each wait of `waits`, the loop over each of
 /// [`Transport::ALL`], with the rest of `template`; then writes [`TABLE_FILE`] and draws the
-/// overlay. A run that fails is a row saying so; the others still run. `on_start` hears of
-/// each run as it starts (its directory's name, its number, how many there are).
+/// overlay. A run that fails is a row saying so; the others still run. SIGINT or SIGTERM
+/// stops the bench after the run under way (which it ends, `aborted`): the table holds the
+/// runs so far. `on_start` hears of each run as it starts (its directory's name, its number,
+/// how many there are).
 pub fn run(
     scenario: &Scenario,
     waits: &[WaitArg],
@@ -86,8 +88,11 @@ pub fn run(
     std::fs::create_dir_all(out)
         .map_err(|e| format!("{}: cannot create the output directory: {e}", out.display()))?;
     let mut runs = Vec::new();
-    for &wait in waits {
+    'bench: for &wait in waits {
         for transport in Transport::ALL {
+            if crate::roles::stop_requested() {
+                break 'bench;
+            }
             let opts = RunOptions {
                 wait,
                 transport,

@@ -152,13 +152,19 @@ fn judge(x: &External, opts: &CheckOptions, dir: &Path, flown: &Flown) -> Result
     let Ok(report) = serde_json::from_str::<Value>(&read("report.json")) else {
         // the run could not start it at all (a command that is not there)
         let line = flown.stderr.lines().last().unwrap_or("(no output)").trim();
+        let why = match flown.stopped_after {
+            Some(budget) => format!(
+                "the check's {} s of wall time (--timeout) ran out before the run began",
+                bus::number::Short(budget)
+            ),
+            None => format!(
+                "{} (the run wrote no report.json)",
+                line.strip_prefix("quadloop: error: ").unwrap_or(line)
+            ),
+        };
         return Ok(Verdict {
             passed: false,
-            lines: vec![format!(
-                "FAILED: it did not start: {} (the run wrote no report.json in {})",
-                line.strip_prefix("quadloop: error: ").unwrap_or(line),
-                dir.display()
-            )],
+            lines: vec![format!("FAILED: it did not start: {why}")],
         });
     };
     let events = read("events.log");
@@ -181,7 +187,13 @@ fn judge(x: &External, opts: &CheckOptions, dir: &Path, flown: &Flown) -> Result
     let outcome = report["outcome"].as_str().unwrap_or("?");
     let reason = report["outcome_reason"].as_str().unwrap_or("");
     if !started {
-        problems.push(format!("it did not start: {reason}"));
+        match flown.stopped_after {
+            Some(budget) => problems.push(format!(
+                "it did not start within the check's {} s of wall time (--timeout): {reason}",
+                bus::number::Short(budget)
+            )),
+            None => problems.push(format!("it did not start: {reason}")),
+        }
         problems.extend(ports_not_seen(&events));
     } else if let Some(budget) = flown.stopped_after {
         problems.push(format!(

@@ -120,6 +120,39 @@ pub struct LaunchFile {
     pub roles: [RoleEntry; 4],
 }
 
+/// Checks that `program` will start: with a `/`, the file relative to `cwd` (where the
+/// process starts); without, a file on the `PATH` it will see (`env`'s, else ours). Either
+/// must be an executable file.
+fn find_program(program: &str, cwd: &Path, env: &BTreeMap<String, String>) -> Result<(), String> {
+    use std::os::unix::fs::PermissionsExt;
+    let executable = |p: &Path| {
+        std::fs::metadata(p).is_ok_and(|m| m.is_file() && m.permissions().mode() & 0o111 != 0)
+    };
+    if program.contains('/') {
+        // components() drops the `.` steps of "dir/./x"
+        let file: PathBuf = cwd.join(program).components().collect();
+        return if executable(&file) {
+            Ok(())
+        } else if file.is_file() {
+            Err(format!("{program:?}: {} is not executable", file.display()))
+        } else {
+            Err(format!("{program:?}: {} does not exist", file.display()))
+        };
+    }
+    let search = env
+        .get("PATH")
+        .cloned()
+        .or_else(|| std::env::var("PATH").ok())
+        .unwrap_or_default();
+    if std::env::split_paths(&search).any(|dir| executable(&cwd.join(dir).join(program))) {
+        Ok(())
+    } else {
+        Err(format!(
+            "{program:?}: no such program on the PATH (a file next to the launch file is \"./{program}\")"
+        ))
+    }
+}
+
 fn bad(path: &Path, field: &str, message: String) -> String {
     ScenarioError {
         origin: path.display().to_string(),
@@ -243,18 +276,29 @@ impl LaunchFile {
                         format!("{key:?} is not a variable name"),
                     ));
                 }
-                let ready_timeout = c.ready_timeout.unwrap_or(DEFAULT_READY_TIMEOUT_S);
+                if let Some(key) = c.env.keys().find(|k| k.starts_with("QUADLOOP_")) {
+                    return Err(bad(
+                        path,
+                        &format!("controller.env.{key}"),
+                        "the bench sets the QUADLOOP_* variables itself \
+                         (docs/controller-interface.md, \"Environment\")"
+                            .into(),
+                    ));
+                }
+                let ready_timeout = seconds(
+                    path,
+                    "controller.ready_timeout",
+                    c.ready_timeout.unwrap_or(DEFAULT_READY_TIMEOUT_S),
+                    0.1,
+                    600.0,
+                )?;
+                find_program(&argv[0], &cwd, &c.env)
+                    .map_err(|message| bad(path, "controller.command", message))?;
                 Some(External {
                     argv: argv.clone(),
                     cwd,
                     env: c.env.clone(),
-                    ready_timeout: seconds(
-                        path,
-                        "controller.ready_timeout",
-                        ready_timeout,
-                        0.1,
-                        600.0,
-                    )?,
+                    ready_timeout,
                 })
             }
         };
@@ -366,6 +410,22 @@ mod tests {
             (
                 "[controller]\nready_timeout = 3.0",
                 "/tmp/dut.toml: controller.ready_timeout: applies to an external controller",
+            ),
+            (
+                "[controller]\ncommand = [\"no-such-program-anywhere\"]",
+                "/tmp/dut.toml: controller.command: \"no-such-program-anywhere\": no such program on the PATH",
+            ),
+            (
+                "[controller]\ncommand = [\"./no-such-script.sh\"]",
+                "/tmp/dut.toml: controller.command: \"./no-such-script.sh\": /tmp/no-such-script.sh does not exist",
+            ),
+            (
+                "[controller]\ncommand = [\"sh\"]\nenv = { PATH = \"/nonexistent\" }",
+                "/tmp/dut.toml: controller.command: \"sh\": no such program on the PATH",
+            ),
+            (
+                "[controller]\ncommand = [\"sh\"]\nenv = { QUADLOOP_RUN = \"mine\" }",
+                "/tmp/dut.toml: controller.env.QUADLOOP_RUN: the bench sets the QUADLOOP_* variables itself",
             ),
             (
                 "[controller]\ncomand = [\"x\"]",

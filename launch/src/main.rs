@@ -90,9 +90,10 @@ struct RunArgs {
     /// How a process waits for a sample.
     #[arg(long, value_enum, default_value = "hybrid")]
     wait: WaitArg,
-    /// The hybrid wait's margin before a sample is due [µs]: a waiting process wakes this
-    /// early and polls [default: 130 under SCHED_FIFO, 100 under SCHED_OTHER, as obtained].
-    #[arg(long)]
+    /// The hybrid wait's margin before a sample is due [µs], 1 to 900: a waiting process
+    /// wakes this early and polls [default: 130 under SCHED_FIFO, 100 under SCHED_OTHER, as
+    /// obtained].
+    #[arg(long, value_parser = clap::value_parser!(u64).range(1..=900))]
     margin_us: Option<u64>,
     /// Scheduling policy: SCHED_OTHER, or SCHED_FIFO when permitted (falls back with a warning).
     #[arg(long, value_enum, default_value = "other")]
@@ -149,9 +150,9 @@ struct DutCheckArgs {
     /// Keep the run directory here [default: a temporary one, removed].
     #[arg(long)]
     out: Option<PathBuf>,
-    /// Wall seconds before a run that does not finish is stopped [default: ready_timeout +
-    /// 5 + 10 per simulated second].
-    #[arg(long)]
+    /// Wall seconds before a run that does not finish is stopped, in (0, 86400]
+    /// [default: ready_timeout + 5 + 10 per simulated second].
+    #[arg(long, value_parser = wall_seconds_arg)]
     timeout: Option<f64>,
 }
 
@@ -232,9 +233,10 @@ struct BenchTransportArgs {
     #[arg(long, visible_alias = "waits", value_enum, value_delimiter = ',',
           default_values = ["event", "spin", "hybrid"])]
     wait: Vec<WaitArg>,
-    /// The hybrid wait's margin before a sample is due [µs]: a waiting process wakes this
-    /// early and polls [default: 130 under SCHED_FIFO, 100 under SCHED_OTHER, as obtained].
-    #[arg(long)]
+    /// The hybrid wait's margin before a sample is due [µs], 1 to 900: a waiting process
+    /// wakes this early and polls [default: 130 under SCHED_FIFO, 100 under SCHED_OTHER, as
+    /// obtained].
+    #[arg(long, value_parser = clap::value_parser!(u64).range(1..=900))]
     margin_us: Option<u64>,
     /// Scheduling policy: SCHED_OTHER, or SCHED_FIFO when permitted (falls back with a warning).
     #[arg(long, value_enum, default_value = "other")]
@@ -668,11 +670,20 @@ fn run(args: &RunArgs) -> ExitCode {
     })
 }
 
-/// `--cores`, or the default; a core this machine lacks is one line and exit code 2.
+/// `--cores`, or the default; a list of another length than 1, 2 or 4, or a core this
+/// machine lacks, is one line and exit code 2.
 fn cores_or_default(cores: &Option<Vec<usize>>) -> Result<Vec<usize>, ExitCode> {
     let cores = cores
         .clone()
         .unwrap_or_else(launch::run::RunOptions::default_cores);
+    if ![1, 2, 4].contains(&cores.len()) {
+        let list: Vec<String> = cores.iter().map(usize::to_string).collect();
+        eprintln!(
+            "quadloop: error: command line: --cores: {}: give 4 cores (plant, controller, reference, logger), 2 (the controller's second, everyone else's first) or 1",
+            list.join(",")
+        );
+        return Err(ExitCode::from(EXIT_USAGE));
+    }
     let available = std::thread::available_parallelism().map_or(1, |n| n.get());
     if let Some(bad) = cores.iter().find(|c| **c >= available) {
         eprintln!("quadloop: error: command line: --cores: core {bad} does not exist (this machine has {available})");
@@ -739,7 +750,14 @@ fn bench_transport(args: &BenchTransportArgs) -> ExitCode {
                 .filter(|r| !r.completed())
                 .map(|r| r.dir.display().to_string())
                 .collect();
-            if failed.is_empty() {
+            let planned = args.wait.len() * bus::transport::Transport::ALL.len();
+            if launch::roles::stop_requested() {
+                eprintln!(
+                    "quadloop: bench transport: interrupted after {} of {planned} runs",
+                    runs.len()
+                );
+                ExitCode::FAILURE
+            } else if failed.is_empty() {
                 ExitCode::SUCCESS
             } else {
                 eprintln!(
@@ -753,6 +771,15 @@ fn bench_transport(args: &BenchTransportArgs) -> ExitCode {
             eprintln!("quadloop: error: {e}");
             ExitCode::FAILURE
         }
+    }
+}
+
+/// A wall-time budget in seconds: finite, above 0, at most a day.
+fn wall_seconds_arg(text: &str) -> Result<f64, String> {
+    match text.parse::<f64>() {
+        Ok(s) if s > 0.0 && s <= 86_400.0 => Ok(s),
+        Ok(s) => Err(format!("{s} is out of range (0, 86400] s")),
+        Err(e) => Err(e.to_string()),
     }
 }
 

@@ -136,7 +136,7 @@ fn quadloop_abi_prints_writes_and_checks() {
     assert_eq!(stderr.lines().count(), 1, "{stderr}");
     assert!(
         stderr.starts_with(&format!("quadloop: error: {}: differs", py.display()))
-            && stderr.contains("run `quadloop abi --out bindings`"),
+            && stderr.contains(&format!("run `quadloop abi --out {}`", tmp.0.display())),
         "{stderr}"
     );
 

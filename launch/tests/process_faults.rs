@@ -320,7 +320,7 @@ fn restart_flag_restarts_a_reference_that_died_unplanned() {
         r["lost_samples"]
     );
     assert!(counter(&r, "controller", "references_held") > 0);
-    assert!(r["logger_gap_ticks"].is_null(), "{}", r["logger_gap_ticks"]);
+    assert_eq!(r["logger_gap_ticks"], 0, "the logger ran throughout");
 }
 
 /// `--restart`: a logger that dies unplanned is started again and continues the run from
@@ -483,10 +483,9 @@ fn a_restarted_logger_continues_the_run_and_states_its_gap() {
     assert_eq!(r["ticks"], 20_000);
     assert_eq!(whole["ticks"], 20_000);
     assert_eq!(counter(&whole, "logger", "ticks_recorded"), 20_000);
-    assert!(
-        whole["logger_gap_ticks"].is_null(),
-        "{}",
-        whole["logger_gap_ticks"]
+    assert_eq!(
+        whole["logger_gap_ticks"], 0,
+        "the whole run's logger ran throughout"
     );
 
     // one stretch of ticks unrecorded, from the snapshot's tick on; every row recorded is

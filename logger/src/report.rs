@@ -116,8 +116,8 @@ pub struct Report {
     /// Runs only: samples lost per topic (sequence gaps at the logger).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub lost_samples: Option<LostSamples>,
-    /// Runs only, and only if the logger was restarted: the ticks it was down for (their
-    /// samples are in `lost_samples` too).
+    /// Runs only: the ticks a restarted logger was down for, 0 when it ran throughout
+    /// (their samples are in `lost_samples` too).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub logger_gap_ticks: Option<u64>,
     /// `--record`: `all`, `every=N` or `none` (what `timeseries.csv` holds).

@@ -65,16 +65,18 @@ pub(super) fn compose(
             .unwrap_or_else(|| logger::Metrics::new(scenario.objective).summary()),
         counters: m.map(|m| m.counters).unwrap_or_default(),
         settings: Some(settings(opts, &stats)),
-        latency: m.map(|m| m.latency),
+        // a run that ended before its logger measured anything still has every key, with
+        // zero counts (docs/design.md: runs have them)
+        latency: Some(m.map(|m| m.latency).unwrap_or_default()),
         deadline_misses: Some(m.map_or(0, |m| m.deadline_misses)),
         host_stall_ticks: Some(m.map_or(0, |m| m.host_stall_ticks)),
-        miss_causes: m.map(|m| m.miss_causes),
+        miss_causes: Some(m.map(|m| m.miss_causes).unwrap_or_default()),
         overruns: Some(m.map_or(0, |m| m.overruns)),
-        lost_samples: m.map(|m| m.lost_samples),
+        lost_samples: Some(m.map(|m| m.lost_samples).unwrap_or_default()),
         faults: m.map(|m| m.faults.clone()).unwrap_or_default(),
-        logger_gap_ticks: m.and_then(|m| (m.logger_restarts > 0).then_some(m.logger_gap_ticks)),
+        logger_gap_ticks: Some(m.map_or(0, |m| m.logger_gap_ticks)),
         recording: Some(opts.recording.to_string()),
-        tick_accounting: m.map(|m| m.tick_accounting),
+        tick_accounting: Some(m.map(|m| m.tick_accounting).unwrap_or_default()),
         refused_peers: Some(refused_peers),
         processes: Some(process_figures(sup, &stats, m)),
     };
