@@ -9,8 +9,11 @@
    each CPU's effective clock before and after (bench/host_clock.c: a chain of dependent
    adds, one a cycle, so its rate is the GHz the host gave; needs a C compiler, `cc`).
 2. The runner's overhead on a lockstep case: `quadloop test` of one exp1 lockstep case
-   against the bare `quadloop run --clock lockstep` it wraps, both with the same recording,
-   interleaved, REPEATS pairs; medians.
+   against the bare `quadloop run --clock lockstep --no-plots` it wraps, interleaved,
+   REPEATS pairs; medians. Three pairings: nothing recorded (`--keep none`); everything
+   recorded (`--keep failed`, whose child records all in case the case fails) against a
+   bare run that also writes its MCAP log and report.html, as a user's run does; and the
+   same against a bare run with the child's own `--report-only`, like for like.
 
     python3 bench/suite.py [--quadloop target/release/quadloop] [--repeats 5] [--cases 1000]
 """
@@ -149,19 +152,22 @@ def main():
         with open(one, "w") as f:
             f.write(ONE)
         rows = []
-        for keep, record in [("none", "none"), ("failed", "all")]:
+        pairings = [("none", ["--record", "none"]), ("failed", ["--record", "all"]), ("failed", ["--record", "all", "--report-only"])]
+        for n, (keep, bare_flags) in enumerate(pairings):
             bare, runner = [], []
             for i in range(args.repeats):
-                d = os.path.join(work, f"bare-{keep}-{i}")
-                bare.append(timed([q, "run", "exp1", "--clock", "lockstep", "--no-plots", "--record", record, "--out", d]))
-                d = os.path.join(work, f"runner-{keep}-{i}")
+                d = os.path.join(work, f"bare-{n}-{i}")
+                bare.append(timed([q, "run", "exp1", "--clock", "lockstep", "--no-plots", *bare_flags, "--out", d]))
+                shutil.rmtree(d, ignore_errors=True)
+                d = os.path.join(work, f"runner-{n}-{i}")
                 runner.append(timed([q, "test", one, "--keep", keep, "--out", d]))
+                shutil.rmtree(d, ignore_errors=True)
             b, r = statistics.median(bare), statistics.median(runner)
-            rows.append((keep, record, b, r))
-        print("| runner `--keep` | bare run `--record` | bare `quadloop run` median s | `quadloop test` median s | overhead |")
+            rows.append((keep, " ".join(bare_flags), b, r))
+        print("| runner `--keep` | bare run's flags | bare `quadloop run` median s | `quadloop test` median s | overhead |")
         print("| --- | --- | ---: | ---: | ---: |")
-        for keep, record, b, r in rows:
-            print(f"| {keep} | {record} | {b:.2f} | {r:.2f} | {100 * (r - b) / b:+.1f} % |")
+        for keep, flags, b, r in rows:
+            print(f"| {keep} | `{flags}` | {b:.2f} | {r:.2f} | {100 * (r - b) / b:+.1f} % |")
     finally:
         shutil.rmtree(work, ignore_errors=True)
 

@@ -118,6 +118,10 @@ struct RunArgs {
     /// under test) and their settings (docs/controller-interface.md).
     #[arg(long, value_name = "FILE.toml")]
     launch: Option<PathBuf>,
+    /// Write nothing after report.json: no report.html, figures or timeseries.mcap (for
+    /// `quadloop test`, which draws them for the cases it keeps).
+    #[arg(long, hide = true)]
+    report_only: bool,
 }
 
 #[derive(Args, Debug)]
@@ -637,6 +641,7 @@ fn run(args: &RunArgs) -> ExitCode {
         restart: args.restart,
         fresh_restart: args.fresh_restart,
         plots: !args.shared.no_plots,
+        report_only: args.report_only,
         transport: args.transport.transport(),
         recording: args.shared.record,
         launch: launch_file,
@@ -725,6 +730,7 @@ fn bench_transport(args: &BenchTransportArgs) -> ExitCode {
         fresh_restart: false,
         // each run draws its own figures; the bench overlays their latency at the end
         plots: true,
+        report_only: false,
         transport: bus::transport::Transport::Iceoryx2,
         recording: Default::default(),
         launch: None,

@@ -190,9 +190,10 @@ fn a_passing_suite_exits_0_with_valid_junit_summaries_and_reports_only() {
     assert!(plots.iter().all(|p| p.contains("-hover-")), "{plots:?}");
 }
 
-/// A required expectation that fails, a case that passes when it was to fail, and a case
-/// that times out: two failures, one error, exit 1; the failed sim case keeps its time
-/// series and figures.
+/// A required expectation that fails (in sim and in lockstep), a case that passes when it
+/// was to fail, and a case that times out: three failures, one error, exit 1; the failed
+/// cases keep their time series and figures (a lockstep child writes only its report, the
+/// runner draws the rest for a case it keeps).
 #[test]
 fn failures_and_errors_are_told_apart_and_exit_1() {
     let _serial = serial();
@@ -207,6 +208,15 @@ name = "failing"
 [[case]]
 name = "strict"
 scenario = "exp1"
+duration = 2.0
+[[case.expect]]
+metric = "metrics.rms_error.z"
+max = 1e-6
+
+[[case]]
+name = "strict-lockstep"
+scenario = "exp1"
+clock = "lockstep"
 duration = 2.0
 [[case.expect]]
 metric = "metrics.rms_error.z"
@@ -230,7 +240,7 @@ timeout = 0.5
     let junit = fs::read_to_string(out.join("junit.xml")).unwrap();
     validate_junit(&junit).unwrap();
     assert!(
-        junit.contains("<testsuites name=\"failing\" tests=\"3\" failures=\"2\" errors=\"1\""),
+        junit.contains("<testsuites name=\"failing\" tests=\"4\" failures=\"3\" errors=\"1\""),
         "{junit}"
     );
     let doc = roxmltree::Document::parse(&junit).unwrap();
@@ -251,6 +261,7 @@ timeout = 0.5
             .collect()
     };
     assert_eq!(kinds("strict"), ["failure:expectation"]);
+    assert_eq!(kinds("strict-lockstep"), ["failure:expectation"]);
     assert_eq!(kinds("wrongly-fine"), ["failure:verdict"]);
     assert_eq!(kinds("slow"), ["error:timeout"]);
     assert!(
@@ -261,6 +272,18 @@ timeout = 0.5
     assert_eq!(case(&r, "strict")["artefacts_kept"], true);
     assert!(out.join("cases/strict/timeseries.csv").is_file());
     assert!(out.join("cases/strict/position.png").is_file());
+    assert_eq!(case(&r, "strict-lockstep")["artefacts_kept"], true);
+    for file in [
+        "timeseries.csv",
+        "timeseries.mcap",
+        "report.html",
+        "position.png",
+    ] {
+        assert!(
+            out.join("cases/strict-lockstep").join(file).is_file(),
+            "a kept lockstep case has its {file}"
+        );
+    }
     assert!(
         out.join("cases/slow/report.json").is_file(),
         "the stopped run's report"

@@ -58,6 +58,9 @@ pub struct RunOptions {
     pub fresh_restart: bool,
     /// Draw the run's plots at the end (`report.html` is written either way).
     pub plots: bool,
+    /// Write nothing after `report.json` (`--report-only`): no `report.html`, figures or
+    /// `timeseries.mcap`, which a test runner draws only for the cases it keeps.
+    pub report_only: bool,
     /// What carries the samples.
     pub transport: Transport,
     /// What goes into `timeseries.csv` (`--record`).

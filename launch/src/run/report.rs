@@ -19,8 +19,8 @@ use std::path::PathBuf;
 
 /// Composes the report of the run of `scenario` in `dir`, once `sup`'s processes have all
 /// ended: closes the launcher's ports (`watch`), writes the outcome into `events.log`, then
-/// `report.json` (and the plots if `opts.plots`) through [`RunDir::complete`]; returns the
-/// report and the run directory.
+/// `report.json` (and the plots if `opts.plots`, nothing more if `opts.report_only`) through
+/// [`RunDir::complete`]; returns the report and the run directory.
 pub(super) fn compose(
     scenario: &Scenario,
     opts: &RunOptions,
@@ -80,7 +80,12 @@ pub(super) fn compose(
         refused_peers: Some(refused_peers),
         processes: Some(process_figures(sup, &stats, m)),
     };
-    dir.complete(&report, opts.plots).map_err(io_error(dir))?;
+    if opts.report_only {
+        dir.complete_report_only(&report)
+    } else {
+        dir.complete(&report, opts.plots)
+    }
+    .map_err(io_error(dir))?;
     Ok((report, dir.path().to_path_buf()))
 }
 

@@ -747,6 +747,7 @@ fn check_clock(
         restart: false,
         fresh_restart: false,
         plots: false,
+        report_only: false,
         transport: flags
             .transport
             .unwrap_or(TransportArg::Iceoryx2)

@@ -259,7 +259,7 @@ fn spawn_and_wait(
     command
         .arg("run")
         .arg(scenario)
-        .args(["--clock", case.clock.name(), "--no-plots", "--record"])
+        .args(["--clock", case.clock.name(), "--report-only", "--record"])
         .arg(record.to_string())
         .arg("--out")
         .arg(dir);
