@@ -102,6 +102,12 @@ pub struct Assembler {
     /// The plant's closing truth_N (the state after the last tick) has come: nothing of the
     /// loop is still on its way once the queues are drained.
     pub closed: bool,
+    /// That closing truth: it carries the last tick's miss flag, as truth_{k+1} does tick k's.
+    pub closing: Option<TruthSample>,
+    /// The plant's last tick of a run that stopped before its closing truth (the plant died
+    /// or the run was interrupted), if no command came for it: the plant publishes a tick's
+    /// truth after its wait for the command, so it missed, but no later truth says so.
+    pub unflagged_miss: Option<u64>,
     /// Lost samples so far.
     pub lost: LostSamples,
     /// Samples that came for a tick already handed out, or twice.
@@ -126,6 +132,8 @@ impl Assembler {
             end,
             newest_truth: None,
             closed: false,
+            closing: None,
+            unflagged_miss: None,
             lost: LostSamples::default(),
             late_or_duplicate: 0,
             accounting: TickAccounting::default(),
@@ -169,6 +177,7 @@ impl Assembler {
     pub fn push_truth(&mut self, s: TruthSample) {
         if s.seq == self.end {
             self.closed = true;
+            self.closing = Some(s);
             return;
         }
         self.newest_truth = Some(self.newest_truth.map_or(s.seq, |n| n.max(s.seq)));
@@ -262,10 +271,21 @@ impl Assembler {
                 self.lost.reference += 1;
             }
             // a command the controller never sent (it skipped a late sensor sample) is a
-            // deadline miss, flagged on the next truth, not a lost sample
+            // deadline miss, flagged on the next truth (the closing one after the last
+            // tick), not a lost sample; so is the missing command of a stopped run's last tick
             let next = &self.slots[((k + 1) % RING as u64) as usize];
+            let next_truth = if k + 1 == self.end {
+                self.closing
+            } else {
+                next.truth.filter(|_| next.k == k + 1)
+            };
+            let stopped_here = flush && !self.closed && self.newest_truth == Some(k);
+            let flagged = next_truth.is_some_and(|t| t.flags & TRUTH_FLAG_MISS != 0);
             let missed =
-                next.k == k + 1 && next.truth.is_some_and(|t| t.flags & TRUTH_FLAG_MISS != 0);
+                flagged || (stopped_here && tick.truth.is_some() && tick.command.is_none());
+            if missed && !flagged {
+                self.unflagged_miss = Some(k);
+            }
             if !overrun {
                 self.lost.sensor += u64::from(tick.sensor.is_none());
                 self.lost.command += u64::from(tick.command.is_none() && !missed);
@@ -377,7 +397,8 @@ mod tests {
         while a.pop(true).is_some() {
             n += 1;
         }
-        // ticks 0..=3 were produced (truth_3 came); tick 4 never was, so it is not lost
+        // ticks 0..=3 were produced (truth_3 came); tick 4 never was, so it is not lost;
+        // tick 3's command is the plant's last miss (its truth came after the wait)
         assert_eq!((n, a.next_tick()), (4, 4));
         assert_eq!(
             a.lost,
@@ -385,10 +406,11 @@ mod tests {
                 sensor: 2,
                 truth: 1,
                 reference: 3,
-                command: 2,
+                command: 1,
                 state: 2
             }
         );
+        assert_eq!(a.unflagged_miss, Some(3));
     }
 
     #[test]
@@ -474,6 +496,50 @@ mod tests {
                 state: 1
             }
         );
+    }
+
+    /// The last tick's missing command is a miss, not a loss: in a run that ended, the
+    /// closing truth flags it; in a run that stopped, the plant's last truth came after its
+    /// wait for the command.
+    #[test]
+    fn the_last_ticks_missing_command_is_a_miss_not_a_loss() {
+        let ended = |closing_flags| {
+            let mut a = Assembler::new(0, 3);
+            push_all(&mut a, 0, "");
+            push_all(&mut a, 1, "");
+            push_all(&mut a, 2, "command");
+            a.push_truth(TruthSample {
+                seq: 3,
+                flags: closing_flags,
+                ..Default::default()
+            });
+            while a.pop(true).is_some() {}
+            a
+        };
+        let a = ended(TRUTH_FLAG_MISS);
+        assert_eq!(
+            (a.lost, a.accounting.no_command),
+            (LostSamples::default(), 1)
+        );
+        assert_eq!(a.unflagged_miss, None, "the closing truth carries it");
+        // no flag: the command was sent and did not come
+        let a = ended(0);
+        assert_eq!((a.lost.command, a.accounting.lost), (1, 1));
+
+        let mut a = Assembler::new(0, 100);
+        push_all(&mut a, 0, "");
+        push_all(&mut a, 1, "command");
+        while a.pop(true).is_some() {}
+        assert_eq!(
+            a.next_tick(),
+            2,
+            "ticks the plant never reached are not handed out"
+        );
+        assert_eq!(
+            (a.lost, a.accounting.no_command),
+            (LostSamples::default(), 1)
+        );
+        assert_eq!(a.unflagged_miss, Some(1));
     }
 
     /// A tick waits for its state sample as for the others; one that never comes is counted

@@ -267,6 +267,26 @@ impl LoopFigures {
         self.count(miss(cause));
     }
 
+    /// The last tick's miss, which no tick's truth carries: the closing truth's flag (a run
+    /// that ended), or the assembler's unflagged miss (a run that stopped), so that
+    /// `deadline_misses` counts what the plant counted.
+    fn close(&mut self, closing: Option<&TruthSample>, unflagged_miss: Option<u64>) {
+        let (k, jitter) = match (closing, unflagged_miss) {
+            (Some(t), _) if t.flags & TRUTH_FLAG_MISS != 0 => (
+                t.seq,
+                if t.tick_deadline_ns > 0 {
+                    t.tick_start_ns.saturating_sub(t.tick_deadline_ns)
+                } else {
+                    0
+                },
+            ),
+            (None, Some(k)) => (k + 1, 0),
+            _ => return,
+        };
+        self.deadline_misses += 1;
+        self.classify_miss(k, jitter);
+    }
+
     fn count(&mut self, miss: MissRecord) {
         self.causes.count(miss.cause);
         if miss.cause.is_host_stall() {
@@ -527,6 +547,7 @@ pub fn run(args: &LoggerArgs) -> Result<(), String> {
         )
         .map_err(io)?;
     }
+    figures.close(assembler.closing.as_ref(), assembler.unflagged_miss);
     // misses still waiting for a command: none came
     figures.resolve_unanswered(None);
     for miss in figures.misses.drain(..) {
@@ -765,6 +786,36 @@ mod tests {
         assert_eq!(t.compute_ns, Some(2_000));
         assert_eq!(t.command_sent_ns, Some(955_000 + 58_000 + 2_000));
         assert_eq!(t.next_plant_late_ns, Some(1_000));
+    }
+
+    /// The last tick's miss is counted from the closing truth, or, in a run that stopped,
+    /// from the assembler's word, once; a closing truth without the flag adds nothing.
+    #[test]
+    fn the_last_ticks_miss_is_counted_once() {
+        let closing = |miss| tick(3, miss, None).truth.unwrap();
+        let ticks = [
+            tick(0, false, Some(0)),
+            tick(1, false, Some(0)),
+            tick(2, false, None),
+        ];
+        for (closing, unflagged, misses) in [
+            (Some(closing(true)), None, 1),
+            (Some(closing(false)), None, 0),
+            (None, Some(2), 1),
+            (None, None, 0),
+        ] {
+            let mut f = fed(&ticks);
+            f.close(closing.as_ref(), unflagged);
+            f.resolve_unanswered(None);
+            assert_eq!(f.deadline_misses, misses);
+            let logged: Vec<_> = f.misses.iter().map(|m| (m.tick, m.cause)).collect();
+            let want = if misses == 1 {
+                vec![(2, MissCause::CommandSkipped)]
+            } else {
+                vec![]
+            };
+            assert_eq!(logged, want);
+        }
     }
 
     #[test]
