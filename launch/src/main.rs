@@ -530,7 +530,9 @@ fn prepare(shared: &SharedArgs) -> Result<(bus::scenario::Scenario, PathBuf), Ex
         .map_err(|e| e.to_string())
         .and_then(|s| shared.overrides().apply(s))
         .map_err(usage)?;
-    for warning in plan_warnings(&scenario, shared.weights.is_some()) {
+    for warning in
+        scenarios::plan_warnings(&scenario, shared.weights.is_some().then_some("--weights"))
+    {
         eprintln!("quadloop: warning: {warning}");
     }
     let out = shared
@@ -542,33 +544,6 @@ fn prepare(shared: &SharedArgs) -> Result<(bus::scenario::Scenario, PathBuf), Ex
         launch::disk_space::check(&out, &scenario, shared.record).map_err(usage)?;
     }
     Ok((scenario, out))
-}
-
-/// What the scenario asks that will have no effect: faults that hit after its end, and a
-/// weights file under fixed gains.
-fn plan_warnings(scenario: &bus::scenario::Scenario, weights: bool) -> Vec<String> {
-    let mut warnings: Vec<String> = scenario
-        .faults
-        .iter()
-        .enumerate()
-        .filter(|(_, f)| f.window().at >= scenario.duration)
-        .map(|(i, f)| {
-            format!(
-                "faults[{i}].at: {} s is not before the run's end at {} s: {} never hits",
-                f.window().at,
-                scenario.duration,
-                f.kind()
-            )
-        })
-        .collect();
-    if weights && scenario.gains == bus::scenario::GainsMode::Fixed {
-        warnings.push(
-            "--weights: gains = \"fixed\" uses no networks (the axes' `fixed` values are the \
-             gains): the weights file has no effect"
-                .to_string(),
-        );
-    }
-    warnings
 }
 
 /// Prints a finished run's summary; exit code 0 only for a completed run.

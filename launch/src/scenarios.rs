@@ -1,7 +1,7 @@
 //! The built-in scenarios (`scenarios/*.toml`, embedded in the binary) and loading a
 //! scenario by name or from a file.
 
-use bus::scenario::{Scenario, ScenarioError};
+use bus::scenario::{GainsMode, Scenario, ScenarioError};
 use std::path::Path;
 
 /// (name, TOML text) of every built-in scenario.
@@ -85,6 +85,32 @@ pub fn source(name_or_path: &str) -> Result<Source, ScenarioError> {
         text,
         origin: name_or_path.to_string(),
     })
+}
+
+/// What the scenario asks that will have no effect: faults that hit after its end, and a
+/// weights file under fixed gains (`weights_from` names where it was given: `--weights`).
+pub fn plan_warnings(scenario: &Scenario, weights_from: Option<&str>) -> Vec<String> {
+    let mut warnings: Vec<String> = scenario
+        .faults
+        .iter()
+        .enumerate()
+        .filter(|(_, f)| f.window().at >= scenario.duration)
+        .map(|(i, f)| {
+            format!(
+                "faults[{i}].at: {} s is not before the run's end at {} s: {} never hits",
+                f.window().at,
+                scenario.duration,
+                f.kind()
+            )
+        })
+        .collect();
+    if let Some(given) = weights_from.filter(|_| scenario.gains == GainsMode::Fixed) {
+        warnings.push(format!(
+            "{given}: gains = \"fixed\" uses no networks (the axes' `fixed` values are the \
+             gains): the weights file has no effect"
+        ));
+    }
+    warnings
 }
 
 #[cfg(test)]

@@ -19,7 +19,12 @@ pub fn main(args: &TestArgs) -> ExitCode {
         return match campaign::merge(&m.dirs, &m.out) {
             Ok(results) => {
                 let missing = campaign::missing_shards(&results);
-                if !missing.is_empty() {
+                if campaign::mixed_splits(&results) {
+                    eprintln!(
+                        "quadloop: warning: merged {}: parts of different splits, which need not add up to the suite",
+                        results.merged_shards.join(", ")
+                    );
+                } else if !missing.is_empty() {
                     eprintln!(
                         "quadloop: warning: merged {} shards, without {}: the merged report is not the whole suite",
                         results.merged_shards.len(),
@@ -53,6 +58,9 @@ pub fn main(args: &TestArgs) -> ExitCode {
         Ok(p) => p,
         Err(e) => return usage(e),
     };
+    for warning in &prepared.warnings {
+        eprintln!("quadloop: warning: {warning}");
+    }
     if args.list {
         let mut stdout = std::io::stdout().lock();
         for case in &prepared.cases {

@@ -401,6 +401,21 @@ fn bad_suites_are_one_line_and_exit_2_before_anything_runs() {
             "case[0].expect[0].window",
             "holds no tick",
         ),
+        (
+            "[[case.expect]]\nmetric = \"metrics.itae.z\"\nwindow = [0.0, 1.0, 2.0]\nmax = 1.0\n",
+            "case[0].expect[0].window",
+            "invalid length 3",
+        ),
+        (
+            "[[case.expect]]\nmetric = \"outcome\"\nequals = 5\n",
+            "case[0].expect[0].equals",
+            "5: \"outcome\" is a string",
+        ),
+        (
+            "seed = 4\n[case.monte_carlo]\nsamples = 2\nseed = { uniform = [1, 100] }\n",
+            "case[0].monte_carlo.\"seed\"",
+            "also set by the case's own `seed`",
+        ),
     ];
     for (tail, path, value) in bad {
         let suite = write(&dir, "bad.toml", &format!("{head}{tail}"));
@@ -426,14 +441,20 @@ fn bad_suites_are_one_line_and_exit_2_before_anything_runs() {
     );
     let good = write(&dir, "good.toml", head);
     for args in [
-        ["--shard", "0/2"],
-        ["--shard", "3/2"],
-        ["--filter", "nothing-like-it"],
+        &["--shard", "0/2"][..],
+        &["--shard", "3/2"],
+        &["--filter", "nothing-like-it"],
+        &["--filter", "c", "--filter", "nothing-like-it"],
+        &["--filter", ""],
     ] {
-        let o = test(&[&good, args[0], args[1], "--list"]);
+        let o = test(&[&[good.as_str()], args, &["--list"]].concat());
         assert_eq!(o.status.code(), Some(2), "{args:?}");
         assert!(text(&o.stderr).contains(args[0]), "{}", text(&o.stderr));
     }
+    // a filter that matches the suite leaves a shard empty, which is no error
+    let o = test(&[&good, "--filter", "c", "--shard", "2/2", "--list"]);
+    assert_eq!(o.status.code(), Some(0), "{}", text(&o.stderr));
+    assert!(o.stdout.is_empty());
 }
 
 /// `--shard I/N` deals the sorted ids round-robin: disjoint, together the whole, none
@@ -536,6 +557,33 @@ fn shards_are_disjoint_and_whole_and_merge_back_into_one_report() {
     ]);
     assert_eq!(twice.status.code(), Some(2));
     assert!(text(&twice.stderr).contains("shards must be disjoint"));
+    // the same suite name in another file (another seed here) is another suite
+    let edited = fs::read_to_string(&suite)
+        .unwrap()
+        .replace("name = \"sharded\"\n", "name = \"sharded\"\nseed = 9\n");
+    let other = write(&dir, "other.toml", &edited);
+    let other_shard = dir.join("other-shard2");
+    let o = test(&[
+        &other,
+        "--shard",
+        "2/3",
+        "--out",
+        other_shard.to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(0), "{}", text(&o.stderr));
+    let o = test(&[
+        "merge",
+        &dirs[0],
+        other_shard.to_str().unwrap(),
+        "--out",
+        dir.join("m3").to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        text(&o.stderr).contains("a suite file whose text differs"),
+        "{}",
+        text(&o.stderr)
+    );
 }
 
 /// A lockstep case and its sim twin, flown in parallel: the same metrics bit for bit, and
@@ -707,6 +755,15 @@ fn ctrl_c_stops_the_campaign_leaves_nothing_behind_and_writes_the_results_so_far
     assert_eq!(
         report["outcome"], "aborted",
         "the stopped run wrote its report"
+    );
+    let stopped = case(&r, "long[seed=1]");
+    assert_eq!(
+        stopped["outcome"], "aborted",
+        "results.json says what the run did"
+    );
+    assert_eq!(
+        stopped["artefacts_kept"], false,
+        "nothing was drawn after Ctrl-C"
     );
 }
 

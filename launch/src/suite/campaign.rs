@@ -24,6 +24,9 @@ pub struct TestOptions {
 pub struct Prepared {
     pub loaded: file::Loaded,
     pub cases: Vec<Case>,
+    /// What the selected cases ask that will have no effect, one line each (once for all the
+    /// cases of one `[[case]]`): `quadloop sim` and `run` warn of the same.
+    pub warnings: Vec<String>,
 }
 
 /// Loads, checks and selects; every error is bad input (one line, exit code 2).
@@ -36,15 +39,37 @@ pub fn prepare(opts: &TestOptions) -> Result<Prepared, String> {
         ));
     }
     let all = expand::expand(&loaded)?;
-    let total = all.len();
+    select::check_filters(&all, &opts.filters)?;
     let cases = select::select(all, &opts.filters, opts.shard);
-    if cases.is_empty() && !opts.filters.is_empty() {
-        return Err(format!(
-            "command line: --filter: {}: matches none of the suite's {total} cases",
-            opts.filters.join(", ")
-        ));
+    let warnings = plan_warnings(&loaded, &cases);
+    Ok(Prepared {
+        loaded,
+        cases,
+        warnings,
+    })
+}
+
+/// [`crate::scenarios::plan_warnings`] of each case, each warning once per `[[case]]`.
+fn plan_warnings(loaded: &file::Loaded, cases: &[Case]) -> Vec<String> {
+    let mut seen = std::collections::BTreeSet::new();
+    let mut warnings = Vec::new();
+    for case in cases {
+        let at = format!("case[{}]", case.entry);
+        let weights = loaded.file.cases[case.entry]
+            .weights
+            .is_some()
+            .then_some("weights");
+        for w in crate::scenarios::plan_warnings(&case.scenario, weights) {
+            if seen.insert((case.entry, w.clone())) {
+                warnings.push(format!(
+                    "{}: {at} ({}): {w}",
+                    loaded.path.display(),
+                    case.id
+                ));
+            }
+        }
     }
-    Ok(Prepared { loaded, cases })
+    warnings
 }
 
 /// The campaign directory: `--out`, or `runs/test-<suite>-<UTC stamp>`; absent or empty.
@@ -85,6 +110,7 @@ pub fn run(
         suite: header.name.clone(),
         description: header.description.clone(),
         suite_file: opts.suite.display().to_string(),
+        suite_digest: prepared.loaded.digest.clone(),
         seed: header.seed,
         shard: opts.shard.map(|s| s.to_string()),
         filters: opts.filters.clone(),
@@ -145,14 +171,7 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<Results, String> {
         merged = Some(match merged {
             None => shard,
             Some(mut all) => {
-                if all.suite != shard.suite {
-                    return Err(format!(
-                        "{}: suite {:?}, not {:?}: only shards of one suite merge",
-                        dir.display(),
-                        shard.suite,
-                        all.suite
-                    ));
-                }
+                same_suite(&all, &shard, dir)?;
                 all.cases.extend(shard.cases);
                 all.wall_time_s = all.wall_time_s.max(shard.wall_time_s);
                 all.interrupted |= shard.interrupted;
@@ -168,6 +187,47 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<Results, String> {
     std::fs::create_dir_all(out).map_err(|e| format!("{}: --out: {e}", out.display()))?;
     write_outputs(&all, out, &super::summary::own_link)?;
     Ok(all)
+}
+
+/// Refuses a shard of another suite: another name, another suite file (its text), or
+/// another `[suite] seed` (other draws).
+fn same_suite(all: &Results, shard: &Results, dir: &Path) -> Result<(), String> {
+    let differs = |what: &str, theirs: &str, ours: &str| {
+        Err(format!(
+            "{}: {what} {theirs}, not {ours}: only shards of one suite merge",
+            dir.display()
+        ))
+    };
+    if all.suite != shard.suite {
+        return differs(
+            "suite",
+            &format!("{:?}", shard.suite),
+            &format!("{:?}", all.suite),
+        );
+    }
+    let digests = [&all.suite_digest, &shard.suite_digest];
+    if digests.iter().all(|d| !d.is_empty()) && digests[0] != digests[1] {
+        return differs(
+            "a suite file whose text differs:",
+            &format!("{} (suite_digest {})", shard.suite_file, shard.suite_digest),
+            &format!("{} ({})", all.suite_file, all.suite_digest),
+        );
+    }
+    if all.seed != shard.seed {
+        return differs("suite seed", &shard.seed.to_string(), &all.seed.to_string());
+    }
+    Ok(())
+}
+
+/// Whether the merged directories are shards of splits into different numbers of parts
+/// (`1/3` and `2/5`), or a shard with a whole campaign: then no split is whole.
+pub fn mixed_splits(merged: &Results) -> bool {
+    let counts: std::collections::BTreeSet<Option<usize>> = merged
+        .merged_shards
+        .iter()
+        .map(|s| s.parse::<Shard>().ok().map(|s| s.count))
+        .collect();
+    counts.len() > 1
 }
 
 /// The shards of an `I/N` split that a merge lacks (`["3/3"]`), when every directory merged

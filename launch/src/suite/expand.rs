@@ -81,11 +81,15 @@ struct Axis {
 /// Every case of the suite, in file order; the first bad entry is one line.
 pub fn expand(loaded: &Loaded) -> Result<Vec<Case>, String> {
     let origin = loaded.path.display().to_string();
+    check_name(&loaded.file.suite.name, "suite").map_err(|e| format!("{origin}: {e}"))?;
     let mut cases = Vec::new();
+    let mut total = 0;
     for (index, entry) in loaded.file.cases.iter().enumerate() {
         let at = format!("case[{index}]");
-        cases
-            .extend(expand_entry(loaded, index, entry, &at).map_err(|e| format!("{origin}: {e}"))?);
+        cases.extend(
+            expand_entry(loaded, index, entry, &at, &mut total)
+                .map_err(|e| format!("{origin}: {e}"))?,
+        );
     }
     let mut seen = std::collections::BTreeSet::new();
     for case in &cases {
@@ -110,6 +114,7 @@ fn expand_entry(
     index: usize,
     entry: &CaseEntry,
     at: &str,
+    total: &mut usize,
 ) -> Result<Vec<Case>, String> {
     check_name(&entry.name, at)?;
     let scenario_ref = resolve_scenario(&entry.scenario, &loaded.dir);
@@ -141,11 +146,27 @@ fn expand_entry(
     let overrides = case_overrides(entry);
     let axes = matrix_axes(loaded, index, entry, at)?;
     let samples = monte_carlo(loaded, index, entry, at)?;
-    for axis in &axes {
-        if overrides.iter().any(|(k, _)| *k == axis.key) {
+    check_overlaps(&overrides, &axes, &samples, at)?;
+    let count = axes
+        .iter()
+        .map(|a| a.settings.len())
+        .chain(samples.iter().map(|(n, _)| *n))
+        .try_fold(1usize, |n, k| n.checked_mul(k))
+        .filter(|n| *n <= MAX_CASES)
+        .ok_or_else(|| {
+            format!("{at}.matrix: the matrix and its samples make more than {MAX_CASES} cases")
+        })?;
+    if *total + count > MAX_CASES {
+        return Err(format!(
+            "{at}: {} cases so far with this one's {count}: a suite holds at most {MAX_CASES}",
+            *total + count
+        ));
+    }
+    *total += count;
+    for (j, tag) in entry.tags.iter().enumerate() {
+        if tag.trim().is_empty() {
             return Err(format!(
-                "{at}.matrix.{:?}: also set by the case's own `{}`: set it in one place",
-                axis.key, axis.key
+                "{at}.tags[{j}]: {tag:?}: a tag is not empty (`--filter tag:T` selects by it)"
             ));
         }
     }
@@ -210,6 +231,53 @@ fn expand_entry(
         }
     }
     Ok(cases)
+}
+
+/// The most cases a suite expands to: matrices multiply fast, and each case is a few KB of
+/// memory before anything flies.
+pub const MAX_CASES: usize = 100_000;
+
+/// Refuses a scenario key set in two places (the case's own keys, its matrix, its Monte
+/// Carlo draws), or a key inside another's (`vehicle.inertia[2]` and `vehicle.inertia`):
+/// one would silently win, and the id would show a value that did not fly.
+fn check_overlaps(
+    overrides: &[(&'static str, toml::Value)],
+    axes: &[Axis],
+    samples: &Samples,
+    at: &str,
+) -> Result<(), String> {
+    let mut seen: Vec<(String, &str)> = overrides
+        .iter()
+        .map(|(k, _)| (format!("the case's own `{k}`"), *k))
+        .collect();
+    let later = axes
+        .iter()
+        .map(|a| (format!("matrix.{:?}", a.key), a.key.as_str()))
+        .chain(
+            samples
+                .iter()
+                .flat_map(|(_, draws)| draws)
+                .map(|(k, _)| (format!("monte_carlo.{k:?}"), k.as_str())),
+        );
+    for (place, key) in later {
+        if let Some((other, _)) = seen.iter().find(|(_, k)| paths_overlap(k, key)) {
+            return Err(format!(
+                "{at}.{place}: also set by {other}: set it in one place"
+            ));
+        }
+        seen.push((place, key));
+    }
+    Ok(())
+}
+
+/// Whether one dotted path is the other or holds it (`a.b` holds `a.b.c` and `a.b[1]`).
+fn paths_overlap(a: &str, b: &str) -> bool {
+    let holds = |outer: &str, inner: &str| {
+        inner
+            .strip_prefix(outer)
+            .is_some_and(|rest| rest.is_empty() || rest.starts_with(['.', '[']))
+    };
+    holds(a, b) || holds(b, a)
 }
 
 fn check_name(name: &str, at: &str) -> Result<(), String> {
@@ -307,7 +375,9 @@ fn matrix_axes(
     at: &str,
 ) -> Result<Vec<Axis>, String> {
     let mut axes = Vec::new();
-    for written in file::ordered_table(&loaded.document, index, "matrix") {
+    let entries = file::ordered_table(&loaded.document, index, "matrix")
+        .map_err(|e| format!("{at}.matrix.{e}"))?;
+    for written in entries {
         let where_ = format!("{at}.matrix.{:?}", written.key);
         let settings = match &written.value {
             toml::Value::Array(values) if !values.is_empty() => values
@@ -359,9 +429,9 @@ fn monte_carlo(
     let where_ = format!("{at}.monte_carlo");
     let mut samples = None;
     let mut draws = Vec::new();
-    for WrittenEntry { key, value, .. } in
-        file::ordered_table(&loaded.document, index, "monte_carlo")
-    {
+    let entries = file::ordered_table(&loaded.document, index, "monte_carlo")
+        .map_err(|e| format!("{where_}.{e}"))?;
+    for WrittenEntry { key, value, .. } in entries {
         if key == "samples" {
             match value {
                 toml::Value::Integer(n) if (1..=100_000).contains(&n) => samples = Some(n as usize),
@@ -495,8 +565,9 @@ impl Draw {
     }
 }
 
-/// 64-bit FNV-1a: a stable hash of a draw's name (the standard library's is not stable).
-fn fnv1a(text: &str) -> u64 {
+/// 64-bit FNV-1a: a stable hash of a draw's name, and of a suite file's text
+/// (`results.json`'s `suite_digest`); the standard library's is not stable.
+pub fn fnv1a(text: &str) -> u64 {
     text.bytes().fold(0xcbf2_9ce4_8422_2325, |h, b| {
         (h ^ u64::from(b)).wrapping_mul(0x0000_0100_0000_01b3)
     })
@@ -812,6 +883,7 @@ mod tests {
             dir,
             file,
             document: text.parse().unwrap(),
+            digest: format!("{:016x}", fnv1a(text)),
         }
     }
 
@@ -871,6 +943,17 @@ mod tests {
     }
 
     #[test]
+    fn a_dotted_key_without_quotes_is_the_quoted_key() {
+        let cases = expand(&loaded(&format!(
+            "{HEAD}[case.matrix]\nvehicle.mass = [0.9, 1.1]\n"
+        )))
+        .unwrap();
+        let masses: Vec<f64> = cases.iter().map(|c| c.scenario.vehicle.mass).collect();
+        assert_eq!(masses, [0.9, 1.1]);
+        assert_eq!(cases[1].id, "c[vehicle.mass=1.1]");
+    }
+
+    #[test]
     fn bad_entries_name_the_key_and_the_value() {
         let cases = [
             (
@@ -906,6 +989,23 @@ mod tests {
                 "needs processes",
             ),
             ("wait = \"event\"\n", "case[0].wait: applies to processes"),
+            (
+                "[case.monte_carlo]\nsamples = 2\nduration = { uniform = [1.0, 2.0] }\n",
+                "case[0].monte_carlo.\"duration\": also set by the case's own `duration`",
+            ),
+            (
+                "[case.matrix]\n\"plant.mass_factor\" = [1.0]\n[case.monte_carlo]\nsamples = 2\n\"plant.mass_factor\" = { uniform = [0.9, 1.1] }\n",
+                "case[0].monte_carlo.\"plant.mass_factor\": also set by matrix.\"plant.mass_factor\"",
+            ),
+            (
+                "[case.matrix]\n\"vehicle.inertia[2]\" = [0.02]\n\"vehicle.inertia\" = [[0.01, 0.01, 0.02]]\n",
+                "case[0].matrix.\"vehicle.inertia\": also set by matrix.\"vehicle.inertia[2]\"",
+            ),
+            (
+                "[case.matrix]\nseed = { uniform = [1, 9], samples = 1000 }\n\"plant.mass_factor\" = { uniform = [0.9, 1.1], samples = 1000 }\n",
+                "case[0].matrix: the matrix and its samples make more than 100000 cases",
+            ),
+            ("tags = [\"\"]\n", "case[0].tags[0]: \"\": a tag is not empty"),
         ];
         for (tail, needle) in cases {
             let e = expand(&loaded(&format!("{HEAD}{tail}"))).unwrap_err();

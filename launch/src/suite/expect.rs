@@ -149,6 +149,7 @@ pub fn check(
         ));
     }
     let bound = bound(entry, at)?;
+    check_bound_type(&bound, shape, entry, at)?;
     if let Some([t1, t2]) = entry.window {
         if first_key(&path) != "metrics" {
             return Err(format!(
@@ -212,6 +213,43 @@ fn bound(entry: &ExpectEntry, at: &str) -> Result<Bound, String> {
             }
             Ok(Bound::Range { min, max })
         }
+    }
+}
+
+/// Refuses a bound the figure can never meet for its type: `equals` of another type than
+/// the figure's (`outcome = 5`), `min`/`max` on a string or a boolean, `equals` a list or a
+/// table. A figure the contract leaves null (a time that may be absent) takes any.
+fn check_bound_type(
+    bound: &Bound,
+    shape: &Value,
+    entry: &ExpectEntry,
+    at: &str,
+) -> Result<(), String> {
+    let kind = |v: &Value| match v {
+        Value::Number(_) => "a number",
+        Value::String(_) => "a string",
+        Value::Bool(_) => "a boolean",
+        Value::Null => "null",
+        Value::Array(_) => "a list",
+        Value::Object(_) => "a table",
+    };
+    match bound {
+        Bound::Equals(v) if v.is_array() || v.is_object() || v.is_null() => Err(format!(
+            "{at}.equals: {v}: a string, a boolean or a number is needed"
+        )),
+        Bound::Equals(v) if !shape.is_null() && kind(v) != kind(shape) => Err(format!(
+            "{at}.equals: {v}: {:?} is {}, so it never equals {}",
+            entry.metric,
+            kind(shape),
+            kind(v)
+        )),
+        Bound::Range { min, max } if shape.is_string() || shape.is_boolean() => Err(format!(
+            "{at}.{}: {:?} is {}: give equals, not min or max",
+            if min.is_some() { "min" } else { "max" },
+            entry.metric,
+            kind(shape)
+        )),
+        _ => Ok(()),
     }
 }
 
@@ -436,13 +474,63 @@ mod tests {
             "processes.cpu_percent.controller",
             "deadline_misses",
         ] {
-            let checked = check(&entry(good), "e", ClockName::Lockstep, 10.0);
+            let mut e = entry(good);
+            if good == "outcome" {
+                (e.equals, e.max) = (Some("completed".into()), None);
+            }
+            let checked = check(&e, "e", ClockName::Lockstep, 10.0);
             assert!(checked.is_ok(), "{good}: {checked:?}");
         }
         for bad in ["metrics.rms_eror.z", "metrics.rms_error", "faults", "nope"] {
             let e = check(&entry(bad), "case[0].expect[1]", ClockName::Lockstep, 10.0).unwrap_err();
             assert!(e.starts_with("case[0].expect[1].metric: "), "{e}");
             assert!(e.contains(bad), "{e}");
+        }
+    }
+
+    /// A bound of another type than its figure's could never hold: refused up front.
+    #[test]
+    fn a_bound_must_fit_its_figures_type() {
+        let with = |metric: &str, equals: Option<toml::Value>, max: Option<f64>| ExpectEntry {
+            equals,
+            max,
+            ..entry(metric)
+        };
+        for (e, needle) in [
+            (
+                with("outcome", Some(5.into()), None),
+                "e.equals: 5: \"outcome\" is a string",
+            ),
+            (
+                with("outcome", None, Some(5.0)),
+                "e.max: \"outcome\" is a string",
+            ),
+            (
+                with("ticks", Some("many".into()), None),
+                "e.equals: \"many\": \"ticks\" is a number",
+            ),
+            (
+                with("ticks", Some(true.into()), None),
+                "e.equals: true: \"ticks\" is a number",
+            ),
+            (
+                with(
+                    "metrics.itae.z",
+                    Some(toml::Value::Array(vec![1.into()])),
+                    None,
+                ),
+                "e.equals: [1]: a string, a boolean or a number is needed",
+            ),
+        ] {
+            let got = check(&e, "e", ClockName::Sim, 10.0).unwrap_err();
+            assert!(got.starts_with(needle), "{got}");
+        }
+        for ok in [
+            with("ticks", Some(2000.into()), None),
+            with("ticks", Some(2000.0.into()), None),
+            with("outcome", Some("diverged".into()), None),
+        ] {
+            assert!(check(&ok, "e", ClockName::Sim, 10.0).is_ok());
         }
     }
 

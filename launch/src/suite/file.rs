@@ -132,6 +132,7 @@ pub struct ExpectEntry {
     pub min: Option<f64>,
     pub max: Option<f64>,
     /// [s] simulated, inclusive: the metric from the ticks of this window only.
+    #[serde(default, deserialize_with = "two_times")]
     pub window: Option<[f64; 2]>,
     #[serde(default = "yes")]
     pub required: bool,
@@ -141,6 +142,15 @@ fn yes() -> bool {
     true
 }
 
+/// `[t1, t2]`, refusing a list of any other length (a fixed-size array would take the
+/// first two of three).
+fn two_times<'de, D: serde::Deserializer<'de>>(d: D) -> Result<Option<[f64; 2]>, D::Error> {
+    let times = Vec::<f64>::deserialize(d)?;
+    <[f64; 2]>::try_from(times.as_slice())
+        .map(Some)
+        .map_err(|_| serde::de::Error::invalid_length(times.len(), &"two times, [t1, t2]"))
+}
+
 /// A suite file read and parsed, with its directory (paths in it are relative to it).
 pub struct Loaded {
     pub path: PathBuf,
@@ -148,6 +158,8 @@ pub struct Loaded {
     pub file: SuiteFile,
     /// The document, for [`ordered_table`].
     pub document: toml_edit::DocumentMut,
+    /// The text's 64-bit FNV-1a, in hex: which suite file this is, wherever it lies.
+    pub digest: String,
 }
 
 /// Reads and parses `path`; the error is one line naming the file, the key and the value.
@@ -172,6 +184,7 @@ pub fn load(path: &Path) -> Result<Loaded, String> {
         dir,
         file,
         document,
+        digest: format!("{:016x}", super::expand::fnv1a(&text)),
     })
 }
 
@@ -186,37 +199,57 @@ pub struct WrittenEntry {
     pub elements_as_written: Vec<String>,
 }
 
-/// The entries of `case[index].<table>` in file order; empty if the table is absent.
+/// The entries of `case[index].<table>` in file order; empty if the table is absent. A
+/// dotted key written without quotes (`vehicle.mass = [0.9, 1.1]`, which TOML reads as a
+/// table `vehicle` holding `mass`) or a sub-table header is the same key as the quoted one.
+/// The error names the key that holds no value (an array of tables).
 pub fn ordered_table(
     document: &toml_edit::DocumentMut,
     index: usize,
     table: &str,
-) -> Vec<WrittenEntry> {
+) -> Result<Vec<WrittenEntry>, String> {
     let Some(case) = document
         .get("case")
         .and_then(|c| c.as_array_of_tables())
         .and_then(|cases| cases.get(index))
     else {
-        return Vec::new();
+        return Ok(Vec::new());
     };
     let Some(entries) = case.get(table).and_then(|t| t.as_table_like()) else {
-        return Vec::new();
+        return Ok(Vec::new());
     };
-    entries
-        .iter()
-        .filter_map(|(key, item)| {
-            let value = item.as_value()?;
-            let elements_as_written = match value.as_array() {
-                Some(array) => array.iter().map(written).collect(),
-                None => Vec::new(),
-            };
-            Some(WrittenEntry {
-                key: key.to_string(),
-                value: to_value(value)?,
-                elements_as_written,
-            })
-        })
-        .collect()
+    let mut flat = Vec::new();
+    flatten(entries, "", &mut flat)?;
+    Ok(flat)
+}
+
+/// The values of `table` under `prefix`, sub-tables' keys joined to theirs with dots.
+fn flatten(
+    table: &dyn toml_edit::TableLike,
+    prefix: &str,
+    flat: &mut Vec<WrittenEntry>,
+) -> Result<(), String> {
+    for (key, item) in table.iter() {
+        let key = format!("{prefix}{key}");
+        if let Some(sub) = item.as_table() {
+            flatten(sub, &format!("{key}."), flat)?;
+            continue;
+        }
+        let value = item
+            .as_value()
+            .ok_or_else(|| format!("{key:?}: an array of tables, not a value"))?;
+        let elements_as_written = match value.as_array() {
+            Some(array) => array.iter().map(written).collect(),
+            None => Vec::new(),
+        };
+        let value = to_value(value).ok_or_else(|| format!("{key:?}: {value}: not a value"))?;
+        flat.push(WrittenEntry {
+            key,
+            value,
+            elements_as_written,
+        });
+    }
+    Ok(())
 }
 
 /// A value as the file writes it, without the whitespace around it; a string without its
@@ -263,7 +296,7 @@ seed = [3, 1]
 "controller.tilt_limit" = [0.5]
 "#;
         let document: toml_edit::DocumentMut = text.parse().unwrap();
-        let entries = ordered_table(&document, 0, "matrix");
+        let entries = ordered_table(&document, 0, "matrix").unwrap();
         let keys: Vec<&str> = entries.iter().map(|e| e.key.as_str()).collect();
         assert_eq!(keys, ["seed", "vehicle.mass", "controller.tilt_limit"]);
         assert_eq!(entries[1].elements_as_written, ["0.90", "1.1"]);
@@ -271,7 +304,31 @@ seed = [3, 1]
             entries[0].value,
             toml::Value::Array(vec![3.into(), 1.into()])
         );
-        assert!(ordered_table(&document, 0, "monte_carlo").is_empty());
-        assert!(ordered_table(&document, 1, "matrix").is_empty());
+        assert!(ordered_table(&document, 0, "monte_carlo")
+            .unwrap()
+            .is_empty());
+        assert!(ordered_table(&document, 1, "matrix").unwrap().is_empty());
+    }
+
+    /// TOML reads an unquoted dotted key as a table: it is the same key as the quoted one.
+    #[test]
+    fn unquoted_dotted_keys_are_the_quoted_ones() {
+        let text = r#"
+[[case]]
+name = "a"
+[case.matrix]
+vehicle.mass = [0.9, 1.1]
+[case.monte_carlo]
+samples = 2
+plant.mass_factor = { uniform = [0.9, 1.1] }
+"#;
+        let document: toml_edit::DocumentMut = text.parse().unwrap();
+        let matrix = ordered_table(&document, 0, "matrix").unwrap();
+        assert_eq!(matrix[0].key, "vehicle.mass");
+        assert_eq!(matrix[0].elements_as_written, ["0.9", "1.1"]);
+        let drawn = ordered_table(&document, 0, "monte_carlo").unwrap();
+        let keys: Vec<&str> = drawn.iter().map(|e| e.key.as_str()).collect();
+        assert_eq!(keys, ["samples", "plant.mass_factor"]);
+        assert!(drawn[1].value.is_table());
     }
 }

@@ -172,6 +172,10 @@ pub struct Results {
     pub description: String,
     /// The suite file, as given.
     pub suite_file: String,
+    /// Its text's 64-bit FNV-1a in hex: merge takes shards of one suite file only (empty in
+    /// results from before the key).
+    #[serde(default)]
+    pub suite_digest: String,
     pub seed: u64,
     /// `I/N`, or null for the whole suite.
     pub shard: Option<String>,

@@ -111,16 +111,24 @@ fn run_or_skip(case: &Case, opts: &RunnerOptions, cores: Option<[usize; 2]>) -> 
         _ => fly_as_processes(case, &dir, opts.keep, cores),
     };
     let mut result = judge(case, flown);
+    if result.outcome.is_none() {
+        // an error (a timeout, Ctrl-C) may still have left the run's own report
+        result.outcome = figures::run_files::read_report(&dir)
+            .ok()
+            .map(|r| r.outcome.name().to_string());
+    }
     let keep = match opts.keep {
         Keep::All => true,
         Keep::Failed => result.status != Status::Passed,
         Keep::None => false,
     };
-    if let Err(e) = artefacts(case, &dir, keep) {
-        result.status = Status::Error;
-        result.message = format!("harness: {e}");
+    match artefacts(case, &dir, keep) {
+        Ok(drawn) => result.artefacts_kept = drawn && dir.join("timeseries.csv").exists(),
+        Err(e) => {
+            result.status = Status::Error;
+            result.message = format!("harness: {e}");
+        }
     }
-    result.artefacts_kept = keep && dir.join("timeseries.csv").exists();
     result.wall_time_s = started.elapsed().as_secs_f64();
     result
 }
@@ -433,13 +441,15 @@ fn skipped(case: &Case) -> CaseResult {
 
 /// Keeps or removes a finished case's time series and figures. A kept `sim` case is flown
 /// again into its directory with its time series, to the tick where the judged flight
-/// ended (a timed-out one was stopped there); a kept run gets its figures drawn.
-fn artefacts(case: &Case, dir: &Path, keep: bool) -> Result<(), String> {
+/// ended (a timed-out one was stopped there); a kept run gets its figures drawn. Returns
+/// whether they are there: not after Ctrl-C, which leaves a case as it stopped (its report,
+/// and a run's time series as far as it flew: `quadloop report` draws the rest).
+fn artefacts(case: &Case, dir: &Path, keep: bool) -> Result<bool, String> {
     if !dir.exists() || stop_requested() {
-        return Ok(());
+        return Ok(false);
     }
     if !keep {
-        return remove_heavy_files(dir);
+        return remove_heavy_files(dir).map(|()| false);
     }
     if case.clock == ClockName::Sim {
         let judged = figures::run_files::read_report(dir)?;
@@ -453,11 +463,11 @@ fn artefacts(case: &Case, dir: &Path, keep: bool) -> Result<(), String> {
             Recording::All,
             stop_after,
         )?;
-        return Ok(());
+        return Ok(true);
     }
     let report = figures::run_files::read_report(dir)?;
     figures::render_run(dir, &report, dir, true)?;
-    Ok(())
+    Ok(true)
 }
 
 /// The time series, the MCAP log and the figures: what `--keep` decides on.

@@ -41,6 +41,26 @@ fn matches(case: &Case, filter: &str) -> bool {
     }
 }
 
+/// Refuses a filter that can match nothing by its form (empty, `tag:` without a tag) or
+/// that matches none of `cases` (the whole suite, before a shard is taken): one typo among
+/// several filters would otherwise go unnoticed. The error is one line naming the filter.
+pub fn check_filters(cases: &[Case], filters: &[String]) -> Result<(), String> {
+    for filter in filters {
+        if filter.is_empty() || filter == "tag:" {
+            return Err(format!(
+                "command line: --filter: {filter:?}: give a part of an id, or tag:T"
+            ));
+        }
+        if !cases.iter().any(|c| matches(c, filter)) {
+            return Err(format!(
+                "command line: --filter: {filter}: matches none of the suite's {} cases",
+                cases.len()
+            ));
+        }
+    }
+    Ok(())
+}
+
 /// The cases that match any of `filters` (all without one), then this shard of them:
 /// the ids sorted and dealt round-robin, so that shards are disjoint, together the whole,
 /// and none is empty while there are at least N cases. The order returned is the sorted one.
