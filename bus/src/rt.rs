@@ -60,6 +60,37 @@ pub fn pin_and_schedule_raw(core: Option<usize>, fifo_priority: Option<i32>) {
     }
 }
 
+/// Where process `pid` runs, as the kernel says: its core if its affinity is one core (-1
+/// otherwise), and its policy, "fifo" or "other". For a process this one started and cannot
+/// ask (an external controller), read just after its start.
+pub fn placement_of(pid: u32) -> (i64, &'static str) {
+    let pid = pid as libc::pid_t;
+    // SAFETY: a zeroed cpu_set_t is a valid, empty set that sched_getaffinity fills.
+    let mut set: libc::cpu_set_t = unsafe { std::mem::zeroed() };
+    // SAFETY: the set and its size; a pid that has gone gives an error, not UB.
+    let got =
+        unsafe { libc::sched_getaffinity(pid, std::mem::size_of::<libc::cpu_set_t>(), &mut set) };
+    let cores: Vec<usize> = if got == 0 {
+        // SAFETY: CPU_ISSET reads within the set, i < CPU_SETSIZE.
+        (0..libc::CPU_SETSIZE as usize)
+            .filter(|i| unsafe { libc::CPU_ISSET(*i, &set) })
+            .collect()
+    } else {
+        Vec::new()
+    };
+    let core = match cores.as_slice() {
+        [one] => *one as i64,
+        _ => -1,
+    };
+    // SAFETY: sched_getscheduler only reads the policy of pid.
+    let policy = if unsafe { libc::sched_getscheduler(pid) } == libc::SCHED_FIFO {
+        "fifo"
+    } else {
+        "other"
+    };
+    (core, policy)
+}
+
 /// Pins to `core` (if given), asks for `policy` at `priority`, locks memory and sets the
 /// timer slack to 1 ns.
 pub fn setup(policy: RtPolicy, priority: i32, core: Option<usize>) -> RtOutcome {

@@ -58,6 +58,15 @@ fn an_external_controller_in_lockstep_flies_as_sim() {
     assert!(o.status.success(), "{}{}", text(&o.stdout), text(&o.stderr));
     let r = report(&out);
     assert_eq!(r["outcome"], "completed");
+    // an external process sends no stats: the launcher reads where it placed it
+    let settings = &r["settings"];
+    assert_eq!(settings["rt"], "other", "{settings}");
+    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+    if cores >= 2 {
+        assert_eq!(settings["cores"][1], 1, "the default pins it: {settings}");
+    } else {
+        eprintln!("one core: the controller's default core is not checked");
+    }
     let sim = dir.join("sim");
     let o = quadloop(&[
         "sim",

@@ -821,6 +821,14 @@ fn a_device_under_test_that_never_starts_is_an_error_not_a_failure() {
     assert_eq!(c["status"], "error");
     assert_eq!(c["clock"], "lockstep", "a launch file's default clock");
     assert!(
+        c["launch"].as_str().unwrap().ends_with("dead.toml"),
+        "the device under test is named: {c}"
+    );
+    assert!(
+        !out.join("cases/dead/logger.state").exists(),
+        "an aborted run leaves no logger snapshot"
+    );
+    assert!(
         c["message"]
             .as_str()
             .unwrap()
@@ -830,4 +838,5 @@ fn a_device_under_test_that_never_starts_is_an_error_not_a_failure() {
     let junit = fs::read_to_string(out.join("junit.xml")).unwrap();
     validate_junit(&junit).unwrap();
     assert!(junit.contains("<error type=\"aborted\""), "{junit}");
+    assert!(junit.contains("<property name=\"dead.launch\""), "{junit}");
 }

@@ -122,6 +122,15 @@ impl RunOptions {
                 .map_or(self.restart, |r| r == Restart::OnFailure)
     }
 
+    /// What made role i restart on failure, for `events.log`: the launch file's `restart`,
+    /// else `--restart`.
+    pub fn restart_source(&self, i: usize) -> &'static str {
+        match self.entry(i).and_then(|e| e.restart) {
+            Some(_) => "restart = \"on-failure\" in the launch file",
+            None => "--restart",
+        }
+    }
+
     /// The scheduling policy of role i: the launch file's `rt`, else `--rt`.
     fn rt_of(&self, i: usize) -> RtArg {
         self.entry(i).and_then(|e| e.rt).unwrap_or(self.rt)

@@ -5,6 +5,7 @@
 use super::start::LiveStatus;
 use super::supervisor::{CpuUse, Supervisor};
 use super::{clock_name, io_error, wait_name, Ending, Events, RunOptions, Watch};
+use crate::roles::logger::STATE_FILE;
 use crate::roles::{RoleStats, RtArg};
 use crate::run_dir::RunDir;
 use bus::clock::monotonic_ns;
@@ -41,6 +42,11 @@ pub(super) fn compose(
     let measurements: Option<Measurements> = std::fs::read_to_string(dir.file("measurements.json"))
         .ok()
         .and_then(|t| serde_json::from_str(&t).ok());
+    // no logger follows to continue from its snapshot: a run that ended before its
+    // logger did (aborted, say) leaves none behind either
+    for file in [STATE_FILE.to_string(), format!("{STATE_FILE}.tmp")] {
+        let _ = std::fs::remove_file(dir.file(&file));
+    }
     let ticks_seen = measurements.as_ref().map_or(0, |m| m.ticks_seen);
     let m = measurements.as_ref();
     let (outcome, reason) = outcome_of(ending, m, ticks_seen, scenario.ticks());
@@ -64,7 +70,7 @@ pub(super) fn compose(
             .map(|m| m.metrics)
             .unwrap_or_else(|| logger::Metrics::new(scenario.objective).summary()),
         counters: m.map(|m| m.counters).unwrap_or_default(),
-        settings: Some(settings(opts, &stats)),
+        settings: Some(settings(opts, &placements(sup), &stats)),
         // a run that ended before its logger measured anything still has every key, with
         // zero counts (docs/design.md: runs have them)
         latency: Some(m.map(|m| m.latency).unwrap_or_default()),
@@ -175,13 +181,32 @@ fn outcome_of(
     }
 }
 
-/// The settings the processes ran with (their `stats`, in [`super::ROLES`] order), beside
-/// those asked for.
-fn settings(opts: &RunOptions, stats: &[Option<&RoleStats>]) -> Settings {
-    let policies: Vec<&str> = stats
+/// Each process's (core or -1, policy), in [`super::ROLES`] order: a built-in's from its
+/// stats, an external one's as the kernel gave them at its start; None for a process that
+/// told nothing.
+fn placements<'a>(sup: &'a Supervisor<'_>) -> Vec<Option<(i64, &'a str)>> {
+    sup.processes
+        .iter()
+        .map(|p| {
+            p.stats
+                .as_ref()
+                .map(|s| (s.core, s.rt.as_str()))
+                .or(p.placement)
+        })
+        .collect()
+}
+
+/// The settings the processes ran with (`placements` and `stats`, in [`super::ROLES`]
+/// order), beside those asked for.
+fn settings(
+    opts: &RunOptions,
+    placements: &[Option<(i64, &str)>],
+    stats: &[Option<&RoleStats>],
+) -> Settings {
+    let policies: Vec<&str> = placements
         .iter()
         .take(3)
-        .map(|s| s.map_or("unknown", |s| s.rt.as_str()))
+        .map(|p| p.map_or("unknown", |(_, rt)| rt))
         .collect();
     let rt = if policies.iter().all(|p| *p == policies[0]) {
         policies[0].to_string()
@@ -194,7 +219,7 @@ fn settings(opts: &RunOptions, stats: &[Option<&RoleStats>]) -> Settings {
         // the controller's: the process that waits for a sample it cannot know the time of
         hybrid_margin_ns: crate::roles::resolve_margin_ns(
             opts.margin_us,
-            if stats[1].is_some_and(|s| s.rt == "fifo") {
+            if placements[1].is_some_and(|(_, rt)| rt == "fifo") {
                 RtPolicy::Fifo
             } else {
                 RtPolicy::Other
@@ -206,7 +231,10 @@ fn settings(opts: &RunOptions, stats: &[Option<&RoleStats>]) -> Settings {
         } else {
             "other".into()
         },
-        cores: stats.iter().map(|s| s.map_or(-1, |s| s.core)).collect(),
+        cores: placements
+            .iter()
+            .map(|p| p.map_or(-1, |(core, _)| core))
+            .collect(),
         host: host_name(),
         kernel: kernel_release(),
         rt_warnings: stats

@@ -32,6 +32,9 @@ pub(super) struct Process {
     pub(super) restarts: u32,
     /// Not a built-in role: no `ready`, `t0` or `stats` lines (docs/controller-interface.md).
     pub(super) external: bool,
+    /// An external process's (core or -1, policy) as the kernel gave them just after its
+    /// start ([`bus::rt::placement_of`]): what `settings` reports, since it sends no stats.
+    pub(super) placement: Option<(i64, &'static str)>,
     /// (CPU time [s], CLOCK_MONOTONIC [ns]) when its share of the loop began: t0, or its
     /// restart; for the CPU figure of an external process, which sends no stats.
     pub(super) cpu_mark: Option<(f64, u64)>,
@@ -157,6 +160,7 @@ impl Spawner<'_> {
                 external.argv[0]
             )
         })?;
+        let placement = bus::rt::placement_of(child.id());
         Ok(Process {
             role,
             child,
@@ -168,6 +172,7 @@ impl Spawner<'_> {
             restart_at_ns: None,
             restarts: 0,
             external: true,
+            placement: Some(placement),
             cpu_mark: None,
         })
     }
@@ -208,6 +213,7 @@ impl Spawner<'_> {
             restart_at_ns: None,
             restarts: 0,
             external: false,
+            placement: None,
             cpu_mark: None,
         })
     }
@@ -557,7 +563,11 @@ fn ended(
     if !planned && !normal_end && opts.restarts_on_failure(i) && restartable {
         if rejoined {
             p.restart_at_ns = Some(now);
-            events.add(format!("{}: restarting (--restart)", p.role));
+            events.add(format!(
+                "{}: restarting ({})",
+                p.role,
+                opts.restart_source(i)
+            ));
         } else {
             events.add(format!(
                 "{}: not restarted again: the restarted process ended before it rejoined the run",

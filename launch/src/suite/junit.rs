@@ -91,6 +91,9 @@ pub fn case_properties(case: &CaseResult) -> Vec<(String, String)> {
     if let Some(dir) = &case.run_dir {
         p.insert(2, ("run_dir".to_string(), dir.clone()));
     }
+    if let Some(launch) = &case.launch {
+        p.push(("launch".to_string(), launch.clone()));
+    }
     for (key, value) in case.params.iter().chain(&case.drawn) {
         if !p.iter().any(|(name, _)| name == key) {
             p.push((key.clone(), value.clone()));

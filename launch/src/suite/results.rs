@@ -142,6 +142,10 @@ pub struct CaseResult {
     pub run_dir: Option<String>,
     /// The run directory's time series and figures are kept.
     pub artefacts_kept: bool,
+    /// The device under test: the case's launch file, as the campaign resolved it; null
+    /// for the built-in controller.
+    #[serde(default)]
+    pub launch: Option<String>,
 }
 
 impl CaseResult {

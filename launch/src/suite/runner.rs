@@ -429,6 +429,7 @@ fn blank(case: &Case) -> CaseResult {
         wall_time_s: 0.0,
         run_dir: Some(format!("cases/{}", case.dir_name)),
         artefacts_kept: false,
+        launch: case.flags.launch.as_ref().map(|p| p.display().to_string()),
     }
 }
 
