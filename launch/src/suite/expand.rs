@@ -375,7 +375,7 @@ fn matrix_axes(
     at: &str,
 ) -> Result<Vec<Axis>, String> {
     let mut axes = Vec::new();
-    let entries = file::ordered_table(&loaded.document, index, "matrix")
+    let entries = file::ordered_table(&loaded.text, index, "matrix")
         .map_err(|e| format!("{at}.matrix.{e}"))?;
     for written in entries {
         let where_ = format!("{at}.matrix.{:?}", written.key);
@@ -429,7 +429,7 @@ fn monte_carlo(
     let where_ = format!("{at}.monte_carlo");
     let mut samples = None;
     let mut draws = Vec::new();
-    let entries = file::ordered_table(&loaded.document, index, "monte_carlo")
+    let entries = file::ordered_table(&loaded.text, index, "monte_carlo")
         .map_err(|e| format!("{where_}.{e}"))?;
     for WrittenEntry { key, value, .. } in entries {
         if key == "samples" {
@@ -882,7 +882,7 @@ mod tests {
             path,
             dir,
             file,
-            document: text.parse().unwrap(),
+            text: text.to_string(),
             digest: format!("{:016x}", fnv1a(text)),
         }
     }

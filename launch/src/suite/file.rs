@@ -156,8 +156,8 @@ pub struct Loaded {
     pub path: PathBuf,
     pub dir: PathBuf,
     pub file: SuiteFile,
-    /// The document, for [`ordered_table`].
-    pub document: toml_edit::DocumentMut,
+    /// The file's text, for [`ordered_table`].
+    pub text: String,
     /// The text's 64-bit FNV-1a, in hex: which suite file this is, wherever it lies.
     pub digest: String,
 }
@@ -172,9 +172,6 @@ pub fn load(path: &Path) -> Result<Loaded, String> {
             "{origin}: case: no [[case]]: a suite flies at least one case"
         ));
     }
-    let document: toml_edit::DocumentMut = text
-        .parse()
-        .map_err(|e: toml_edit::TomlError| format!("{origin}: {}", one_line(&e.to_string())))?;
     let dir = path
         .parent()
         .map(Path::to_path_buf)
@@ -183,8 +180,8 @@ pub fn load(path: &Path) -> Result<Loaded, String> {
         path: path.to_path_buf(),
         dir,
         file,
-        document,
         digest: format!("{:016x}", super::expand::fnv1a(&text)),
+        text,
     })
 }
 
@@ -202,25 +199,57 @@ pub struct WrittenEntry {
 /// The entries of `case[index].<table>` in file order; empty if the table is absent. A
 /// dotted key written without quotes (`vehicle.mass = [0.9, 1.1]`, which TOML reads as a
 /// table `vehicle` holding `mass`) or a sub-table header is the same key as the quoted one.
-/// The error names the key that holds no value (an array of tables).
-pub fn ordered_table(
-    document: &toml_edit::DocumentMut,
-    index: usize,
-    table: &str,
-) -> Result<Vec<WrittenEntry>, String> {
-    let Some(case) = document
-        .get("case")
-        .and_then(|c| c.as_array_of_tables())
-        .and_then(|cases| cases.get(index))
-    else {
-        return Ok(Vec::new());
-    };
-    let Some(entries) = case.get(table).and_then(|t| t.as_table_like()) else {
+/// The error names the key that holds no value (an array of tables). `text` is the suite
+/// file, which [`load`] has parsed already.
+pub fn ordered_table(text: &str, index: usize, table: &str) -> Result<Vec<WrittenEntry>, String> {
+    let document: toml_edit::DocumentMut = text.parse().map_err(|e| one_line(&format!("{e}")))?;
+    let Some(entries) = case_table(&document, index, table) else {
         return Ok(Vec::new());
     };
     let mut flat = Vec::new();
     flatten(entries, "", &mut flat)?;
+    // in file order: TOML groups the dotted keys that share a first part under it
+    let spanned = toml_edit::ImDocument::parse(text).map_err(|e| one_line(&format!("{e}")))?;
+    let mut positions = std::collections::BTreeMap::new();
+    if let Some(entries) = case_table(&spanned, index, table) {
+        key_positions(entries, "", &mut positions);
+    }
+    flat.sort_by_key(|e| positions.get(&e.key).copied().unwrap_or(usize::MAX));
     Ok(flat)
+}
+
+/// `case[index].<table>` of a parsed suite file.
+fn case_table<'a>(
+    document: &'a toml_edit::Table,
+    index: usize,
+    table: &str,
+) -> Option<&'a dyn toml_edit::TableLike> {
+    document
+        .get("case")
+        .and_then(|c| c.as_array_of_tables())
+        .and_then(|cases| cases.get(index))
+        .and_then(|case| case.get(table))
+        .and_then(|t| t.as_table_like())
+}
+
+/// Where each flattened key of `table` starts in the file (its last part's span).
+fn key_positions(
+    table: &dyn toml_edit::TableLike,
+    prefix: &str,
+    positions: &mut std::collections::BTreeMap<String, usize>,
+) {
+    for (name, item) in table.iter() {
+        let key = format!("{prefix}{name}");
+        if let Some(sub) = item.as_table() {
+            key_positions(sub, &format!("{key}."), positions);
+        } else if let Some(start) = table
+            .get_key_value(name)
+            .and_then(|(k, _)| k.span())
+            .map(|span| span.start)
+        {
+            positions.insert(key, start);
+        }
+    }
 }
 
 /// The values of `table` under `prefix`, sub-tables' keys joined to theirs with dots.
@@ -295,8 +324,7 @@ seed = [3, 1]
 "vehicle.mass" = [0.90, 1.1]
 "controller.tilt_limit" = [0.5]
 "#;
-        let document: toml_edit::DocumentMut = text.parse().unwrap();
-        let entries = ordered_table(&document, 0, "matrix").unwrap();
+        let entries = ordered_table(text, 0, "matrix").unwrap();
         let keys: Vec<&str> = entries.iter().map(|e| e.key.as_str()).collect();
         assert_eq!(keys, ["seed", "vehicle.mass", "controller.tilt_limit"]);
         assert_eq!(entries[1].elements_as_written, ["0.90", "1.1"]);
@@ -304,10 +332,8 @@ seed = [3, 1]
             entries[0].value,
             toml::Value::Array(vec![3.into(), 1.into()])
         );
-        assert!(ordered_table(&document, 0, "monte_carlo")
-            .unwrap()
-            .is_empty());
-        assert!(ordered_table(&document, 1, "matrix").unwrap().is_empty());
+        assert!(ordered_table(text, 0, "monte_carlo").unwrap().is_empty());
+        assert!(ordered_table(text, 1, "matrix").unwrap().is_empty());
     }
 
     /// TOML reads an unquoted dotted key as a table: it is the same key as the quoted one.
@@ -322,11 +348,19 @@ vehicle.mass = [0.9, 1.1]
 samples = 2
 plant.mass_factor = { uniform = [0.9, 1.1] }
 "#;
-        let document: toml_edit::DocumentMut = text.parse().unwrap();
-        let matrix = ordered_table(&document, 0, "matrix").unwrap();
+        let matrix = ordered_table(text, 0, "matrix").unwrap();
         assert_eq!(matrix[0].key, "vehicle.mass");
+        // dotted keys that share a first part stay in file order, not grouped under it
+        let grouped =
+            "[[case]]\n[case.matrix]\nvehicle.mass = [1.0]\nseed = [1]\nvehicle.arm = [0.2]\n";
+        let keys: Vec<String> = ordered_table(grouped, 0, "matrix")
+            .unwrap()
+            .into_iter()
+            .map(|e| e.key)
+            .collect();
+        assert_eq!(keys, ["vehicle.mass", "seed", "vehicle.arm"]);
         assert_eq!(matrix[0].elements_as_written, ["0.9", "1.1"]);
-        let drawn = ordered_table(&document, 0, "monte_carlo").unwrap();
+        let drawn = ordered_table(text, 0, "monte_carlo").unwrap();
         let keys: Vec<&str> = drawn.iter().map(|e| e.key.as_str()).collect();
         assert_eq!(keys, ["samples", "plant.mass_factor"]);
         assert!(drawn[1].value.is_table());
