@@ -158,6 +158,15 @@ impl<T: Topic> TopicPublisher<T> {
         self
     }
 
+    /// A restarted process's publisher: its faults go on from the samples its earlier
+    /// lives published, seqs up to `last_seq` ([`SampleShim::resume`]). Call once, before
+    /// the first send.
+    pub fn resume_faults(&self, last_seq: u64) {
+        if let Some(shim) = &self.shim {
+            shim.borrow_mut().resume(last_seq);
+        }
+    }
+
     /// What each fault on this topic did: (`topic.kind`, samples hit), in plan order; empty
     /// without faults. For the role's exit stats.
     pub fn fault_counters(&self) -> Vec<(String, u64)> {

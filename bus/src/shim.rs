@@ -173,6 +173,32 @@ impl<T: Topic> SampleShim<T> {
         (!stages.is_empty()).then_some(Self { stages })
     }
 
+    /// For a publisher restarted in a run under way: replays, publishing nothing, the
+    /// samples its earlier lives published (seqs up to `last_seq`), so that each fault's
+    /// `count`, an `every` drop's phase and a random drop's draws go on where they were
+    /// and the counters tell the whole run's hits; then lets go of what the stages held,
+    /// which died with the earlier life (a delay's held samples, a reorder's first, a
+    /// freeze's sample). Not on the hot path: once, before the first send.
+    pub fn resume(&mut self, last_seq: u64) {
+        let first = self
+            .stages
+            .iter()
+            .map(|s| (s.window.at / crate::DT).floor().max(0.0) as u64)
+            .min()
+            .unwrap_or(0);
+        for seq in first.saturating_sub(1)..=last_seq {
+            pass(&mut self.stages, seq, Some(&T::with_seq(seq)), &mut |_| {});
+        }
+        for stage in &mut self.stages {
+            match &mut stage.action {
+                Action::Delay { held, .. } => held.clear(),
+                Action::Reorder { held } => *held = None,
+                Action::Freeze { last } => *last = None,
+                _ => {}
+            }
+        }
+    }
+
     /// Offers `sample`, the publisher's newest, and calls `emit` for each sample to publish
     /// now, in order: none, one or several.
     #[inline]
@@ -415,6 +441,50 @@ mod tests {
         let expected: Vec<u64> = (0..25).filter(|k| ![12, 15, 18].contains(k)).collect();
         assert_eq!(seqs(&out), expected);
         assert_eq!(out[12], sensor(13), "what goes through is unchanged");
+    }
+
+    /// A restarted publisher's shim goes on from what its earlier life published: the same
+    /// samples are hit as in one life, and the count is the run's, not the life's.
+    #[test]
+    fn a_resumed_shim_goes_on_where_the_earlier_life_stopped() {
+        let plans = [
+            vec![drop_every(1, 5, 100, Some(4))],
+            vec![drop_every(3, 2, 100, None)],
+            vec![drop_probability(0.3)],
+        ];
+        for plan in plans {
+            let one_life = run(&plan, 9, 40);
+            // the earlier life published 0..=6; the new one starts at 7
+            let mut first = SampleShim::<SensorSample>::new(&plan, 9).unwrap();
+            let mut out = Vec::new();
+            for k in 0..=6 {
+                first.apply(&sensor(k), |s| out.push(*s));
+            }
+            let mut second = SampleShim::<SensorSample>::new(&plan, 9).unwrap();
+            second.resume(6);
+            for k in 7..40 {
+                second.apply(&sensor(k), |s| out.push(*s));
+            }
+            assert_eq!(seqs(&out), seqs(&one_life), "{plan:?}");
+            let total: u64 = second.counters().map(|(_, n)| n).sum();
+            assert_eq!(
+                total,
+                40 - one_life.len() as u64,
+                "the run's hits: {plan:?}"
+            );
+        }
+        // what a delay held died with the earlier life: nothing of it comes out
+        let plan = [delay(3, 0, 100)];
+        let mut resumed = SampleShim::<SensorSample>::new(&plan, 0).unwrap();
+        resumed.resume(10);
+        let mut out = Vec::new();
+        for k in 11..20 {
+            resumed.apply(&sensor(k), |s| out.push(*s));
+        }
+        assert!(
+            out.iter().all(|s| *s == sensor(s.seq)),
+            "only real samples: {out:?}"
+        );
     }
 
     #[test]

@@ -776,7 +776,7 @@ fn the_shipped_suites_are_valid_and_the_papers_figures_hold() {
     for (file, cases) in [
         ("paper.toml", 10),
         ("faults.toml", 21),
-        ("smoke.toml", 13),
+        ("smoke.toml", 14),
         ("monte-carlo.toml", 100),
     ] {
         let path = suites.join(file);

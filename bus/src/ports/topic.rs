@@ -33,6 +33,9 @@ pub unsafe trait Topic: ZeroCopySend + Copy + Debug + Default + 'static {
     const HISTORY: usize = 0;
     /// Its sequence number (the tick).
     fn seq(&self) -> u64;
+    /// A default sample with this seq: what a restarted publisher's shim replays
+    /// ([`crate::shim::SampleShim::resume`]).
+    fn with_seq(seq: u64) -> Self;
     /// The field a `corrupt` fault overwrites: `index` into [`FaultTopic::fields`] of
     /// [`Self::FAULT_TOPIC`].
     ///
@@ -61,6 +64,12 @@ macro_rules! topic {
             fn seq(&self) -> u64 {
                 self.seq
             }
+            fn with_seq(seq: u64) -> Self {
+                Self {
+                    seq,
+                    ..Self::default()
+                }
+            }
             #[inline]
             fn field_mut(&mut self, $i: usize) -> &mut f64 {
                 let $s = self;
@@ -77,6 +86,12 @@ macro_rules! topic {
             #[inline]
             fn seq(&self) -> u64 {
                 self.seq
+            }
+            fn with_seq(seq: u64) -> Self {
+                Self {
+                    seq,
+                    ..Self::default()
+                }
             }
             fn field_mut(&mut self, index: usize) -> &mut f64 {
                 panic!("topic {} has no fault fields (asked for {index})", $name)
@@ -111,6 +126,12 @@ unsafe impl Topic for crate::topics::CheckpointSample {
     #[inline]
     fn seq(&self) -> u64 {
         self.seq
+    }
+    fn with_seq(seq: u64) -> Self {
+        Self {
+            seq,
+            ..Self::default()
+        }
     }
     fn field_mut(&mut self, index: usize) -> &mut f64 {
         panic!("topic checkpoint has no fault fields (asked for {index})")

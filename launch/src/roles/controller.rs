@@ -47,6 +47,9 @@ pub fn run(args: &RoleArgs) -> Result<(), String> {
         // the launcher's copy of the killed controller's last state, if it had one
         match parse_checkpoint_line(&read_stdin_line()?)? {
             Some((seq, values)) => {
+                // the killed life checkpointed each tick after its command: its faults on
+                // `command` go on from there (a fault's count is the run's, not a life's)
+                command_pub.resume_faults(seq);
                 match controller::checkpoint::restore(&mut controller, &values) {
                     Ok(()) => println!("event resumed from the checkpoint of tick {seq}"),
                     Err(e) => println!(

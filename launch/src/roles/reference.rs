@@ -43,6 +43,8 @@ pub fn run(args: &RoleArgs) -> Result<(), String> {
         while monotonic_ns() < give_up && !stop_requested() {
             if let Ok(Some(truth)) = truth_sub.try_recv() {
                 next = truth.seq + 1;
+                // its faults go on from what the earlier life published before this tick
+                reference_pub.resume_faults(truth.seq);
                 println!("event resumed at tick {next}");
                 break;
             }

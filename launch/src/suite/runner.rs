@@ -92,12 +92,18 @@ pub fn run(
         .collect()
 }
 
-/// The cores of worker w's lockstep runs: a pair of its own while the machine has enough
-/// (w = 0 gets the runs' default 0, 1), so that parallel runs do not share their pinned
-/// cores; None on one core (the default).
+/// The cores of worker w's lockstep runs: a pair of its own among the cores this process
+/// may use, while there are enough (w = 0 gets the first two: 0, 1 on a whole machine), so
+/// that parallel runs do not share their pinned cores; None on one core (the default).
 fn worker_cores(worker: usize) -> Option<[usize; 2]> {
-    let n = std::thread::available_parallelism().map_or(1, |n| n.get());
-    (n >= 2).then(|| [(2 * worker) % n, (2 * worker + 1) % n])
+    // the cores this process may use (a Slurm or Kubernetes allocation is a subset)
+    let allowed: Vec<usize> = core_affinity::get_core_ids()
+        .unwrap_or_default()
+        .into_iter()
+        .map(|c| c.id)
+        .collect();
+    let n = allowed.len();
+    (n >= 2).then(|| [allowed[(2 * worker) % n], allowed[(2 * worker + 1) % n]])
 }
 
 fn run_or_skip(case: &Case, opts: &RunnerOptions, cores: Option<[usize; 2]>) -> CaseResult {
