@@ -391,6 +391,12 @@ impl Fault {
         self.window().at
     }
 
+    /// The tick a process fault hits: `at` rounded to the nearest tick. The launcher hits
+    /// it there, and a lockstep plant pauses before it for that.
+    pub fn at_tick(&self) -> u64 {
+        (self.at() / crate::DT).round() as u64
+    }
+
     /// Its time window (for process faults: from `at`, for the stall's duration; a kill
     /// has none).
     pub fn window(&self) -> Window {

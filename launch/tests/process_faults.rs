@@ -85,6 +85,8 @@ fn a_killed_controller_resumes_from_its_checkpoint() {
     let scenario = s.to_str().unwrap();
     let (r, events) = run(&dir, "checkpoint", scenario, &["--clock", "lockstep"]);
     assert!(noticed_ms(&events, "controller") < 100.0, "{events}");
+    // the lockstep plant waited at the fault's tick for the launcher: it hit exactly there
+    assert!(events.contains("hit at t = 20.000 s"), "{events}");
     assert!(events.contains("controller: restarted, pid"), "{events}");
     assert!(
         events.contains("controller: resumed from the checkpoint of tick"),

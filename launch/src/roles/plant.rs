@@ -9,7 +9,7 @@
 //! truth flagged as overruns. Lockstep: the plant waits for command_k with a wall-clock
 //! timeout, and keeps within half the logger's buffer of the logger's progress.
 
-use super::{linger, print_stats, stop_requested, RoleArgs};
+use super::{linger, print_stats, read_stdin_line, stop_requested, RoleArgs};
 use crate::closed_loop::start_pose;
 use bus::clock::{monotonic_ns, ClockMode, DT_NS};
 use bus::names::roles;
@@ -24,6 +24,26 @@ use reference::ReferenceGenerator;
 /// [ns] The plant stops waiting for command_k this long before tick k+1 is due, to
 /// integrate and publish on time.
 pub const COMMAND_GUARD_NS: u64 = 20_000;
+
+/// The ticks a lockstep plant started by the launcher pauses before (`paused <k>`, then a
+/// line on stdin): those of the plan's process faults, so that the launcher hits each on
+/// its own tick however fast the loop runs (docs/scenarios.md, "[[faults]]"). None in real
+/// time, whose clock does not wait, nor for a plant started by hand, with no launcher to
+/// answer.
+fn lockstep_pauses(s: &bus::scenario::Scenario, realtime: bool, launched: bool) -> Vec<u64> {
+    if realtime || !launched {
+        return Vec::new();
+    }
+    let mut ticks: Vec<u64> = s
+        .faults
+        .iter()
+        .filter(|f| f.process().is_some())
+        .map(|f| f.at_tick())
+        .collect();
+    ticks.sort_unstable();
+    ticks.dedup();
+    ticks
+}
 
 pub fn run(args: &RoleArgs) -> Result<(), String> {
     let setup = args.setup(bus::rt::FIFO_PRIORITY)?;
@@ -66,9 +86,18 @@ pub fn run(args: &RoleArgs) -> Result<(), String> {
     let mut counters = CommandCounters::default();
     let mut out_of_sequence = 0u64;
     let send_err = |e: bus::ports::BusError| e.to_string();
+    let pauses = lockstep_pauses(s, realtime, args.t0_stdin);
+    let mut next_pause = pauses.iter().copied().peekable();
 
     while plant.tick() <= end && !stop_requested() {
         let k = plant.tick();
+        if next_pause.next_if(|p| *p <= k).is_some() {
+            // the launcher hits the processes due now, then answers: the fault lands on
+            // its tick in lockstep, whatever the host's speed
+            println!("paused {k}");
+            let _ = std::io::Write::flush(&mut std::io::stdout());
+            read_stdin_line()?;
+        }
         if let Some(d) = plant.divergence() {
             diverged = Some(format!(
                 "{} at t = {:.3} s",

@@ -38,7 +38,7 @@ impl FaultPlan {
             .filter(|f| f.process().is_some())
             .map(|f| PlannedProcessFault {
                 fault: f.clone(),
-                at_tick: (f.at() / bus::DT).round() as u64,
+                at_tick: f.at_tick(),
                 state: PlanState::Pending,
             })
             .collect();

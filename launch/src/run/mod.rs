@@ -315,11 +315,13 @@ fn supervise(
         sup.read_lines(watch.t0, watch.latest_checkpoint.as_deref(), events, ending);
         watch.read_live();
         let now = monotonic_ns();
-        let tick_now = watch.tick_now(now);
+        // a lockstep plant waiting at a process fault's tick is there: that tick has come
+        let tick_now = watch.tick_now(now).max(sup.paused_at.unwrap_or(0));
         if sup.stopping_since.is_none() && ending.failure.is_none() {
             plan.apply(now, tick_now, &mut sup.processes, events);
             sup.restart_due(now, events, &mut ending.failure);
         }
+        sup.release_pause();
         watch.show(now);
         watch.audit(now, events);
         sup.reap(now, events, ending);

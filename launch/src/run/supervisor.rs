@@ -312,6 +312,9 @@ pub(super) struct Supervisor<'a> {
     pub(super) external_cpu: CpuUse,
     /// [ns] CLOCK_MONOTONIC when the stop began; None while the run goes on.
     pub(super) stopping_since: Option<u64>,
+    /// A lockstep plant waits before this tick for the process faults due at it
+    /// ([`Supervisor::release_pause`]).
+    pub(super) paused_at: Option<u64>,
 }
 
 impl<'a> Supervisor<'a> {
@@ -343,6 +346,7 @@ impl<'a> Supervisor<'a> {
             processes,
             external_cpu: CpuUse::default(),
             stopping_since: None,
+            paused_at: None,
         })
     }
 
@@ -402,11 +406,24 @@ impl Supervisor<'_> {
                     let _ = stdin.flush();
                 }
                 events.add(format!("{}: ready, rejoined the run", p.role));
+            } else if let Some(tick) = line.strip_prefix("paused ").filter(|_| i == 0) {
+                self.paused_at = tick.parse().ok();
             } else if let Some(what) = line.strip_prefix("event ") {
                 events.add(format!("{}: {what}", self.processes[i].role));
                 if i == 0 && what.starts_with("diverged") {
                     ending.diverged = true;
                 }
+            }
+        }
+    }
+
+    /// Lets a lockstep plant that paused for the process faults of a tick go on, once they
+    /// have hit (or the run is stopping): `go` on its stdin.
+    pub(super) fn release_pause(&mut self) {
+        if self.paused_at.take().is_some() {
+            if let Some(stdin) = self.processes[0].stdin.as_mut() {
+                let _ = writeln!(stdin, "go");
+                let _ = stdin.flush();
             }
         }
     }
