@@ -1134,7 +1134,12 @@ impl Validator {
     fn disturbance(&mut self, field: &str, d: &Disturbance) {
         let (start, end) = d.window();
         self.range(&format!("{field}.start"), start, 0.0, 1e6);
-        if !greater(end, start) {
+        if end.is_nan() {
+            self.fail(
+                &format!("{field}.end"),
+                "NaN: a time, or inf (or no end) for none".to_string(),
+            );
+        } else if !greater(end, start) {
             self.fail(
                 &format!("{field}.end"),
                 format!("{} must be after start = {}", Short(end), Short(start)),
@@ -1166,7 +1171,11 @@ impl Validator {
                 if at_rest >= 0.9 {
                     self.fail(
                         &format!("{field}.rho"),
-                        format!("{rho}: ρ (r / 4 z_r)² = {at_rest:.3} on the ground, eq. (35) needs it below 0.9"),
+                        format!(
+                            "{}: ρ (r / 4 z_r)² = {} on the ground, eq. (35) needs it below 0.9",
+                            Short(*rho),
+                            Short(at_rest)
+                        ),
                     );
                 }
             }

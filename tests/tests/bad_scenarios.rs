@@ -668,7 +668,7 @@ fn out_of_range_values_are_rejected_with_the_value() {
             "ground-effect rho 15: ρ (r / 4 z_r)² too large",
             with_tail("[[disturbances]]\nkind = \"ground-effect\"\nrho = 15.0\nrotor_radius = 0.1\nrotor_height = 0.1"),
             "disturbances[0].rho",
-            Line("bad.toml: disturbances[0].rho: 15: ρ (r / 4 z_r)² = 0.938 on the ground, eq. (35) needs it below 0.9"),
+            Line("bad.toml: disturbances[0].rho: 15: ρ (r / 4 z_r)² = 0.9375 on the ground, eq. (35) needs it below 0.9"),
         ),
         case(
             "ground-effect rho 101",
@@ -715,6 +715,12 @@ fn out_of_range_values_are_rejected_with_the_value() {
             with_tail("[[disturbances]]\nkind = \"vibration\"\nstart = 5.0\nend = 2.0\namplitude = [1.0, 1.0, 1.0]\nomega = [1.0, 1.0, 1.0]"),
             "disturbances[0].end",
             Line("bad.toml: disturbances[0].end: 2 must be after start = 5"),
+        ),
+        case(
+            "disturbance ending at NaN",
+            with_tail("[[disturbances]]\nkind = \"vibration\"\nstart = 5.0\nend = nan\namplitude = [1.0, 1.0, 1.0]\nomega = [1.0, 1.0, 1.0]"),
+            "disturbances[0].end",
+            Line("bad.toml: disturbances[0].end: NaN: a time, or inf (or no end) for none"),
         ),
         case(
             "disturbance starting before 0",
