@@ -1,5 +1,5 @@
 # Hand-written, not generated (unlike quadloop_bus.py beside it): the conversions of the Rust
-# module bus::frames (bus/src/frames.rs), function for function. tests/tests/python_frames.rs
+# crate frames (frames/src/lib.rs), function for function. tests/tests/python_frames.rs
 # checks every function here against the Rust one to 1e-12; change both together.
 """Frames and attitude conventions of quadloop, in Python (standard library only).
 

@@ -28,9 +28,9 @@ pub use topic::Topic;
 pub use uds::{remove_socket_dir, socket_dir, Peer};
 pub use wait::{sleep_until_warmed, WaitStrategy};
 
-use crate::faults::Fault;
 use crate::names::ServiceNames;
 use crate::shim::{SampleShim, DELAY_CAPACITY};
+use scenario::faults::Fault;
 use std::cell::RefCell;
 use std::collections::VecDeque;
 
@@ -465,8 +465,8 @@ fn refusal_lines(transport: &str, topic: &str, what: &str, peers: &[peers::Peer]
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::faults::FaultTopic;
     use crate::CommandSample;
+    use scenario::faults::FaultTopic;
 
     fn command(k: u64) -> CommandSample {
         CommandSample {

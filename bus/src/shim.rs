@@ -42,10 +42,10 @@
 //! A delay only releases when a sample is offered to the shim (the shim has no clock of its
 //! own): the publisher's next tick.
 
-use crate::faults::{Fault, Window, MAX_DELAY_TICKS};
 use crate::ports::Topic;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
+use scenario::faults::{Fault, Window, MAX_DELAY_TICKS};
 use std::collections::VecDeque;
 
 /// [samples] The most samples one `delay` fault holds: a full [`MAX_DELAY_TICKS`] delay of
@@ -91,7 +91,7 @@ enum Action<T> {
         held: Option<T>,
     },
     Corrupt {
-        /// in [`crate::faults::FaultTopic::fields`]
+        /// in [`scenario::faults::FaultTopic::fields`]
         field: usize,
         value: f64,
     },
@@ -338,8 +338,8 @@ impl<T: Topic> Stage<T> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::faults::{CorruptValue, FaultTopic, SpecialValue};
     use crate::{CommandSample, ReferenceSample, SensorSample, TruthSample};
+    use scenario::faults::{CorruptValue, FaultTopic, SpecialValue};
 
     /// A sensor sample of tick k whose x reads k.
     fn sensor(k: u64) -> SensorSample {
@@ -424,7 +424,7 @@ mod tests {
             every: Some(2),
         };
         let plant_fault = Fault::SensorDropout {
-            channel: crate::faults::Channel::X,
+            channel: scenario::faults::Channel::X,
             at: 0.0,
             duration: None,
         };

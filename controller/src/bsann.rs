@@ -40,7 +40,7 @@
 //! M. Brown and C. Harris, Neurofuzzy Adaptive Modelling and Control, Prentice Hall 1994
 //! (B-spline networks, normalised LMS).
 
-use bus::scenario::{NetworkSpec, OutputMap};
+use scenario::{NetworkSpec, OutputMap};
 
 /// Number of weights h of eq. (27).
 pub const NUM_WEIGHTS: usize = 4;

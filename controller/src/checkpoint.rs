@@ -116,8 +116,8 @@ pub fn restore(controller: &mut Controller, state: &[f64]) -> Result<(), Checkpo
 #[cfg(test)]
 mod tests {
     use super::*;
-    use bus::scenario::{GainsMode, Scenario};
     use bus::{CommandSample, ReferenceSample, SensorSample};
+    use scenario::{GainsMode, Scenario};
 
     fn scenario() -> Scenario {
         Scenario::parse(

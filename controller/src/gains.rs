@@ -7,7 +7,7 @@
 //!
 //! References: Yañez-Badillo et al., Mathematics 2021, 9(19), 2367, Section 3.
 
-use bus::scenario::Polynomial;
+use scenario::Polynomial;
 
 /// Most compensator gains: r + 4 for r ≤ 4.
 pub const MAX_GAINS: usize = 8;

@@ -35,16 +35,16 @@ pub mod mixer;
 pub mod underactuation;
 
 use bsann::{BsplineNetwork, Washout};
-use bus::kinematics::{self, TiltTrig};
-use bus::scenario::{AxisGains, GainsMode, PlantModel, Polynomial, Scenario};
 use bus::topics::{
     COMMAND_FLAG_IDLE, COMMAND_FLAG_REFERENCE_HELD, COMMAND_FLAG_ROTOR_SATURATED,
     COMMAND_FLAG_SENSOR_HELD, COMMAND_FLAG_TILT_LIMITED, MAX_GAIN_PARAMS,
 };
 use bus::{Axis, CommandSample, ReferenceSample, RotorParams, SensorSample, DT, NUM_AXES};
 use compensator::Compensator;
+use frames::kinematics::{self, TiltTrig};
 use gains::MAX_GAINS;
 use input_guard::{GuardCounters, InputGuard};
+use scenario::{AxisGains, GainsMode, PlantModel, Polynomial, Scenario};
 
 /// One axis: its compensator and where its gains come from.
 #[derive(Debug, Clone)]
@@ -272,7 +272,7 @@ impl Controller {
             inertia: scenario.vehicle.inertia,
             arm: scenario.vehicle.arm,
             rotors: scenario.rotors,
-            rotor_feedback: scenario.fidelity == bus::scenario::Fidelity::Rotors,
+            rotor_feedback: scenario.fidelity == scenario::Fidelity::Rotors,
             sin_tilt_limit: c.tilt_limit.sin(),
             eq8_in_yaw_frame: scenario.eq8_in_yaw_frame(),
             model: scenario.plant.model,

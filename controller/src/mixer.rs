@@ -12,10 +12,10 @@
 //!
 //! References: Yañez-Badillo et al., Mathematics 2021, 9(19), 2367, eq. (1).
 
-use bus::kinematics::TiltTrig;
-use bus::scenario::PlantModel;
 use bus::{RotorParams, NUM_ROTORS};
+use frames::kinematics::TiltTrig;
 use nalgebra::Vector3;
+use scenario::PlantModel;
 
 /// Where generalised torques τ_η and body torques τ_b convert: the plant model's W(η) at
 /// the measured roll and pitch. The cosine that makes W singular (cos θ under `paper`,

@@ -28,9 +28,9 @@
 //! and unit. Numbers that are not finite (NaN, ±inf, or an empty field) are written `null`;
 //! flags, 0 or 1 in the CSV, are booleans.
 
-use bus::scenario::Polynomial;
 use bus::{Axis, AXES};
 use mcap::records::MessageHeader;
+use scenario::Polynomial;
 use serde::ser::{SerializeMap, Serializer};
 use serde::Serialize;
 use serde_json::json;

@@ -6,7 +6,7 @@ use criterion::{criterion_group, criterion_main, BatchSize, Criterion};
 use launch::closed_loop::{ClosedLoop, Samples};
 use std::hint::black_box;
 
-fn exp(name: &str) -> bus::scenario::Scenario {
+fn exp(name: &str) -> scenario::Scenario {
     launch::scenarios::built_in(name).unwrap().unwrap()
 }
 

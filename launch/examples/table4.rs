@@ -8,9 +8,9 @@
 //!
 //! Run: `cargo run --release -p launch --example table4`
 
-use bus::scenario::GainsMode;
-use bus::weights::WeightsFile;
 use launch::scenarios::built_in;
+use scenario::weights::WeightsFile;
+use scenario::GainsMode;
 use std::path::PathBuf;
 
 fn main() {
@@ -26,7 +26,7 @@ fn main() {
     let for_adaptive = load("exp3-weights-adaptive.toml");
     let untrained = built_in("exp3").unwrap().unwrap();
     let step = match untrained.reference.z {
-        bus::scenario::ScalarReference::Step { from, to, .. } => to - from,
+        scenario::ScalarReference::Step { from, to, .. } => to - from,
         _ => f64::NAN,
     };
     println!(

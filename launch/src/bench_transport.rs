@@ -8,9 +8,9 @@
 
 use crate::roles::WaitArg;
 use crate::run::{wait_name, RunOptions};
-use bus::scenario::Scenario;
 use bus::transport::Transport;
 use logger::report::{Outcome, Report};
+use scenario::Scenario;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 

@@ -5,12 +5,12 @@
 //! truth_k for state x_k; the controller computes command_k from sensor_k and reference_k;
 //! an observer records the tick; the plant integrates [t_k, t_k+1] with command_k.
 
-use bus::scenario::{GainsMode, Scenario};
 use bus::{CommandSample, ReferenceSample, SensorSample, TruthSample};
 use controller::Controller;
 use logger::report::Outcome;
 use plant::Plant;
 use reference::ReferenceGenerator;
+use scenario::{GainsMode, Scenario};
 use std::time::Instant;
 
 /// Everything one tick produced.
@@ -73,7 +73,7 @@ pub fn start_pose(scenario: &Scenario, reference: &ReferenceGenerator) -> [f64; 
 pub fn as_ran(scenario: &Scenario) -> Scenario {
     let [x, y, z, _, _, psi] = start_pose(scenario, &ReferenceGenerator::new(&scenario.reference));
     let mut copy = scenario.clone();
-    copy.start = bus::scenario::StartSpec {
+    copy.start = scenario::StartSpec {
         x: Some(x),
         y: Some(y),
         z: Some(z),

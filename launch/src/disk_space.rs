@@ -2,8 +2,8 @@
 //! run that would fill the disk is refused before it writes anything, unless the user says
 //! to go on (`--no-space-check`).
 
-use bus::scenario::Scenario;
 use logger::recording::Recording;
+use scenario::Scenario;
 use std::path::Path;
 
 /// [bytes] Free to an unprivileged user on the file system of `path` (or of its nearest

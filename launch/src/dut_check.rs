@@ -155,7 +155,7 @@ fn judge(x: &External, opts: &CheckOptions, dir: &Path, flown: &Flown) -> Result
         let why = match flown.stopped_after {
             Some(budget) => format!(
                 "the check's {} s of wall time (--timeout) ran out before the run began",
-                bus::number::Short(budget)
+                scenario::number::Short(budget)
             ),
             None => format!(
                 "{} (the run wrote no report.json)",
@@ -179,7 +179,7 @@ fn judge(x: &External, opts: &CheckOptions, dir: &Path, flown: &Flown) -> Result
         "dut check: {} ({}), {} s of {} in lockstep",
         x.argv.join(" "),
         opts.launch.display(),
-        bus::number::Short(opts.duration),
+        scenario::number::Short(opts.duration),
         report["scenario"].as_str().unwrap_or(opts.scenario)
     )];
     let mut problems = Vec::new();
@@ -190,7 +190,7 @@ fn judge(x: &External, opts: &CheckOptions, dir: &Path, flown: &Flown) -> Result
         match flown.stopped_after {
             Some(budget) => problems.push(format!(
                 "it did not start within the check's {} s of wall time (--timeout): {reason}",
-                bus::number::Short(budget)
+                scenario::number::Short(budget)
             )),
             None => problems.push(format!("it did not start: {reason}")),
         }
@@ -198,7 +198,7 @@ fn judge(x: &External, opts: &CheckOptions, dir: &Path, flown: &Flown) -> Result
     } else if let Some(budget) = flown.stopped_after {
         problems.push(format!(
             "the check stopped the run after {} s of wall time: answers are missing or too slow",
-            bus::number::Short(budget)
+            scenario::number::Short(budget)
         ));
     } else if outcome != "completed" {
         problems.push(format!("the run was {outcome}: {reason}"));

@@ -4,10 +4,10 @@
 //! `experiments_table` example, which prints the table, and the tests that pin it.
 
 use crate::closed_loop::{Tick, TickObserver};
-use bus::scenario::Scenario;
 use bus::topics::COMMAND_FLAG_TILT_LIMITED;
 use logger::metrics::cos_tilt;
 use logger::report::Report;
+use scenario::Scenario;
 
 /// [s] The start-up second that the tilt bound of Exps. 4 and 5 leaves out: their paths
 /// start moving at 0.6 and 0.87 m/s from a vehicle at rest.

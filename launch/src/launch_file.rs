@@ -5,7 +5,7 @@
 //! `command` in one line.
 
 use crate::roles::RtArg;
-use bus::scenario::{parse_toml, ScenarioError};
+use scenario::{parse_toml, ScenarioError};
 use serde::Deserialize;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -201,7 +201,7 @@ fn role_entry(
 }
 
 fn seconds(path: &Path, field: &str, value: f64, lo: f64, hi: f64) -> Result<f64, String> {
-    bus::number::check_range(value, lo, hi).map_err(|m| bad(path, field, m))?;
+    scenario::number::check_range(value, lo, hi).map_err(|m| bad(path, field, m))?;
     Ok(value)
 }
 

@@ -1,6 +1,5 @@
 //! `quadloop`: the command line. Parses arguments and calls the `launch` library.
 
-use bus::scenario::{Fidelity, GainsMode, PlantModel};
 use clap::{Args, Parser, Subcommand, ValueEnum};
 use launch::roles::logger::LoggerArgs;
 use launch::roles::{ClockArg, RoleArgs, RtArg, TransportArg, WaitArg};
@@ -8,6 +7,7 @@ use launch::scenarios;
 use launch::sim::Overrides;
 use logger::recording::Recording;
 use logger::report::{Outcome, Report};
+use scenario::{Fidelity, GainsMode, PlantModel};
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -521,7 +521,7 @@ fn role(name: &str, args: &RoleArgs, body: impl FnOnce() -> Result<(), String>) 
 
 /// The scenario with the command line's overrides, and a run directory that may be written;
 /// bad input is one line on stderr and exit code 2.
-fn prepare(shared: &SharedArgs) -> Result<(bus::scenario::Scenario, PathBuf), ExitCode> {
+fn prepare(shared: &SharedArgs) -> Result<(scenario::Scenario, PathBuf), ExitCode> {
     let usage = |e: String| {
         eprintln!("quadloop: error: {e}");
         ExitCode::from(EXIT_USAGE)

@@ -91,7 +91,7 @@ impl RunDir {
 
     /// Writes `scenario.toml`: the scenario as it ran, every default written out
     /// ([`crate::closed_loop::as_ran`]).
-    pub fn write_scenario(&self, scenario: &bus::scenario::Scenario) -> io::Result<()> {
+    pub fn write_scenario(&self, scenario: &scenario::Scenario) -> io::Result<()> {
         self.write(
             "scenario.toml",
             &crate::closed_loop::as_ran(scenario).to_toml(),

@@ -1,7 +1,7 @@
 //! The built-in scenarios (`scenarios/*.toml`, embedded in the binary) and loading a
 //! scenario by name or from a file.
 
-use bus::scenario::{GainsMode, Scenario, ScenarioError};
+use scenario::{GainsMode, Scenario, ScenarioError};
 use std::path::Path;
 
 /// (name, TOML text) of every built-in scenario.

@@ -1,14 +1,14 @@
 //! `quadloop sim`: the closed loop in one process, writing a run directory.
 
 use crate::closed_loop::{ClosedLoop, Tick, TickObserver};
-use bus::faults::Fault;
-use bus::scenario::{Fidelity, GainsMode, PlantModel, Scenario};
-use bus::weights::WeightsFile;
 use logger::faults::FaultTracker;
 use logger::recorder::TickRecorder;
 use logger::recording::Recording;
 use logger::report::{Report, TickAccounting, SCHEMA_VERSION};
 use logger::timeseries::TimeseriesWriter;
+use scenario::faults::Fault;
+use scenario::weights::WeightsFile;
+use scenario::{Fidelity, GainsMode, PlantModel, Scenario};
 use std::fs::File;
 use std::io::BufWriter;
 use std::path::PathBuf;

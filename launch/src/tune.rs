@@ -11,11 +11,11 @@
 
 use crate::pso::{self, OnIteration, Swarm};
 use crate::sim::{evaluate, VERSION};
-use bus::number::Short;
-use bus::scenario::{GainsMode, Scenario};
-use bus::weights::{AxisNetworks, AxisTables, Figures, PsoRecord, TuneFigures, WeightsFile};
 use bus::Axis;
 use logger::report::Outcome;
+use scenario::number::Short;
+use scenario::weights::{AxisNetworks, AxisTables, Figures, PsoRecord, TuneFigures, WeightsFile};
+use scenario::{GainsMode, Scenario};
 use std::sync::atomic::{AtomicU64, Ordering};
 use std::sync::Arc;
 use std::time::Instant;

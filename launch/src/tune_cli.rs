@@ -2,12 +2,12 @@
 //! bar with the best f_o so far, a summary, the weights file.
 
 use super::{AxisArg, FidelityArg, GainsArg, TuneArgs, EXIT_USAGE};
-use bus::scenario::{Fidelity, GainsMode, Objective};
 use bus::Axis;
 use indicatif::{ProgressBar, ProgressStyle};
 use launch::pso::Swarm;
 use launch::sim::Overrides;
 use launch::tune::{self, TuneOptions, TuneProgress};
+use scenario::{Fidelity, GainsMode, Objective};
 use std::process::ExitCode;
 use std::sync::Arc;
 
@@ -40,7 +40,7 @@ pub fn main(args: &TuneArgs) -> ExitCode {
         }
     }
     // the weights file writes the seed out: refuse one it cannot hold before the search
-    if let Err(message) = bus::scenario::check_seed(args.seed) {
+    if let Err(message) = scenario::check_seed(args.seed) {
         return usage(format!("command line: --seed: {message}"));
     }
     let [lo, hi] = args.bounds[..] else {

@@ -458,8 +458,8 @@ fn sim_of_exp3_for_one_second_writes_a_complete_run_directory() {
     assert_eq!(report["duration_s"], 1.0);
     // The run directory's scenario is the resolved one, with the override.
     let resolved = fs::read_to_string(out.join("scenario.toml")).unwrap();
-    let scenario = bus::scenario::Scenario::parse(&resolved, "scenario.toml")
-        .unwrap_or_else(|e| panic!("{e}"));
+    let scenario =
+        scenario::Scenario::parse(&resolved, "scenario.toml").unwrap_or_else(|e| panic!("{e}"));
     assert_eq!(scenario.duration, 1.0);
     assert_eq!(scenario.name, "exp3");
 }

@@ -12,7 +12,7 @@
 //! # Definitions
 //!
 //! Times are simulated seconds, t_k = [`bus::tick_time`]`(k)`. A fault's window is
-//! [at, end) with end = at + duration ([`bus::faults::Window`], the same test the plant and
+//! [at, end) with end = at + duration ([`scenario::faults::Window`], the same test the plant and
 //! the shim apply); a `kill` has a zero-length window (end = at); an open-ended fault has
 //! end = ∞ (`end_s` null). A sample fault limited by `count` may stop before its window
 //! ends: the window is still what is reported on.
@@ -65,12 +65,12 @@
 //! recorded has null maxima.
 
 use crate::metrics::tracking_errors;
-use bus::faults::Fault;
 use bus::topics::{
     COMMAND_FLAG_REFERENCE_HELD, COMMAND_FLAG_SENSOR_HELD, TRUTH_FLAG_FAILSAFE, TRUTH_FLAG_MISS,
     TRUTH_FLAG_OVERRUN, TRUTH_FLAG_REJECTED,
 };
 use bus::{CommandSample, ReferenceSample, TruthSample};
+use scenario::faults::Fault;
 use serde::{Deserialize, Serialize};
 
 /// [s] How long after a fault's end its "after" maxima are taken.
@@ -473,7 +473,7 @@ impl FaultTracker {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use bus::faults::{Channel, Process};
+    use scenario::faults::{Channel, Process};
 
     fn dropout(at: f64, duration: Option<f64>) -> Fault {
         Fault::SensorDropout {

@@ -26,8 +26,8 @@
 //! Artificial Neural Networks and Particle Swarm Optimization", Mathematics 2021, 9(19),
 //! 2367, Section 4.3, eqs. (41)–(43) and Algorithm 1.
 
-use bus::scenario::Objective;
 use bus::{Axis, CommandSample, ReferenceSample, TruthSample, NUM_AXES};
+use scenario::Objective;
 use serde::{Deserialize, Serialize};
 
 /// Number of control inputs: u, τ_φ, τ_θ, τ_ψ.

@@ -6,12 +6,12 @@ use crate::metrics::Metrics;
 use crate::recording::Recording;
 use crate::report::Counters;
 use crate::timeseries::TimeseriesWriter;
-use bus::scenario::Scenario;
 use bus::topics::{
     COMMAND_FLAG_IDLE, COMMAND_FLAG_ROTOR_SATURATED, COMMAND_FLAG_TILT_LIMITED,
     TRUTH_FLAG_FAILSAFE, TRUTH_FLAG_ON_GROUND, TRUTH_FLAG_REJECTED,
 };
 use bus::{CommandSample, ReferenceSample, SensorSample, TruthSample};
+use scenario::Scenario;
 use std::io::Write;
 
 /// Metrics, counters, the faults' figures and an optional `timeseries.csv`.

@@ -485,8 +485,8 @@ impl Report {
 mod tests {
     use super::*;
     use crate::faults::FaultTracker;
-    use bus::faults::{Channel, Fault};
-    use bus::scenario::Objective;
+    use scenario::faults::{Channel, Fault};
+    use scenario::Objective;
 
     fn report(faults: Vec<FaultOutcome>) -> Report {
         Report {

@@ -5,13 +5,13 @@
 //! controls v; gain-map parameters and leading gain β_{r+3} per axis; disturbances
 //! applied; flags. Numbers are written in their shortest round-trip form.
 
-use bus::scenario::Scenario;
 use bus::topics::{
     COMMAND_FLAG_IDLE, COMMAND_FLAG_REFERENCE_HELD, COMMAND_FLAG_ROTOR_SATURATED,
     COMMAND_FLAG_SENSOR_HELD, COMMAND_FLAG_TILT_LIMITED, TRUTH_FLAG_FAILSAFE, TRUTH_FLAG_MISS,
     TRUTH_FLAG_ON_GROUND, TRUTH_FLAG_OVERRUN, TRUTH_FLAG_REJECTED,
 };
 use bus::{CommandSample, ReferenceSample, SensorSample, TruthSample, AXES, NUM_ROTORS};
+use scenario::Scenario;
 use std::io::Write;
 
 /// The columns of `scenario`'s time series, in order (the module docs).

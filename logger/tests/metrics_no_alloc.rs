@@ -1,9 +1,9 @@
 //! docs/conventions.md, habit 6: [`logger::Metrics::record`] is in the hot path and must not allocate; a counting
 //! allocator sees zero allocations over 10 000 ticks.
 
-use bus::scenario::Objective;
 use bus::{CommandSample, ReferenceSample, TruthSample};
 use logger::Metrics;
+use scenario::Objective;
 
 #[global_allocator]
 static GLOBAL: bus::alloc_count::CountingAllocator = bus::alloc_count::CountingAllocator;

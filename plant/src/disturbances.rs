@@ -8,8 +8,8 @@
 //!
 //! References: Yañez-Badillo et al., Mathematics 2021, 9(19), 2367, Sections 4.1–4.5.
 
-use bus::scenario::{Disturbance, GustAxis, MAX_GUST_TERMS};
 use nalgebra::Vector3;
+use scenario::{Disturbance, GustAxis, MAX_GUST_TERMS};
 use std::f64::consts::PI;
 
 /// What the disturbances apply at one instant.

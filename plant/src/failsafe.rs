@@ -5,10 +5,10 @@
 //! value is finite and within [`CommandLimits`]; an invalid one is rejected and the last
 //! valid command stays held. [`Failsafe`]: with no valid command for `hold` seconds the
 //! held command is ramped linearly to zero (thrust, torques and rotor speed commands) over
-//! `ramp_down` seconds (`bus::scenario::FailsafeSpec`); the next valid command ends it.
+//! `ramp_down` seconds (`scenario::FailsafeSpec`); the next valid command ends it.
 
-use bus::scenario::{FailsafeSpec, Fidelity, Scenario};
 use bus::{CommandSample, DT, GRAVITY, NUM_ROTORS};
+use scenario::{FailsafeSpec, Fidelity, Scenario};
 
 /// Why a command was rejected.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

@@ -11,11 +11,11 @@
 //!   ω √e in eq. (1) (both scale with ω²);
 //! - `rotor-stuck`: rotor i turns at the given speed whatever is commanded.
 
-use bus::faults::{Channel, Fault, Window};
 use bus::NUM_ROTORS;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, Normal};
+use scenario::faults::{Channel, Fault, Window};
 
 /// What one sensor fault does to its channel.
 #[derive(Debug, Clone)]

@@ -25,8 +25,6 @@ pub mod failsafe;
 pub mod faults;
 pub mod rigid_body;
 
-use bus::kinematics::{self, TiltTrig};
-use bus::scenario::{Fidelity, PlantModel, Scenario};
 use bus::topics::{TRUTH_FLAG_FAILSAFE, TRUTH_FLAG_ON_GROUND, TRUTH_FLAG_REJECTED};
 use bus::{
     CommandSample, RotorParams, SensorSample, TruthSample, VehicleParams, DT, GRAVITY, NUM_ROTORS,
@@ -34,8 +32,10 @@ use bus::{
 use disturbances::{Disturbances, TimeTerms};
 use failsafe::{check_command, CommandLimits, Failsafe, Mode, Rejection};
 use faults::{PlantFaults, RotorCondition};
+use frames::kinematics::{self, TiltTrig};
 use nalgebra::{SVector, Vector3};
 use rigid_body::{BodyInput, RateMap};
+use scenario::{Fidelity, PlantModel, Scenario};
 
 /// Integration state: position, attitude, their rates, rotor speeds.
 pub type State = SVector<f64, 16>;

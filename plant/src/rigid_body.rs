@@ -11,10 +11,10 @@
 //!
 //! References: Yañez-Badillo et al., Mathematics 2021, 9(19), 2367, Section 2.
 
-use bus::kinematics::{self, TiltTrig};
-use bus::scenario::PlantModel;
 use bus::GRAVITY;
+use frames::kinematics::{self, TiltTrig};
 use nalgebra::{Matrix3, Vector3};
+use scenario::PlantModel;
 
 /// Generalised forces on the body over one integration stage.
 #[derive(Debug, Clone, Copy, PartialEq)]

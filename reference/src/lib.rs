@@ -32,7 +32,7 @@ pub use path_clock::path_time;
 pub use plane::{path_point, plane_at, polar_point};
 pub use scalar::{profile_at, scalar_at};
 
-use bus::scenario::{PathClock, PlaneReference, ReferenceSpec, ScalarReference};
+use scenario::{PathClock, PlaneReference, ReferenceSpec, ScalarReference};
 
 /// The reference of one run: (x*, y*) on the plane, z* and ψ*.
 ///
@@ -95,7 +95,7 @@ impl ReferenceGenerator {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use bus::scenario::{BezierSegment, Move};
+    use scenario::{BezierSegment, Move};
 
     /// Exp. 1: Table 2's path, eq. (29) for z*, ψ* = 0.
     fn exp1() -> ReferenceSpec {

@@ -14,7 +14,7 @@
 //! Yañez-Badillo et al., Mathematics 2021, 9(19), 2367, eq. (30).
 
 use crate::bezier::{transition_integral, unit_parameter};
-use bus::scenario::PathClock;
+use scenario::PathClock;
 
 /// \[s\] The path's time at simulated time `t` \[s\] under `clock` (validated: `stop ≥ start +
 /// 2 ease`). With `ease` = 0 the path starts and stops at once: τ = clamp(t, start, stop) −

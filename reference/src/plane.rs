@@ -14,7 +14,7 @@
 //! 2367, sections 4.1, 4.4, 4.5, eq. (31) and Table 2, eqs. (47), (50), (51).
 
 use crate::bezier::{bezier_point, unit_parameter};
-use bus::scenario::{BezierSegment, PlaneReference};
+use scenario::{BezierSegment, PlaneReference};
 
 /// \[m\] (x*, y*) of `reference` at time `t` \[s\].
 ///

@@ -12,7 +12,7 @@
 //! 2367, sections 4.1, 4.3–4.5, eqs. (29), (30), (52).
 
 use crate::bezier::{transition, unit_parameter};
-use bus::scenario::{Move, ScalarReference};
+use scenario::{Move, ScalarReference};
 
 /// \[m or rad\] The value of `reference` at time `t` \[s\].
 ///

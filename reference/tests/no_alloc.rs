@@ -1,8 +1,8 @@
 //! docs/conventions.md, habit 6: the tick does not allocate. A counting allocator sees zero
 //! allocations over 10 000 ticks of `ReferenceGenerator::fill` for each kind of reference.
 
-use bus::scenario::{BezierSegment, Move, PlaneReference, ReferenceSpec, ScalarReference};
 use reference::ReferenceGenerator;
+use scenario::{BezierSegment, Move, PlaneReference, ReferenceSpec, ScalarReference};
 #[global_allocator]
 static GLOBAL: bus::alloc_count::CountingAllocator = bus::alloc_count::CountingAllocator;
 

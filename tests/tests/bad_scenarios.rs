@@ -5,7 +5,7 @@
 //!
 //! Also: every built-in scenario parses, and survives `to_toml` → `parse` unchanged.
 
-use bus::scenario::{Scenario, ScenarioError};
+use scenario::{Scenario, ScenarioError};
 
 /// The file name every case is parsed under.
 const ORIGIN: &str = "bad.toml";

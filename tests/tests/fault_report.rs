@@ -3,11 +3,11 @@
 //! on every tick of it, and the vehicle comes back within the tolerance; a small bias goes
 //! unseen; faults `sim` does not apply are not reported.
 
-use bus::faults::Fault;
-use bus::scenario::Scenario;
 use launch::sim::evaluate;
 use logger::faults::{FaultReactions, RECOVERY_TOLERANCE_M};
 use logger::report::{Outcome, Report};
+use scenario::faults::Fault;
+use scenario::Scenario;
 
 fn exp1_with(plan: &str) -> Scenario {
     #[derive(serde::Deserialize)]

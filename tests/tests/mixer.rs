@@ -1,12 +1,12 @@
 //! The controller's mixer inverts the plant's eq. (1) inside the rotor limits, keeps the
 //! attitude torques beyond them, and the `rotors` fidelity flies the built-in scenarios.
 
-use bus::kinematics::euler_rate_matrix;
-use bus::scenario::{Fidelity, GainsMode, PlantModel, Scenario};
 use bus::RotorParams;
+use frames::kinematics::euler_rate_matrix;
 use launch::scenarios::{built_in, BUILT_IN};
 use logger::report::{Outcome, Report};
 use nalgebra::Vector3;
+use scenario::{Fidelity, GainsMode, PlantModel, Scenario};
 
 /// u [N] and generalised torques τ_η [N m] that eq. (1) and τ_η = Wᵀ τ_b make of `speed`.
 fn realised(speed: &[f64; 4], roll: f64, pitch: f64, rotors: &RotorParams) -> (f64, Vector3<f64>) {

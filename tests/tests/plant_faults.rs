@@ -2,13 +2,13 @@
 //! closed loop (`quadloop sim`'s libs): the plant applies the faults, the controller is not
 //! told and holds what it cannot trust.
 
-use bus::faults::Fault;
-use bus::scenario::{Fidelity, GainsMode, Scenario};
 use bus::topics::{COMMAND_FLAG_REFERENCE_HELD, COMMAND_FLAG_SENSOR_HELD, TRUTH_FLAG_REJECTED};
 use launch::closed_loop::{ClosedLoop, Tick, TickObserver};
 use launch::scenarios::{built_in, BUILT_IN};
 use launch::sim::evaluate;
 use logger::report::Outcome;
+use scenario::faults::Fault;
+use scenario::{Fidelity, GainsMode, Scenario};
 
 fn scenario(name: &str) -> Scenario {
     built_in(name).unwrap().unwrap()

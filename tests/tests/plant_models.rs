@@ -2,10 +2,10 @@
 //! stays level and unyawed, and only the yaw-frame eq. (8) flies a path through a large
 //! yaw turn on it.
 
-use bus::scenario::{Eq8Frame, Fidelity, PlantModel, Scenario};
 use launch::scenarios::built_in;
 use launch::sim::evaluate;
 use logger::report::{Outcome, Report};
+use scenario::{Eq8Frame, Fidelity, PlantModel, Scenario};
 
 fn scenario(name: &str) -> Scenario {
     built_in(name).unwrap().unwrap()

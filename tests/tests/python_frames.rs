@@ -1,5 +1,5 @@
 //! The hand-written Python frames module (`bindings/python/quadloop_frames.py`, docs/frames.md)
-//! against `bus::frames` and `bus::kinematics`: every function, for a set of attitudes, rates
+//! against the `frames` crate and `bus::kinematics`: every function, for a set of attitudes, rates
 //! and torques, to 1e-12. The system `python3` runs `tests/python/frames_check.py`, which
 //! first checks the module on its own (round trips, the worked example, NED/FRD), then
 //! evaluates the calls it is given as JSON on stdin.
@@ -7,10 +7,9 @@
 //! Without python3 the test prints `SKIPPED main check: ...` and passes, unless `CI` is set:
 //! CI must run it (the habit of `launch/tests/abi.rs`, which needs python3 as well).
 
-use bus::frames;
-use bus::kinematics::TiltTrig;
-use bus::scenario::PlantModel;
+use frames::kinematics::TiltTrig;
 use nalgebra::Matrix3;
+use scenario::PlantModel;
 use serde_json::{json, Value};
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -63,7 +62,7 @@ fn repo() -> PathBuf {
         .to_path_buf()
 }
 
-/// One Python call and what `bus::frames` gives for it, flattened (matrices row by row).
+/// One Python call and what the `frames` crate gives for it, flattened (matrices row by row).
 struct Call {
     name: &'static str,
     args: Value,
@@ -267,16 +266,16 @@ fn python_frames_agree_with_bus_frames() {
         calls.len(),
         wrong.join("\n")
     );
-    eprintln!("{} calls agree with bus::frames to {TOL:e}", calls.len());
+    eprintln!("{} calls agree with the frames crate to {TOL:e}", calls.len());
 }
 
-/// Every function `bus::frames` has is in the Python module (under the same name), and the
+/// Every function the `frames` crate has is in the Python module (under the same name), and the
 /// module imports nothing but `math`: it must run without a virtual environment.
 #[test]
 fn python_module_has_every_function_and_only_the_standard_library() {
     let python =
         std::fs::read_to_string(repo().join("bindings/python/quadloop_frames.py")).unwrap();
-    let rust = std::fs::read_to_string(repo().join("bus/src/frames.rs")).unwrap();
+    let rust = std::fs::read_to_string(repo().join("frames/src/lib.rs")).unwrap();
     let public: Vec<&str> = rust
         .lines()
         .filter_map(|l| l.strip_prefix("pub fn "))
@@ -286,7 +285,7 @@ fn python_module_has_every_function_and_only_the_standard_library() {
     for name in public {
         assert!(
             python.contains(&format!("\ndef {name}(")),
-            "bus::frames::{name} is missing from quadloop_frames.py"
+            "frames::{name} is missing from quadloop_frames.py"
         );
     }
     let imports: Vec<&str> = python

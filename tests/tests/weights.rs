@@ -2,8 +2,8 @@
 //! Exp. 3 and flies, through the same libraries as `quadloop sim`, to exactly the f_o its file
 //! states, so the table and the files cannot drift apart from the code.
 
-use bus::weights::WeightsFile;
 use launch::scenarios::built_in;
+use scenario::weights::WeightsFile;
 use std::path::Path;
 
 #[test]

@@ -2,9 +2,9 @@
 //! what faults may hit in it and what its subscribers may hold.
 
 use super::LOGGER_BUFFER;
-use crate::faults::FaultTopic;
 use crate::names::roles::{CONTROLLER, LAUNCHER, LOGGER, PLANT, REFERENCE};
 use iceoryx2::prelude::ZeroCopySend;
+use scenario::faults::FaultTopic;
 use std::fmt::Debug;
 
 /// A sample type with its topic name.

@@ -1,6 +1,5 @@
 use super::TruthSample;
 use crate::abi::wire_sample;
-use crate::frames;
 use iceoryx2::prelude::ZeroCopySend;
 
 wire_sample! {

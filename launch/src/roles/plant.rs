@@ -30,7 +30,7 @@ pub const COMMAND_GUARD_NS: u64 = 20_000;
 /// its own tick however fast the loop runs (docs/scenarios.md, "[[faults]]"). None in real
 /// time, whose clock does not wait, nor for a plant started by hand, with no launcher to
 /// answer.
-fn lockstep_pauses(s: &bus::scenario::Scenario, realtime: bool, launched: bool) -> Vec<u64> {
+fn lockstep_pauses(s: &scenario::Scenario, realtime: bool, launched: bool) -> Vec<u64> {
     if realtime || !launched {
         return Vec::new();
     }

@@ -5,8 +5,8 @@
 
 use super::supervisor::{signal, Process};
 use super::Events;
-use bus::faults::Fault;
-use bus::scenario::Scenario;
+use scenario::faults::Fault;
+use scenario::Scenario;
 
 /// A process fault of the plan and how far it got.
 struct PlannedProcessFault {

@@ -11,11 +11,11 @@ use crate::run_dir::RunDir;
 use bus::clock::monotonic_ns;
 use bus::names::roles;
 use bus::rt::RtPolicy;
-use bus::scenario::Scenario;
 use bus::transport::Transport;
 use logger::report::{
     CpuPercent, Measurements, Outcome, ProcessFigures, Report, Settings, SCHEMA_VERSION,
 };
+use scenario::Scenario;
 use std::path::PathBuf;
 
 /// Composes the report of the run of `scenario` in `dir`, once `sup`'s processes have all

@@ -260,7 +260,7 @@ fn not_ready(ready: &[bool; 4], live: &LiveStatus, opts: &RunOptions) -> String 
             "the external controller ({}) was not ready within its ready_timeout of {} s: {} \
              (quadloop/<run>/…, see controller.log)",
             x.argv.join(" "),
-            bus::number::Short(x.ready_timeout),
+            scenario::number::Short(x.ready_timeout),
             external_ports_missing(held).join("; ")
         ),
         _ => format!(

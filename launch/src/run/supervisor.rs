@@ -278,8 +278,8 @@ impl Spawner<'_> {
 
 impl Process {
     /// The index in [`ROLES`] of a plan's process.
-    pub(super) fn index(p: bus::faults::Process) -> usize {
-        bus::faults::Process::ALL
+    pub(super) fn index(p: scenario::faults::Process) -> usize {
+        scenario::faults::Process::ALL
             .iter()
             .position(|q| *q == p)
             .expect("every process is in ALL")

@@ -11,9 +11,9 @@ use super::expect::{self, Expectation};
 use super::file::{self, CaseEntry, ClockName, Loaded, Verdict, WrittenEntry};
 use crate::launch_file::LaunchFile;
 use crate::roles::{RtArg, TransportArg, WaitArg};
-use bus::number::Short;
-use bus::scenario::Scenario;
 use rand::{Rng, SeedableRng};
+use scenario::number::Short;
+use scenario::Scenario;
 use std::path::{Path, PathBuf};
 
 /// One case to run.
@@ -877,7 +877,7 @@ mod tests {
     fn loaded(text: &str) -> Loaded {
         let dir = std::env::temp_dir();
         let path = dir.join("suite-under-test.toml");
-        let file = bus::scenario::parse_toml(text, "s.toml").unwrap();
+        let file = scenario::parse_toml(text, "s.toml").unwrap();
         Loaded {
             path,
             dir,

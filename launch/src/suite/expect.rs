@@ -7,9 +7,9 @@
 //! key a sim or a run can write. A path to an object is refused too: it names no figure.
 
 use super::file::{ClockName, ExpectEntry};
-use bus::number::Short;
 use logger::faults::{FaultOutcome, FaultReactions};
 use logger::report::{ProcessFigures, Report, Settings, TickAccounting};
+use scenario::number::Short;
 use serde::{Deserialize, Serialize};
 use serde_json::Value;
 use std::sync::OnceLock;

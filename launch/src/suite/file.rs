@@ -7,8 +7,8 @@
 //! from the document itself, to keep their keys in file order and their values as written:
 //! both go into case ids.
 
-use bus::faults::Fault;
-use bus::scenario::{parse_toml, Fidelity, GainsMode, PlantModel};
+use scenario::faults::Fault;
+use scenario::{parse_toml, Fidelity, GainsMode, PlantModel};
 use serde::Deserialize;
 use std::path::{Path, PathBuf};
 

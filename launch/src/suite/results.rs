@@ -70,8 +70,8 @@ impl Judged {
             Some([t1, t2]) => format!(
                 "{} over [{}, {}] s",
                 self.metric,
-                bus::number::Short(t1),
-                bus::number::Short(t2)
+                scenario::number::Short(t1),
+                scenario::number::Short(t2)
             ),
             None => self.metric.clone(),
         };
@@ -88,7 +88,7 @@ impl Judged {
 pub fn shown(v: &Value) -> String {
     match v {
         Value::Number(n) => match n.as_f64() {
-            Some(f) if n.is_f64() => format!("{}", bus::number::Short(six_significant(f))),
+            Some(f) if n.is_f64() => format!("{}", scenario::number::Short(six_significant(f))),
             _ => n.to_string(),
         },
         Value::String(s) => format!("{s:?}"),

@@ -171,7 +171,7 @@ fn fly_in_process(case: &Case, dir: &Path) -> Flown {
     let report = if timed_out {
         Err(format!(
             "timed out after {} s of wall time",
-            bus::number::Short(limit.unwrap_or(0.0))
+            scenario::number::Short(limit.unwrap_or(0.0))
         ))
     } else if stop_requested() {
         Err("interrupted (SIGINT/SIGTERM)".to_string())
@@ -232,7 +232,7 @@ fn run_child(
     match (ended, text) {
         (Ended::TimedOut(s), _) => Err(format!(
             "timed out after {} s of wall time",
-            bus::number::Short(s)
+            scenario::number::Short(s)
         )),
         (Ended::Interrupted, _) => Err("interrupted (SIGINT/SIGTERM)".into()),
         (Ended::Exited(Some(2)), _) => Err(format!(

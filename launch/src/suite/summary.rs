@@ -4,7 +4,7 @@
 //! "What a campaign writes").
 
 use super::results::{CaseResult, Results, Status};
-use bus::number::Short;
+use scenario::number::Short;
 use std::fmt::Write as _;
 use std::path::Path;
 

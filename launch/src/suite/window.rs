@@ -7,9 +7,9 @@
 //! that a lockstep run and its `sim` twin give the same window figures bit for bit.
 
 use crate::closed_loop::{Tick, TickObserver};
-use bus::scenario::Objective;
 use bus::{CommandSample, ReferenceSample, TruthSample};
 use logger::metrics::{Metrics, MetricsSummary};
+use scenario::Objective;
 use std::path::Path;
 
 /// The first and last tick of a window [t1, t2] in seconds, both inclusive.

@@ -31,9 +31,8 @@
 //! ```
 
 use crate::axis::{Axis, AXES};
-use crate::scenario::{
-    parse_toml, GainsMode, NetworkSpec, Objective, Polynomial, Scenario, ScenarioError, Validator,
-};
+use crate::validate::Validator;
+use crate::{parse_toml, GainsMode, NetworkSpec, Objective, Polynomial, Scenario, ScenarioError};
 use serde::{Deserialize, Serialize};
 
 /// A weights file (module docs).
@@ -342,7 +341,7 @@ mod tests {
         let s = exp3_like();
         let file = file_for(&s);
         let mut other = exp3_like();
-        other.controller.z = crate::scenario::AxisGains::binomial(3.0, 1.0);
+        other.controller.z = crate::AxisGains::binomial(3.0, 1.0);
         let e = file.apply(&mut other, "w.toml").unwrap_err().to_string();
         assert_eq!(
             e,

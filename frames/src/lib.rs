@@ -16,9 +16,10 @@
 //! round-trip test. The hand-written Python module `bindings/python/quadloop_frames.py`
 //! carries the same functions, checked against these (`tests/tests/python_frames.rs`).
 
-use crate::kinematics;
-use crate::scenario::PlantModel;
+pub mod kinematics;
+
 use nalgebra::{Matrix3, Quaternion, Rotation3, UnitQuaternion, Vector3};
+use scenario::PlantModel;
 
 /// Unit quaternion (w, x, y, z) as the `state` topic carries it.
 pub type Wxyz = [f64; 4];

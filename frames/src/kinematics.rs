@@ -1,8 +1,8 @@
 //! The Euler-rate maps shared by plant and controller (docs/paper-notes.md 2 and 9,
 //! docs/frames.md): body angular velocity ω = W(η) η̇ under each plant model.
 
-use crate::scenario::PlantModel;
 use nalgebra::Matrix3;
+use scenario::PlantModel;
 
 /// sin and cos of roll φ and pitch θ, on which every W(η) depends (yaw does not enter).
 #[derive(Debug, Clone, Copy, PartialEq)]
