@@ -32,6 +32,7 @@ pub mod gains;
 pub mod input_guard;
 pub mod input_map;
 pub mod mixer;
+pub mod process;
 pub mod underactuation;
 
 use bsann::{BsplineNetwork, Washout};

@@ -6,10 +6,10 @@
 //! Each run is a complete run directory of its own, `<out>/<wait>-<transport>`, written by
 //! [`crate::run::run`] exactly as `quadloop run --wait <wait> --transport <transport>` would.
 
-use crate::roles::WaitArg;
 use crate::run::{wait_name, RunOptions};
 use bus::transport::Transport;
 use logger::report::{Outcome, Report};
+use role::WaitArg;
 use scenario::Scenario;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
@@ -90,7 +90,7 @@ pub fn run(
     let mut runs = Vec::new();
     'bench: for &wait in waits {
         for transport in Transport::ALL {
-            if crate::roles::stop_requested() {
+            if role::stop_requested() {
                 break 'bench;
             }
             let opts = RunOptions {
@@ -177,7 +177,7 @@ pub fn table(scenario: &Scenario, template: &RunOptions, runs: &[BenchRun]) -> S
         scenario.name,
         scenario.duration,
         crate::run::clock_name(template.clock),
-        if template.rt == crate::roles::RtArg::Fifo {
+        if template.rt == role::RtArg::Fifo {
             "fifo"
         } else {
             "other"

@@ -51,27 +51,12 @@ pub struct LoopResult {
     pub wall_time_s: f64,
 }
 
-/// The vehicle's initial pose (x, y, z, φ, θ, ψ): the scenario's `[start]`, defaulting to
-/// the reference at t = 0 on the plane and in yaw, and to the ground (z = 0) in height
-/// (docs/paper-notes.md, "Initial conditions").
-pub fn start_pose(scenario: &Scenario, reference: &ReferenceGenerator) -> [f64; 6] {
-    let (p, yaw) = reference.at(0.0);
-    let s = &scenario.start;
-    [
-        s.x.unwrap_or(p[0]),
-        s.y.unwrap_or(p[1]),
-        s.z.unwrap_or(0.0),
-        0.0,
-        0.0,
-        s.psi.unwrap_or(yaw),
-    ]
-}
-
 /// The scenario as it ran, for the run directory's `scenario.toml`: `[start]` filled in with
-/// the pose the vehicle started from ([`start_pose`]), so that the copy names every value
+/// the pose the vehicle started from ([`reference::start_pose`]), so that the copy names every value
 /// and flies the same run again.
 pub fn as_ran(scenario: &Scenario) -> Scenario {
-    let [x, y, z, _, _, psi] = start_pose(scenario, &ReferenceGenerator::new(&scenario.reference));
+    let [x, y, z, _, _, psi] =
+        reference::start_pose(scenario, &ReferenceGenerator::new(&scenario.reference));
     let mut copy = scenario.clone();
     copy.start = scenario::StartSpec {
         x: Some(x),
@@ -103,7 +88,7 @@ impl ClosedLoop {
     /// Builds the loop with gains from `mode`.
     pub fn new(scenario: &Scenario, mode: GainsMode) -> Self {
         let reference = ReferenceGenerator::new(&scenario.reference);
-        let plant = Plant::new(scenario, start_pose(scenario, &reference));
+        let plant = Plant::new(scenario, reference::start_pose(scenario, &reference));
         let controller = Controller::new(scenario, mode);
         Self {
             reference,

@@ -4,7 +4,7 @@
 //! so far; `[plant]`, `[reference]` and `[logger]` take the built-in keys and refuse
 //! `command` in one line.
 
-use crate::roles::RtArg;
+use role::RtArg;
 use scenario::{parse_toml, ScenarioError};
 use serde::Deserialize;
 use std::collections::BTreeMap;

@@ -7,7 +7,6 @@
 //! - [`sim`]: `quadloop sim`, writing a run directory;
 //! - [`run_dir`]: the run directory and its atomic `report.json`;
 //! - [`scenarios`]: the embedded `scenarios/*.toml`;
-//! - [`roles`]: the four processes (`quadloop plant|controller|reference|logger`);
 //! - [`run`]: `quadloop run`, the launcher that starts, supervises and stops them;
 //! - [`launch_file`]: `--launch FILE.toml`, which process plays each role;
 //! - [`dut_check`]: `quadloop dut check`, a device under test flown through a short run;
@@ -24,7 +23,6 @@ pub mod dut_check;
 pub mod experiments;
 pub mod launch_file;
 pub mod pso;
-pub mod roles;
 pub mod run;
 pub mod run_dir;
 pub mod scenarios;

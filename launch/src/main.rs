@@ -1,12 +1,12 @@
 //! `quadloop`: the command line. Parses arguments and calls the `launch` library.
 
 use clap::{Args, Parser, Subcommand, ValueEnum};
-use launch::roles::logger::LoggerArgs;
-use launch::roles::{ClockArg, RoleArgs, RtArg, TransportArg, WaitArg};
 use launch::scenarios;
 use launch::sim::Overrides;
+use logger::process::LoggerArgs;
 use logger::recording::Recording;
 use logger::report::{Outcome, Report};
+use role::{ClockArg, RoleArgs, RtArg, TransportArg, WaitArg};
 use scenario::{Fidelity, GainsMode, PlantModel};
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -490,14 +490,10 @@ fn main() -> ExitCode {
         Command::Bench(args) => match &args.bench {
             BenchCommand::Transport(args) => bench_transport(args),
         },
-        Command::Plant(args) => role("plant", &args, || launch::roles::plant::run(&args)),
-        Command::Controller(args) => role("controller", &args, || {
-            launch::roles::controller::run(&args)
-        }),
-        Command::Reference(args) => {
-            role("reference", &args, || launch::roles::reference::run(&args))
-        }
-        Command::Logger(args) => role("logger", &args.role, || launch::roles::logger::run(&args)),
+        Command::Plant(args) => role("plant", &args, || plant::process::run(&args)),
+        Command::Controller(args) => role("controller", &args, || controller::process::run(&args)),
+        Command::Reference(args) => role("reference", &args, || reference::process::run(&args)),
+        Command::Logger(args) => role("logger", &args.role, || logger::process::run(&args)),
     }
 }
 
@@ -508,10 +504,10 @@ fn role(name: &str, args: &RoleArgs, body: impl FnOnce() -> Result<(), String>) 
         eprintln!("quadloop {name}: error: {e}");
         return ExitCode::from(EXIT_USAGE);
     }
-    launch::roles::install_stop_handler();
+    role::install_stop_handler();
     match body() {
         Ok(()) => ExitCode::SUCCESS,
-        Err(e) if e == launch::roles::START_CANCELLED => ExitCode::FAILURE,
+        Err(e) if e == role::START_CANCELLED => ExitCode::FAILURE,
         Err(e) => {
             eprintln!("quadloop {name}: error: {e}");
             ExitCode::FAILURE
@@ -732,7 +728,7 @@ fn bench_transport(args: &BenchTransportArgs) -> ExitCode {
                 .map(|r| r.dir.display().to_string())
                 .collect();
             let planned = args.wait.len() * bus::transport::Transport::ALL.len();
-            if launch::roles::stop_requested() {
+            if role::stop_requested() {
                 eprintln!(
                     "quadloop: bench transport: interrupted after {} of {planned} runs",
                     runs.len()

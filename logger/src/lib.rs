@@ -24,6 +24,7 @@ pub mod faults;
 pub mod latency;
 pub mod metrics;
 pub mod misses;
+pub mod process;
 pub mod recorder;
 pub mod recording;
 pub mod report;

@@ -23,6 +23,7 @@ pub mod actuators;
 pub mod disturbances;
 pub mod failsafe;
 pub mod faults;
+pub mod process;
 pub mod rigid_body;
 
 use bus::topics::{TRUTH_FLAG_FAILSAFE, TRUTH_FLAG_ON_GROUND, TRUTH_FLAG_REJECTED};

@@ -23,6 +23,7 @@
 pub mod bezier;
 pub mod path_clock;
 pub mod plane;
+pub mod process;
 pub mod scalar;
 
 pub use bezier::{
@@ -90,6 +91,22 @@ impl ReferenceGenerator {
         out.position = position;
         out.yaw = yaw;
     }
+}
+
+/// The vehicle's initial pose (x, y, z, φ, θ, ψ): the scenario's `[start]`, defaulting to
+/// the reference at t = 0 on the plane and in yaw, and to the ground (z = 0) in height
+/// (docs/paper-notes.md, "Initial conditions").
+pub fn start_pose(scenario: &scenario::Scenario, reference: &ReferenceGenerator) -> [f64; 6] {
+    let (p, yaw) = reference.at(0.0);
+    let s = &scenario.start;
+    [
+        s.x.unwrap_or(p[0]),
+        s.y.unwrap_or(p[1]),
+        s.z.unwrap_or(0.0),
+        0.0,
+        0.0,
+        s.psi.unwrap_or(yaw),
+    ]
 }
 
 #[cfg(test)]

@@ -18,7 +18,6 @@ mod start;
 mod supervisor;
 
 use crate::launch_file::{External, LaunchFile, Restart, RoleEntry};
-use crate::roles::{stop_requested, ClockArg, RtArg, WaitArg};
 use crate::run_dir::RunDir;
 use bus::clock::monotonic_ns;
 use bus::names::ServiceNames;
@@ -27,6 +26,7 @@ use bus::transport::Transport;
 use fault_plan::FaultPlan;
 use logger::recording::Recording;
 use logger::report::Report;
+use role::{stop_requested, ClockArg, RtArg, WaitArg};
 use scenario::Scenario;
 use start::{LiveStatus, Started};
 use std::io::Write;
@@ -37,8 +37,7 @@ use supervisor::Supervisor;
 /// The four roles, in the order of `--cores` and of `settings.cores`.
 pub const ROLES: [&str; 4] = ["plant", "controller", "reference", "logger"];
 
-/// Exit code of a plant whose closed loop diverged.
-pub const EXIT_DIVERGED: i32 = 3;
+pub use role::EXIT_DIVERGED;
 
 /// How to run the processes.
 #[derive(Debug, Clone)]

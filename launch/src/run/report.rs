@@ -5,16 +5,16 @@
 use super::start::LiveStatus;
 use super::supervisor::{CpuUse, Supervisor};
 use super::{clock_name, io_error, wait_name, Ending, Events, RunOptions, Watch};
-use crate::roles::logger::STATE_FILE;
-use crate::roles::{RoleStats, RtArg};
 use crate::run_dir::RunDir;
 use bus::clock::monotonic_ns;
 use bus::names::roles;
 use bus::rt::RtPolicy;
 use bus::transport::Transport;
+use logger::process::STATE_FILE;
 use logger::report::{
     CpuPercent, Measurements, Outcome, ProcessFigures, Report, Settings, SCHEMA_VERSION,
 };
+use role::{RoleStats, RtArg};
 use scenario::Scenario;
 use std::path::PathBuf;
 
@@ -217,7 +217,7 @@ fn settings(
         transport: opts.transport.name().into(),
         wait: wait_name(opts.wait).into(),
         // the controller's: the process that waits for a sample it cannot know the time of
-        hybrid_margin_ns: crate::roles::resolve_margin_ns(
+        hybrid_margin_ns: role::resolve_margin_ns(
             opts.margin_us,
             if placements[1].is_some_and(|(_, rt)| rt == "fifo") {
                 RtPolicy::Fifo

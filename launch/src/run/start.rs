@@ -4,12 +4,12 @@
 
 use super::supervisor::{Process, Spawner, Supervisor};
 use super::{clock_name, Events, RunOptions, ROLES};
-use crate::roles::{install_stop_handler, stop_requested, ClockArg};
 use crate::run_dir::RunDir;
 use bus::clock::monotonic_ns;
 use bus::names::{roles, ServiceNames};
 use bus::ports::Bus;
 use bus::topics::{CheckpointSample, StatusSample};
+use role::{install_stop_handler, stop_requested, ClockArg};
 use std::io::Write;
 use std::sync::mpsc;
 use std::time::Duration;

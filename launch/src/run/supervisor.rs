@@ -4,10 +4,10 @@
 
 use super::{clock_name, wait_name, Ending, Events, RunOptions, EXIT_DIVERGED, ROLES};
 use crate::launch_file::External;
-use crate::roles::{RoleStats, RtArg};
 use bus::clock::monotonic_ns;
 use bus::names::ServiceNames;
 use bus::topics::CheckpointSample;
+use role::{RoleStats, RtArg};
 use std::io::{BufRead, BufReader, Write};
 use std::os::unix::process::{CommandExt, ExitStatusExt};
 use std::path::{Path, PathBuf};
@@ -401,7 +401,7 @@ impl Supervisor<'_> {
                     let _ = writeln!(stdin, "t0 {t0}");
                     if p.role == "controller" {
                         let held = checkpoint.filter(|_| !self.spawner.opts.fresh_restart);
-                        let _ = writeln!(stdin, "{}", crate::roles::checkpoint_line(held));
+                        let _ = writeln!(stdin, "{}", role::checkpoint_line(held));
                     }
                     let _ = stdin.flush();
                 }

@@ -90,7 +90,7 @@ pub fn run(
     out: &Path,
     finished: &(dyn Fn(&CaseResult) + Sync),
 ) -> Result<Results, String> {
-    crate::roles::install_stop_handler();
+    role::install_stop_handler();
     let started = Instant::now();
     let stamp = humantime::format_rfc3339_seconds(std::time::SystemTime::now()).to_string();
     let jobs = opts
@@ -117,7 +117,7 @@ pub fn run(
         started: stamp,
         hostname: hostname(),
         wall_time_s: started.elapsed().as_secs_f64(),
-        interrupted: crate::roles::stop_requested(),
+        interrupted: role::stop_requested(),
         merged_shards: Vec::new(),
         cases,
     };

@@ -10,8 +10,8 @@
 use super::expect::{self, Expectation};
 use super::file::{self, CaseEntry, ClockName, Loaded, Verdict, WrittenEntry};
 use crate::launch_file::LaunchFile;
-use crate::roles::{RtArg, TransportArg, WaitArg};
 use rand::{Rng, SeedableRng};
+use role::{RtArg, TransportArg, WaitArg};
 use scenario::number::Short;
 use scenario::Scenario;
 use std::path::{Path, PathBuf};
@@ -809,7 +809,7 @@ fn check_clock(
         return Ok(());
     }
     let options = crate::run::RunOptions {
-        clock: crate::roles::ClockArg::Lockstep,
+        clock: role::ClockArg::Lockstep,
         wait: flags.wait.unwrap_or(WaitArg::Hybrid),
         margin_us: None,
         rt: flags.rt.unwrap_or(RtArg::Other),

@@ -13,7 +13,13 @@
 //! series back to that length and continues the same run from the snapshot's tick; the
 //! ticks it was down for reach it as gaps, counted per topic and as `logger_gap_ticks`.
 
-use super::{pause_off_critical_path, print_stats, stop_requested, RoleArgs};
+use crate::assembler::{AssembledTick, Assembler};
+use crate::latency::LatencyFigures;
+use crate::misses::{MissCause, MissLog, MissRecord, MissTiming};
+use crate::recorder::TickRecorder;
+use crate::recording::Recording;
+use crate::report::{Measurements, MissCauses};
+use crate::timeseries::TimeseriesWriter;
 use bus::clock::{monotonic_ns, ClockMode};
 use bus::names::roles;
 use bus::ports::Bus;
@@ -22,26 +28,13 @@ use bus::topics::{
     TRUTH_FLAG_OVERRUN,
 };
 use bus::{CommandSample, ReferenceSample, SensorSample, StateSample, TruthSample};
-use logger::assembler::{AssembledTick, Assembler};
-use logger::latency::LatencyFigures;
-use logger::misses::{MissCause, MissLog, MissRecord, MissTiming};
-use logger::recorder::TickRecorder;
-use logger::recording::Recording;
-use logger::report::{Measurements, MissCauses};
-use logger::timeseries::TimeseriesWriter;
+use role::{
+    pause_off_critical_path, print_stats, stop_requested, RoleArgs, HOST_STALL_THRESHOLD_NS,
+};
 use std::borrow::Cow;
 use std::fs::File;
 use std::io::BufWriter;
 use std::path::PathBuf;
-
-/// [ns] A delay this long counts as a host stall: the plant starting its tick this late, or
-/// the controller receiving the sensor sample or computing this late. Half a tick: the loop's
-/// own work is a few µs a hop (`spin` and `hybrid` measure p99 ≤ 60 µs sense to actuate), a
-/// 1 kHz timer wakes a FIFO process late by 363 µs at p99 on these guests (docs/realtime.md), and
-/// no part of the pipeline waits this long of itself; the host stalls a vCPU for anything
-/// up to about 20 ms now and then. A deadline miss with such a delay on either side is
-/// counted in `host_stall_ticks`; `misses.csv` shows the delays of every miss.
-pub const HOST_STALL_THRESHOLD_NS: u64 = 500_000;
 
 /// Recorded ticks between two snapshots of the logger's state (about a second).
 pub const SNAPSHOT_TICKS: u64 = 1000;
@@ -57,16 +50,16 @@ pub const STATE_FILE: &str = "logger.state";
 struct LoggerState<'a> {
     next_tick: u64,
     ticks_recorded: u64,
-    metrics: Cow<'a, logger::Metrics>,
-    counters: logger::report::Counters,
-    faults: Cow<'a, logger::faults::FaultTracker>,
+    metrics: Cow<'a, crate::Metrics>,
+    counters: crate::report::Counters,
+    faults: Cow<'a, crate::faults::FaultTracker>,
     latency: Cow<'a, LatencyFigures>,
     deadline_misses: u64,
     host_stall_ticks: u64,
     overruns: u64,
     causes: MissCauses,
-    lost: logger::assembler::LostSamples,
-    accounting: logger::assembler::TickAccounting,
+    lost: crate::assembler::LostSamples,
+    accounting: crate::assembler::TickAccounting,
     late_or_duplicate: u64,
     gap_ticks: u64,
     restarts: u64,
@@ -351,12 +344,12 @@ pub fn run(args: &LoggerArgs) -> Result<(), String> {
             ))
         }
     };
-    let misses_path = args.out.join(logger::misses::FILE);
+    let misses_path = args.out.join(crate::misses::FILE);
     let mut miss_log = match &restored {
         None => {
             let file = File::create(&misses_path).map_err(io)?;
             MissLog::new(BufWriter::new(file))
-                .map_err(|e| format!("{}: {e}", logger::misses::FILE))?
+                .map_err(|e| format!("{}: {e}", crate::misses::FILE))?
         }
         Some(state) => {
             let file = std::fs::OpenOptions::new()
@@ -469,7 +462,7 @@ pub fn run(args: &LoggerArgs) -> Result<(), String> {
             for miss in figures.misses.drain(..) {
                 miss_log
                     .record(&miss)
-                    .map_err(|e| format!("{}: {e}", logger::misses::FILE))?;
+                    .map_err(|e| format!("{}: {e}", crate::misses::FILE))?;
             }
             if let Some((sensor, truth, reference, command)) = tick.complete() {
                 recorder
@@ -553,7 +546,7 @@ pub fn run(args: &LoggerArgs) -> Result<(), String> {
     for miss in figures.misses.drain(..) {
         miss_log
             .record(&miss)
-            .map_err(|e| format!("{}: {e}", logger::misses::FILE))?;
+            .map_err(|e| format!("{}: {e}", crate::misses::FILE))?;
     }
     std::io::Write::flush(&mut miss_log.finish().map_err(io)?).map_err(io)?;
     let user_hz = 100.0; // USER_HZ of /proc/stat

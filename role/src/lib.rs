@@ -1,16 +1,14 @@
-//! The four processes of a run, each a hidden subcommand of the one `quadloop` executable
-//! (`quadloop plant|controller|reference|logger`), thin over its crate's lib: parse
-//! arguments, set up real time, open ports, loop over ticks.
+//! What the four processes of a run share. Each process lives in the crate of its name
+//! (`plant::process`, `controller::process`, `reference::process`, `logger::process`) and is
+//! a hidden subcommand of the one `quadloop` executable (`quadloop
+//! plant|controller|reference|logger`): parse arguments, set up real time, open ports, loop
+//! over ticks. This crate holds their common arguments ([`RoleArgs`]), the real-time set-up,
+//! the start-up handshake, the stats line and the stop signals.
 //!
 //! Start-up protocol with the launcher: a role opens its ports, prints `ready` on stdout,
 //! then (with `--t0-stdin`) reads `t0 <ns>` from stdin, the CLOCK_MONOTONIC of tick 0 shared
 //! by every process. At the end it prints one `stats <json>` line ([`RoleStats`]) and, once
 //! its part is done, lingers until SIGTERM/SIGINT so that its last samples stay readable.
-
-pub mod controller;
-pub mod logger;
-pub mod plant;
-pub mod reference;
 
 use bus::clock::{monotonic_ns, ClockMode, TickClock};
 use bus::names::ServiceNames;
@@ -26,6 +24,19 @@ use std::sync::atomic::{AtomicBool, Ordering};
 /// [ns] Lockstep waits give up after this much wall time (a missing sample is a miss, not a
 /// deadlock).
 pub const LOCKSTEP_TIMEOUT_NS: u64 = 200_000_000;
+
+/// Exit code of a plant process whose vehicle diverged (`quadloop plant`; the launcher reads
+/// it as the run's end, outcome `diverged`).
+pub const EXIT_DIVERGED: i32 = 3;
+
+/// [ns] A delay this long counts as a host stall: the plant starting its tick this late, or
+/// the controller receiving the sensor sample or computing this late. Half a tick: the loop's
+/// own work is a few µs a hop (`spin` and `hybrid` measure p99 ≤ 60 µs sense to actuate), a
+/// 1 kHz timer wakes a FIFO process late by 363 µs at p99 on these guests (docs/realtime.md), and
+/// no part of the pipeline waits this long of itself; the host stalls a vCPU for anything
+/// up to about 20 ms now and then. A deadline miss with such a delay on either side is
+/// counted in `host_stall_ticks`; `misses.csv` shows the delays of every miss.
+pub const HOST_STALL_THRESHOLD_NS: u64 = 500_000;
 
 /// Set by SIGINT or SIGTERM.
 static STOP: AtomicBool = AtomicBool::new(false);

@@ -9,12 +9,12 @@
 //! back-pressure that throttles it. Restarted (`--restarted`), it starts at the tick after
 //! the plant's next truth sample.
 
-use super::{linger, pause_off_critical_path, print_stats, stop_requested, RoleArgs};
+use crate::ReferenceGenerator;
 use bus::clock::{monotonic_ns, ClockMode};
 use bus::names::roles;
 use bus::ports::Bus;
 use bus::{ReferenceSample, TruthSample};
-use reference::ReferenceGenerator;
+use role::{linger, pause_off_critical_path, print_stats, stop_requested, RoleArgs};
 
 pub fn run(args: &RoleArgs) -> Result<(), String> {
     let setup = args.setup(bus::rt::FIFO_PRIORITY - 10)?;

@@ -5,10 +5,7 @@
 //! advanced over them with the held inputs ([`Controller::coast`]). The reference is published
 //! ahead; if reference_k has not come, the last one is held and counted.
 
-use super::{
-    linger, parse_checkpoint_line, print_stats, read_stdin_line, stop_requested, RoleArgs,
-    LOCKSTEP_TIMEOUT_NS,
-};
+use crate::Controller;
 use bus::clock::{monotonic_ns, sleep_until, ClockMode, DT_NS};
 use bus::names::roles;
 use bus::ports::Bus;
@@ -16,7 +13,10 @@ use bus::ports::WaitStrategy;
 use bus::rt::RtPolicy;
 use bus::topics::{CheckpointSample, COMMAND_FLAG_PREVIOUS_SENT_LATE, COMMAND_FLAG_SKIPPED_LATE};
 use bus::{CommandSample, ReferenceSample, SensorSample};
-use controller::Controller;
+use role::{
+    linger, parse_checkpoint_line, print_stats, read_stdin_line, stop_requested, RoleArgs,
+    LOCKSTEP_TIMEOUT_NS,
+};
 
 /// [ns] The longest a real-time controller waits for a reference that has not come.
 const REFERENCE_WAIT_NS: u64 = 200_000;
@@ -50,7 +50,7 @@ pub fn run(args: &RoleArgs) -> Result<(), String> {
                 // the killed life checkpointed each tick after its command: its faults on
                 // `command` go on from there (a fault's count is the run's, not a life's)
                 command_pub.resume_faults(seq);
-                match controller::checkpoint::restore(&mut controller, &values) {
+                match crate::checkpoint::restore(&mut controller, &values) {
                     Ok(()) => println!("event resumed from the checkpoint of tick {seq}"),
                     Err(e) => println!(
                         "event started from zero: the checkpoint of tick {seq} was refused: {e}"
@@ -196,15 +196,14 @@ pub fn run(args: &RoleArgs) -> Result<(), String> {
             .map_err(|e| e.to_string())?;
         // a send takes a µs: half a tick means this process was not running
         previous_sent_late = realtime
-            && monotonic_ns().saturating_sub(command.stamp_ns)
-                > super::logger::HOST_STALL_THRESHOLD_NS;
+            && monotonic_ns().saturating_sub(command.stamp_ns) > role::HOST_STALL_THRESHOLD_NS;
         if setup.wait.wakes() {
             command_pub.wake().map_err(|e| e.to_string())?;
             sensor_sub.drain_wake_ups();
         }
         // the state after this tick, off the critical path (the command is out)
         checkpoint.seq = k;
-        checkpoint.len = controller::checkpoint::save(&controller, &mut checkpoint.state)
+        checkpoint.len = crate::checkpoint::save(&controller, &mut checkpoint.state)
             .map_err(|e| e.to_string())? as u64;
         checkpoint.stamp_ns = monotonic_ns();
         checkpoint_pub

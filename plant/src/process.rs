@@ -9,17 +9,17 @@
 //! truth flagged as overruns. Lockstep: the plant waits for command_k with a wall-clock
 //! timeout, and keeps within half the logger's buffer of the logger's progress.
 
-use super::{linger, print_stats, read_stdin_line, stop_requested, RoleArgs};
-use crate::closed_loop::start_pose;
+use crate::failsafe::{Mode, Rejection};
+use crate::{Plant, StepOutcome};
 use bus::clock::{monotonic_ns, ClockMode, DT_NS};
 use bus::names::roles;
 use bus::ports::{Bus, WaitStrategy};
 use bus::rt::RtPolicy;
 use bus::topics::{StatusSample, TRUTH_FLAG_MISS, TRUTH_FLAG_OVERRUN};
 use bus::{CommandSample, SensorSample, StateSample, TruthSample};
-use plant::failsafe::{Mode, Rejection};
-use plant::{Plant, StepOutcome};
+use reference::start_pose;
 use reference::ReferenceGenerator;
+use role::{linger, print_stats, read_stdin_line, stop_requested, RoleArgs};
 
 /// [ns] The plant stops waiting for command_k this long before tick k+1 is due, to
 /// integrate and publish on time.
@@ -286,7 +286,7 @@ pub fn run(args: &RoleArgs) -> Result<(), String> {
         println!("event diverged: {reason}");
         eprintln!("quadloop plant: diverged: {reason}");
         linger();
-        std::process::exit(crate::run::EXIT_DIVERGED);
+        std::process::exit(role::EXIT_DIVERGED);
     }
     linger();
     Ok(())
