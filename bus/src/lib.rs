@@ -1,8 +1,8 @@
 //! quadloop's transport: the fixed-size samples the processes exchange and how they travel.
 //!
 //! - [`topics`]: the samples, one file per topic;
-//! - [`abi`]: the same samples as data (type names, layouts, fields, flags, service names),
-//!   for the bindings of controllers written in other languages;
+//! - [`wire`]: the description each sample type carries (fields, offsets, docs, flag
+//!   bits), from which the `abi` crate makes the bindings of other languages;
 //! - [`shim`]: the scenario's sample faults, applied in the publishing port (invariant I5);
 //! - [`names`], [`ports`]: service names under a run namespace, and publisher/subscriber
 //!   ports over iceoryx2 or Unix sockets ([`transport`]) with their wait strategies;
@@ -12,7 +12,6 @@
 //! It stands on `scenario` (the experiment as data, whose fault plan the shim carries out)
 //! and `frames`; every process crate stands on it (docs/design.md, "The map").
 
-pub mod abi;
 pub mod alloc_count;
 pub mod clock;
 pub mod names;
@@ -21,6 +20,7 @@ pub mod rt;
 pub mod shim;
 pub mod topics;
 pub mod transport;
+pub mod wire;
 
 pub use scenario::{
     tick_time, Axis, RotorParams, VehicleParams, AXES, DT, GRAVITY, NUM_AXES, NUM_ROTORS,

@@ -1,5 +1,5 @@
 //! `figures::mcap_log` on real `timeseries.csv` files: short built-in runs written by
-//! `launch::sim::simulate_to_dir`, converted, and read back with the `mcap` crate.
+//! `sim::simulate_to_dir`, converted, and read back with the `mcap` crate.
 
 use figures::mcap_log::{write_mcap, Kind, Lands, Topic, COLUMNS};
 use serde_json::Value;
@@ -29,10 +29,9 @@ impl Drop for TempDir {
 /// Runs built-in `scenario` for `duration` seconds into `dir/run`; returns the run directory,
 /// without the `timeseries.mcap` that `sim` wrote, so that each test converts on its own.
 fn simulate(scenario: &str, duration: f64, dir: &Path) -> PathBuf {
-    let mut s = launch::scenarios::built_in(scenario).unwrap().unwrap();
+    let mut s = sim::scenarios::built_in(scenario).unwrap().unwrap();
     s.duration = duration;
-    let (_, run) =
-        launch::sim::simulate_to_dir(&s, dir.join("run"), false, Default::default()).unwrap();
+    let (_, run) = sim::simulate_to_dir(&s, dir.join("run"), false, Default::default()).unwrap();
     fs::remove_file(run.join("timeseries.mcap")).unwrap();
     run
 }

@@ -6,11 +6,12 @@
 //! Each run is a complete run directory of its own, `<out>/<wait>-<transport>`, written by
 //! [`crate::run::run`] exactly as `quadloop run --wait <wait> --transport <transport>` would.
 
-use crate::run::{wait_name, RunOptions};
 use bus::transport::Transport;
 use logger::report::{Outcome, Report};
+use role::wait_name;
 use role::WaitArg;
 use scenario::Scenario;
+use setup::RunOptions;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
@@ -68,7 +69,7 @@ pub fn check(
         }
         .check(scenario)?;
     }
-    crate::run_dir::check_available(out)
+    sim::run_dir::check_available(out)
 }
 
 /// Runs the bench into `out`: for each wait of `waits`, the loop over each of
@@ -176,7 +177,7 @@ pub fn table(scenario: &Scenario, template: &RunOptions, runs: &[BenchRun]) -> S
          (plant, controller, reference, logger) {}, host {}, kernel {}.\n",
         scenario.name,
         scenario.duration,
-        crate::run::clock_name(template.clock),
+        role::clock_name(template.clock),
         if template.rt == role::RtArg::Fifo {
             "fifo"
         } else {

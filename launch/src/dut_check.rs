@@ -9,9 +9,9 @@
 //! process's own output, where iceoryx2's errors are, since only the process that failed to
 //! open a service sees why).
 
-use crate::launch_file::{External, LaunchFile};
-use bus::abi::{WireTopic, ICEORYX2_VERSION};
+use abi::{WireTopic, ICEORYX2_VERSION};
 use serde_json::Value;
+use setup::launch_file::{External, LaunchFile};
 use std::io::Read;
 use std::path::Path;
 use std::process::{Command, Stdio};
@@ -359,7 +359,7 @@ const IOX2_ERRORS: &[(&str, &str)] = &[
 /// What the bench offers a controller on each of its topics.
 fn offers(run_id: &str) -> Vec<String> {
     let mine = ["sensor", "reference", "command"];
-    bus::abi::topics()
+    abi::topics()
         .into_iter()
         .filter(|t| mine.contains(&t.name))
         .map(|t| offer(&t, run_id))

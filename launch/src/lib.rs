@@ -15,17 +15,6 @@
 //! - [`pso`]: particle swarm optimisation over a box (argmin, in parallel);
 //! - [`tune`]: `quadloop tune`, the networks' offline training of Section 4.3.
 
-pub mod abi;
 pub mod bench_transport;
-pub mod closed_loop;
-pub mod disk_space;
 pub mod dut_check;
-pub mod experiments;
-pub mod launch_file;
-pub mod pso;
 pub mod run;
-pub mod run_dir;
-pub mod scenarios;
-pub mod sim;
-pub mod suite;
-pub mod tune;

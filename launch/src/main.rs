@@ -1,13 +1,13 @@
 //! `quadloop`: the command line. Parses arguments and calls the `launch` library.
 
 use clap::{Args, Parser, Subcommand, ValueEnum};
-use launch::scenarios;
-use launch::sim::Overrides;
 use logger::process::LoggerArgs;
 use logger::recording::Recording;
 use logger::report::{Outcome, Report};
 use role::{ClockArg, RoleArgs, RtArg, TransportArg, WaitArg};
 use scenario::{Fidelity, GainsMode, PlantModel};
+use sim::scenarios;
+use sim::Overrides;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -27,7 +27,7 @@ mod tune_cli;
 #[derive(Parser)]
 #[command(
     name = "quadloop",
-    version = launch::sim::VERSION,
+    version = sim::VERSION,
     about = "Adaptive robust quadrotor control (B-spline networks, PSO) as a real-time multi-process loop",
     long_about = None
 )]
@@ -189,7 +189,7 @@ struct TestArgs {
     list: bool,
     /// Which cases keep their time series and figures; every case keeps its report.
     #[arg(long, value_enum, default_value = "failed")]
-    keep: launch::suite::runner::Keep,
+    keep: suite::runner::Keep,
 }
 
 #[derive(Subcommand, Debug)]
@@ -534,10 +534,10 @@ fn prepare(shared: &SharedArgs) -> Result<(scenario::Scenario, PathBuf), ExitCod
     let out = shared
         .out
         .clone()
-        .unwrap_or_else(|| launch::run_dir::default_path(&scenario.name));
-    launch::run_dir::check_available(&out).map_err(usage)?;
+        .unwrap_or_else(|| sim::run_dir::default_path(&scenario.name));
+    sim::run_dir::check_available(&out).map_err(usage)?;
     if !shared.no_space_check {
-        launch::disk_space::check(&out, &scenario, shared.record).map_err(usage)?;
+        sim::disk_space::check(&out, &scenario, shared.record).map_err(usage)?;
     }
     Ok((scenario, out))
 }
@@ -593,7 +593,7 @@ fn run(args: &RunArgs) -> ExitCode {
     let launch_file = match args
         .launch
         .as_deref()
-        .map(launch::launch_file::LaunchFile::load)
+        .map(setup::launch_file::LaunchFile::load)
     {
         None => None,
         Some(Ok(f)) => Some(f),
@@ -602,7 +602,7 @@ fn run(args: &RunArgs) -> ExitCode {
             return ExitCode::from(EXIT_USAGE);
         }
     };
-    let opts = launch::run::RunOptions {
+    let opts = setup::RunOptions {
         clock: args.clock,
         wait: args.wait,
         margin_us: args.margin_us,
@@ -621,7 +621,7 @@ fn run(args: &RunArgs) -> ExitCode {
         eprintln!("quadloop: error: {e}");
         return ExitCode::from(EXIT_USAGE);
     }
-    let wait = launch::run::wait_name(args.wait);
+    let wait = role::wait_name(args.wait);
     finish(launch::run::run(&scenario, &opts, &out), |report| {
         let mut lines = vec![format!(
             "{}: {} after {:.3} s simulated in {:.3} s wall ({} clock, {wait} wait)",
@@ -651,7 +651,7 @@ fn run(args: &RunArgs) -> ExitCode {
 fn cores_or_default(cores: &Option<Vec<usize>>) -> Result<Vec<usize>, ExitCode> {
     let cores = cores
         .clone()
-        .unwrap_or_else(launch::run::RunOptions::default_cores);
+        .unwrap_or_else(setup::RunOptions::default_cores);
     if ![1, 2, 4].contains(&cores.len()) {
         let list: Vec<String> = cores.iter().map(usize::to_string).collect();
         eprintln!(
@@ -690,7 +690,7 @@ fn bench_transport(args: &BenchTransportArgs) -> ExitCode {
         Ok(c) => c,
         Err(code) => return code,
     };
-    let template = launch::run::RunOptions {
+    let template = setup::RunOptions {
         clock: args.clock,
         wait: args.wait.first().copied().unwrap_or(WaitArg::Hybrid),
         margin_us: args.margin_us,
@@ -709,7 +709,7 @@ fn bench_transport(args: &BenchTransportArgs) -> ExitCode {
     let out = args
         .out
         .clone()
-        .unwrap_or_else(|| launch::run_dir::default_path("bench-transport"));
+        .unwrap_or_else(|| sim::run_dir::default_path("bench-transport"));
     if let Err(e) = launch::bench_transport::check(&scenario, &args.wait, &template, &out) {
         return usage(e);
     }
@@ -816,14 +816,14 @@ fn argument_error(e: clap::Error) -> ExitCode {
 /// `quadloop abi`: a difference found by --check, or a file that cannot be written, is one
 /// line each and exit code 1.
 fn abi(args: &AbiArgs) -> ExitCode {
-    use launch::abi::Lang;
+    use abi::bindings::Lang;
     let langs: Vec<Lang> = match (args.python, args.c) {
         (true, _) => vec![Lang::Python],
         (_, true) => vec![Lang::C],
         _ => Lang::ALL.to_vec(),
     };
     if let Some(dir) = &args.check {
-        let problems = launch::abi::check(dir, &langs);
+        let problems = abi::bindings::check(dir, &langs);
         for p in &problems {
             eprintln!("quadloop: error: {p}");
         }
@@ -836,10 +836,10 @@ fn abi(args: &AbiArgs) -> ExitCode {
         return ExitCode::SUCCESS;
     }
     if let Some(dir) = &args.out {
-        return print_files(launch::abi::write(dir, &langs));
+        return print_files(abi::bindings::write(dir, &langs));
     }
     let text = match (args.python, args.c) {
-        (false, false) => launch::abi::markdown(),
+        (false, false) => abi::bindings::markdown(),
         _ => langs[0].generate(),
     };
     use std::io::Write as _;
@@ -865,7 +865,7 @@ fn report(args: &ReportArgs) -> ExitCode {
     let out = match (&args.out, args.dirs.as_slice()) {
         (Some(out), _) => out.clone(),
         (None, [one]) => one.clone(),
-        (None, _) => launch::run_dir::default_path("compare"),
+        (None, _) => sim::run_dir::default_path("compare"),
     };
     if let Err(e) = std::fs::create_dir_all(&out) {
         return usage(format!("--out: {}: {e}", out.display()));
@@ -911,7 +911,7 @@ fn sim(args: &SharedArgs) -> ExitCode {
         );
     }
     finish(
-        launch::sim::simulate_to_dir(&scenario, out, !args.no_plots, args.record),
+        sim::simulate_to_dir(&scenario, out, !args.no_plots, args.record),
         |report| {
             vec![format!(
                 "{}: {} after {:.3} s simulated in {:.3} s wall ({:.0}x real time)",

@@ -1,13 +1,13 @@
-//! `quadloop test` on the command line: flags into [`launch::suite::campaign::TestOptions`],
+//! `quadloop test` on the command line: flags into [`suite::campaign::TestOptions`],
 //! `--list`, a progress bar on a terminal (one line per finished case otherwise), the
 //! campaign's totals, and `quadloop test merge`.
 
 use super::{TestArgs, TestCommand, EXIT_USAGE};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
-use launch::suite::campaign::{self, TestOptions};
-use launch::suite::results::{CaseResult, Results, Status};
 use std::io::{IsTerminal, Write};
 use std::process::ExitCode;
+use suite::campaign::{self, TestOptions};
+use suite::results::{CaseResult, Results, Status};
 
 /// Runs `quadloop test`: 0 every case passed, 1 some did not, 2 bad input.
 pub fn main(args: &TestArgs) -> ExitCode {

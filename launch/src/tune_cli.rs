@@ -1,15 +1,15 @@
-//! `quadloop tune` on the command line: flags into [`launch::tune::TuneOptions`], a progress
+//! `quadloop tune` on the command line: flags into [`tune::TuneOptions`], a progress
 //! bar with the best f_o so far, a summary, the weights file.
 
 use super::{AxisArg, FidelityArg, GainsArg, TuneArgs, EXIT_USAGE};
 use bus::Axis;
 use indicatif::{ProgressBar, ProgressStyle};
-use launch::pso::Swarm;
-use launch::sim::Overrides;
-use launch::tune::{self, TuneOptions, TuneProgress};
 use scenario::{Fidelity, GainsMode, Objective};
+use sim::Overrides;
 use std::process::ExitCode;
 use std::sync::Arc;
+use tune::pso::Swarm;
+use tune::{TuneOptions, TuneProgress};
 
 /// Runs `quadloop tune`: exit 0 with the file written, 2 on bad input, 1 on a failed write.
 pub fn main(args: &TuneArgs) -> ExitCode {
@@ -26,7 +26,7 @@ pub fn main(args: &TuneArgs) -> ExitCode {
         weights: args.weights.clone(),
         ..Overrides::default()
     };
-    let mut scenario = match launch::scenarios::load(&args.scenario)
+    let mut scenario = match sim::scenarios::load(&args.scenario)
         .map_err(|e| e.to_string())
         .and_then(|s| overrides.apply(s))
     {
@@ -64,7 +64,7 @@ pub fn main(args: &TuneArgs) -> ExitCode {
         },
     };
     let out = args.out.clone().unwrap_or_else(|| {
-        launch::run_dir::default_file(&format!("{}-weights", scenario.name), ".toml")
+        sim::run_dir::default_file(&format!("{}-weights", scenario.name), ".toml")
     });
     if out.is_dir() {
         return usage(format!(

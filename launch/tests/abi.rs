@@ -6,8 +6,8 @@
 //! A check that needs a tool this machine lacks (python3, cc) prints `SKIPPED main check: ...`
 //! and passes, unless `CI` is set: CI must run them all.
 
-use bus::abi::{self, Layout};
-use launch::abi::Lang;
+use abi::Lang;
+use abi::Layout;
 use serde_json::Value;
 use std::fs;
 use std::path::{Path, PathBuf};
@@ -70,11 +70,11 @@ fn checked_in_bindings_are_what_the_rust_types_give() {
             have == want,
             "{} differs from the Rust sample types: run `{}` and commit the result",
             path.display(),
-            launch::abi::REGENERATE
+            abi::bindings::REGENERATE
         );
         let first = want.lines().next().unwrap();
         assert!(
-            first.contains(launch::abi::GENERATED),
+            first.contains(abi::bindings::GENERATED),
             "{}: {first}",
             lang.path()
         );
@@ -214,7 +214,7 @@ fn python_ctypes_layouts_are_the_rust_layouts() {
     if !have("python3", "--version") {
         return;
     }
-    let constants: Vec<&str> = abi::constants().iter().map(|c| c.name).collect();
+    let constants: Vec<&str> = abi::interface::constants().iter().map(|c| c.name).collect();
     // -I: no user site, no PYTHONPATH, no current directory: the standard library only;
     // -B: no __pycache__ left in bindings/.
     let out = Command::new("python3")
@@ -249,7 +249,7 @@ fn python_ctypes_layouts_are_the_rust_layouts() {
     let flags = abi::topics().iter().map(|t| t.flags.len()).sum::<usize>();
     assert_eq!(py["flags"].as_object().unwrap().len(), flags);
     assert_eq!(py["types"].as_object().unwrap().len(), abi::topics().len());
-    for c in abi::constants() {
+    for c in abi::interface::constants() {
         assert_eq!(py["constants"][c.name], c.value, "{}", c.name);
     }
     assert_eq!(py["version"], abi::ICEORYX2_VERSION);
@@ -279,7 +279,7 @@ fn c_header_compiles_and_its_layout_asserts_hold() {
             ));
         }
     }
-    for c in abi::constants() {
+    for c in abi::interface::constants() {
         checks.push_str(&format!(
             "QUADLOOP_STATIC_ASSERT(QUADLOOP_{} == {}, \"{}\");\n",
             c.name, c.value, c.name
@@ -288,7 +288,7 @@ fn c_header_compiles_and_its_layout_asserts_hold() {
     // The Rust layout of today, not the header's own numbers: a header left behind by a
     // change to a sample type fails here too.
     for t in abi::topics() {
-        let (l, name) = (t.layout, launch::abi::c_name(&t.layout));
+        let (l, name) = (t.layout, abi::bindings::c_name(&t.layout));
         checks.push_str(&format!(
             "QUADLOOP_STATIC_ASSERT(sizeof({name}) == {} && QUADLOOP_ALIGNOF({name}) == {}, \
              \"{name}: Rust's size or alignment\");\n",
@@ -380,7 +380,7 @@ fn iceoryx2_is_one_version_everywhere() {
     for (n, v) in &versions {
         assert_eq!(v, &version, "Cargo.lock: {n} {v} beside iceoryx2 {version}");
     }
-    assert_eq!(abi::ICEORYX2_VERSION, version, "bus::abi::ICEORYX2_VERSION");
+    assert_eq!(abi::ICEORYX2_VERSION, version, "abi::ICEORYX2_VERSION");
 
     let manifest = fs::read_to_string(repo().join("Cargo.toml")).unwrap();
     assert!(
@@ -415,10 +415,10 @@ fn the_interface_doc_has_the_current_tables() {
     let path = repo().join("docs/controller-interface.md");
     let doc = fs::read_to_string(&path).unwrap();
     for (what, table) in [
-        ("types", launch::abi::types_table()),
+        ("types", abi::bindings::types_table()),
         (
             "fields",
-            launch::abi::field_tables(&launch::abi::CONTROLLER_TOPICS),
+            abi::bindings::field_tables(&abi::bindings::CONTROLLER_TOPICS),
         ),
     ] {
         assert!(

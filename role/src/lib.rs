@@ -381,3 +381,20 @@ pub fn print_stats(stats: &RoleStats) {
     );
     let _ = out.flush();
 }
+
+/// The `--clock` value as written on the command line and in reports.
+pub fn clock_name(c: ClockArg) -> &'static str {
+    match c {
+        ClockArg::Realtime => "realtime",
+        ClockArg::Lockstep => "lockstep",
+    }
+}
+
+/// The `--wait` value as written on the command line and in reports.
+pub fn wait_name(w: WaitArg) -> &'static str {
+    match w {
+        WaitArg::Event => "event",
+        WaitArg::Spin => "spin",
+        WaitArg::Hybrid => "hybrid",
+    }
+}

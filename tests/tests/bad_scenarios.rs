@@ -946,9 +946,9 @@ fn nan_end_of_a_disturbance_is_rejected() {
 
 #[test]
 fn every_built_in_scenario_parses() {
-    assert!(!launch::scenarios::BUILT_IN.is_empty());
-    for (name, _) in launch::scenarios::BUILT_IN {
-        let s = launch::scenarios::built_in(name)
+    assert!(!sim::scenarios::BUILT_IN.is_empty());
+    for (name, _) in sim::scenarios::BUILT_IN {
+        let s = sim::scenarios::built_in(name)
             .unwrap_or_else(|| panic!("{name} is listed but not found"))
             .unwrap_or_else(|e| panic!("{e}"));
         assert_eq!(&s.name, name);
@@ -959,8 +959,8 @@ fn every_built_in_scenario_parses() {
 
 #[test]
 fn every_built_in_scenario_round_trips_through_to_toml() {
-    for (name, _) in launch::scenarios::BUILT_IN {
-        let s = launch::scenarios::built_in(name)
+    for (name, _) in sim::scenarios::BUILT_IN {
+        let s = sim::scenarios::built_in(name)
             .unwrap()
             .unwrap_or_else(|e| panic!("{e}"));
         let text = s.to_toml();
@@ -975,7 +975,7 @@ fn every_built_in_scenario_round_trips_through_to_toml() {
 /// read from its text, and its errors name the same field.
 #[test]
 fn a_scenario_from_a_parsed_table_is_the_scenario_from_its_text() {
-    for (name, text) in launch::scenarios::BUILT_IN {
+    for (name, text) in sim::scenarios::BUILT_IN {
         let table: toml::Table = toml::from_str(text).unwrap();
         let from_table = Scenario::from_table(table, name).unwrap_or_else(|e| panic!("{e}"));
         assert_eq!(from_table, Scenario::parse(text, name).unwrap(), "{name}");

@@ -3,8 +3,8 @@
 
 use bus::topics::CHECKPOINT_CAPACITY;
 use controller::Controller;
-use launch::closed_loop::{ClosedLoop, Samples};
-use launch::scenarios::built_in;
+use sim::closed_loop::{ClosedLoop, Samples};
+use sim::scenarios::built_in;
 
 #[test]
 fn a_controller_restored_mid_flight_flies_the_same_trajectory() {

@@ -1,9 +1,9 @@
 //! The closed loop of the paper through the same libraries `quadloop sim` uses.
 
-use launch::closed_loop::{ClosedLoop, Samples, Tick, TickObserver};
-use launch::scenarios::{built_in, BUILT_IN};
-use launch::sim::evaluate;
 use scenario::{GainsMode, Scenario};
+use sim::closed_loop::{ClosedLoop, Samples, Tick, TickObserver};
+use sim::evaluate;
+use sim::scenarios::{built_in, BUILT_IN};
 
 fn scenario(name: &str) -> Scenario {
     built_in(name).unwrap().unwrap()

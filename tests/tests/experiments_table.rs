@@ -4,9 +4,9 @@
 //! A change that moves a figure must update the README in the same commit
 //! (`cargo run --release -p launch --example experiments_table` prints the table).
 
-use launch::experiments::{fly, ExperimentFigures};
-use launch::scenarios::{built_in, BUILT_IN};
 use scenario::GainsMode;
+use sim::experiments::{fly, ExperimentFigures};
+use sim::scenarios::{built_in, BUILT_IN};
 
 const BEGIN: &str = "<!-- experiments-table:begin -->";
 const END: &str = "<!-- experiments-table:end -->";

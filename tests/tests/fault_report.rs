@@ -3,18 +3,18 @@
 //! on every tick of it, and the vehicle comes back within the tolerance; a small bias goes
 //! unseen; faults `sim` does not apply are not reported.
 
-use launch::sim::evaluate;
 use logger::faults::{FaultReactions, RECOVERY_TOLERANCE_M};
 use logger::report::{Outcome, Report};
 use scenario::faults::Fault;
 use scenario::Scenario;
+use sim::evaluate;
 
 fn exp1_with(plan: &str) -> Scenario {
     #[derive(serde::Deserialize)]
     struct Plan {
         faults: Vec<Fault>,
     }
-    let mut s = launch::scenarios::built_in("exp1").unwrap().unwrap();
+    let mut s = sim::scenarios::built_in("exp1").unwrap().unwrap();
     s.faults = toml::from_str::<Plan>(plan).unwrap().faults;
     s.validate().unwrap();
     s
@@ -80,7 +80,7 @@ fn a_height_dropout_is_detected_held_and_recovered_from() {
 
 #[test]
 fn a_fault_free_run_has_an_empty_faults_list_and_no_faults_section() {
-    let mut s = launch::scenarios::built_in("exp1").unwrap().unwrap();
+    let mut s = sim::scenarios::built_in("exp1").unwrap().unwrap();
     s.duration = 2.0;
     let report = evaluate(&s);
     assert!(report.faults.is_empty());

@@ -3,10 +3,10 @@
 
 use bus::RotorParams;
 use frames::kinematics::euler_rate_matrix;
-use launch::scenarios::{built_in, BUILT_IN};
 use logger::report::{Outcome, Report};
 use nalgebra::Vector3;
 use scenario::{Fidelity, GainsMode, PlantModel, Scenario};
+use sim::scenarios::{built_in, BUILT_IN};
 
 /// u [N] and generalised torques τ_η [N m] that eq. (1) and τ_η = Wᵀ τ_b make of `speed`.
 fn realised(speed: &[f64; 4], roll: f64, pitch: f64, rotors: &RotorParams) -> (f64, Vector3<f64>) {
@@ -141,7 +141,7 @@ fn run(name: &str, gains: GainsMode, fidelity: Fidelity) -> (Scenario, Report) {
     let mut s = built_in(name).unwrap().unwrap();
     s.gains = gains;
     s.fidelity = fidelity;
-    let report = launch::sim::evaluate(&s);
+    let report = sim::evaluate(&s);
     (s, report)
 }
 

@@ -4,10 +4,10 @@
 //! the controller knows of it, and before any disturbance force acts the exact inversion of
 //! eq. (4) by eqs. (8) and the thrust map cancels the mass: such a spread tests nothing.
 
-use launch::scenarios::built_in;
-use launch::sim::evaluate;
 use logger::report::{Outcome, Report};
 use scenario::Scenario;
+use sim::evaluate;
+use sim::scenarios::built_in;
 
 /// Exp. 1's first 10 s: take-off and the path, before its vibrating forces start at 12 s.
 fn exp1_before_the_vibration() -> Scenario {

@@ -1,7 +1,7 @@
 //! The hot path does not allocate: 10 000 ticks of the closed loop (plant step + controller
 //! step + reference), counted by a global allocator.
 
-use launch::closed_loop::{ClosedLoop, Samples};
+use sim::closed_loop::{ClosedLoop, Samples};
 
 #[global_allocator]
 static GLOBAL: bus::alloc_count::CountingAllocator = bus::alloc_count::CountingAllocator;
@@ -9,7 +9,7 @@ static GLOBAL: bus::alloc_count::CountingAllocator = bus::alloc_count::CountingA
 #[test]
 fn ten_thousand_ticks_allocate_nothing() {
     for name in ["exp1", "exp4"] {
-        let s = launch::scenarios::built_in(name).unwrap().unwrap();
+        let s = sim::scenarios::built_in(name).unwrap().unwrap();
         let mut lp = ClosedLoop::new(&s, s.gains);
         let mut samples = Samples::default();
         let before = bus::alloc_count::on_this_thread();
@@ -40,7 +40,7 @@ fn publishing_and_taking_the_state_sample_allocates_nothing() {
     use bus::names::{roles, ServiceNames};
     use bus::ports::{Bus, WaitStrategy};
     use bus::{SensorSample, StateSample};
-    let s = launch::scenarios::built_in("exp1").unwrap().unwrap();
+    let s = sim::scenarios::built_in("exp1").unwrap().unwrap();
     let mut lp = ClosedLoop::new(&s, s.gains);
     let mut samples = Samples::default();
     let names = ServiceNames::new(&format!("noalloc-state-{}", std::process::id())).unwrap();

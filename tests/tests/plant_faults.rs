@@ -3,12 +3,12 @@
 //! told and holds what it cannot trust.
 
 use bus::topics::{COMMAND_FLAG_REFERENCE_HELD, COMMAND_FLAG_SENSOR_HELD, TRUTH_FLAG_REJECTED};
-use launch::closed_loop::{ClosedLoop, Tick, TickObserver};
-use launch::scenarios::{built_in, BUILT_IN};
-use launch::sim::evaluate;
 use logger::report::Outcome;
 use scenario::faults::Fault;
 use scenario::{Fidelity, GainsMode, Scenario};
+use sim::closed_loop::{ClosedLoop, Tick, TickObserver};
+use sim::evaluate;
+use sim::scenarios::{built_in, BUILT_IN};
 
 fn scenario(name: &str) -> Scenario {
     built_in(name).unwrap().unwrap()

@@ -2,10 +2,10 @@
 //! stays level and unyawed, and only the yaw-frame eq. (8) flies a path through a large
 //! yaw turn on it.
 
-use launch::scenarios::built_in;
-use launch::sim::evaluate;
 use logger::report::{Outcome, Report};
 use scenario::{Eq8Frame, Fidelity, PlantModel, Scenario};
+use sim::evaluate;
+use sim::scenarios::built_in;
 
 fn scenario(name: &str) -> Scenario {
     built_in(name).unwrap().unwrap()

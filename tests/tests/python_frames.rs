@@ -266,7 +266,10 @@ fn python_frames_agree_with_bus_frames() {
         calls.len(),
         wrong.join("\n")
     );
-    eprintln!("{} calls agree with the frames crate to {TOL:e}", calls.len());
+    eprintln!(
+        "{} calls agree with the frames crate to {TOL:e}",
+        calls.len()
+    );
 }
 
 /// Every function the `frames` crate has is in the Python module (under the same name), and the

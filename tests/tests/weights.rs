@@ -2,8 +2,8 @@
 //! Exp. 3 and flies, through the same libraries as `quadloop sim`, to exactly the f_o its file
 //! states, so the table and the files cannot drift apart from the code.
 
-use launch::scenarios::built_in;
 use scenario::weights::WeightsFile;
+use sim::scenarios::built_in;
 use std::path::Path;
 
 #[test]
@@ -18,7 +18,7 @@ fn the_shipped_exp3_weights_reproduce_the_figures_they_state() {
         file.apply(&mut s, name).unwrap();
         s.gains = file.gains;
         s.duration = file.duration;
-        let r = launch::sim::evaluate(&s);
+        let r = sim::evaluate(&s);
         assert_eq!(
             r.metrics.f_o.to_bits(),
             file.figures.best.f_o.to_bits(),

@@ -1,4 +1,4 @@
-use crate::abi::wire_sample;
+use crate::wire::wire_sample;
 use iceoryx2::prelude::ZeroCopySend;
 
 /// [-] Values a checkpoint holds; the controller of the built-in scenarios needs about 300.

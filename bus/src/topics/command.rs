@@ -1,5 +1,5 @@
 use super::MAX_GAIN_PARAMS;
-use crate::abi::{wire_flags, wire_sample};
+use crate::wire::{wire_flags, wire_sample};
 use crate::{NUM_AXES, NUM_ROTORS};
 use iceoryx2::prelude::ZeroCopySend;
 

@@ -5,7 +5,7 @@
 //! k) and `stamp_ns` (CLOCK_MONOTONIC when published). Field docs read "[unit] meaning".
 //!
 //! Each sample type is defined inside `wire_sample!` and each set of flag bits inside
-//! `wire_flags!` ([`crate::abi`]): they emit the items as written and their description, from
+//! `wire_flags!` (`bus::wire`): they emit the items as written and their description, from
 //! which `quadloop abi` makes the bindings of other languages (`bindings/`).
 
 mod checkpoint;

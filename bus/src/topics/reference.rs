@@ -1,4 +1,4 @@
-use crate::abi::wire_sample;
+use crate::wire::wire_sample;
 use iceoryx2::prelude::ZeroCopySend;
 wire_sample! {
     /// Topic `reference`: the planned trajectory at tick k, without derivatives (the paper's

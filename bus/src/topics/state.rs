@@ -1,5 +1,5 @@
 use super::TruthSample;
-use crate::abi::wire_sample;
+use crate::wire::wire_sample;
 use iceoryx2::prelude::ZeroCopySend;
 
 wire_sample! {

@@ -1,4 +1,4 @@
-use crate::abi::{wire_flags, wire_sample};
+use crate::wire::{wire_flags, wire_sample};
 use crate::NUM_ROTORS;
 use iceoryx2::prelude::ZeroCopySend;
 

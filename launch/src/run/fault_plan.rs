@@ -47,7 +47,7 @@ impl FaultPlan {
 
     /// Applies what is due at CLOCK_MONOTONIC `now` [ns], the loop being at `tick_now`: the
     /// faults whose tick has come hit their process, the stalls whose time is over end
-    /// with SIGCONT. `processes` is the run's table, in [`super::ROLES`] order.
+    /// with SIGCONT. `processes` is the run's table, in [`setup::ROLES`] order.
     pub(super) fn apply(
         &mut self,
         now: u64,

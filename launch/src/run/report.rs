@@ -4,8 +4,7 @@
 
 use super::start::LiveStatus;
 use super::supervisor::{CpuUse, Supervisor};
-use super::{clock_name, io_error, wait_name, Ending, Events, RunOptions, Watch};
-use crate::run_dir::RunDir;
+use super::{io_error, Ending, Events, Watch};
 use bus::clock::monotonic_ns;
 use bus::names::roles;
 use bus::rt::RtPolicy;
@@ -14,8 +13,11 @@ use logger::process::STATE_FILE;
 use logger::report::{
     CpuPercent, Measurements, Outcome, ProcessFigures, Report, Settings, SCHEMA_VERSION,
 };
+use role::{clock_name, wait_name};
 use role::{RoleStats, RtArg};
 use scenario::Scenario;
+use setup::RunOptions;
+use sim::run_dir::RunDir;
 use std::path::PathBuf;
 
 /// Composes the report of the run of `scenario` in `dir`, once `sup`'s processes have all
@@ -54,7 +56,7 @@ pub(super) fn compose(
     let stats: Vec<Option<&RoleStats>> = sup.processes.iter().map(|p| p.stats.as_ref()).collect();
     let report = Report {
         schema_version: SCHEMA_VERSION,
-        quadloop_version: crate::sim::VERSION.to_string(),
+        quadloop_version: sim::VERSION.to_string(),
         scenario: scenario.name.clone(),
         mode: "run".into(),
         clock: clock_name(opts.clock).into(),
@@ -181,7 +183,7 @@ fn outcome_of(
     }
 }
 
-/// Each process's (core or -1, policy), in [`super::ROLES`] order: a built-in's from its
+/// Each process's (core or -1, policy), in [`setup::ROLES`] order: a built-in's from its
 /// stats, an external one's as the kernel gave them at its start; None for a process that
 /// told nothing.
 fn placements<'a>(sup: &'a Supervisor<'_>) -> Vec<Option<(i64, &'a str)>> {
@@ -196,7 +198,7 @@ fn placements<'a>(sup: &'a Supervisor<'_>) -> Vec<Option<(i64, &'a str)>> {
         .collect()
 }
 
-/// The settings the processes ran with (`placements` and `stats`, in [`super::ROLES`]
+/// The settings the processes ran with (`placements` and `stats`, in [`setup::ROLES`]
 /// order), beside those asked for.
 fn settings(
     opts: &RunOptions,

@@ -3,13 +3,15 @@
 //! and hands them all the same t0.
 
 use super::supervisor::{Process, Spawner, Supervisor};
-use super::{clock_name, Events, RunOptions, ROLES};
-use crate::run_dir::RunDir;
+use super::Events;
 use bus::clock::monotonic_ns;
 use bus::names::{roles, ServiceNames};
 use bus::ports::Bus;
 use bus::topics::{CheckpointSample, StatusSample};
+use role::clock_name;
 use role::{install_stop_handler, stop_requested, ClockArg};
+use setup::{RunOptions, ROLES};
+use sim::run_dir::RunDir;
 use std::io::Write;
 use std::sync::mpsc;
 use std::time::Duration;

@@ -2,12 +2,14 @@
 //! ([`Spawner`]), watches them (reaps them, notices their ends, restarts them) and stops
 //! them (SIGTERM, the logger last, then SIGKILL).
 
-use super::{clock_name, wait_name, Ending, Events, RunOptions, EXIT_DIVERGED, ROLES};
-use crate::launch_file::External;
+use super::{Ending, Events};
 use bus::clock::monotonic_ns;
 use bus::names::ServiceNames;
 use bus::topics::CheckpointSample;
+use role::{clock_name, wait_name, EXIT_DIVERGED};
 use role::{RoleStats, RtArg};
+use setup::launch_file::External;
+use setup::{RunOptions, ROLES};
 use std::io::{BufRead, BufReader, Write};
 use std::os::unix::process::{CommandExt, ExitStatusExt};
 use std::path::{Path, PathBuf};

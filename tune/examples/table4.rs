@@ -8,9 +8,9 @@
 //!
 //! Run: `cargo run --release -p launch --example table4`
 
-use launch::scenarios::built_in;
 use scenario::weights::WeightsFile;
 use scenario::GainsMode;
+use sim::scenarios::built_in;
 use std::path::PathBuf;
 
 fn main() {
@@ -69,7 +69,7 @@ fn main() {
             });
         }
         s.gains = mode;
-        let r = launch::sim::evaluate(&s);
+        let r = sim::evaluate(&s);
         let m = &r.metrics;
         println!(
             "| {label} | {:.1} | {:.4} | {:.2} | {:.3} |",

@@ -49,7 +49,7 @@ pub fn prepare(opts: &TestOptions) -> Result<Prepared, String> {
     })
 }
 
-/// [`crate::scenarios::plan_warnings`] of each case, each warning once per `[[case]]`.
+/// [`sim::scenarios::plan_warnings`] of each case, each warning once per `[[case]]`.
 fn plan_warnings(loaded: &file::Loaded, cases: &[Case]) -> Vec<String> {
     let mut seen = std::collections::BTreeSet::new();
     let mut warnings = Vec::new();
@@ -59,7 +59,7 @@ fn plan_warnings(loaded: &file::Loaded, cases: &[Case]) -> Vec<String> {
             .weights
             .is_some()
             .then_some("weights");
-        for w in crate::scenarios::plan_warnings(&case.scenario, weights) {
+        for w in sim::scenarios::plan_warnings(&case.scenario, weights) {
             if seen.insert((case.entry, w.clone())) {
                 warnings.push(format!(
                     "{}: {at} ({}): {w}",
@@ -75,9 +75,9 @@ fn plan_warnings(loaded: &file::Loaded, cases: &[Case]) -> Vec<String> {
 /// The campaign directory: `--out`, or `runs/test-<suite>-<UTC stamp>`; absent or empty.
 pub fn out_dir(opts: &TestOptions, prepared: &Prepared) -> Result<PathBuf, String> {
     let out = opts.out.clone().unwrap_or_else(|| {
-        crate::run_dir::default_path(&format!("test-{}", prepared.loaded.file.suite.name))
+        sim::run_dir::default_path(&format!("test-{}", prepared.loaded.file.suite.name))
     });
-    crate::run_dir::check_available(&out)?;
+    sim::run_dir::check_available(&out)?;
     std::fs::create_dir_all(out.join("cases"))
         .map_err(|e| format!("{}: --out: cannot create: {e}", out.display()))?;
     Ok(out)
@@ -106,7 +106,7 @@ pub fn run(
     let header = &prepared.loaded.file.suite;
     let results = Results {
         results_version: RESULTS_VERSION,
-        quadloop_version: crate::sim::VERSION.to_string(),
+        quadloop_version: sim::VERSION.to_string(),
         suite: header.name.clone(),
         description: header.description.clone(),
         suite_file: opts.suite.display().to_string(),
@@ -150,7 +150,7 @@ pub fn exit_code(results: &Results) -> u8 {
 /// `results.json`. Shards of one suite only, each case once; OUT absent or empty, as for a
 /// campaign.
 pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<Results, String> {
-    crate::run_dir::check_available(out)?;
+    sim::run_dir::check_available(out)?;
     let mut merged: Option<Results> = None;
     let mut seen = std::collections::BTreeMap::new();
     let mut shards = Vec::new();

@@ -9,11 +9,11 @@
 
 use super::expect::{self, Expectation};
 use super::file::{self, CaseEntry, ClockName, Loaded, Verdict, WrittenEntry};
-use crate::launch_file::LaunchFile;
 use rand::{Rng, SeedableRng};
 use role::{RtArg, TransportArg, WaitArg};
 use scenario::number::Short;
 use scenario::Scenario;
+use setup::launch_file::LaunchFile;
 use std::path::{Path, PathBuf};
 
 /// One case to run.
@@ -119,7 +119,7 @@ fn expand_entry(
     check_name(&entry.name, at)?;
     let scenario_ref = resolve_scenario(&entry.scenario, &loaded.dir);
     let source =
-        crate::scenarios::source(&scenario_ref).map_err(|e| format!("{at}.scenario: {e}"))?;
+        sim::scenarios::source(&scenario_ref).map_err(|e| format!("{at}.scenario: {e}"))?;
     let base =
         Scenario::parse(&source.text, &source.origin).map_err(|e| format!("{at}.scenario: {e}"))?;
     let written: toml::Table = toml::from_str(&source.text).map_err(|e| {
@@ -291,10 +291,7 @@ fn check_name(name: &str, at: &str) -> Result<(), String> {
 
 /// A built-in name as it is; a path relative to the suite file's directory.
 fn resolve_scenario(scenario: &str, dir: &Path) -> String {
-    if crate::scenarios::BUILT_IN
-        .iter()
-        .any(|(n, _)| *n == scenario)
-    {
+    if sim::scenarios::BUILT_IN.iter().any(|(n, _)| *n == scenario) {
         return scenario.to_string();
     }
     dir.join(scenario).display().to_string()
@@ -759,7 +756,7 @@ fn case_scenario(
         )
     })?;
     if let Some(w) = &entry.weights {
-        let overrides = crate::sim::Overrides {
+        let overrides = sim::Overrides {
             weights: Some(loaded.dir.join(w)),
             ..Default::default()
         };
@@ -808,7 +805,7 @@ fn check_clock(
         }
         return Ok(());
     }
-    let options = crate::run::RunOptions {
+    let options = setup::RunOptions {
         clock: role::ClockArg::Lockstep,
         wait: flags.wait.unwrap_or(WaitArg::Hybrid),
         margin_us: None,

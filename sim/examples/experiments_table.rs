@@ -5,9 +5,9 @@
 //!
 //! Run: `cargo run --release -p launch --example experiments_table`
 
-use launch::experiments::fly;
-use launch::scenarios::{built_in, BUILT_IN};
 use scenario::GainsMode;
+use sim::experiments::fly;
+use sim::scenarios::{built_in, BUILT_IN};
 
 fn main() {
     println!("| scenario | gains | ITAE x | ITAE y | ITAE z | ISCI u [N² s] | RMS x / y / z [m] | RMS 3-D [m] | max x / y / z [m] | max \\|e_ψ\\| [rad] | max tilt [rad] | after 1 s [rad] | M_p z [%] | f_o |");

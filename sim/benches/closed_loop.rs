@@ -3,11 +3,11 @@
 //! of work of the PSO tuner. Run: `cargo bench -p launch --bench closed_loop`.
 
 use criterion::{criterion_group, criterion_main, BatchSize, Criterion};
-use launch::closed_loop::{ClosedLoop, Samples};
+use sim::closed_loop::{ClosedLoop, Samples};
 use std::hint::black_box;
 
 fn exp(name: &str) -> scenario::Scenario {
-    launch::scenarios::built_in(name).unwrap().unwrap()
+    sim::scenarios::built_in(name).unwrap().unwrap()
 }
 
 fn one_tick(c: &mut Criterion) {
@@ -43,7 +43,7 @@ fn whole_experiment(c: &mut Criterion) {
     group.sample_size(20);
     for name in ["exp1", "exp3"] {
         let s = exp(name);
-        group.bench_function(name, |b| b.iter(|| black_box(launch::sim::evaluate(&s))));
+        group.bench_function(name, |b| b.iter(|| black_box(sim::evaluate(&s))));
     }
     group.finish();
 }

@@ -157,7 +157,7 @@ fn fly_in_process(case: &Case, dir: &Path) -> Flown {
     let started = Instant::now();
     let limit = case.timeout_s;
     let mut timed_out = false;
-    let report = crate::sim::evaluate_with(
+    let report = sim::evaluate_with(
         &case.scenario,
         &mut WindowObserver {
             windows: &mut windows,
@@ -186,7 +186,7 @@ fn write_report_only(
     dir: &Path,
     report: &logger::report::Report,
 ) -> Result<(), String> {
-    let run_dir = crate::run_dir::RunDir::create(dir)?;
+    let run_dir = sim::run_dir::RunDir::create(dir)?;
     let io = |e: std::io::Error| format!("{}: {e}", dir.display());
     run_dir.write_scenario(&case.scenario).map_err(io)?;
     run_dir.complete_report_only(report).map_err(io)
@@ -279,7 +279,7 @@ fn spawn_and_wait(
         .arg(dir);
     let f = &case.flags;
     if let Some(w) = f.wait {
-        command.args(["--wait", crate::run::wait_name(w)]);
+        command.args(["--wait", role::wait_name(w)]);
     }
     if let Some(rt) = f.rt {
         command.arg("--rt").arg(value_name(rt));
@@ -463,7 +463,7 @@ fn artefacts(case: &Case, dir: &Path, keep: bool) -> Result<bool, String> {
         let stop_after =
             (judged.outcome == logger::report::Outcome::Aborted).then_some(judged.ticks);
         std::fs::remove_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
-        crate::sim::simulate_to_dir_until(
+        sim::simulate_to_dir_until(
             &case.scenario,
             dir.to_path_buf(),
             true,

@@ -142,7 +142,7 @@ mod tests {
     fn short_report() -> Report {
         let mut scenario = crate::scenarios::built_in("exp1").unwrap().unwrap();
         scenario.duration = 0.05;
-        crate::sim::evaluate(&scenario)
+        crate::flight::evaluate(&scenario)
     }
 
     /// Waits up to `limit` for `path` to exist; returns its text.

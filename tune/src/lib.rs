@@ -4,18 +4,20 @@
 //! The search vector is every weight of the tuned axes' networks (Exp. 3: the three networks
 //! of ζ_c, ω_c, P_c of eq. 45, four weights each: twelve). Each candidate is one full
 //! closed-loop run of the scenario through the same libs as `quadloop sim`
-//! ([`crate::sim::evaluate`]), scored by f_o = ε (M_p + ITAE) + κ ISCI of eq. (41) with the
+//! ([`sim::evaluate`]), scored by f_o = ε (M_p + ITAE) + κ ISCI of eq. (41) with the
 //! scenario's ε, κ. A run that diverges ends there (the plant's divergence check) and scores
 //! [`DIVERGED_PENALTY`] × (2 − t_diverged / T): worse than any run that holds, and better the
 //! longer it held, so the swarm still has a slope to follow.
 
-use crate::pso::{self, OnIteration, Swarm};
-use crate::sim::{evaluate, VERSION};
+pub mod pso;
+
+use crate::pso::{OnIteration, Swarm};
 use bus::Axis;
 use logger::report::Outcome;
 use scenario::number::Short;
 use scenario::weights::{AxisNetworks, AxisTables, Figures, PsoRecord, TuneFigures, WeightsFile};
 use scenario::{GainsMode, Scenario};
+use sim::{evaluate, VERSION};
 use std::sync::atomic::{AtomicU64, Ordering};
 use std::sync::Arc;
 use std::time::Instant;
@@ -233,7 +235,7 @@ pub fn write(file: &WeightsFile, path: &std::path::Path) -> Result<(), String> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::scenarios;
+    use sim::scenarios;
 
     #[test]
     fn pack_and_unpack_are_inverse_over_the_tuned_axes_only() {

@@ -1,4 +1,4 @@
-//! The time of one in-process run, the unit of a campaign: `launch::sim::evaluate` of a
+//! The time of one in-process run, the unit of a campaign: `sim::evaluate` of a
 //! built-in scenario, repeated. Prints the minimum and median per run of the wall time and
 //! of the thread's CPU time (which a busy machine disturbs less).
 //!
@@ -31,13 +31,13 @@ fn main() {
     let runs: usize = args
         .next()
         .map_or(20, |n| n.parse().expect("RUNS: a number"));
-    let scenario = launch::scenarios::built_in(&name)
+    let scenario = sim::scenarios::built_in(&name)
         .unwrap_or_else(|| panic!("no built-in scenario {name}"))
         .expect("a valid built-in scenario");
     let (wall, cpu): (Vec<f64>, Vec<f64>) = (0..runs)
         .map(|_| {
             let (started, cpu_started) = (Instant::now(), thread_cpu_s());
-            black_box(launch::sim::evaluate(black_box(&scenario)));
+            black_box(sim::evaluate(black_box(&scenario)));
             let cpu = thread_cpu_s() - cpu_started;
             (started.elapsed().as_secs_f64() * 1e3, cpu * 1e3)
         })

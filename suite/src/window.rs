@@ -6,10 +6,10 @@
 //! they come from its `timeseries.csv` ([`from_timeseries`]), whose numbers round-trip, so
 //! that a lockstep run and its `sim` twin give the same window figures bit for bit.
 
-use crate::closed_loop::{Tick, TickObserver};
 use bus::{CommandSample, ReferenceSample, TruthSample};
 use logger::metrics::{Metrics, MetricsSummary};
 use scenario::Objective;
+use sim::closed_loop::{Tick, TickObserver};
 use std::path::Path;
 
 /// The first and last tick of a window [t1, t2] in seconds, both inclusive.
@@ -177,12 +177,12 @@ mod tests {
     /// flight agree bit for bit, and the window over the whole run is the report's metrics.
     #[test]
     fn a_window_from_the_time_series_is_the_window_from_the_loop() {
-        let mut scenario = crate::scenarios::built_in("exp1").unwrap().unwrap();
+        let mut scenario = sim::scenarios::built_in("exp1").unwrap().unwrap();
         scenario.duration = 3.0;
         let whole = [0.0, 3.0];
         let part = [1.0, 2.5];
         let mut live = Windows::new(&[whole, part], scenario.objective);
-        let report = crate::sim::evaluate_with(
+        let report = sim::evaluate_with(
             &scenario,
             &mut WindowObserver {
                 windows: &mut live,
@@ -192,7 +192,7 @@ mod tests {
         assert_eq!(live.summary(whole).unwrap(), report.metrics);
         let dir = std::env::temp_dir().join(format!("quadloop-window-{}", std::process::id()));
         let _ = std::fs::remove_dir_all(&dir);
-        crate::sim::simulate_to_dir(&scenario, dir.clone(), false, Default::default()).unwrap();
+        sim::simulate_to_dir(&scenario, dir.clone(), false, Default::default()).unwrap();
         let mut read = Windows::new(&[part], scenario.objective);
         from_timeseries(&mut read, &dir.join("timeseries.csv")).unwrap();
         std::fs::remove_dir_all(&dir).unwrap();

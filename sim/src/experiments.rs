@@ -58,7 +58,7 @@ pub fn fly(scenario: &Scenario) -> ExperimentFigures {
         tilt_limited_ticks: 0,
         end_distance_xy: f64::NAN,
     };
-    let report = crate::sim::evaluate_with(scenario, &mut extras);
+    let report = crate::flight::evaluate_with(scenario, &mut extras);
     let rms = &report.metrics.rms_error;
     ExperimentFigures {
         rms_3d: (rms.x * rms.x + rms.y * rms.y + rms.z * rms.z).sqrt(),

@@ -1,5 +1,5 @@
 //! `quadloop abi`: the bindings for controllers written in other languages, made from
-//! [`bus::abi`]'s description of the Rust sample types, so that they cannot drift from them.
+//! [`crate::interface`]'s description of the Rust sample types, so that they cannot drift from them.
 //!
 //! - [`python`]: `bindings/python/quadloop_bus.py`, ctypes structures (standard library only);
 //! - [`c_header`]: `bindings/c/quadloop_bus.h`, C structs with `IOX2_TYPE_NAME` for C++;
@@ -8,7 +8,8 @@
 //! The checked-in files are compared with these byte for byte by `quadloop abi --check` and
 //! by the tests (`launch/tests/abi.rs`).
 
-use bus::abi::{self, Field, Layout};
+use crate::interface::{self, Layout};
+use bus::wire::Field;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
@@ -148,9 +149,9 @@ fn c_comment(text: &str) -> String {
 
 /// The Python module.
 pub fn python() -> String {
-    let topics = abi::topics();
-    let constants = abi::constants();
-    let pattern = abi::service_pattern();
+    let topics = interface::topics();
+    let constants = interface::constants();
+    let pattern = interface::service_pattern();
     let mut out = String::new();
     let o = &mut out;
     // `write!` into a String cannot fail.
@@ -178,7 +179,7 @@ pub fn python() -> String {
     w!();
     w!(
         "The bench runs iceoryx2 {}; iceoryx2 refuses a service made by another release.",
-        abi::ICEORYX2_VERSION
+        interface::ICEORYX2_VERSION
     );
     w!("\"\"\"");
     w!();
@@ -211,7 +212,7 @@ pub fn python() -> String {
     w!("]");
     w!();
     w!("# The iceoryx2 release of the bench.");
-    w!("ICEORYX2_VERSION = \"{}\"", abi::ICEORYX2_VERSION);
+    w!("ICEORYX2_VERSION = \"{}\"", interface::ICEORYX2_VERSION);
     w!();
     w!("# A topic's service is SERVICE_ROOT/<run>/<topic>; its wake-up event service");
     w!("# SERVICE_ROOT/<run>/<topic>/WAKE_SUFFIX (service_name, wake_service_name).");
@@ -341,9 +342,9 @@ fn ctypes_type(f: &Field) -> String {
 
 /// The C header.
 pub fn c_header() -> String {
-    let topics = abi::topics();
-    let constants = abi::constants();
-    let pattern = abi::service_pattern();
+    let topics = interface::topics();
+    let constants = interface::constants();
+    let pattern = interface::service_pattern();
     let mut out = String::new();
     let o = &mut out;
     macro_rules! w {
@@ -360,7 +361,7 @@ pub fn c_header() -> String {
             .to_string(),
         format!(
             "The bench runs iceoryx2 {}; iceoryx2 refuses a service made by another release.",
-            abi::ICEORYX2_VERSION
+            interface::ICEORYX2_VERSION
         ),
     ];
     for line in c_block(&intro, "") {
@@ -384,7 +385,7 @@ pub fn c_header() -> String {
     w!("/* The iceoryx2 release of the bench. */");
     w!(
         "#define QUADLOOP_ICEORYX2_VERSION \"{}\"",
-        abi::ICEORYX2_VERSION
+        interface::ICEORYX2_VERSION
     );
     w!();
     for line in c_block(
@@ -536,7 +537,7 @@ pub fn types_table() -> String {
         "| topic | type name | size [B] | alignment [B] | publisher | subscribers |\n\
          |---|---|---|---|---|---|\n",
     );
-    for t in abi::topics() {
+    for t in interface::topics() {
         let _ = writeln!(
             out,
             "| `{}` | `{}` | {} | {} | {} | {} |",
@@ -554,7 +555,10 @@ pub fn types_table() -> String {
 /// The fields of the topics `names`, a table each under a `####` heading.
 pub fn field_tables(names: &[&str]) -> String {
     let mut out = String::new();
-    for t in abi::topics().iter().filter(|t| names.contains(&t.name)) {
+    for t in interface::topics()
+        .iter()
+        .filter(|t| names.contains(&t.name))
+    {
         let l = &t.layout;
         if !out.is_empty() {
             out.push('\n');
@@ -628,7 +632,7 @@ mod tests {
         assert_eq!(screaming("SensorSample"), "SENSOR_SAMPLE");
         assert_eq!(bit(1 << 5, "1"), "1 << 5");
         assert_eq!(bit(3, "1"), "0x3");
-        use bus::abi::WireSample as _;
+        use bus::wire::WireSample as _;
         let field = |name: &str| {
             bus::CommandSample::FIELDS
                 .iter()

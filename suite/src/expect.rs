@@ -372,11 +372,11 @@ fn keys_of(shape: &Value) -> String {
 pub fn contract() -> &'static Value {
     static CONTRACT: OnceLock<Value> = OnceLock::new();
     CONTRACT.get_or_init(|| {
-        let mut scenario = crate::scenarios::built_in("exp1")
+        let mut scenario = sim::scenarios::built_in("exp1")
             .and_then(Result::ok)
             .expect("exp1 is built in");
         scenario.duration = 1e-3;
-        let mut report: Report = crate::sim::evaluate(&scenario);
+        let mut report: Report = sim::evaluate(&scenario);
         report.settings = Some(Settings {
             transport: String::new(),
             wait: String::new(),
