@@ -12,7 +12,7 @@
 //! no gap and that no sample type or flag of `bus::topics` is left out.
 
 use bus::names::{self, roles};
-use bus::ports::Topic;
+use bus::topics::Topic;
 use bus::topics::{
     CheckpointSample, CommandSample, ReferenceSample, SensorSample, StateSample, StatusSample,
     TruthSample, CHECKPOINT_CAPACITY, MAX_GAIN_PARAMS,
@@ -306,9 +306,10 @@ mod tests {
             include_str!("../../bus/src/topics/sensor.rs"),
             include_str!("../../bus/src/topics/state.rs"),
             include_str!("../../bus/src/topics/status.rs"),
+            include_str!("../../bus/src/topics/topic.rs"),
             include_str!("../../bus/src/topics/truth.rs"),
         ];
-        let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("src/topics");
+        let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../bus/src/topics");
         assert_eq!(
             std::fs::read_dir(&dir).unwrap().count(),
             files.len(),

@@ -14,17 +14,16 @@ mod iox;
 mod iox_service;
 mod peers;
 mod pooled_rc;
-mod topic;
 mod uds;
 mod wait;
 
-pub use crate::transport::Transport;
+pub use crate::topics::Topic;
+pub use crate::transport::{Transport, LOGGER_BUFFER, UDS_LOGGER_BUFFER};
 pub use iox::{
     remove_dead_nodes, HeldServices, Ipc, MAX_BORROWED_SAMPLES, MAX_LISTENERS, MAX_NODES,
     MAX_NOTIFIERS, MAX_PUBLISHERS, MAX_SUBSCRIBERS,
 };
 pub use peers::{same_user_peers, PEERS_VAR};
-pub use topic::Topic;
 pub use uds::{remove_socket_dir, socket_dir, Peer};
 pub use wait::{sleep_until_warmed, WaitStrategy};
 
@@ -33,13 +32,6 @@ use crate::shim::{SampleShim, DELAY_CAPACITY};
 use scenario::faults::Fault;
 use std::cell::RefCell;
 use std::collections::VecDeque;
-
-/// Samples the logger may hold unread before it loses the oldest, on iceoryx2.
-pub const LOGGER_BUFFER: usize = 4096;
-
-/// Samples of a topic the logger is sure to be able to hold unread on uds: what one
-/// connection's send buffer holds at the least (`ports/uds.rs`, module docs).
-pub const UDS_LOGGER_BUFFER: usize = 256;
 
 /// A failure of the transport, as one sentence naming it.
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]

@@ -42,7 +42,7 @@
 //! A delay only releases when a sample is offered to the shim (the shim has no clock of its
 //! own): the publisher's next tick.
 
-use crate::ports::Topic;
+use crate::topics::Topic;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use scenario::faults::{Fault, Window, MAX_DELAY_TICKS};

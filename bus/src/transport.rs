@@ -3,6 +3,13 @@
 //! Both carry the very same fixed-size `#[repr(C)]` sample bytes, and both wait in the same
 //! strategies ([`crate::ports::WaitStrategy`]); what differs is below the ports.
 
+/// Samples the logger may hold unread before it loses the oldest, on iceoryx2.
+pub const LOGGER_BUFFER: usize = 4096;
+
+/// Samples of a topic the logger is sure to be able to hold unread on uds: what one
+/// connection's send buffer holds at the least (`ports/uds.rs`, module docs).
+pub const UDS_LOGGER_BUFFER: usize = 256;
+
 /// The transport of a run's ports ([`crate::ports::Bus::open_with`]).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum Transport {
@@ -33,8 +40,8 @@ impl Transport {
     /// fault-free lockstep run).
     pub const fn logger_buffer(self) -> usize {
         match self {
-            Transport::Iceoryx2 => crate::ports::LOGGER_BUFFER,
-            Transport::Uds => crate::ports::UDS_LOGGER_BUFFER,
+            Transport::Iceoryx2 => LOGGER_BUFFER,
+            Transport::Uds => UDS_LOGGER_BUFFER,
         }
     }
 

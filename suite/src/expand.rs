@@ -8,7 +8,7 @@
 //! as any scenario file is: a key the scenario does not have is refused by the parser.
 
 use super::expect::{self, Expectation};
-use super::file::{self, CaseEntry, ClockName, Loaded, Verdict, WrittenEntry};
+use super::file::{self, fnv1a, CaseEntry, ClockName, Loaded, Verdict, WrittenEntry};
 use rand::{Rng, SeedableRng};
 use role::{RtArg, TransportArg, WaitArg};
 use scenario::number::Short;
@@ -560,14 +560,6 @@ impl Draw {
             (Short(v).to_string(), Setting::Value(toml::Value::Float(v)))
         }
     }
-}
-
-/// 64-bit FNV-1a: a stable hash of a draw's name, and of a suite file's text
-/// (`results.json`'s `suite_digest`); the standard library's is not stable.
-pub fn fnv1a(text: &str) -> u64 {
-    text.bytes().fold(0xcbf2_9ce4_8422_2325, |h, b| {
-        (h ^ u64::from(b)).wrapping_mul(0x0000_0100_0000_01b3)
-    })
 }
 
 fn number(v: &toml::Value) -> Option<f64> {

@@ -180,7 +180,7 @@ pub fn load(path: &Path) -> Result<Loaded, String> {
         path: path.to_path_buf(),
         dir,
         file,
-        digest: format!("{:016x}", super::expand::fnv1a(&text)),
+        digest: format!("{:016x}", fnv1a(&text)),
         text,
     })
 }
@@ -304,6 +304,14 @@ fn to_value(value: &toml_edit::Value) -> Option<toml::Value> {
 /// A multi-line message on one line.
 pub fn one_line(text: &str) -> String {
     text.split_whitespace().collect::<Vec<_>>().join(" ")
+}
+
+/// 64-bit FNV-1a: a stable hash of a draw's name, and of a suite file's text
+/// (`results.json`'s `suite_digest`); the standard library's is not stable.
+pub fn fnv1a(text: &str) -> u64 {
+    text.bytes().fold(0xcbf2_9ce4_8422_2325, |h, b| {
+        (h ^ u64::from(b)).wrapping_mul(0x0000_0100_0000_01b3)
+    })
 }
 
 #[cfg(test)]

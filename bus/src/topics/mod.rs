@@ -14,6 +14,7 @@ mod reference;
 mod sensor;
 mod state;
 mod status;
+mod topic;
 mod truth;
 
 pub use checkpoint::{CheckpointSample, CHECKPOINT_CAPACITY};
@@ -26,6 +27,7 @@ pub use reference::ReferenceSample;
 pub use sensor::SensorSample;
 pub use state::StateSample;
 pub use status::StatusSample;
+pub use topic::Topic;
 pub use truth::{
     TruthSample, TRUTH_FLAGS, TRUTH_FLAG_FAILSAFE, TRUTH_FLAG_MISS, TRUTH_FLAG_ON_GROUND,
     TRUTH_FLAG_OVERRUN, TRUTH_FLAG_REJECTED,

@@ -1,8 +1,8 @@
 //! The topics: each sample type with its name, its subscribers (docs/design.md's topic table),
 //! what faults may hit in it and what its subscribers may hold.
 
-use super::LOGGER_BUFFER;
 use crate::names::roles::{CONTROLLER, LAUNCHER, LOGGER, PLANT, REFERENCE};
+use crate::transport::LOGGER_BUFFER;
 use iceoryx2::prelude::ZeroCopySend;
 use scenario::faults::FaultTopic;
 use std::fmt::Debug;
