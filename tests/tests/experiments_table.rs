@@ -1,7 +1,7 @@
-//! The README's experiment table is what the built-in experiments fly: every row's
-//! whole-run RMS errors and max tilt within 5 % of the table (and half a unit of its last
-//! printed digit), and the bounds the paper's set-ups and their ground variants must keep.
-//! A change that moves a figure must update the README in the same commit
+//! The experiment table of `docs/results.md` is what the built-in experiments fly: every
+//! row's whole-run RMS errors and max tilt within 5 % of the table (and half a unit of its
+//! last printed digit), and the bounds the paper's set-ups and their ground variants must
+//! keep. A change that moves a figure must update `docs/results.md` in the same commit
 //! (`cargo run --release -p launch --example experiments_table` prints the table).
 
 use bus::scenario::GainsMode;
@@ -17,7 +17,7 @@ fn figures(name: &str, mode: GainsMode) -> ExperimentFigures {
     fly(&s)
 }
 
-/// One row of the README's table: (scenario, gains) → the cells by column name.
+/// One row of the results page's table: (scenario, gains) → the cells by column name.
 struct Row {
     scenario: String,
     gains: String,
@@ -30,7 +30,7 @@ impl Row {
             .cells
             .iter()
             .find(|(c, _)| c == column)
-            .unwrap_or_else(|| panic!("README table: no column {column:?}"))
+            .unwrap_or_else(|| panic!("docs/results.md table: no column {column:?}"))
             .1
     }
 
@@ -41,23 +41,27 @@ impl Row {
             .map(|v| {
                 let v = v.trim();
                 let decimals = v.split_once('.').map_or(0, |(_, d)| d.len());
-                let value: f64 = v
-                    .parse()
-                    .unwrap_or_else(|_| panic!("README table: {column}: {v:?} is no number"));
+                let value: f64 = v.parse().unwrap_or_else(|_| {
+                    panic!("docs/results.md table: {column}: {v:?} is no number")
+                });
                 (value, 0.5 * 10f64.powi(-(decimals as i32)))
             })
             .collect()
     }
 }
 
-fn readme_rows() -> Vec<Row> {
-    let readme = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/../README.md"))
-        .expect("README.md");
-    let start = readme
+fn results_rows() -> Vec<Row> {
+    let results =
+        std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/../docs/results.md"))
+            .expect("docs/results.md");
+    let start = results
         .find(BEGIN)
-        .expect("README: experiments-table markers")
+        .expect("docs/results.md: experiments-table markers")
         + BEGIN.len();
-    let end = readme[start..].find(END).expect("README: end marker") + start;
+    let end = results[start..]
+        .find(END)
+        .expect("docs/results.md: end marker")
+        + start;
     let split = |line: &str| -> Vec<String> {
         line.trim()
             .trim_matches('|')
@@ -66,8 +70,8 @@ fn readme_rows() -> Vec<Row> {
             .map(|c| c.trim().to_string())
             .collect()
     };
-    let mut lines = readme[start..end].lines().filter(|l| l.starts_with('|'));
-    let header = split(lines.next().expect("README table: header"));
+    let mut lines = results[start..end].lines().filter(|l| l.starts_with('|'));
+    let header = split(lines.next().expect("docs/results.md table: header"));
     lines
         .skip(1)
         .map(|line| {
@@ -86,14 +90,14 @@ fn check(what: &str, column: &str, table: (f64, f64), actual: f64, failures: &mu
     let (value, half_unit) = table;
     if (actual - value).abs() > 0.05 * value.abs() + half_unit {
         failures.push(format!(
-            "{what}: {column} is {actual:.5}, the README says {value}"
+            "{what}: {column} is {actual:.5}, docs/results.md says {value}"
         ));
     }
 }
 
 #[test]
-fn the_readme_table_is_what_the_experiments_fly() {
-    let rows = readme_rows();
+fn the_results_table_is_what_the_experiments_fly() {
+    let rows = results_rows();
     let mut failures = Vec::new();
     for (name, _) in BUILT_IN {
         for mode in [GainsMode::Fixed, GainsMode::Adaptive] {
@@ -102,7 +106,7 @@ fn the_readme_table_is_what_the_experiments_fly() {
                 .iter()
                 .find(|r| r.scenario == *name && r.gains == mode.name())
             else {
-                failures.push(format!("{what}: no row in the README's table"));
+                failures.push(format!("{what}: no row in docs/results.md's table"));
                 continue;
             };
             let f = figures(name, mode);
@@ -145,7 +149,7 @@ fn the_readme_table_is_what_the_experiments_fly() {
     }
     assert!(
         failures.is_empty(),
-        "the README's experiment table no longer matches (rerun the experiments_table example):\n{}",
+        "the experiment table of docs/results.md no longer matches (rerun the experiments_table example):\n{}",
         failures.join("\n")
     );
 }
