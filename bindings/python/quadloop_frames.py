@@ -219,7 +219,7 @@ def zyx_from_quaternion(q):
 
 def rate_matrix(model, eta):
     """W(eta) of the plant model ("paper" or "rigid-body"): omega = W eta_dot. Yaw does not
-    enter. Rust: bus::kinematics::TiltTrig::rate_matrix."""
+    enter. Rust: frames::kinematics::TiltTrig::rate_matrix."""
     _check_model(model)
     sp, cp = math.sin(eta[0]), math.cos(eta[0])
     st, ct = math.sin(eta[1]), math.cos(eta[1])
@@ -230,7 +230,7 @@ def rate_matrix(model, eta):
 
 def rate_matrix_inverse(model, eta):
     """W(eta)^-1 of the plant model in closed form: cos theta != 0 for "paper", cos phi != 0
-    for "rigid-body". Rust: bus::kinematics::TiltTrig::rate_matrix_inverse."""
+    for "rigid-body". Rust: frames::kinematics::TiltTrig::rate_matrix_inverse."""
     _check_model(model)
     sp, cp = math.sin(eta[0]), math.cos(eta[0])
     st, ct = math.sin(eta[1]), math.cos(eta[1])
@@ -292,7 +292,7 @@ Q_FLU_TO_FRD = (0.0, 1.0, 0.0, 0.0)
 def ned_frd_from_enu_flu(q):
     """The attitude quaternion (w, x, y, z), FRD body to NED world (PX4, MAVLink), of a
     quadloop quaternion (FLU body to ENU world, the `state` topic's):
-    q_NED_FRD = Q_ENU_TO_NED * q * Q_FLU_TO_FRD, w >= 0. Not in bus::frames; see
+    q_NED_FRD = Q_ENU_TO_NED * q * Q_FLU_TO_FRD, w >= 0. Not in the frames crate; see
     docs/frames.md, "NED and FRD"."""
     return _positive(quaternion_multiply(Q_ENU_TO_NED, quaternion_multiply(q, Q_FLU_TO_FRD)))
 

@@ -78,7 +78,7 @@ fn lands(column: &str) -> Lands {
 }
 
 /// `/state` is `StateSample::from_truth` of each row's true q and q̇ (the `state` topic's
-/// conversion, bus::frames), at every tick.
+/// conversion, the frames crate), at every tick.
 fn check_state_channel(
     header: &[String],
     rows: &[Vec<String>],

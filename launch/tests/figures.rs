@@ -109,7 +109,7 @@ fn sim_draws_every_figure_as_png_and_svg_and_inlines_them_in_the_page() {
     assert_eq!(images.len(), pngs, "every PNG of the run is on the page");
     assert!(images.iter().all(|i| i.starts_with(PNG_MAGIC)));
     // report.json completes the directory before the figures are drawn, so that none of
-    // them can cost the record (launch/src/run_dir.rs tests a failing one)
+    // them can cost the record (sim/src/run_dir.rs tests a failing one)
     let modified = |p: &Path| std::fs::metadata(p).unwrap().modified().unwrap();
     let report = modified(&run.join("report.json"));
     for later in ["path_3d.png", "report.html", "timeseries.mcap"] {

@@ -1,5 +1,5 @@
 //! The `faults` section of `report.json` and `report.md`: for each fault of the scenario's
-//! plan (`[[faults]]`, [`bus::faults`]), when it hit, when the system showed it noticed,
+//! plan (`[[faults]]`, [`scenario::faults`]), when it hit, when the system showed it noticed,
 //! what it did, how far the vehicle strayed during and after it, and how long it took to
 //! recover.
 //!

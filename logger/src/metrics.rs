@@ -190,7 +190,7 @@ pub fn tracking_errors(
 }
 
 /// The accumulators of a run's metrics: fixed-size, no heap. Serialisable, so that a
-/// restarted logger continues them (`launch::roles::logger`).
+/// restarted logger continues them (`logger::process`).
 #[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct Metrics {
     /// ε, κ of eq. (41).

@@ -1,4 +1,4 @@
-//! The faults the plant applies (the scenario's `[[faults]]`, `bus::faults`): sensor faults
+//! The faults the plant applies (the scenario's `[[faults]]`, `scenario::faults`): sensor faults
 //! in its sensor model and actuator faults in its rotor model, so that `quadloop sim` and
 //! every clock of `quadloop run` hit the same ticks with the same numbers. The controller
 //! is not told (docs/design.md, I5).

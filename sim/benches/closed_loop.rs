@@ -1,6 +1,6 @@
 //! Criterion benchmarks of the in-process closed loop: one tick (reference + plant sensor +
 //! controller step + plant RK4 step) and a whole Exp. 1 (45 s, metrics recorded), the unit
-//! of work of the PSO tuner. Run: `cargo bench -p launch --bench closed_loop`.
+//! of work of the PSO tuner. Run: `cargo bench -p sim --bench closed_loop`.
 
 use criterion::{criterion_group, criterion_main, BatchSize, Criterion};
 use sim::closed_loop::{ClosedLoop, Samples};

@@ -2,7 +2,7 @@
 //! built-in scenario, repeated. Prints the minimum and median per run of the wall time and
 //! of the thread's CPU time (which a busy machine disturbs less).
 //!
-//! Run: `cargo run --release -p launch --example evaluate_speed -- [SCENARIO] [RUNS]`
+//! Run: `cargo run --release -p sim --example evaluate_speed -- [SCENARIO] [RUNS]`
 
 use std::hint::black_box;
 use std::time::Instant;

@@ -3,7 +3,7 @@
 //! max error per axis, the 3-D RMS error, the max tilt over the whole run and after the
 //! first second. `tests/tests/experiments_table.rs` pins the README's copy to these figures.
 //!
-//! Run: `cargo run --release -p launch --example experiments_table`
+//! Run: `cargo run --release -p sim --example experiments_table`
 
 use scenario::GainsMode;
 use sim::experiments::fly;

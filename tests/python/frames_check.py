@@ -3,7 +3,7 @@
 Standard library only. First checks the module on its own (round trips, inverses, the worked
 example of docs/frames.md, the NED/FRD helpers), then, given a JSON list of calls on stdin,
 [{"fn": NAME, "args": [...]}, ...], prints one line of JSON: the result of each call
-flattened to a list of numbers, for the Rust test to compare with bus::frames. With nothing
+flattened to a list of numbers, for the Rust test to compare with the frames crate. With nothing
 on stdin it runs the checks of its own only and prints [].
 
 By hand: `echo '[{"fn": "zyx_from_euler", "args": [[0, -0.2, 1.5707963267948966]]}]' |
@@ -22,7 +22,7 @@ import quadloop_frames as qf  # noqa: E402
 TOL = 1e-12
 FAILURES = []
 
-# Away from the singularities (|phi| < pi/2, |pitch| < pi/2), as in bus::frames's tests.
+# Away from the singularities (|phi| < pi/2, |pitch| < pi/2), as in the frames crate's tests.
 ATTITUDES = [
     (0.0, 0.0, 0.0),
     (0.3, -0.2, 1.1),

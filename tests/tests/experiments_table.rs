@@ -2,7 +2,7 @@
 //! row's whole-run RMS errors and max tilt within 5 % of the table (and half a unit of its
 //! last printed digit), and the bounds the paper's set-ups and their ground variants must
 //! keep. A change that moves a figure must update `docs/results.md` in the same commit
-//! (`cargo run --release -p launch --example experiments_table` prints the table).
+//! (`cargo run --release -p sim --example experiments_table` prints the table).
 
 use scenario::GainsMode;
 use sim::experiments::{fly, ExperimentFigures};

@@ -29,7 +29,7 @@ fn ten_thousand_ticks_allocate_nothing() {
 }
 
 /// The plant's work on the `state` topic each tick allocates nothing: the sample made from
-/// the tick's truth (`StateSample::from_truth`, bus::frames' conversions), published over
+/// the tick's truth (`StateSample::from_truth`, the frames crate's conversions), published over
 /// iceoryx2 as the plant role does, and taken by a subscriber as the logger does; and the
 /// same for the sensor sample beside it, sent with its wake-up and awaited on it as the
 /// controller does. iceoryx2's per-loan bookkeeping comes from

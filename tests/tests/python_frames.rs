@@ -1,5 +1,5 @@
 //! The hand-written Python frames module (`bindings/python/quadloop_frames.py`, docs/frames.md)
-//! against the `frames` crate and `bus::kinematics`: every function, for a set of attitudes, rates
+//! against the `frames` crate and `frames::kinematics`: every function, for a set of attitudes, rates
 //! and torques, to 1e-12. The system `python3` runs `tests/python/frames_check.py`, which
 //! first checks the module on its own (round trips, the worked example, NED/FRD), then
 //! evaluates the calls it is given as JSON on stdin.
@@ -207,7 +207,7 @@ fn have_python() -> bool {
         .is_ok_and(|o| o.status.success());
     if !found {
         eprintln!(
-            "SKIPPED main check: bindings/python/quadloop_frames.py against bus::frames: \
+            "SKIPPED main check: bindings/python/quadloop_frames.py against the frames crate: \
              no python3 on PATH"
         );
         assert!(

@@ -6,7 +6,7 @@
 //! - `scenarios/exp3-weights-adaptive.toml`: `quadloop tune exp3 --seed 1 --gains adaptive`
 //!   (evaluations with online learning on).
 //!
-//! Run: `cargo run --release -p launch --example table4`
+//! Run: `cargo run --release -p tune --example table4`
 
 use scenario::weights::WeightsFile;
 use scenario::GainsMode;

@@ -112,7 +112,7 @@ mod tests {
         ));
     }
 
-    /// The conversions are bus::frames', not copies: a tilted, turning attitude gives what
+    /// The conversions are the frames crate's, not copies: a tilted, turning attitude gives what
     /// they give.
     #[test]
     fn the_attitude_and_rates_are_those_of_bus_frames() {
