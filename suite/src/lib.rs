@@ -1,7 +1,8 @@
 //! `quadloop test SUITE.toml`: fault-injection test suites as data (docs/test-suites.md).
 //!
 //! - [`file`]: the suite file as written;
-//! - [`expand`]: its entries times their matrices and Monte Carlo samples, as cases;
+//! - [`expand`]: its entries times their matrices and Monte Carlo samples ([`draws`]), as
+//!   cases, each key set into the scenario ([`keys`]);
 //! - [`expect`]: expectations, paths into `report.json` and their bounds;
 //! - [`select`]: `--filter` and `--shard`;
 //! - [`window`]: a metric over a window of simulated time;
@@ -12,10 +13,12 @@
 //! - [`campaign`]: one campaign from the suite file to `results.json`, and `merge`.
 
 pub mod campaign;
+pub mod draws;
 pub mod expand;
 pub mod expect;
 pub mod file;
 pub mod junit;
+pub mod keys;
 pub mod results;
 pub mod runner;
 pub mod select;

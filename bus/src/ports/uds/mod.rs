@@ -55,11 +55,15 @@
 //! publisher at a time per subscriber; a subscriber takes the next connection of the run
 //! once its publisher hung up.
 
+mod publisher;
+mod subscriber;
+
 pub use super::peers::Peer;
 use super::peers::{Refusals, RunPeers};
 use super::wait::ppoll_any_readable;
 use super::{BusError, Topic};
 use crate::names::ServiceNames;
+pub(crate) use publisher::{Destination, UdsPublisher};
 use std::cell::Cell;
 use std::ffi::CString;
 use std::marker::PhantomData;
@@ -68,6 +72,7 @@ use std::os::fd::{AsRawFd, FromRawFd, OwnedFd, RawFd};
 use std::os::unix::ffi::OsStrExt;
 use std::os::unix::fs::{DirBuilderExt, MetadataExt};
 use std::path::{Path, PathBuf};
+pub(crate) use subscriber::UdsSubscriber;
 
 /// [bytes] The send buffer each connection asks for; the kernel caps it at
 /// `net.core.wmem_max` and doubles it.
@@ -341,264 +346,6 @@ impl UdsBus {
             refused: Refusals::default(),
             _topic: PhantomData,
         })
-    }
-}
-
-/// One subscriber of a publisher's topic: its address and the connection to it.
-struct Destination {
-    role: &'static str,
-    address: Address,
-    peers: RunPeers,
-    /// The socket, connected or not yet; [`NONE`] before the first try or after a hang-up.
-    fd: Cell<RawFd>,
-    connected: Cell<bool>,
-    /// Samples not delivered to it.
-    dropped: Cell<u64>,
-    /// The listener last refused, so that one squatter retried at every send counts once.
-    last_refused: Cell<Option<Peer>>,
-}
-
-impl Destination {
-    /// Connects if not yet connected, to a listener of the run only (any other is hung up
-    /// on and counted in `refused`); true when connected. A subscriber not listening yet
-    /// fails at once (ECONNREFUSED), never blocks.
-    #[inline]
-    fn connect(&self, refused: &Refusals) -> bool {
-        if self.connected.get() {
-            return true;
-        }
-        if self.fd.get() == NONE {
-            let Ok(fd) = seqpacket_socket() else {
-                return false;
-            };
-            let size = SEND_BUFFER;
-            // SAFETY: a valid socket and a c_int option value of its size; a refusal leaves
-            // the default buffer.
-            unsafe {
-                libc::setsockopt(
-                    fd,
-                    libc::SOL_SOCKET,
-                    libc::SO_SNDBUF,
-                    (&size as *const libc::c_int).cast(),
-                    size_of::<libc::c_int>() as libc::socklen_t,
-                )
-            };
-            self.fd.set(fd);
-        }
-        // SAFETY: a valid socket and address.
-        let rc = unsafe { libc::connect(self.fd.get(), self.address.as_ptr(), self.address.len) };
-        if rc != 0 && errno() != libc::EISCONN {
-            return false;
-        }
-        match admit(&self.peers, self.fd.get()) {
-            Ok(()) => self.connected.set(true),
-            Err(peer) => {
-                if self.last_refused.replace(Some(peer)) != Some(peer) {
-                    refused.add(peer);
-                }
-                self.hang_up();
-            }
-        }
-        self.connected.get()
-    }
-
-    /// Forgets a broken connection; the next send connects anew.
-    fn hang_up(&self) {
-        close(self.fd.replace(NONE));
-        self.connected.set(false);
-    }
-
-    /// Sends `bytes` as one packet, or drops and counts it.
-    #[inline]
-    fn send(&self, bytes: *const libc::c_void, len: usize, refused: &Refusals) {
-        if !self.connect(refused) {
-            self.dropped.set(self.dropped.get() + 1);
-            return;
-        }
-        loop {
-            // SAFETY: `bytes` points to `len` readable bytes (a whole sample); a valid socket.
-            let n = unsafe {
-                libc::send(
-                    self.fd.get(),
-                    bytes,
-                    len,
-                    libc::MSG_DONTWAIT | libc::MSG_NOSIGNAL,
-                )
-            };
-            if n == len as isize {
-                return;
-            }
-            match errno() {
-                libc::EINTR if n < 0 => continue,
-                // the subscriber is behind: its buffer is full
-                libc::EAGAIN if n < 0 => {}
-                // gone (EPIPE, ECONNRESET, …): connect again at the next send
-                _ => self.hang_up(),
-            }
-            self.dropped.set(self.dropped.get() + 1);
-            return;
-        }
-    }
-}
-
-/// Sends each sample to every subscriber of its topic (module docs: fan-out).
-pub(super) struct UdsPublisher<T: Topic> {
-    destinations: Vec<Destination>,
-    /// Listeners not of the run that it found at a subscriber's socket path.
-    refused: Refusals,
-    _topic: PhantomData<fn(T)>,
-}
-
-impl<T: Topic> UdsPublisher<T> {
-    /// One packet of the sample's bytes to each subscriber; never blocks, never fails: what
-    /// cannot go out is counted in [`dropped`](Self::dropped).
-    #[inline]
-    pub(super) fn write(&self, value: &T) {
-        let bytes = (value as *const T).cast::<libc::c_void>();
-        for d in &self.destinations {
-            d.send(bytes, size_of::<T>(), &self.refused);
-        }
-    }
-
-    /// (subscriber role, samples dropped for it), in [`Topic::SUBSCRIBERS`] order.
-    pub(super) fn dropped(&self) -> impl Iterator<Item = (&'static str, u64)> + '_ {
-        self.destinations.iter().map(|d| (d.role, d.dropped.get()))
-    }
-
-    /// Listeners refused at a subscriber's path (one retried squatter counts once), and the
-    /// first [`KEPT_REFUSALS`] of them.
-    pub(super) fn refused(&self) -> (u64, Vec<Peer>) {
-        self.refused.get()
-    }
-}
-
-impl<T: Topic> Drop for UdsPublisher<T> {
-    fn drop(&mut self) {
-        for d in &self.destinations {
-            d.hang_up();
-        }
-    }
-}
-
-/// Receives a topic on its own listening socket (module docs).
-pub(super) struct UdsSubscriber<T: Topic> {
-    listener: OwnedFd,
-    /// The socket file, removed at drop, and the run's directory, removed if then empty.
-    path: CString,
-    dir: CString,
-    peers: RunPeers,
-    /// The publisher's accepted connection; [`NONE`] before it connected or after it hung up.
-    connection: Cell<RawFd>,
-    /// A second connection of the run, taken once the first hangs up; [`NONE`] if none.
-    pending: Cell<RawFd>,
-    refused: Refusals,
-    _topic: PhantomData<fn() -> T>,
-}
-
-impl<T: Topic> UdsSubscriber<T> {
-    /// Accepts what waits at the listening socket: a peer of the run becomes the connection
-    /// (or the pending one, the newest kept), any other is closed at once and counted.
-    #[inline]
-    fn admit_waiting(&self) {
-        for _ in 0..ACCEPTS_PER_POLL {
-            // SAFETY: a listening non-blocking socket; no peer address wanted.
-            let fd = unsafe {
-                libc::accept4(
-                    self.listener.as_raw_fd(),
-                    std::ptr::null_mut(),
-                    std::ptr::null_mut(),
-                    libc::SOCK_NONBLOCK | libc::SOCK_CLOEXEC,
-                )
-            };
-            if fd < 0 {
-                return;
-            }
-            match admit(&self.peers, fd) {
-                Ok(()) if self.connection.get() == NONE => self.connection.set(fd),
-                Ok(()) => close(self.pending.replace(fd)),
-                Err(peer) => {
-                    self.refused.add(peer);
-                    close(fd);
-                }
-            }
-        }
-    }
-
-    /// The next unread sample, if any: one non-blocking `recv`. The waiting connections are
-    /// seen to whenever nothing is there to read, so each poll that comes back empty (every
-    /// drain of the queue ends in one) also empties the listen backlog, and a sample read
-    /// costs no extra syscall. A packet of another size (no publisher of this topic sends
-    /// one) is skipped; a hung-up publisher is let go, and the pending connection taken.
-    #[inline]
-    pub(super) fn try_recv(&self) -> Option<T> {
-        loop {
-            let fd = self.connection.get();
-            if fd == NONE {
-                self.admit_waiting();
-                if self.connection.get() == NONE {
-                    return None;
-                }
-                continue;
-            }
-            let mut value = MaybeUninit::<T>::uninit();
-            // SAFETY: room for one T; MSG_TRUNC makes recv return the packet's whole length,
-            // so a packet of another size is told apart.
-            let n = unsafe {
-                libc::recv(
-                    fd,
-                    value.as_mut_ptr().cast(),
-                    size_of::<T>(),
-                    libc::MSG_DONTWAIT | libc::MSG_TRUNC,
-                )
-            };
-            if n == size_of::<T>() as isize {
-                // SAFETY: a whole T's bytes were written, and every byte pattern of a sample
-                // is a valid one (the safety contract of the unsafe trait `Topic`).
-                return Some(unsafe { value.assume_init() });
-            }
-            if n > 0 {
-                continue;
-            }
-            if n < 0 {
-                match errno() {
-                    libc::EAGAIN => {
-                        self.admit_waiting();
-                        return None;
-                    }
-                    libc::EINTR => continue,
-                    _ => {}
-                }
-            }
-            // 0: the publisher hung up (its queued packets came first); or the connection
-            // broke: take the pending one, if any
-            close(self.connection.replace(self.pending.replace(NONE)));
-        }
-    }
-
-    /// Blocks until a packet, a connection or a hang-up is there, or `timeout_ns` passed.
-    #[inline]
-    pub(super) fn block_once(&self, timeout_ns: u64) {
-        ppoll_any_readable(
-            [self.listener.as_raw_fd(), self.connection.get()],
-            timeout_ns,
-        );
-    }
-
-    /// Peers refused at the listening socket, and the first [`KEPT_REFUSALS`] of them.
-    pub(super) fn refused(&self) -> (u64, Vec<Peer>) {
-        self.refused.get()
-    }
-}
-
-impl<T: Topic> Drop for UdsSubscriber<T> {
-    fn drop(&mut self) {
-        close(self.connection.replace(NONE));
-        close(self.pending.replace(NONE));
-        // SAFETY: NUL-terminated paths this subscriber made; rmdir fails while others remain.
-        unsafe {
-            libc::unlink(self.path.as_ptr());
-            libc::rmdir(self.dir.as_ptr());
-        }
     }
 }
 
