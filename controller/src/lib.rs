@@ -9,6 +9,7 @@
 //! - [`input_guard`]: what is let into the compensators (invalid values are held);
 //! - [`checkpoint`]: the evolving state as numbers, for a restarted controller;
 //! - [`Controller`]: one tick, from a sensor and a reference sample to a command.
+//! - [`process`]: the controller process of a run (`quadloop controller`).
 //!
 //! The controller sees only the measured positions and angles of the `sensor` topic and the
 //! `reference` topic: it never depends on the plant and never sees velocities.

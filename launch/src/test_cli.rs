@@ -2,7 +2,8 @@
 //! `--list`, a progress bar on a terminal (one line per finished case otherwise), the
 //! campaign's totals, and `quadloop test merge`.
 
-use super::{TestArgs, TestCommand, EXIT_USAGE};
+use super::EXIT_USAGE;
+use crate::cli::{TestArgs, TestCommand};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use std::io::{IsTerminal, Write};
 use std::process::ExitCode;

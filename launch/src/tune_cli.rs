@@ -1,7 +1,8 @@
 //! `quadloop tune` on the command line: flags into [`tune::TuneOptions`], a progress
 //! bar with the best f_o so far, a summary, the weights file.
 
-use super::{AxisArg, FidelityArg, GainsArg, TuneArgs, EXIT_USAGE};
+use super::EXIT_USAGE;
+use crate::cli::{AxisArg, FidelityArg, GainsArg, TuneArgs};
 use bus::Axis;
 use indicatif::{ProgressBar, ProgressStyle};
 use scenario::{Fidelity, GainsMode, Objective};

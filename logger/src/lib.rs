@@ -3,6 +3,7 @@
 //! - [`metrics`]: the performance indexes of Section 4.3 (eqs. 41–43) and the error and
 //!   effort figures of `report.json`'s `metrics` object (docs/design.md), accumulated tick by
 //!   tick without allocating;
+//!   its integrals kept exact by [`compensated`] sums;
 //! - [`assembler`]: joins the four topics back into ticks, counting every lost sample;
 //! - [`faults`]: the `faults` section of the report: per fault of the plan, detection,
 //!   reactions, errors during and after it, recovery;
@@ -11,7 +12,8 @@
 //! - [`recorder`]: metrics, counters and time series of every tick, shared by `sim` and
 //!   the logger process;
 //! - [`report`]: `report.json` (docs/design.md's contract) and `report.md`;
-//! - [`timeseries`]: `timeseries.csv`, one row a tick.
+//! - [`timeseries`]: `timeseries.csv`, one row a tick;
+//! - [`process`]: the logger process, `quadloop logger`.
 //!
 //! # References
 //!
@@ -20,6 +22,7 @@
 //! 2367, Section 4.3.
 
 pub mod assembler;
+pub mod compensated;
 pub mod faults;
 pub mod latency;
 pub mod metrics;

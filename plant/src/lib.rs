@@ -7,6 +7,7 @@
 //! - [`faults`]: the scenario's sensor and actuator faults;
 //! - [`failsafe`]: command validation and the actuator failsafe;
 //! - [`Plant`]: state, RK4 integration, ground contact, sensor and truth samples.
+//! - [`process`]: the plant process of a run (`quadloop plant`): its ports, its clock, its loop.
 //!
 //! Fidelities: `ideal` applies the commanded u and τ_η as they are (the paper);
 //! `rotors` applies the commanded rotor speeds through motor lag and eq. (1), the body

@@ -2,7 +2,9 @@
 //! without derivatives (the paper's controller does without them).
 //!
 //! A [`ReferenceGenerator`] is built once from the scenario's [`ReferenceSpec`] and then
-//! evaluated at t = [`bus::tick_time`]`(k)` on the 1 kHz hot path, without allocating.
+//! evaluated at t = [`bus::tick_time`]`(k)` on the 1 kHz hot path, without allocating;
+//! [`start_pose`] is where the vehicle starts from it; [`process`] is the reference process of
+//! a run (`quadloop reference`).
 //!
 //! Equations (section 4 of the paper):
 //!
