@@ -75,8 +75,6 @@ SKIP_RULES = [
     ("cargo bench", "a benchmark, minutes long"),
     ("cargo build", "a build: this script tests the binary it is given"),
     ("cargo install", "installs into the user's ~/.cargo/bin"),
-    ("cargo run --release -p launch --example",
-     "a build of an example: this script tests the binary it is given"),
     ("bench/", "a benchmark under bench/, minutes to hours"),
     ("python3 bench/", "a benchmark under bench/, minutes to hours"),
     ("bash bench/", "a benchmark under bench/, minutes to hours"),
