@@ -7,6 +7,8 @@
 //! - [`faults`]: the `faults` section of the report: per fault of the plan, detection,
 //!   reactions, errors during and after it, recovery;
 //! - [`latency`]: HdrHistogram latency and jitter figures, `.hgrm` files;
+//! - [`loop_figures`]: the loop's latency figures and each deadline miss classified by
+//!   where its time went, from the ticks as they come;
 //! - [`misses`]: `misses.csv`, a row per deadline miss with where its time went;
 //! - [`recorder`]: metrics, counters and time series of every tick, shared by `sim` and
 //!   the logger process;
@@ -22,6 +24,7 @@
 pub mod assembler;
 pub mod faults;
 pub mod latency;
+pub mod loop_figures;
 pub mod metrics;
 pub mod misses;
 pub mod process;
