@@ -13,59 +13,35 @@
 //! series back to that length and continues the same run from the snapshot's tick; the
 //! ticks it was down for reach it as gaps, counted per topic and as `logger_gap_ticks`.
 
-use crate::assembler::Assembler;
-use crate::latency::LatencyFigures;
+mod snapshot;
+
+use crate::assembler::{AssembledTick, Assembler};
 use crate::loop_figures::LoopFigures;
 use crate::misses::MissLog;
 use crate::recorder::TickRecorder;
 use crate::recording::Recording;
-use crate::report::{Measurements, MissCauses};
+use crate::report::Measurements;
 use crate::timeseries::TimeseriesWriter;
-use bus::clock::{monotonic_ns, ClockMode};
+use bus::clock::{monotonic_ns, ClockMode, TickClock};
 use bus::names::roles;
-use bus::ports::Bus;
+use bus::ports::{Bus, TopicPublisher, TopicSubscriber};
 use bus::topics::StatusSample;
 use bus::{CommandSample, ReferenceSample, SensorSample, StateSample, TruthSample};
 use role::{
-    pause_off_critical_path, print_stats, stop_requested, RoleArgs, HOST_STALL_THRESHOLD_NS,
+    pause_off_critical_path, print_stats, stop_requested, RoleArgs, RoleSetup, RoleStats,
+    HOST_STALL_THRESHOLD_NS,
 };
-use std::borrow::Cow;
+use scenario::Scenario;
+use snapshot::{load_state, LoggerState};
 use std::fs::File;
 use std::io::BufWriter;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 /// Recorded ticks between two snapshots of the logger's state (about a second).
 pub const SNAPSHOT_TICKS: u64 = 1000;
 
 /// The state file in the run directory.
 pub const STATE_FILE: &str = "logger.state";
-
-/// What a restarted logger needs to continue a run (postcard: exact f64s, NaN included).
-/// The large parts are borrowed when a snapshot is written: a copy of the seven latency
-/// histograms alone took 1.1–1.4 ms here, which, on the plant's core, made the plant late
-/// once a snapshot (tick 1000, 2000, …).
-#[derive(serde::Serialize, serde::Deserialize)]
-struct LoggerState<'a> {
-    next_tick: u64,
-    ticks_recorded: u64,
-    metrics: Cow<'a, crate::Metrics>,
-    counters: crate::report::Counters,
-    faults: Cow<'a, crate::faults::FaultTracker>,
-    latency: Cow<'a, LatencyFigures>,
-    deadline_misses: u64,
-    host_stall_ticks: u64,
-    overruns: u64,
-    causes: MissCauses,
-    lost: crate::assembler::LostSamples,
-    accounting: crate::assembler::TickAccounting,
-    late_or_duplicate: u64,
-    gap_ticks: u64,
-    restarts: u64,
-    /// [bytes] of `timeseries.csv` that hold the ticks before `next_tick`.
-    timeseries_len: u64,
-    /// [bytes] of `misses.csv` that hold the misses before `next_tick`.
-    misses_len: u64,
-}
 
 /// The logger's arguments: the role's plus the run directory.
 #[derive(clap::Args, Debug, Clone)]
@@ -80,40 +56,405 @@ pub struct LoggerArgs {
     pub record: Recording,
 }
 
+/// The logger process: opens its ports and files, says `ready`, records the run's ticks
+/// until it ends or a stop is requested, then writes the run's measurements.
 pub fn run(args: &LoggerArgs) -> Result<(), String> {
     let setup = args.role.setup(bus::rt::FIFO_PRIORITY - 20)?;
-    let s = &setup.scenario;
     let bus = Bus::open_with(setup.names.clone(), roles::LOGGER, setup.transport)
         .map_err(|e| e.to_string())?;
     let buffer = setup.transport.logger_buffer();
-    let sensor_sub = bus
-        .subscriber::<SensorSample>(buffer, false)
-        .map_err(|e| e.to_string())?;
-    let truth_sub = bus
-        .subscriber::<TruthSample>(buffer, false)
-        .map_err(|e| e.to_string())?;
-    let reference_sub = bus
-        .subscriber::<ReferenceSample>(buffer, false)
-        .map_err(|e| e.to_string())?;
-    let state_sub = bus
-        .subscriber::<StateSample>(buffer, false)
-        .map_err(|e| e.to_string())?;
-    let mut command_sub = bus
-        .subscriber::<CommandSample>(buffer, false)
-        .map_err(|e| e.to_string())?;
-    if args.role.command_faults_on_receipt {
-        // the stream the plant flies: the same faults, plan and seed (counted by the plant)
-        command_sub = command_sub.with_faults_on_receipt(&s.faults, s.seed);
-    }
-    let status_pub = bus.publisher::<StatusSample>().map_err(|e| e.to_string())?;
-    let io = |e: std::io::Error| format!("{}: {e}", args.out.display());
-    let csv_path = args.out.join("timeseries.csv");
+    let ports = LoggerPorts::open(&bus, &setup, buffer, args.role.command_faults_on_receipt)?;
     let restored = if args.role.restarted {
         Some(load_state(&args.out)?)
     } else {
         None
     };
-    let ts = match &restored {
+    let mut logger = LoggerLoop::start(args, &setup.scenario, ports, buffer, restored)?;
+    let steal_start = bus::rt::steal_ticks();
+    let clock = args.role.ready_then_t0()?;
+    let (cpu0, wall0) = (bus::rt::cpu_time_s(), monotonic_ns());
+    let realtime = setup.clock == ClockMode::Realtime;
+    logger.run(realtime.then_some(&clock))?;
+    logger.finish(&setup, steal_start, (cpu0, wall0))
+}
+
+/// The recorder of the logger's ticks, with its time series in a file.
+type Recorder = TickRecorder<BufWriter<File>>;
+
+/// `misses.csv` as the logger writes it.
+type MissFile = MissLog<BufWriter<File>>;
+
+/// The error of a file in the run directory `dir`, as one line.
+fn io_error(dir: &Path) -> impl Fn(std::io::Error) -> String + Copy + '_ {
+    move |e| format!("{}: {e}", dir.display())
+}
+
+/// The logger's subscribers of every topic and its status publisher. Declared in the
+/// reverse of their opening, so that they close in the order they did as locals of `run`.
+struct LoggerPorts {
+    status_pub: TopicPublisher<StatusSample>,
+    command_sub: TopicSubscriber<CommandSample>,
+    state_sub: TopicSubscriber<StateSample>,
+    reference_sub: TopicSubscriber<ReferenceSample>,
+    truth_sub: TopicSubscriber<TruthSample>,
+    sensor_sub: TopicSubscriber<SensorSample>,
+}
+
+impl LoggerPorts {
+    /// Opens the ports, each topic's subscriber holding `buffer` unread samples.
+    fn open(
+        bus: &Bus,
+        setup: &RoleSetup,
+        buffer: usize,
+        command_faults_on_receipt: bool,
+    ) -> Result<Self, String> {
+        let s = &setup.scenario;
+        let sensor_sub = bus
+            .subscriber::<SensorSample>(buffer, false)
+            .map_err(|e| e.to_string())?;
+        let truth_sub = bus
+            .subscriber::<TruthSample>(buffer, false)
+            .map_err(|e| e.to_string())?;
+        let reference_sub = bus
+            .subscriber::<ReferenceSample>(buffer, false)
+            .map_err(|e| e.to_string())?;
+        let state_sub = bus
+            .subscriber::<StateSample>(buffer, false)
+            .map_err(|e| e.to_string())?;
+        let mut command_sub = bus
+            .subscriber::<CommandSample>(buffer, false)
+            .map_err(|e| e.to_string())?;
+        if command_faults_on_receipt {
+            // the stream the plant flies: the same faults, plan and seed (counted by the plant)
+            command_sub = command_sub.with_faults_on_receipt(&s.faults, s.seed);
+        }
+        let status_pub = bus.publisher::<StatusSample>().map_err(|e| e.to_string())?;
+        Ok(Self {
+            status_pub,
+            command_sub,
+            state_sub,
+            reference_sub,
+            truth_sub,
+            sensor_sub,
+        })
+    }
+
+    /// Adds the ports' transport counters and refused peers to the stats line.
+    fn add_transport_to(&self, stats: &mut RoleStats) {
+        stats.add_transport(
+            self.status_pub.transport_counters(),
+            self.status_pub.refused_peers(),
+        );
+        stats.add_transport(
+            self.sensor_sub.transport_counters(),
+            self.sensor_sub.refused_peers(),
+        );
+        stats.add_transport(
+            self.truth_sub.transport_counters(),
+            self.truth_sub.refused_peers(),
+        );
+        stats.add_transport(
+            self.reference_sub.transport_counters(),
+            self.reference_sub.refused_peers(),
+        );
+        stats.add_transport(
+            self.command_sub.transport_counters(),
+            self.command_sub.refused_peers(),
+        );
+        stats.add_transport(
+            self.state_sub.transport_counters(),
+            self.state_sub.refused_peers(),
+        );
+    }
+}
+
+/// What the run's ticks added up to, across the lives of a restarted logger.
+#[derive(Debug, Clone, Copy, Default)]
+struct RunCounts {
+    /// Ticks recorded into the metrics (all four samples of the loop came).
+    ticks_recorded: u64,
+    /// Ticks a restarted logger was down for (`logger_gap_ticks`).
+    gap_ticks: u64,
+    /// Times the logger was restarted (`logger_restarts`).
+    restarts: u64,
+}
+
+/// The logger's loop: its files, figures and ports, built once before t0. The files come
+/// before the ports, so that they are flushed and closed first, as they were as locals of
+/// `run`.
+struct LoggerLoop<'a> {
+    /// The run directory.
+    out: &'a Path,
+    /// Metrics, counters, the faults' figures and `timeseries.csv`.
+    recorder: Recorder,
+    /// `misses.csv`.
+    miss_log: MissFile,
+    figures: LoopFigures,
+    assembler: Assembler,
+    counts: RunCounts,
+    /// [ticks] The last tick of the run (`Scenario::ticks`).
+    end: u64,
+    /// [samples] What each subscriber holds unread.
+    buffer: usize,
+    /// A restarted logger's tick to count the gap from, until the first truth sample says
+    /// where the run is.
+    awaiting_first_truth: Option<u64>,
+    /// `counts.ticks_recorded` at the last snapshot.
+    last_snapshot: u64,
+    /// The status sample last sent.
+    status: StatusSample,
+    /// [ns] When it was sent.
+    last_status: u64,
+    /// A stop was requested: one more drain, then the rest is given up as lost.
+    stopping: bool,
+    /// [ns] When the plant's closing truth came.
+    closed_at: Option<u64>,
+    ports: LoggerPorts,
+}
+
+impl<'a> LoggerLoop<'a> {
+    /// Opens the run's files (continued from `restored`, a restarted logger's), restores the
+    /// figures and writes the first snapshot.
+    fn start(
+        args: &'a LoggerArgs,
+        s: &Scenario,
+        ports: LoggerPorts,
+        buffer: usize,
+        restored: Option<LoggerState<'static>>,
+    ) -> Result<Self, String> {
+        let lengths = restored.as_ref().map(LoggerState::file_lengths);
+        let timeseries = open_timeseries(args, s, lengths.map(|(ts, _)| ts))?;
+        let miss_log = open_miss_log(&args.out, lengths.map(|(_, misses)| misses))?;
+        let mut recorder = TickRecorder::new(s, timeseries);
+        recorder.recording = args.record;
+        let end = s.ticks();
+        let mut logger = Self {
+            out: &args.out,
+            recorder,
+            miss_log,
+            figures: LoopFigures::default(),
+            assembler: Assembler::new(0, end),
+            counts: RunCounts::default(),
+            end,
+            buffer,
+            awaiting_first_truth: None,
+            last_snapshot: 0,
+            status: StatusSample::default(),
+            last_status: 0,
+            stopping: false,
+            closed_at: None,
+            ports,
+        };
+        if let Some(state) = restored {
+            logger.restore(state);
+        }
+        // a state to continue from before the first tick: a logger killed before its first
+        // regular snapshot is restarted from the run's start, not refused for want of one
+        logger.snapshot()?;
+        Ok(logger)
+    }
+
+    /// Drains the topics and records the ticks they complete until the run is done or a
+    /// stop is requested; between passes that found nothing it pauses off the critical path
+    /// (`clock` in real time).
+    fn run(&mut self, clock: Option<&TickClock>) -> Result<(), String> {
+        loop {
+            let got = self.receive();
+            let position_error = self.assemble()?;
+            if self.counts.ticks_recorded >= self.last_snapshot + SNAPSHOT_TICKS {
+                self.snapshot()?;
+            }
+            let now = monotonic_ns();
+            let done = self.assembler.next_tick() >= self.end;
+            self.send_status_if_due(now, done, position_error);
+            if done || self.stopping {
+                break;
+            }
+            if stop_requested() {
+                self.stopping = true; // one more drain, then give up the rest as lost
+                continue;
+            }
+            if got == 0 {
+                pause_off_critical_path(clock, std::time::Duration::from_micros(100));
+            }
+        }
+        Ok(())
+    }
+
+    /// Hands every sample waiting on the five topics to the assembler; returns how many.
+    #[inline]
+    fn receive(&mut self) -> usize {
+        let (ports, assembler) = (&self.ports, &mut self.assembler);
+        let mut got = 0usize;
+        while let Ok(Some(v)) = ports.sensor_sub.try_recv() {
+            assembler.push_sensor(v);
+            got += 1;
+        }
+        while let Ok(Some(v)) = ports.reference_sub.try_recv() {
+            assembler.push_reference(v);
+            got += 1;
+        }
+        while let Ok(Some(v)) = ports.command_sub.try_recv() {
+            assembler.push_command(v);
+            got += 1;
+        }
+        // before truth, which may close the run; its hop is measured here, at receipt
+        while let Ok(Some(v)) = ports.state_sub.try_recv() {
+            self.figures
+                .latency
+                .hop_state
+                .record(monotonic_ns().saturating_sub(v.stamp_ns));
+            assembler.push_state(v);
+            got += 1;
+        }
+        while let Ok(Some(v)) = ports.truth_sub.try_recv() {
+            if let Some(from) = self.awaiting_first_truth.take() {
+                // the ticks this logger was down for
+                self.counts.gap_ticks += v.seq.saturating_sub(from);
+                assembler.gap_until = v.seq;
+            }
+            assembler.push_truth(v);
+            got += 1;
+        }
+        got
+    }
+
+    /// Takes the ticks the assembler hands out into the figures, `misses.csv` and the
+    /// recorder; returns the position error [m] for the status sample: the last recorded
+    /// tick's, else the one last sent.
+    #[inline]
+    fn assemble(&mut self) -> Result<f64, String> {
+        let mut position_error = self.status.position_error;
+        // once the plant's closing truth has come, a short grace for the queues, then
+        // what is still missing is lost
+        if self.assembler.closed && self.closed_at.is_none() {
+            self.closed_at = Some(monotonic_ns());
+        }
+        let give_up_rest = self.stopping
+            || self
+                .closed_at
+                .is_some_and(|t| monotonic_ns() - t > 20_000_000);
+        while let Some(tick) = self.assembler.pop(give_up_rest) {
+            self.figures.record(&tick);
+            log_misses(&mut self.figures, &mut self.miss_log)?;
+            if let Some(error) = self.record(&tick)? {
+                position_error = error;
+            }
+        }
+        Ok(position_error)
+    }
+
+    /// Records a complete tick into the metrics and the time series (returning its position
+    /// error [m]), or a tick without a command into the faults' figures.
+    #[inline]
+    fn record(&mut self, tick: &AssembledTick) -> Result<Option<f64>, String> {
+        if let Some((sensor, truth, reference, command)) = tick.complete() {
+            self.recorder
+                .record(tick.k, sensor, truth, reference, command)
+                .map_err(|e| format!("timeseries.csv: {e}"))?;
+            self.counts.ticks_recorded += 1;
+            let position_error = (0..3)
+                .map(|i| command.error[i] * command.error[i])
+                .sum::<f64>()
+                .sqrt();
+            return Ok(Some(position_error));
+        }
+        if let (Some(truth), Some(reference), None) = (&tick.truth, &tick.reference, &tick.command)
+        {
+            // no command for this tick: the faults' figures still see the vehicle
+            self.recorder
+                .faults
+                .record_without_command(tick.k, truth, reference);
+        }
+        Ok(None)
+    }
+
+    /// Sends the status sample (the launcher's view of progress, a lockstep plant's
+    /// throttle) once the run is done, every 100 ms, and every eighth of the buffer.
+    #[inline]
+    fn send_status_if_due(&mut self, now: u64, done: bool, position_error: f64) {
+        let status = &mut self.status;
+        // an eighth of the buffer: a lockstep plant throttled to half of it hears in time
+        if done
+            || now - self.last_status > 100_000_000
+            || self.counts.ticks_recorded >= status.ticks_recorded + (self.buffer / 8) as u64
+        {
+            status.seq += 1;
+            status.stamp_ns = now;
+            status.ticks_recorded = self.assembler.next_tick();
+            status.sense_to_actuate_p99_ns = self.figures.latency.sense_to_actuate.quantile(0.99);
+            status.deadline_misses = self.figures.deadline_misses;
+            status.lost_samples = self.assembler.lost.total();
+            status.position_error = position_error;
+            let _ = self.ports.status_pub.send(status);
+            self.last_status = now;
+        }
+    }
+
+    /// The run's end: closes `timeseries.csv`, writes the latency histograms, the last
+    /// misses and `measurements.json`, removes the snapshot and prints the stats line.
+    fn finish(
+        self,
+        setup: &RoleSetup,
+        steal_start: Option<u64>,
+        (cpu0, wall0): (f64, u64),
+    ) -> Result<(), String> {
+        let Self {
+            out,
+            ports,
+            mut recorder,
+            mut miss_log,
+            mut figures,
+            assembler,
+            counts,
+            ..
+        } = self;
+        let io = io_error(out);
+        if let Some(ts) = recorder.timeseries.take() {
+            ts.finish().map_err(io)?;
+        }
+        write_latency_files(out, &figures)?;
+        figures.close(assembler.closing.as_ref(), assembler.unflagged_miss);
+        // misses still waiting for a command: none came
+        figures.resolve_unanswered(None);
+        log_misses(&mut figures, &mut miss_log)?;
+        std::io::Write::flush(&mut miss_log.finish().map_err(io)?).map_err(io)?;
+        let measurements = measurements(&recorder, &figures, &assembler, counts, steal_start);
+        let json = serde_json::to_string_pretty(&measurements).map_err(|e| e.to_string())?;
+        std::fs::write(out.join("measurements.json"), json + "\n").map_err(io)?;
+        // the run's measurements are out: a snapshot has nothing left to continue
+        let _ = std::fs::remove_file(out.join(STATE_FILE));
+        let mut stats = setup.stats("logger", cpu0, wall0);
+        stats
+            .counters
+            .insert("ticks_recorded".into(), counts.ticks_recorded);
+        ports.add_transport_to(&mut stats);
+        print_stats(&stats);
+        Ok(())
+    }
+}
+
+/// Writes the misses `figures` classified to `misses.csv`.
+#[inline]
+fn log_misses(figures: &mut LoopFigures, miss_log: &mut MissFile) -> Result<(), String> {
+    for miss in figures.misses.drain(..) {
+        miss_log
+            .record(&miss)
+            .map_err(|e| format!("{}: {e}", crate::misses::FILE))?;
+    }
+    Ok(())
+}
+
+/// `timeseries.csv`, if the run records one: new, or continued from a restarted logger's
+/// snapshot, `cut_to` its length [bytes].
+fn open_timeseries(
+    args: &LoggerArgs,
+    s: &Scenario,
+    cut_to: Option<u64>,
+) -> Result<Option<TimeseriesWriter<BufWriter<File>>>, String> {
+    let io = io_error(&args.out);
+    let csv_path = args.out.join("timeseries.csv");
+    let ts = match cut_to {
         _ if !args.record.has_timeseries() => None,
         None => {
             let file = File::create(&csv_path).map_err(io)?;
@@ -121,199 +462,50 @@ pub fn run(args: &LoggerArgs) -> Result<(), String> {
                 .map_err(|e| format!("timeseries.csv: {e}"))?;
             Some(writer)
         }
-        Some(state) => {
+        Some(len) => {
             // what the dead logger wrote after its last snapshot is cut: those ticks are
             // part of the gap
             let file = std::fs::OpenOptions::new()
                 .append(true)
                 .open(&csv_path)
                 .map_err(io)?;
-            file.set_len(state.timeseries_len).map_err(io)?;
+            file.set_len(len).map_err(io)?;
             Some(TimeseriesWriter::resume(
                 BufWriter::with_capacity(1 << 20, file),
                 s,
             ))
         }
     };
-    let misses_path = args.out.join(crate::misses::FILE);
-    let mut miss_log = match &restored {
+    Ok(ts)
+}
+
+/// `misses.csv` in `dir`: new, or continued from a restarted logger's snapshot, `cut_to`
+/// its length [bytes].
+fn open_miss_log(dir: &Path, cut_to: Option<u64>) -> Result<MissFile, String> {
+    let io = io_error(dir);
+    let misses_path = dir.join(crate::misses::FILE);
+    let miss_log = match cut_to {
         None => {
             let file = File::create(&misses_path).map_err(io)?;
             MissLog::new(BufWriter::new(file))
                 .map_err(|e| format!("{}: {e}", crate::misses::FILE))?
         }
-        Some(state) => {
+        Some(len) => {
             let file = std::fs::OpenOptions::new()
                 .append(true)
                 .open(&misses_path)
                 .map_err(io)?;
-            file.set_len(state.misses_len).map_err(io)?;
+            file.set_len(len).map_err(io)?;
             MissLog::resume(BufWriter::new(file))
         }
     };
-    let mut recorder = TickRecorder::new(s, ts);
-    recorder.recording = args.record;
-    let mut figures = LoopFigures::default();
-    let end = s.ticks();
-    let mut assembler = Assembler::new(0, end);
-    let (mut gap_ticks, mut restarts, mut ticks_recorded) = (0u64, 0u64, 0u64);
-    let mut awaiting_first_truth = None;
-    if let Some(state) = restored {
-        recorder.metrics = state.metrics.into_owned();
-        recorder.counters = state.counters;
-        recorder.faults = state.faults.into_owned();
-        figures.latency = state.latency.into_owned();
-        figures.deadline_misses = state.deadline_misses;
-        figures.host_stall_ticks = state.host_stall_ticks;
-        figures.overruns = state.overruns;
-        figures.causes = state.causes;
-        assembler = Assembler::new(state.next_tick, end);
-        assembler.lost = state.lost;
-        assembler.accounting = state.accounting;
-        assembler.late_or_duplicate = state.late_or_duplicate;
-        ticks_recorded = state.ticks_recorded;
-        gap_ticks = state.gap_ticks;
-        restarts = state.restarts + 1;
-        awaiting_first_truth = Some(state.next_tick);
-        println!("event resumed the run at tick {}", state.next_tick);
-    }
-    // a state to continue from before the first tick: a logger killed before its first
-    // regular snapshot is restarted from the run's start, not refused for want of one
-    let lengths = flush_logs(&args.out, &mut recorder, &mut miss_log)?;
-    let state = state_now(
-        &recorder,
-        &figures,
-        &assembler,
-        gap_ticks,
-        restarts,
-        ticks_recorded,
-        lengths,
-    );
-    write_state(&args.out, &state)?;
-    let mut last_snapshot = ticks_recorded;
-    let steal_start = bus::rt::steal_ticks();
-    let clock = args.role.ready_then_t0()?;
-    let (cpu0, wall0) = (bus::rt::cpu_time_s(), monotonic_ns());
-    let realtime = setup.clock == ClockMode::Realtime;
+    Ok(miss_log)
+}
 
-    let mut status = StatusSample::default();
-    let mut last_status = 0u64;
-    let mut stopping = false;
-    let mut closed_at: Option<u64> = None;
-    loop {
-        let mut got = 0usize;
-        while let Ok(Some(v)) = sensor_sub.try_recv() {
-            assembler.push_sensor(v);
-            got += 1;
-        }
-        while let Ok(Some(v)) = reference_sub.try_recv() {
-            assembler.push_reference(v);
-            got += 1;
-        }
-        while let Ok(Some(v)) = command_sub.try_recv() {
-            assembler.push_command(v);
-            got += 1;
-        }
-        // before truth, which may close the run; its hop is measured here, at receipt
-        while let Ok(Some(v)) = state_sub.try_recv() {
-            figures
-                .latency
-                .hop_state
-                .record(monotonic_ns().saturating_sub(v.stamp_ns));
-            assembler.push_state(v);
-            got += 1;
-        }
-        while let Ok(Some(v)) = truth_sub.try_recv() {
-            if let Some(from) = awaiting_first_truth.take() {
-                // the ticks this logger was down for
-                gap_ticks += v.seq.saturating_sub(from);
-                assembler.gap_until = v.seq;
-            }
-            assembler.push_truth(v);
-            got += 1;
-        }
-        let mut position_error = status.position_error;
-        // once the plant's closing truth has come, a short grace for the queues, then
-        // what is still missing is lost
-        if assembler.closed && closed_at.is_none() {
-            closed_at = Some(monotonic_ns());
-        }
-        let give_up_rest = stopping || closed_at.is_some_and(|t| monotonic_ns() - t > 20_000_000);
-        while let Some(tick) = assembler.pop(give_up_rest) {
-            figures.record(&tick);
-            for miss in figures.misses.drain(..) {
-                miss_log
-                    .record(&miss)
-                    .map_err(|e| format!("{}: {e}", crate::misses::FILE))?;
-            }
-            if let Some((sensor, truth, reference, command)) = tick.complete() {
-                recorder
-                    .record(tick.k, sensor, truth, reference, command)
-                    .map_err(|e| format!("timeseries.csv: {e}"))?;
-                ticks_recorded += 1;
-                position_error = (0..3)
-                    .map(|i| command.error[i] * command.error[i])
-                    .sum::<f64>()
-                    .sqrt();
-            } else if let (Some(truth), Some(reference), None) =
-                (&tick.truth, &tick.reference, &tick.command)
-            {
-                // no command for this tick: the faults' figures still see the vehicle
-                recorder
-                    .faults
-                    .record_without_command(tick.k, truth, reference);
-            }
-        }
-        if ticks_recorded >= last_snapshot + SNAPSHOT_TICKS {
-            let lengths = flush_logs(&args.out, &mut recorder, &mut miss_log)?;
-            let state = state_now(
-                &recorder,
-                &figures,
-                &assembler,
-                gap_ticks,
-                restarts,
-                ticks_recorded,
-                lengths,
-            );
-            write_state(&args.out, &state)?;
-            last_snapshot = ticks_recorded;
-        }
-        let now = monotonic_ns();
-        let done = assembler.next_tick() >= end;
-        // an eighth of the buffer: a lockstep plant throttled to half of it hears in time
-        if done
-            || now - last_status > 100_000_000
-            || ticks_recorded >= status.ticks_recorded + (buffer / 8) as u64
-        {
-            status.seq += 1;
-            status.stamp_ns = now;
-            status.ticks_recorded = assembler.next_tick();
-            status.sense_to_actuate_p99_ns = figures.latency.sense_to_actuate.quantile(0.99);
-            status.deadline_misses = figures.deadline_misses;
-            status.lost_samples = assembler.lost.total();
-            status.position_error = position_error;
-            let _ = status_pub.send(&status);
-            last_status = now;
-        }
-        if done || stopping {
-            break;
-        }
-        if stop_requested() {
-            stopping = true; // one more drain, then give up the rest as lost
-            continue;
-        }
-        if got == 0 {
-            pause_off_critical_path(
-                realtime.then_some(&clock),
-                std::time::Duration::from_micros(100),
-            );
-        }
-    }
-
-    if let Some(ts) = recorder.timeseries.take() {
-        ts.finish().map_err(io)?;
-    }
-    let latency_dir = args.out.join("latency");
+/// Writes `latency/<figure>.hgrm` in the run directory `dir`, one file a figure.
+fn write_latency_files(dir: &Path, figures: &LoopFigures) -> Result<(), String> {
+    let io = io_error(dir);
+    let latency_dir = dir.join("latency");
     std::fs::create_dir_all(&latency_dir).map_err(io)?;
     for (name, figure) in figures.latency.named() {
         std::fs::write(
@@ -322,19 +514,22 @@ pub fn run(args: &LoggerArgs) -> Result<(), String> {
         )
         .map_err(io)?;
     }
-    figures.close(assembler.closing.as_ref(), assembler.unflagged_miss);
-    // misses still waiting for a command: none came
-    figures.resolve_unanswered(None);
-    for miss in figures.misses.drain(..) {
-        miss_log
-            .record(&miss)
-            .map_err(|e| format!("{}: {e}", crate::misses::FILE))?;
-    }
-    std::io::Write::flush(&mut miss_log.finish().map_err(io)?).map_err(io)?;
+    Ok(())
+}
+
+/// `measurements.json` of the run: what the logger recorded and counted; the host's steal
+/// time since `steal_start`.
+fn measurements(
+    recorder: &Recorder,
+    figures: &LoopFigures,
+    assembler: &Assembler,
+    counts: RunCounts,
+    steal_start: Option<u64>,
+) -> Measurements {
     let user_hz = 100.0; // USER_HZ of /proc/stat
-    let measurements = Measurements {
+    Measurements {
         ticks_seen: assembler.next_tick(),
-        ticks_recorded,
+        ticks_recorded: counts.ticks_recorded,
         metrics: recorder.metrics.summary(),
         counters: recorder.counters,
         latency: figures.latency.summary(),
@@ -349,100 +544,8 @@ pub fn run(args: &LoggerArgs) -> Result<(), String> {
             .zip(bus::rt::steal_ticks())
             .map(|(a, b)| (b.saturating_sub(a)) as f64 / user_hz),
         faults: recorder.faults.outcomes(),
-        logger_restarts: restarts,
-        logger_gap_ticks: gap_ticks,
+        logger_restarts: counts.restarts,
+        logger_gap_ticks: counts.gap_ticks,
         tick_accounting: assembler.accounting,
-    };
-    let json = serde_json::to_string_pretty(&measurements).map_err(|e| e.to_string())?;
-    std::fs::write(args.out.join("measurements.json"), json + "\n").map_err(io)?;
-    // the run's measurements are out: a snapshot has nothing left to continue
-    let _ = std::fs::remove_file(args.out.join(STATE_FILE));
-    let mut stats = setup.stats("logger", cpu0, wall0);
-    stats
-        .counters
-        .insert("ticks_recorded".into(), ticks_recorded);
-    stats.add_transport(status_pub.transport_counters(), status_pub.refused_peers());
-    stats.add_transport(sensor_sub.transport_counters(), sensor_sub.refused_peers());
-    stats.add_transport(truth_sub.transport_counters(), truth_sub.refused_peers());
-    stats.add_transport(
-        reference_sub.transport_counters(),
-        reference_sub.refused_peers(),
-    );
-    stats.add_transport(
-        command_sub.transport_counters(),
-        command_sub.refused_peers(),
-    );
-    stats.add_transport(state_sub.transport_counters(), state_sub.refused_peers());
-    print_stats(&stats);
-    Ok(())
-}
-
-/// The state of a logger that has seen the ticks before `assembler.next_tick()`, borrowing
-/// its large parts; `lengths` are the flushed files' ([`flush_logs`]).
-fn state_now<'a>(
-    recorder: &'a TickRecorder<BufWriter<File>>,
-    figures: &'a LoopFigures,
-    assembler: &Assembler,
-    gap_ticks: u64,
-    restarts: u64,
-    ticks_recorded: u64,
-    (timeseries_len, misses_len): (u64, u64),
-) -> LoggerState<'a> {
-    LoggerState {
-        next_tick: assembler.next_tick(),
-        ticks_recorded,
-        metrics: Cow::Borrowed(&recorder.metrics),
-        counters: recorder.counters,
-        faults: Cow::Borrowed(&recorder.faults),
-        latency: Cow::Borrowed(&figures.latency),
-        deadline_misses: figures.deadline_misses,
-        host_stall_ticks: figures.host_stall_ticks,
-        overruns: figures.overruns,
-        // a restarted logger cannot learn what the unanswered ones were: as they stand
-        causes: figures.causes_as_they_stand(),
-        lost: assembler.lost,
-        accounting: assembler.accounting,
-        late_or_duplicate: assembler.late_or_duplicate,
-        gap_ticks,
-        restarts,
-        timeseries_len,
-        misses_len,
     }
-}
-
-/// Flushes the time series and the miss log; returns their lengths [bytes], which a
-/// snapshot records.
-fn flush_logs(
-    dir: &std::path::Path,
-    recorder: &mut TickRecorder<BufWriter<File>>,
-    miss_log: &mut MissLog<BufWriter<File>>,
-) -> Result<(u64, u64), String> {
-    let io = |e: std::io::Error| format!("{}: {e}", dir.display());
-    let timeseries_len = match recorder.timeseries.as_mut() {
-        Some(ts) => {
-            ts.flush().map_err(io)?;
-            ts.get_ref().get_ref().metadata().map_err(io)?.len()
-        }
-        None => 0,
-    };
-    miss_log.flush().map_err(io)?;
-    let misses_len = miss_log.get_ref().get_ref().metadata().map_err(io)?.len();
-    Ok((timeseries_len, misses_len))
-}
-
-/// Writes `state` atomically (a temporary file and a rename).
-fn write_state(dir: &std::path::Path, state: &LoggerState<'_>) -> Result<(), String> {
-    let io = |e: std::io::Error| format!("{}: {e}", dir.display());
-    let bytes = postcard::to_stdvec(state).map_err(|e| format!("{STATE_FILE}: {e}"))?;
-    let tmp = dir.join(format!("{STATE_FILE}.tmp"));
-    std::fs::write(&tmp, bytes).map_err(io)?;
-    std::fs::rename(&tmp, dir.join(STATE_FILE)).map_err(io)
-}
-
-/// The last snapshot a logger of this run wrote.
-fn load_state(dir: &std::path::Path) -> Result<LoggerState<'static>, String> {
-    let path = dir.join(STATE_FILE);
-    let bytes = std::fs::read(&path)
-        .map_err(|e| format!("{}: cannot continue the run: {e}", path.display()))?;
-    postcard::from_bytes(&bytes).map_err(|e| format!("{}: not a logger state: {e}", path.display()))
 }
