@@ -12,10 +12,12 @@
 use crate::ReferenceGenerator;
 use bus::clock::{monotonic_ns, ClockMode};
 use bus::names::roles;
-use bus::ports::Bus;
+use bus::ports::{Bus, TopicPublisher, TopicSubscriber};
 use bus::{ReferenceSample, TruthSample};
-use role::{linger, pause_off_critical_path, print_stats, stop_requested, RoleArgs};
+use role::{linger, pause_off_critical_path, print_stats, stop_requested, RoleArgs, RoleSetup};
 
+/// The reference process: opens its ports, says `ready`, keeps the reference published
+/// ahead of the plant until the run's end or a stop, then prints its stats and lingers.
 pub fn run(args: &RoleArgs) -> Result<(), String> {
     let setup = args.setup(bus::rt::FIFO_PRIORITY - 10)?;
     let s = &setup.scenario;
@@ -36,21 +38,11 @@ pub fn run(args: &RoleArgs) -> Result<(), String> {
     let end = s.ticks();
 
     let mut sample = ReferenceSample::default();
-    let mut next = 0u64;
-    if args.restarted {
-        // joining a run under way: the plant's next truth sample says where it is
-        let give_up = monotonic_ns() + 2_000_000_000;
-        while monotonic_ns() < give_up && !stop_requested() {
-            if let Ok(Some(truth)) = truth_sub.try_recv() {
-                next = truth.seq + 1;
-                // its faults go on from what the earlier life published before this tick
-                reference_pub.resume_faults(truth.seq);
-                println!("event resumed at tick {next}");
-                break;
-            }
-            std::thread::sleep(std::time::Duration::from_micros(100));
-        }
-    }
+    let mut next = if args.restarted {
+        join_run_under_way(&reference_pub, &truth_sub)
+    } else {
+        0
+    };
     let mut publish_to = (next + lead).min(end);
     while next < end && !stop_requested() {
         while next < publish_to {
@@ -67,8 +59,42 @@ pub fn run(args: &RoleArgs) -> Result<(), String> {
             publish_to = (truth.seq + 1 + lead).min(end).max(publish_to);
         }
     }
+    print_reference_stats(&setup, (cpu0, wall0), next, &reference_pub, &truth_sub);
+    linger();
+    Ok(())
+}
+
+/// A restarted reference's first tick: the one after the plant's next truth sample (waited
+/// for 2 s at most), its faults going on from there; 0 if none came.
+fn join_run_under_way(
+    reference_pub: &TopicPublisher<ReferenceSample>,
+    truth_sub: &TopicSubscriber<TruthSample>,
+) -> u64 {
+    // joining a run under way: the plant's next truth sample says where it is
+    let give_up = monotonic_ns() + 2_000_000_000;
+    while monotonic_ns() < give_up && !stop_requested() {
+        if let Ok(Some(truth)) = truth_sub.try_recv() {
+            let next = truth.seq + 1;
+            // its faults go on from what the earlier life published before this tick
+            reference_pub.resume_faults(truth.seq);
+            println!("event resumed at tick {next}");
+            return next;
+        }
+        std::thread::sleep(std::time::Duration::from_micros(100));
+    }
+    0
+}
+
+/// Prints the stats line: the ticks published, the ports' counters.
+fn print_reference_stats(
+    setup: &RoleSetup,
+    (cpu0, wall0): (f64, u64),
+    ticks: u64,
+    reference_pub: &TopicPublisher<ReferenceSample>,
+    truth_sub: &TopicSubscriber<TruthSample>,
+) {
     let mut stats = setup.stats("reference", cpu0, wall0);
-    stats.counters.insert("ticks".into(), next);
+    stats.counters.insert("ticks".into(), ticks);
     stats.add_fault_counters(&reference_pub.fault_counters());
     stats.add_transport(
         reference_pub.transport_counters(),
@@ -76,6 +102,4 @@ pub fn run(args: &RoleArgs) -> Result<(), String> {
     );
     stats.add_transport(truth_sub.transport_counters(), truth_sub.refused_peers());
     print_stats(&stats);
-    linger();
-    Ok(())
 }
