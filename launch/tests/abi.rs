@@ -70,11 +70,11 @@ fn checked_in_bindings_are_what_the_rust_types_give() {
             have == want,
             "{} differs from the Rust sample types: run `{}` and commit the result",
             path.display(),
-            abi::bindings::REGENERATE
+            abi::text::REGENERATE
         );
         let first = want.lines().next().unwrap();
         assert!(
-            first.contains(abi::bindings::GENERATED),
+            first.contains(abi::text::GENERATED),
             "{}: {first}",
             lang.path()
         );
@@ -288,7 +288,7 @@ fn c_header_compiles_and_its_layout_asserts_hold() {
     // The Rust layout of today, not the header's own numbers: a header left behind by a
     // change to a sample type fails here too.
     for t in abi::topics() {
-        let (l, name) = (t.layout, abi::bindings::c_name(&t.layout));
+        let (l, name) = (t.layout, abi::c::c_name(&t.layout));
         checks.push_str(&format!(
             "QUADLOOP_STATIC_ASSERT(sizeof({name}) == {} && QUADLOOP_ALIGNOF({name}) == {}, \
              \"{name}: Rust's size or alignment\");\n",
