@@ -134,44 +134,9 @@ fn expand_entry(
     let axes = matrix_axes(loaded, index, entry, at)?;
     let samples = monte_carlo(loaded, index, entry, at)?;
     check_overlaps(&overrides, &axes, &samples, at)?;
-    let count = axes
-        .iter()
-        .map(|a| a.settings.len())
-        .chain(samples.iter().map(|(n, _)| *n))
-        .try_fold(1usize, |n, k| n.checked_mul(k))
-        .filter(|n| *n <= MAX_CASES)
-        .ok_or_else(|| {
-            format!("{at}.matrix: the matrix and its samples make more than {MAX_CASES} cases")
-        })?;
-    if *total + count > MAX_CASES {
-        return Err(format!(
-            "{at}: {} cases so far with this one's {count}: a suite holds at most {MAX_CASES}",
-            *total + count
-        ));
-    }
-    *total += count;
-    for (j, tag) in entry.tags.iter().enumerate() {
-        if tag.trim().is_empty() {
-            return Err(format!(
-                "{at}.tags[{j}]: {tag:?}: a tag is not empty (`--filter tag:T` selects by it)"
-            ));
-        }
-    }
-    let keys = axes.iter().map(|a| {
-        (
-            format!("matrix.{:?}", a.key),
-            &a.key,
-            a.settings[0].1.clone(),
-        )
-    });
-    let drawn_keys = samples
-        .iter()
-        .flat_map(|(_, d)| d)
-        .map(|(k, d)| (format!("monte_carlo.{k:?}"), k, d.first_setting()));
-    for (place, key, setting) in keys.chain(drawn_keys) {
-        check_key(&written, &resolved, key, &setting, &source.origin)
-            .map_err(|e| format!("{at}.{place}: {e}"))?;
-    }
+    count_cases(&axes, &samples, at, total)?;
+    check_tags(entry, at)?;
+    check_matrix_keys(&axes, &samples, (&written, &resolved), &source.origin, at)?;
     let mut cases = Vec::new();
     for combination in product(&axes) {
         for sample in sample_rows(&samples) {
@@ -218,6 +183,72 @@ fn expand_entry(
         }
     }
     Ok(cases)
+}
+
+/// Adds the entry's cases (its matrix times its samples) to `total`, refusing more than
+/// [`MAX_CASES`] in the entry or in the suite.
+fn count_cases(
+    axes: &[Axis],
+    samples: &Samples,
+    at: &str,
+    total: &mut usize,
+) -> Result<(), String> {
+    let count = axes
+        .iter()
+        .map(|a| a.settings.len())
+        .chain(samples.iter().map(|(n, _)| *n))
+        .try_fold(1usize, |n, k| n.checked_mul(k))
+        .filter(|n| *n <= MAX_CASES)
+        .ok_or_else(|| {
+            format!("{at}.matrix: the matrix and its samples make more than {MAX_CASES} cases")
+        })?;
+    if *total + count > MAX_CASES {
+        return Err(format!(
+            "{at}: {} cases so far with this one's {count}: a suite holds at most {MAX_CASES}",
+            *total + count
+        ));
+    }
+    *total += count;
+    Ok(())
+}
+
+/// Refuses an empty tag.
+fn check_tags(entry: &CaseEntry, at: &str) -> Result<(), String> {
+    for (j, tag) in entry.tags.iter().enumerate() {
+        if tag.trim().is_empty() {
+            return Err(format!(
+                "{at}.tags[{j}]: {tag:?}: a tag is not empty (`--filter tag:T` selects by it)"
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// Refuses a matrix or Monte Carlo key the scenario does not have, each set alone on the
+/// scenario as written (`tables`: as written, and in full).
+fn check_matrix_keys(
+    axes: &[Axis],
+    samples: &Samples,
+    (written, resolved): (&toml::Table, &toml::Table),
+    origin: &str,
+    at: &str,
+) -> Result<(), String> {
+    let keys = axes.iter().map(|a| {
+        (
+            format!("matrix.{:?}", a.key),
+            &a.key,
+            a.settings[0].1.clone(),
+        )
+    });
+    let drawn_keys = samples
+        .iter()
+        .flat_map(|(_, d)| d)
+        .map(|(k, d)| (format!("monte_carlo.{k:?}"), k, d.first_setting()));
+    for (place, key, setting) in keys.chain(drawn_keys) {
+        check_key(written, resolved, key, &setting, origin)
+            .map_err(|e| format!("{at}.{place}: {e}"))?;
+    }
+    Ok(())
 }
 
 /// The most cases a suite expands to: matrices multiply fast, and each case is a few KB of
