@@ -18,7 +18,7 @@ mod uds;
 mod wait;
 
 pub use crate::topics::Topic;
-pub use crate::transport::{Transport, LOGGER_BUFFER, UDS_LOGGER_BUFFER};
+pub use crate::transport::Transport;
 pub use iox::{
     remove_dead_nodes, HeldServices, Ipc, MAX_BORROWED_SAMPLES, MAX_LISTENERS, MAX_NODES,
     MAX_NOTIFIERS, MAX_PUBLISHERS, MAX_SUBSCRIBERS,

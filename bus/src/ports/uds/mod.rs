@@ -35,7 +35,7 @@
 //! charged to the sender's send buffer, which each connection asks to be [`SEND_BUFFER`]:
 //! capped by `net.core.wmem_max` (212 992 B by default) and doubled by the kernel, it holds
 //! some 330 command samples (480 B and the kernel's overhead a packet), more than
-//! [`super::UDS_LOGGER_BUFFER`].
+//! [`crate::transport::UDS_LOGGER_BUFFER`].
 //!
 //! # Never blocking, never silent
 //!
@@ -354,7 +354,8 @@ mod tests {
     use crate::alloc_count;
     use crate::clock::monotonic_ns;
     use crate::names::{roles, ServiceNames};
-    use crate::ports::{Bus, Topic, Transport, WaitStrategy, UDS_LOGGER_BUFFER};
+    use crate::ports::{Bus, Topic, Transport, WaitStrategy};
+    use crate::transport::UDS_LOGGER_BUFFER;
     use crate::{CommandSample, SensorSample, TruthSample};
 
     fn names(test: &str) -> ServiceNames {
