@@ -45,6 +45,11 @@ pub enum Command {
     /// Check a device under test: fly the launch file's external controller through a short
     /// lockstep run and say in plain words what is wrong (exit code 0: it flew; 2: not).
     Dut(DutArgs),
+    /// Judge this host before a run: `quadloop host check` measures the 1 kHz timer, steal,
+    /// SCHED_FIFO permission, the cores and the CPU's effective clock in a few seconds, and
+    /// says whether quadloop can run here in real time (exit code 0: fit, 1: not, 2: bad
+    /// input).
+    Host(HostArgs),
     /// List the built-in scenarios.
     Scenarios,
     /// The interface for controllers in other languages: with --python or --c print that
@@ -108,6 +113,30 @@ pub struct RunArgs {
     /// `quadloop test`, which draws them for the cases it keeps).
     #[arg(long, hide = true)]
     pub report_only: bool,
+}
+
+#[derive(Args, Debug)]
+pub struct HostArgs {
+    #[command(subcommand)]
+    pub host: HostCommand,
+}
+
+#[derive(Subcommand, Debug)]
+pub enum HostCommand {
+    /// Measure this host for a few seconds and say whether it can run quadloop in real time,
+    /// and if not, why (docs/running.md, "Is this host fit?").
+    Check(HostCheckArgs),
+}
+
+/// Flags of `quadloop host check`.
+#[derive(Args, Debug)]
+pub struct HostCheckArgs {
+    /// The scheduling policy to measure the timer under: the one the run would ask for.
+    #[arg(long, value_enum, default_value = "other")]
+    pub rt: RtArg,
+    /// Print the figures as one JSON object (report.json's `host.preflight`) instead of words.
+    #[arg(long)]
+    pub json: bool,
 }
 
 #[derive(Args, Debug)]

@@ -18,6 +18,7 @@ macro_rules! say {
 }
 
 mod cli;
+mod host_cli;
 mod test_cli;
 mod tune_cli;
 
@@ -55,6 +56,10 @@ fn dut_check(args: &DutCheckArgs) -> ExitCode {
 /// Bad input: exit code 2, one line.
 const EXIT_USAGE: u8 = 2;
 
+/// `run`: the host could not keep the loop's time and the run did not complete: no verdict
+/// (docs/cli.md, "Exit codes").
+const EXIT_HOST_UNFIT: u8 = 3;
+
 fn main() -> ExitCode {
     let cli = match Cli::try_parse() {
         Ok(cli) => cli,
@@ -74,6 +79,9 @@ fn main() -> ExitCode {
         Command::Abi(args) => abi(&args),
         Command::Dut(args) => match &args.dut {
             DutCommand::Check(args) => dut_check(args),
+        },
+        Command::Host(args) => match &args.host {
+            HostCommand::Check(args) => host_cli::check(args),
         },
         Command::Sim(args) => sim(&args.shared),
         Command::Tune(args) => tune_cli::main(&args),
@@ -135,7 +143,8 @@ fn prepare(shared: &SharedArgs) -> Result<(scenario::Scenario, PathBuf), ExitCod
     Ok((scenario, out))
 }
 
-/// Prints a finished run's summary; exit code 0 only for a completed run.
+/// Prints a finished run's summary; exit code 0 only for a completed run, 3 for one whose
+/// host could not keep its time (`host_unfit`), else 1.
 fn finish(
     result: Result<(Report, PathBuf), String>,
     lines: impl FnOnce(&Report) -> Vec<String>,
@@ -157,13 +166,16 @@ fn finish(
             );
             say!("  {}", dir.display());
             if report.outcome == Outcome::Completed {
-                ExitCode::SUCCESS
+                return ExitCode::SUCCESS;
+            }
+            eprintln!(
+                "quadloop: {}: {}",
+                report.outcome.name(),
+                report.outcome_reason
+            );
+            if report.outcome == Outcome::HostUnfit {
+                ExitCode::from(EXIT_HOST_UNFIT)
             } else {
-                eprintln!(
-                    "quadloop: {}: {}",
-                    report.outcome.name(),
-                    report.outcome_reason
-                );
                 ExitCode::FAILURE
             }
         }

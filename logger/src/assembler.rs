@@ -72,6 +72,10 @@ pub struct AssembledTick {
     pub reference: Option<ReferenceSample>,
     pub command: Option<CommandSample>,
     pub state: Option<StateSample>,
+    /// No command of its own reached the plant (a deadline miss) or it was an overrun: the
+    /// plant flew it on the command it held. False for a complete tick, and for one whose
+    /// command only the logger lost.
+    pub plant_held: bool,
 }
 
 impl AssembledTick {
@@ -238,7 +242,7 @@ impl Assembler {
         let k = self.next;
         let idx = (k % RING as u64) as usize;
         let present = self.slots[idx].k == k;
-        let tick = if present {
+        let mut tick = if present {
             self.slots[idx]
         } else {
             AssembledTick {
@@ -291,6 +295,7 @@ impl Assembler {
                 self.lost.command += u64::from(tick.command.is_none() && !missed);
             }
             overrun_or_missed = (overrun, missed);
+            tick.plant_held = tick.truth.is_some() && (overrun || missed);
         }
         let a = &mut self.accounting;
         let counter = match overrun_or_missed {

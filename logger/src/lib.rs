@@ -24,12 +24,14 @@
 //! 2367, Section 4.3.
 
 pub mod assembler;
+pub mod commands;
 pub mod compensated;
 pub mod faults;
 pub mod latency;
 pub mod loop_figures;
 pub mod metrics;
 pub mod misses;
+pub mod plan_windows;
 pub mod process;
 pub mod recorder;
 pub mod recording;

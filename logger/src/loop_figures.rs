@@ -3,11 +3,14 @@
 //! `miss_causes`), and the loop's latency and jitter histograms.
 
 use crate::assembler::AssembledTick;
+use crate::commands::CommandCounts;
 use crate::latency::LatencyFigures;
 use crate::misses::{MissCause, MissRecord, MissTiming};
+use crate::plan_windows::PlanWindows;
 use crate::report::MissCauses;
 use bus::topics::{
-    COMMAND_FLAG_PREVIOUS_SENT_LATE, COMMAND_FLAG_SKIPPED_LATE, TRUTH_FLAG_MISS, TRUTH_FLAG_OVERRUN,
+    COMMAND_FLAG_PREVIOUS_SENT_LATE, COMMAND_FLAG_SKIPPED_LATE, TRUTH_FLAG_MISS,
+    TRUTH_FLAG_OVERRUN, TRUTH_FLAG_REJECTED,
 };
 use bus::{CommandSample, TruthSample};
 use role::HOST_STALL_THRESHOLD_NS;
@@ -40,8 +43,21 @@ pub struct LoopFigures {
     pub latency: LatencyFigures,
     /// Ticks whose command missed its deadline (the plant held the last one).
     pub deadline_misses: u64,
-    /// Misses with a host stall on either side ([`MissCause::is_host_stall`]).
+    /// Misses with a host stall on either side ([`MissCause::is_host_stall`]), outside the
+    /// fault plan's windows.
     pub host_stall_ticks: u64,
+    /// Of those, the stalls on the plant's side ([`MissCause::is_plant_side`]): the host's
+    /// whatever the controller (an external one's own delays look like a stall of its).
+    pub plant_stall_ticks: u64,
+    /// Misses inside the fault plan's windows: the plan's doing.
+    pub plan_stall_ticks: u64,
+    /// [ns] The latest start of a tick outside the plan's windows (the longest stall the
+    /// host put on the plant).
+    pub longest_stall_ns: u64,
+    /// The commands judged tick by tick ([`crate::commands`]).
+    pub commands: CommandCounts,
+    /// The ticks the fault plan answers for.
+    plan: PlanWindows,
     /// Ticks the plant integrated as overruns.
     pub overruns: u64,
     /// The classified misses, per cause.
@@ -56,14 +72,19 @@ pub struct LoopFigures {
     pub misses: Vec<MissRecord>,
 }
 
-impl Default for LoopFigures {
-    /// No tick seen yet; the lists of misses reserved up front, so that a tick never
-    /// allocates.
-    fn default() -> Self {
+impl LoopFigures {
+    /// No tick seen yet, under a fault plan of `plan`; the lists of misses reserved up
+    /// front, so that a tick never allocates.
+    pub fn new(plan: PlanWindows) -> Self {
         Self {
             latency: LatencyFigures::default(),
             deadline_misses: 0,
             host_stall_ticks: 0,
+            plant_stall_ticks: 0,
+            plan_stall_ticks: 0,
+            longest_stall_ns: 0,
+            commands: CommandCounts::default(),
+            plan,
             overruns: 0,
             causes: MissCauses::default(),
             previous: None,
@@ -71,9 +92,7 @@ impl Default for LoopFigures {
             misses: Vec::with_capacity(1024),
         }
     }
-}
 
-impl LoopFigures {
     /// Records tick k (the ticks in order): its latency and jitter, its miss if its truth
     /// flags one, and what the next tick's miss needs of it.
     pub fn record(&mut self, tick: &AssembledTick) {
@@ -125,6 +144,7 @@ impl LoopFigures {
             if overrun {
                 self.overruns += 1;
             }
+            self.judge_tick(tick.k, truth.flags, jitter);
             if truth.flags & TRUTH_FLAG_MISS != 0 {
                 self.deadline_misses += 1;
                 self.classify_miss(tick.k, jitter);
@@ -148,6 +168,20 @@ impl LoopFigures {
             }
         }
         (jitter, overrun)
+    }
+
+    /// Tick k's share of the verdicts: the latest start outside the plan's windows, and, if
+    /// it was integrated on the plant's clock, whether command_{k-1} was rejected.
+    #[inline]
+    fn judge_tick(&mut self, k: u64, truth_flags: u64, jitter: u64) {
+        if self.plan.contains(k) {
+            return;
+        }
+        self.longest_stall_ns = self.longest_stall_ns.max(jitter);
+        if k > 0 && truth_flags & TRUTH_FLAG_OVERRUN == 0 && !self.plan.contains(k - 1) {
+            self.commands.judged_ticks += 1;
+            self.commands.rejected += u64::from(truth_flags & TRUTH_FLAG_REJECTED != 0);
+        }
     }
 
     /// The misses waiting in `unanswered`, once a command came: the controller's stall when
@@ -183,6 +217,7 @@ impl LoopFigures {
                 next_plant_late_ns: Some(jitter),
                 ..p.map(|p| p.timing).unwrap_or_default()
             },
+            in_plan: false,
         };
         if self.unanswered.len() >= MAX_UNANSWERED {
             self.resolve_unanswered(None);
@@ -226,11 +261,28 @@ impl LoopFigures {
         self.classify_miss(k, jitter);
     }
 
-    /// Counts a classified miss, and keeps it for `misses.csv`.
+    /// Counts a classified miss: the plan's inside its windows, else the host's or the
+    /// controller's (its command missing or late); keeps it for `misses.csv`.
     fn count(&mut self, miss: MissRecord) {
         self.causes.count(miss.cause);
-        if miss.cause.is_host_stall() {
-            self.host_stall_ticks += 1;
+        let miss = MissRecord {
+            in_plan: self.plan.contains(miss.tick),
+            ..miss
+        };
+        if miss.in_plan {
+            self.plan_stall_ticks += 1;
+        } else {
+            self.host_stall_ticks += u64::from(miss.cause.is_host_stall());
+            if miss.cause.is_plant_side() {
+                self.plant_stall_ticks += 1;
+            } else if matches!(
+                miss.cause,
+                MissCause::CommandSkipped | MissCause::ControllerSkipped
+            ) {
+                self.commands.missing += 1;
+            } else {
+                self.commands.late += 1;
+            }
         }
         self.misses.push(miss);
     }
@@ -275,16 +327,7 @@ mod tests {
     use bus::SensorSample;
 
     fn figures() -> LoopFigures {
-        LoopFigures {
-            latency: LatencyFigures::default(),
-            deadline_misses: 0,
-            host_stall_ticks: 0,
-            overruns: 0,
-            causes: MissCauses::default(),
-            previous: None,
-            unanswered: Vec::new(),
-            misses: Vec::new(),
-        }
+        LoopFigures::new(PlanWindows::default())
     }
 
     /// The figures after recording `ticks` in order.
@@ -326,6 +369,7 @@ mod tests {
                 ..CommandSample::default()
             }),
             state: None,
+            plant_held: false,
         }
     }
 
@@ -350,6 +394,63 @@ mod tests {
             ..c
         });
         t
+    }
+
+    #[test]
+    fn a_stall_of_the_plan_is_the_plans_and_the_host_is_judged_outside_it() {
+        let plan: Vec<scenario::faults::Fault> = serde_json::from_str(
+            r#"[{"kind": "stall", "process": "plant", "at": 0.0, "duration": 0.001}]"#,
+        )
+        .unwrap();
+        // the plan answers for ticks 0..1001 (its window and the second after)
+        let mut f = LoopFigures::new(PlanWindows::new(&plan));
+        for tick in [
+            late_tick(0, false, 1_000, 3_000),
+            late_tick(1, false, 955_000, 58_000),
+            late_tick(2, true, 1_000, 3_000),
+            late_tick(1001, false, 1_000, 3_000),
+            late_tick(1002, false, 955_000, 58_000),
+            late_tick(1003, true, 1_000, 3_000),
+        ] {
+            f.record(&tick);
+        }
+        assert_eq!(f.deadline_misses, 2);
+        assert_eq!((f.plan_stall_ticks, f.host_stall_ticks), (1, 1));
+        assert_eq!(f.plant_stall_ticks, 1);
+        assert_eq!(
+            f.longest_stall_ns, 955_000,
+            "the plan's late start is not the host's"
+        );
+        assert!(f.misses[0].in_plan && !f.misses[1].in_plan);
+        // the plant's lateness is not the controller's: judged, not counted against it
+        assert_eq!(f.commands.judged_ticks, 2);
+        assert_eq!((f.commands.missing, f.commands.late), (0, 0));
+    }
+
+    #[test]
+    fn rejected_missing_and_late_commands_are_counted_against_the_controller() {
+        let mut rejected = tick(1, false, Some(0));
+        rejected.truth = rejected.truth.map(|t| TruthSample {
+            flags: TRUTH_FLAG_REJECTED,
+            ..t
+        });
+        let f = fed(&[
+            tick(0, false, Some(0)),
+            rejected,
+            // command 2 never comes, command 3 comes late (a miss of the pipeline's own)
+            tick(2, false, None),
+            tick(3, true, Some(0)),
+            late_tick(4, true, 1_000, 3_000),
+            tick(5, false, Some(0)),
+        ]);
+        assert_eq!(f.commands.judged_ticks, 5);
+        assert_eq!(f.commands.rejected, 1);
+        assert_eq!(
+            (f.commands.missing, f.commands.late),
+            (1, 1),
+            "{:?}",
+            f.misses
+        );
     }
 
     #[test]

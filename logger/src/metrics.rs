@@ -284,8 +284,8 @@ impl Metrics {
             command.torque[1],
             command.torque[2],
         ];
-        // a value corrupted in transit (a fault) is not the controller's effort: the plant
-        // rejected it; the recorder counts such ticks (`nonfinite_command_ticks`)
+        // the recorder hands over the command the plant held in place of a corrupt one; a
+        // caller that hands a non-finite one adds nothing (`nonfinite_command_ticks`)
         self.isci.add(inputs.map(|input| {
             if input.is_finite() {
                 input * input * bus::DT

@@ -7,8 +7,9 @@
 //! `host_stall_ticks`), then in µs, empty where the sample never came: `plant_late` (tick
 //! k started after its deadline by this much), `sensor_hop` (sensor_k sent → received by
 //! the controller), `compute` (received → command_k sent), `command_sent` (command_k sent,
-//! after tick k's deadline) and `next_plant_late` (tick k+1 started after its deadline by
-//! this much).
+//! after tick k's deadline), `next_plant_late` (tick k+1 started after its deadline by
+//! this much), and `fault_plan` (inside the fault plan's windows, [`crate::plan_windows`]:
+//! the plan's doing, so never a host stall).
 
 use crate::report::MissCauses;
 use serde::Serialize;
@@ -55,6 +56,13 @@ impl MissCause {
     pub fn is_host_stall(self) -> bool {
         !matches!(self, MissCause::CommandSkipped | MissCause::CommandLate)
     }
+
+    /// True for the host stalls on the plant's side (the plant late, or catching up after an
+    /// overrun): the host's whatever controller flies, where a late controller may be its
+    /// own doing.
+    pub fn is_plant_side(self) -> bool {
+        matches!(self, MissCause::PlantLate | MissCause::AfterOverrun)
+    }
 }
 
 impl MissCauses {
@@ -88,6 +96,8 @@ pub struct MissRecord {
     pub tick: u64,
     pub cause: MissCause,
     pub timing: MissTiming,
+    /// Inside the fault plan's windows ([`crate::plan_windows`]): the plan's, no host stall.
+    pub in_plan: bool,
 }
 
 #[derive(Serialize)]
@@ -101,10 +111,11 @@ struct Row {
     compute: Option<f64>,
     command_sent: Option<f64>,
     next_plant_late: Option<f64>,
+    fault_plan: bool,
 }
 
 /// The header of `misses.csv`, in the order of [`Row`]'s fields.
-const COLUMNS: [&str; 9] = [
+const COLUMNS: [&str; 10] = [
     "tick",
     "t",
     "cause",
@@ -114,6 +125,7 @@ const COLUMNS: [&str; 9] = [
     "compute",
     "command_sent",
     "next_plant_late",
+    "fault_plan",
 ];
 
 /// Streams [`MissRecord`]s into a CSV writer.
@@ -146,12 +158,13 @@ impl<W: Write> MissLog<W> {
             // k / 1000 prints as k ms, where k · dt may not (7.3950000000000005)
             t: miss.tick as f64 / 1000.0,
             cause: miss.cause.name(),
-            host_stall: miss.cause.is_host_stall(),
+            host_stall: miss.cause.is_host_stall() && !miss.in_plan,
             plant_late: us(t.plant_late_ns),
             sensor_hop: us(t.sensor_hop_ns),
             compute: us(t.compute_ns),
             command_sent: us(t.command_sent_ns),
             next_plant_late: us(t.next_plant_late_ns),
+            fault_plan: miss.in_plan,
         })
     }
 
@@ -193,6 +206,7 @@ mod tests {
                 command_sent_ns: Some(1_015_000),
                 next_plant_late_ns: Some(100),
             },
+            in_plan: false,
         })
         .unwrap();
         log.record(&MissRecord {
@@ -202,19 +216,21 @@ mod tests {
                 plant_late_ns: Some(0),
                 ..MissTiming::default()
             },
+            in_plan: true,
         })
         .unwrap();
         let text = text(log);
         let lines: Vec<&str> = text.lines().collect();
         assert_eq!(
             lines[0],
-            "tick,t,cause,host_stall,plant_late,sensor_hop,compute,command_sent,next_plant_late"
+            "tick,t,cause,host_stall,plant_late,sensor_hop,compute,command_sent,next_plant_late,fault_plan"
         );
         assert_eq!(
             lines[1],
-            "2000,2.0,command_late,false,955.1,58.1,1.8,1015.0,0.1"
+            "2000,2.0,command_late,false,955.1,58.1,1.8,1015.0,0.1,false"
         );
-        assert_eq!(lines[2], "7395,7.395,controller_skipped,true,0.0,,,,");
+        // a stall of the plan's is no host stall
+        assert_eq!(lines[2], "7395,7.395,controller_skipped,false,0.0,,,,,true");
         assert_eq!(lines.len(), 3);
     }
 

@@ -18,6 +18,7 @@ mod snapshot;
 use crate::assembler::{AssembledTick, Assembler};
 use crate::loop_figures::LoopFigures;
 use crate::misses::MissLog;
+use crate::plan_windows::PlanWindows;
 use crate::recorder::TickRecorder;
 use crate::recording::Recording;
 use crate::report::Measurements;
@@ -232,7 +233,7 @@ impl<'a> LoggerLoop<'a> {
             out: &args.out,
             recorder,
             miss_log,
-            figures: LoopFigures::default(),
+            figures: LoopFigures::new(PlanWindows::new(&s.faults)),
             assembler: Assembler::new(0, end),
             counts: RunCounts::default(),
             end,
@@ -345,7 +346,8 @@ impl<'a> LoggerLoop<'a> {
     }
 
     /// Records a complete tick into the metrics and the time series (returning its position
-    /// error [m]), or a tick without a command into the faults' figures.
+    /// error [m]), a tick the plant flew on its held command into the metrics, or a tick
+    /// whose command the logger lost into the faults' figures.
     #[inline]
     fn record(&mut self, tick: &AssembledTick) -> Result<Option<f64>, String> {
         if let Some((sensor, truth, reference, command)) = tick.complete() {
@@ -359,12 +361,17 @@ impl<'a> LoggerLoop<'a> {
                 .sqrt();
             return Ok(Some(position_error));
         }
-        if let (Some(truth), Some(reference), None) = (&tick.truth, &tick.reference, &tick.command)
-        {
-            // no command for this tick: the faults' figures still see the vehicle
-            self.recorder
+        match (&tick.truth, &tick.reference, &tick.command) {
+            // the vehicle flew on the command the plant held: the metrics cover it
+            (Some(truth), reference, _) if tick.plant_held => {
+                self.recorder.record_held(tick.k, truth, reference.as_ref())
+            }
+            // its command only lost on the way here: the faults' figures still see the vehicle
+            (Some(truth), Some(reference), None) => self
+                .recorder
                 .faults
-                .record_without_command(tick.k, truth, reference);
+                .record_without_command(tick.k, truth, reference),
+            _ => {}
         }
         Ok(None)
     }
@@ -535,6 +542,10 @@ fn measurements(
         latency: figures.latency.summary(),
         deadline_misses: figures.deadline_misses,
         host_stall_ticks: figures.host_stall_ticks,
+        plant_stall_ticks: figures.plant_stall_ticks,
+        plan_stall_ticks: figures.plan_stall_ticks,
+        longest_stall_ns: figures.longest_stall_ns,
+        commands: figures.commands,
         miss_causes: figures.causes,
         overruns: figures.overruns,
         lost_samples: assembler.lost,

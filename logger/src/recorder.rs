@@ -25,6 +25,9 @@ pub struct TickRecorder<W: Write> {
     pub recorded: u64,
     /// Which of them the time series keeps.
     pub recording: Recording,
+    /// The last command whose u and τ were finite, and the last reference: what the plant
+    /// flew a tick on when its own command was invalid or never came.
+    held: (CommandSample, ReferenceSample),
 }
 
 impl<W: Write> TickRecorder<W> {
@@ -36,6 +39,7 @@ impl<W: Write> TickRecorder<W> {
             timeseries,
             recorded: 0,
             recording: Recording::All,
+            held: Default::default(),
         }
     }
 
@@ -66,8 +70,15 @@ impl<W: Write> TickRecorder<W> {
         cos_tilt: f64,
     ) -> csv::Result<()> {
         self.recorded += 1;
+        let finite = command.thrust.is_finite() && command.torque.iter().all(|t| t.is_finite());
+        if finite {
+            self.held.0 = *command;
+        }
+        self.held.1 = *reference;
+        // a corrupt command is not flown: the plant holds the last valid one (`plant.failsafe`)
+        let flown = if finite { command } else { &self.held.0 };
         self.metrics
-            .record_with_cos_tilt(k, truth, reference, command, cos_tilt);
+            .record_with_cos_tilt(k, truth, reference, flown, cos_tilt);
         self.faults
             .record_with_cos_tilt(k, truth, reference, command, cos_tilt);
         let c = &mut self.counters;
@@ -75,7 +86,6 @@ impl<W: Write> TickRecorder<W> {
         c.rotor_saturated_ticks += u64::from(command.flags & COMMAND_FLAG_ROTOR_SATURATED != 0);
         c.idle_ticks += u64::from(command.flags & COMMAND_FLAG_IDLE != 0);
         c.on_ground_ticks += u64::from(truth.flags & TRUTH_FLAG_ON_GROUND != 0);
-        let finite = command.thrust.is_finite() && command.torque.iter().all(|t| t.is_finite());
         c.nonfinite_command_ticks += u64::from(!finite);
         c.rejected_command_ticks += u64::from(truth.flags & TRUTH_FLAG_REJECTED != 0);
         c.failsafe_ticks += u64::from(truth.flags & TRUTH_FLAG_FAILSAFE != 0);
@@ -85,5 +95,24 @@ impl<W: Write> TickRecorder<W> {
             }
             _ => Ok(()),
         }
+    }
+
+    /// Tick k, which the plant flew on the command it held (its own never came, or an
+    /// overrun: [`crate::assembler::AssembledTick::plant_held`]): into the metrics, with the
+    /// last valid command and the tick's reference (else the last), and into the faults'
+    /// figures. Not a row of the time series: it has no command to show.
+    #[inline]
+    pub fn record_held(
+        &mut self,
+        k: u64,
+        truth: &TruthSample,
+        reference: Option<&ReferenceSample>,
+    ) {
+        if let Some(reference) = reference {
+            self.held.1 = *reference;
+        }
+        let (command, reference) = (&self.held.0, &self.held.1);
+        self.metrics.record(k, truth, reference, command);
+        self.faults.record_without_command(k, truth, reference);
     }
 }

@@ -22,6 +22,12 @@ pub enum Outcome {
     PlantLost,
     /// Stopped by the user or by a failure of the run itself.
     Aborted,
+    /// The host could not keep the loop's time and the run did not complete: no verdict on
+    /// the device under test (`report.json`'s `host`; exit code 3).
+    HostUnfit,
+    /// The device under test did not fly the vehicle: too few ticks had a valid command in
+    /// time (`report.json`'s `commands`).
+    ControllerFailed,
 }
 
 impl Outcome {
@@ -31,6 +37,8 @@ impl Outcome {
             Outcome::Diverged => "diverged",
             Outcome::PlantLost => "plant_lost",
             Outcome::Aborted => "aborted",
+            Outcome::HostUnfit => "host_unfit",
+            Outcome::ControllerFailed => "controller_failed",
         }
     }
 
@@ -41,6 +49,8 @@ impl Outcome {
             Outcome::Diverged => "the closed loop diverged and the run stopped early",
             Outcome::PlantLost => "the plant process died, so the simulated world ended",
             Outcome::Aborted => "the run was stopped before its end",
+            Outcome::HostUnfit => "the host could not keep the loop's time",
+            Outcome::ControllerFailed => "the controller did not fly the vehicle",
         }
     }
 }
@@ -92,6 +102,17 @@ pub struct Report {
     pub wall_time_s: f64,
     pub outcome: Outcome,
     pub outcome_reason: String,
+    /// What the vehicle did, whatever the verdict: `completed`, `diverged`, ... (reports from
+    /// before the key: the outcome). `outcome` differs when the host or the controller is
+    /// to blame (`host_unfit`, `controller_failed`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub vehicle_outcome: Option<Outcome>,
+    /// Real-time runs only: whether the host kept the loop's time ([`host::fitness`]).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub host: Option<host::HostReport>,
+    /// Runs only: the commands judged tick by tick ([`crate::commands`]).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub commands: Option<crate::commands::CommandReport>,
     pub metrics: MetricsSummary,
     pub counters: Counters,
     /// Runs only: how the processes ran.
@@ -103,10 +124,14 @@ pub struct Report {
     /// Runs only: ticks whose command arrived after the next tick started.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub deadline_misses: Option<u64>,
-    /// Runs only: the deadline misses that fell inside host stalls (counted in
-    /// `deadline_misses` too).
+    /// Runs only: the deadline misses that fell inside host stalls, outside the fault plan's
+    /// windows (counted in `deadline_misses` too).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub host_stall_ticks: Option<u64>,
+    /// Runs only: the deadline misses inside the fault plan's windows, the plan's doing
+    /// ([`crate::plan_windows`]; counted in `deadline_misses` too).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub plan_stall_ticks: Option<u64>,
     /// Runs only: where the time went for each deadline miss.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub miss_causes: Option<MissCauses>,
@@ -153,7 +178,20 @@ pub struct Measurements {
     pub counters: Counters,
     pub latency: LatencySummary,
     pub deadline_misses: u64,
+    /// Host stalls outside the fault plan's windows.
     pub host_stall_ticks: u64,
+    /// Of those, the plant's side ([`crate::misses::MissCause::is_plant_side`]).
+    #[serde(default)]
+    pub plant_stall_ticks: u64,
+    /// Misses inside the fault plan's windows ([`crate::plan_windows`]).
+    #[serde(default)]
+    pub plan_stall_ticks: u64,
+    /// [ns] the latest start of a tick outside the plan's windows.
+    #[serde(default)]
+    pub longest_stall_ns: u64,
+    /// The commands judged tick by tick ([`crate::commands`]).
+    #[serde(default)]
+    pub commands: crate::commands::CommandCounts,
     pub miss_causes: MissCauses,
     pub overruns: u64,
     pub lost_samples: LostSamples,
@@ -503,12 +541,16 @@ mod tests {
             wall_time_s: 0.0,
             outcome: Outcome::Completed,
             outcome_reason: String::new(),
+            vehicle_outcome: None,
+            host: None,
+            commands: None,
             metrics: crate::Metrics::new(Objective::default()).summary(),
             counters: Counters::default(),
             settings: None,
             latency: None,
             deadline_misses: None,
             host_stall_ticks: None,
+            plan_stall_ticks: None,
             miss_causes: None,
             overruns: None,
             lost_samples: None,

@@ -16,6 +16,7 @@ mod intruders;
 mod report;
 mod start;
 mod supervisor;
+mod verdict;
 
 use bus::clock::monotonic_ns;
 use bus::names::ServiceNames;
@@ -82,11 +83,19 @@ struct Watch {
     last_live: u64,
     /// Processes not of the run found on its iceoryx2 services.
     intruders: intruders::Intruders,
+    /// What the short preflight measured before a real-time run.
+    preflight: Option<host::preflight::PreflightSummary>,
 }
 
 impl Watch {
     /// The watch of a run of `scenario` begun at t0 (its time limit from now).
-    fn new(scenario: &Scenario, opts: &RunOptions, t0: u64, live_status: LiveStatus) -> Self {
+    fn new(
+        scenario: &Scenario,
+        opts: &RunOptions,
+        t0: u64,
+        live_status: LiveStatus,
+        preflight: Option<host::preflight::PreflightSummary>,
+    ) -> Self {
         let loop_start = monotonic_ns();
         let realtime = opts.clock == ClockArg::Realtime;
         let limit_ns = if realtime {
@@ -105,6 +114,7 @@ impl Watch {
             tty: opts.live && unsafe { libc::isatty(2) } == 1,
             last_live: 0,
             intruders: intruders::Intruders::default(),
+            preflight,
         }
     }
 
@@ -273,6 +283,25 @@ fn prepare(
     Ok((dir, names, events))
 }
 
+/// The short preflight of a real-time run ([`host::preflight::SHORT`], 0.3 s) under the
+/// policy asked for: into `events.log`, and one warning line when the host looks unfit.
+fn preflight(opts: &RunOptions, events: &mut Events) -> host::preflight::PreflightSummary {
+    let policy = match opts.rt {
+        role::RtArg::Fifo => bus::rt::RtPolicy::Fifo,
+        role::RtArg::Other => bus::rt::RtPolicy::Other,
+    };
+    let summary = host::preflight::check(policy, host::preflight::SHORT);
+    let verdict = if summary.fit { "fit" } else { "unfit" };
+    events.add(format!("preflight: {verdict}: {}", summary.reason));
+    if !summary.fit {
+        eprintln!(
+            "quadloop: warning: this host looks unfit for real time ({}); see `quadloop host check`",
+            summary.reason
+        );
+    }
+    summary
+}
+
 /// Runs `scenario` (already resolved) as four processes into `out`; refuses what
 /// [`RunOptions::check`] refuses.
 pub fn run(
@@ -282,6 +311,7 @@ pub fn run(
 ) -> Result<(Report, PathBuf), String> {
     opts.check(scenario)?;
     let (dir, names, mut events) = prepare(scenario, opts, out)?;
+    let preflight = (opts.clock == ClockArg::Realtime).then(|| preflight(opts, &mut events));
     let Started {
         mut supervisor,
         live_status,
@@ -289,7 +319,7 @@ pub fn run(
         failure,
     } = start::start(opts, &dir, &names, &mut events)?;
     let mut plan = FaultPlan::new(scenario);
-    let mut watch = Watch::new(scenario, opts, t0, live_status);
+    let mut watch = Watch::new(scenario, opts, t0, live_status, preflight);
     let mut ending = Ending {
         failure,
         ..Ending::default()

@@ -4,6 +4,7 @@
 
 use super::start::LiveStatus;
 use super::supervisor::{CpuUse, Supervisor};
+use super::verdict;
 use super::{io_error, Ending, Events, Watch};
 use bus::clock::monotonic_ns;
 use bus::names::roles;
@@ -51,7 +52,27 @@ pub(super) fn compose(
     }
     let ticks_seen = measurements.as_ref().map_or(0, |m| m.ticks_seen);
     let m = measurements.as_ref();
-    let (outcome, reason) = outcome_of(ending, m, ticks_seen, scenario.ticks());
+    let vehicle = outcome_of(ending, m, ticks_seen, scenario.ticks());
+    let vehicle_outcome = vehicle.0;
+    let host_figures = m
+        .filter(|_| watch.realtime)
+        .map(|m| verdict::host_figures(m, wall_time_s, opts.external_controller().is_some()));
+    let mut verdict = verdict::judge(vehicle, host_figures, m);
+    if let Some(host) = verdict.host.as_mut() {
+        host.preflight = watch.preflight.clone();
+        events.add(format!(
+            "host: {}: {}",
+            if host.fit { "fit" } else { "unfit" },
+            host.reason
+        ));
+        if !host.fit && verdict.outcome == Outcome::Completed {
+            eprintln!(
+                "quadloop: warning: the host could not keep the loop's time ({}): the run completed, but its timing figures are the host's",
+                host.reason
+            );
+        }
+    }
+    let (outcome, reason) = (verdict.outcome, verdict.reason);
     events.add(format!("outcome: {}: {reason}", outcome.name()));
     let stats: Vec<Option<&RoleStats>> = sup.processes.iter().map(|p| p.stats.as_ref()).collect();
     let report = Report {
@@ -68,6 +89,9 @@ pub(super) fn compose(
         wall_time_s,
         outcome,
         outcome_reason: reason,
+        vehicle_outcome: Some(vehicle_outcome),
+        host: verdict.host,
+        commands: Some(verdict.commands),
         metrics: m
             .map(|m| m.metrics)
             .unwrap_or_else(|| logger::Metrics::new(scenario.objective).summary()),
@@ -78,6 +102,7 @@ pub(super) fn compose(
         latency: Some(m.map(|m| m.latency).unwrap_or_default()),
         deadline_misses: Some(m.map_or(0, |m| m.deadline_misses)),
         host_stall_ticks: Some(m.map_or(0, |m| m.host_stall_ticks)),
+        plan_stall_ticks: Some(m.map_or(0, |m| m.plan_stall_ticks)),
         miss_causes: Some(m.map(|m| m.miss_causes).unwrap_or_default()),
         overruns: Some(m.map_or(0, |m| m.overruns)),
         lost_samples: Some(m.map(|m| m.lost_samples).unwrap_or_default()),

@@ -23,6 +23,10 @@ pub(super) struct LoggerState<'a> {
     latency: Cow<'a, LatencyFigures>,
     deadline_misses: u64,
     host_stall_ticks: u64,
+    plant_stall_ticks: u64,
+    plan_stall_ticks: u64,
+    longest_stall_ns: u64,
+    commands: crate::commands::CommandCounts,
     overruns: u64,
     causes: MissCauses,
     lost: crate::assembler::LostSamples,
@@ -61,6 +65,10 @@ impl LoggerLoop<'_> {
         self.figures.latency = state.latency.into_owned();
         self.figures.deadline_misses = state.deadline_misses;
         self.figures.host_stall_ticks = state.host_stall_ticks;
+        self.figures.plant_stall_ticks = state.plant_stall_ticks;
+        self.figures.plan_stall_ticks = state.plan_stall_ticks;
+        self.figures.longest_stall_ns = state.longest_stall_ns;
+        self.figures.commands = state.commands;
         self.figures.overruns = state.overruns;
         self.figures.causes = state.causes;
         self.assembler = Assembler::new(state.next_tick, self.end);
@@ -89,6 +97,10 @@ impl LoggerLoop<'_> {
             latency: Cow::Borrowed(&figures.latency),
             deadline_misses: figures.deadline_misses,
             host_stall_ticks: figures.host_stall_ticks,
+            plant_stall_ticks: figures.plant_stall_ticks,
+            plan_stall_ticks: figures.plan_stall_ticks,
+            longest_stall_ns: figures.longest_stall_ns,
+            commands: figures.commands,
             overruns: figures.overruns,
             // a restarted logger cannot learn what the unanswered ones were: as they stand
             causes: figures.causes_as_they_stand(),
