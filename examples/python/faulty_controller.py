@@ -6,7 +6,9 @@ Each `--mistake` is one a real device under test makes:
   iceoryx2 refuses to open the `command` service (IncompatibleTypes);
 - `seq`: it answers sensor sample k with seq k + 1;
 - `silent`: it opens every port but never answers;
-- `crash`: it answers for 500 ticks, then raises.
+- `crash`: it answers for 500 ticks, then raises;
+- `nan`: from t = 1 s it sends NaN thrust on every tick (the plant rejects each one);
+- `slow`: it takes 3 ms to answer each sample (too long for a `command_timeout` of 2 ms).
 
 When it answers, it commands hover thrust and no torque. `quadloop dut check --launch
 examples/python/faulty.toml` shows what the check says (exit code 2); see
@@ -17,6 +19,7 @@ import argparse
 import ctypes
 import os
 import sys
+import time
 import tomllib
 
 import iceoryx2 as iox2
@@ -38,7 +41,7 @@ class ShortCommandSample(ctypes.Structure):
 
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--mistake", choices=["layout", "seq", "silent", "crash"], required=True)
+    parser.add_argument("--mistake", choices=["layout", "seq", "silent", "crash", "nan", "slow"], required=True)
     mistake = parser.parse_args().mistake
     run = Run()
     pubsub, event = run.pubsub, run.event
@@ -69,6 +72,10 @@ def main():
             c.seq = s.seq + 1 if mistake == "seq" else s.seq
             c.sensor_stamp_ns = s.stamp_ns
             c.thrust = mass * 9.81
+            if mistake == "nan" and s.seq >= 1000:
+                c.thrust = float("nan")
+            if mistake == "slow":
+                time.sleep(0.003)
             c.rotor_speed[:] = [float("nan")] * qb.NUM_ROTORS
             command.send_copy(c)
             command_wake.notify()

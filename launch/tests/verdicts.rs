@@ -1,0 +1,109 @@
+//! Verdicts that don't lie (issue 28, docs/design.md, "Verdicts"): a run in which the device
+//! under test did not fly the vehicle is `controller_failed` with exit code 1, and its
+//! metrics cover every tick the vehicle flew, on whatever command the plant held.
+
+mod common;
+
+use common::*;
+
+/// A launch file for faulty_controller.py with `mistake` and the launch file's `extra`
+/// keys, in `dir`.
+fn faulty(dir: &TempDir, mistake: &str, extra: &str) -> String {
+    let script = repo_root().join("examples/python/faulty_controller.py");
+    let path = dir.join(&format!("faulty-{mistake}.toml"));
+    std::fs::write(
+        &path,
+        format!(
+            "[controller]\ncommand = [\"python3\", {:?}, \"--mistake\", \"{mistake}\"]\nready_timeout = 5.0\n{extra}\n",
+            script.display().to_string()
+        ),
+    )
+    .unwrap();
+    path.to_str().unwrap().to_string()
+}
+
+/// Flies exp1 in lockstep for `duration` seconds under the launch file `launch`; the exit
+/// code, stderr and report.
+fn lockstep(
+    venv: &std::path::Path,
+    dir: &TempDir,
+    launch: &str,
+    duration: &str,
+) -> (Option<i32>, String, serde_json::Value) {
+    let out = dir.join("run");
+    let o = run_with_venv(
+        venv,
+        &[
+            "run",
+            "exp1",
+            "--clock",
+            "lockstep",
+            "--duration",
+            duration,
+            "--no-plots",
+            "--launch",
+            launch,
+            "--out",
+            out.to_str().unwrap(),
+        ],
+    );
+    let err = format!("{}{}", text(&o.stdout), text(&o.stderr));
+    (o.status.code(), err, report(&out))
+}
+
+/// [N² s] ISCI of u for hover thrust held over `seconds` (exp1's vehicle, 0.98 kg).
+fn hover_isci(seconds: f64) -> f64 {
+    let u = 0.98 * 9.81;
+    u * u * seconds
+}
+
+#[test]
+fn a_controller_that_sends_nan_from_one_second_on_did_not_fly_the_vehicle() {
+    let _serial = serial();
+    let venv = python_venv();
+    let dir = TempDir::new("verdict-nan");
+    let launch = faulty(&dir, "nan", "");
+    let (code, out, r) = lockstep(&venv, &dir, &launch, "4");
+    assert_eq!(code, Some(1), "{out}");
+    assert_eq!(r["outcome"], "controller_failed", "{out}");
+    let reason = r["outcome_reason"].as_str().unwrap();
+    assert!(reason.contains("rejected"), "{reason}");
+    let commands = &r["commands"];
+    assert_eq!(commands["flew"], false);
+    // every command from tick 1000 on is NaN: 3000 of the 4000 ticks judged
+    let rejected = commands["rejected"].as_u64().unwrap();
+    assert!((2990..=3000).contains(&rejected), "{commands}");
+    assert!(
+        commands["valid_percent"].as_f64().unwrap() < 30.0,
+        "{commands}"
+    );
+    // the vehicle flew on what the plant held: the effort of the rejected ticks is counted
+    let isci = r["metrics"]["isci"]["u"].as_f64().unwrap();
+    assert!(isci.is_finite() && isci > 0.0, "{isci}");
+    assert!(r["vehicle_outcome"].is_string(), "{r}");
+}
+
+#[test]
+fn a_command_timeout_below_the_answer_time_fails_the_run_and_no_tick_leaves_the_metrics() {
+    let _serial = serial();
+    let venv = python_venv();
+    let dir = TempDir::new("verdict-timeout");
+    let launch = faulty(&dir, "slow", "command_timeout = 0.002");
+    let (code, out, r) = lockstep(&venv, &dir, &launch, "2");
+    assert_eq!(code, Some(1), "{out}");
+    assert_eq!(r["outcome"], "controller_failed", "{out}");
+    let commands = &r["commands"];
+    let invalid = commands["missing"].as_u64().unwrap() + commands["late"].as_u64().unwrap();
+    assert!(invalid > 1000, "{commands}");
+    let accounting = &r["tick_accounting"];
+    assert!(
+        accounting["no_command"].as_u64().unwrap() > 0,
+        "{accounting}"
+    );
+    // ISCI over every tick of the 2 s, missed or not: near hover's, not a sixth of it
+    let isci = r["metrics"]["isci"]["u"].as_f64().unwrap();
+    assert!(
+        isci > 0.8 * hover_isci(2.0),
+        "ISCI u {isci}: ticks left out"
+    );
+}
