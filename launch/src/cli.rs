@@ -205,6 +205,10 @@ pub struct TestArgs {
     /// Which cases keep their time series and figures; every case keeps its report.
     #[arg(long, value_enum, default_value = "failed")]
     pub keep: suite::runner::Keep,
+    /// How many times a case that was inconclusive (its host could not keep time) is flown
+    /// again before it stays inconclusive.
+    #[arg(long, value_name = "N", default_value_t = suite::runner::DEFAULT_RETRIES)]
+    pub retries: usize,
 }
 
 #[derive(Subcommand, Debug)]
@@ -223,6 +227,10 @@ pub struct TestMergeArgs {
     /// Where to write the merged files.
     #[arg(long, required = true)]
     pub out: PathBuf,
+    /// Merge even when shards of the split are missing (`1/3` and `3/3` without `2/3`): the
+    /// merged report then says which. Without it such a merge fails (exit code 1).
+    #[arg(long)]
+    pub partial: bool,
 }
 
 #[derive(Args, Debug)]

@@ -3,39 +3,22 @@
 //! campaign's totals, and `quadloop test merge`.
 
 use super::EXIT_USAGE;
-use crate::cli::{TestArgs, TestCommand};
+use crate::cli::{TestArgs, TestCommand, TestMergeArgs};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use std::io::{IsTerminal, Write};
 use std::process::ExitCode;
 use suite::campaign::{self, TestOptions};
 use suite::results::{CaseResult, Results, Status};
 
-/// Runs `quadloop test`: 0 every case passed, 1 some did not, 2 bad input.
+/// Runs `quadloop test`: 0 every case passed, 1 some did not, 2 bad input, 3 no case failed
+/// but some were inconclusive (docs/test-suites.md, "Inconclusive cases").
 pub fn main(args: &TestArgs) -> ExitCode {
     let usage = |e: String| {
         eprintln!("quadloop: error: {e}");
         ExitCode::from(EXIT_USAGE)
     };
     if let Some(TestCommand::Merge(m)) = &args.merge {
-        return match campaign::merge(&m.dirs, &m.out) {
-            Ok(results) => {
-                let missing = campaign::missing_shards(&results);
-                if campaign::mixed_splits(&results) {
-                    eprintln!(
-                        "quadloop: warning: merged {}: parts of different splits, which need not add up to the suite",
-                        results.merged_shards.join(", ")
-                    );
-                } else if !missing.is_empty() {
-                    eprintln!(
-                        "quadloop: warning: merged {} shards, without {}: the merged report is not the whole suite",
-                        results.merged_shards.len(),
-                        missing.join(", ")
-                    );
-                }
-                totals(&results, &m.out)
-            }
-            Err(e) => usage(e),
-        };
+        return merge(m);
     }
     let Some(suite) = args.suite.clone() else {
         return usage("command line: SUITE.toml: missing".into());
@@ -54,6 +37,7 @@ pub fn main(args: &TestArgs) -> ExitCode {
         filters: args.filter.clone(),
         shard,
         keep: args.keep,
+        retries: args.retries,
     };
     let prepared = match campaign::prepare(&opts) {
         Ok(p) => p,
@@ -86,6 +70,43 @@ pub fn main(args: &TestArgs) -> ExitCode {
             ExitCode::FAILURE
         }
     }
+}
+
+/// `quadloop test merge`: 0 every case passed, 1 some did not or shards are missing (unless
+/// `--partial`), 2 bad input, 3 inconclusive cases only.
+fn merge(m: &TestMergeArgs) -> ExitCode {
+    let results = match campaign::merged(&m.dirs, &m.out) {
+        Ok(r) => r,
+        Err(e) => {
+            eprintln!("quadloop: error: {e}");
+            return ExitCode::from(EXIT_USAGE);
+        }
+    };
+    let missing = campaign::missing_shards(&results);
+    if campaign::mixed_splits(&results) {
+        eprintln!(
+            "quadloop: warning: merged {}: parts of different splits, which need not add up to the suite",
+            results.merged_shards.join(", ")
+        );
+    } else if !missing.is_empty() && !m.partial {
+        eprintln!(
+            "quadloop: error: merged {} shards, without {}: not the whole suite, so no verdict (--partial merges them anyway)",
+            results.merged_shards.len(),
+            missing.join(", ")
+        );
+        return ExitCode::FAILURE;
+    } else if !missing.is_empty() {
+        eprintln!(
+            "quadloop: warning: --partial: merged {} shards, without {}: the merged report is not the whole suite",
+            results.merged_shards.len(),
+            missing.join(", ")
+        );
+    }
+    if let Err(e) = campaign::write_merged(&results, &m.out) {
+        eprintln!("quadloop: error: {e}");
+        return ExitCode::FAILURE;
+    }
+    totals(&results, &m.out)
 }
 
 /// A bar on a terminal (stderr), else a line a case (stdout).
@@ -136,17 +157,19 @@ impl Progress {
     }
 }
 
-/// The totals and the files; exit code 0 only when every case passed.
+/// The totals and the files; exit code 0 only when every case passed
+/// ([`campaign::exit_code`]).
 fn totals(results: &Results, out: &std::path::Path) -> ExitCode {
     let mut stdout = std::io::stdout().lock();
     let _ = writeln!(
         stdout,
-        "{}: {} cases: {} passed, {} failed, {} errors, {} skipped in {:.1} s{}",
+        "{}: {} cases: {} passed, {} failed, {} errors, {}{} skipped in {:.1} s{}",
         results.suite,
         results.cases.len(),
         results.count(Status::Passed),
         results.count(Status::Failed),
         results.count(Status::Error),
+        campaign::inconclusive_count(results),
         results.count(Status::Skipped),
         results.wall_time_s,
         if results.interrupted {

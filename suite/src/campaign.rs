@@ -18,6 +18,8 @@ pub struct TestOptions {
     pub filters: Vec<String>,
     pub shard: Option<Shard>,
     pub keep: Keep,
+    /// How many times an inconclusive case is flown again.
+    pub retries: usize,
 }
 
 /// A checked suite and the cases selected from it.
@@ -101,6 +103,7 @@ pub fn run(
         out: out.to_path_buf(),
         jobs,
         keep: opts.keep,
+        retries: opts.retries,
     };
     let cases = runner::run(&prepared.cases, &runner_opts, finished);
     let header = &prepared.loaded.file.suite;
@@ -141,15 +144,45 @@ pub fn write_outputs(
     results::write_atomically(&json, &text).map_err(|e| io(&json, e))
 }
 
-/// 0 when every case passed, 1 when any failed, erred or was not run.
+/// 0 when every case passed; 1 when any failed, erred or was not run; else
+/// [`EXIT_INCONCLUSIVE`] when some were inconclusive.
 pub fn exit_code(results: &Results) -> u8 {
-    u8::from(results.cases.iter().any(|c| c.status != Status::Passed))
+    let judged_against =
+        |c: &CaseResult| !matches!(c.status, Status::Passed | Status::Inconclusive);
+    if results.cases.iter().any(judged_against) {
+        1
+    } else if results.count(Status::Inconclusive) > 0 {
+        EXIT_INCONCLUSIVE
+    } else {
+        0
+    }
 }
+
+/// `"K inconclusive, "` for the totals line when K > 0, else nothing (the line stays as it
+/// was for campaigns without).
+pub fn inconclusive_count(results: &Results) -> String {
+    match results.count(Status::Inconclusive) {
+        0 => String::new(),
+        n => format!("{n} inconclusive, "),
+    }
+}
+
+/// `quadloop test`'s exit code when no case failed but some were inconclusive (the host
+/// could not keep time): no verdict, neither pass nor fail.
+pub const EXIT_INCONCLUSIVE: u8 = 3;
 
 /// `quadloop test merge DIR… --out OUT`: the shards' cases in one `junit.xml`, summary and
 /// `results.json`. Shards of one suite only, each case once; OUT absent or empty, as for a
 /// campaign.
 pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<Results, String> {
+    let all = merged(dirs, out)?;
+    write_merged(&all, out)?;
+    Ok(all)
+}
+
+/// The shards in `dirs` as one campaign, its run directories as seen from `out`, which
+/// must be absent or empty; nothing written.
+pub fn merged(dirs: &[PathBuf], out: &Path) -> Result<Results, String> {
     sim::run_dir::check_available(out)?;
     let mut merged: Option<Results> = None;
     let mut seen = std::collections::BTreeMap::new();
@@ -184,9 +217,13 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<Results, String> {
     all.cases.sort_by(|a, b| a.id.cmp(&b.id));
     all.shard = None;
     all.merged_shards = shards;
-    std::fs::create_dir_all(out).map_err(|e| format!("{}: --out: {e}", out.display()))?;
-    write_outputs(&all, out, &super::summary::own_link)?;
     Ok(all)
+}
+
+/// Writes a merged campaign's `junit.xml`, summaries and `results.json` into `out`.
+pub fn write_merged(all: &Results, out: &Path) -> Result<(), String> {
+    std::fs::create_dir_all(out).map_err(|e| format!("{}: --out: {e}", out.display()))?;
+    write_outputs(all, out, &super::summary::own_link)
 }
 
 /// Refuses a shard of another suite: another name, another suite file (its text), or

@@ -492,7 +492,17 @@ fn expectations(
 ) -> Result<Vec<Expectation>, String> {
     let mut list = Vec::new();
     if !entry.expect.iter().any(|e| e.metric == "outcome") {
-        list.push(Expectation::completed());
+        // a case that bounds the commands itself loosens the run's own bound, which
+        // `controller_failed` stands for: the vehicle's outcome is then what it expects
+        let own_command_bound = entry
+            .expect
+            .iter()
+            .any(|e| e.metric.starts_with("commands."));
+        list.push(if own_command_bound {
+            Expectation::vehicle_completed()
+        } else {
+            Expectation::completed()
+        });
     }
     for (j, e) in entry.expect.iter().enumerate() {
         list.push(expect::check(

@@ -105,9 +105,19 @@ impl Expectation {
 
     /// The implicit first expectation of a case that has none on `outcome`.
     pub fn completed() -> Self {
+        Self::equals_completed("outcome")
+    }
+
+    /// The implicit first expectation of a case that bounds `commands.*` itself: the
+    /// vehicle's outcome, as its own bound replaces the run's on the commands.
+    pub fn vehicle_completed() -> Self {
+        Self::equals_completed("vehicle_outcome")
+    }
+
+    fn equals_completed(key: &str) -> Self {
         Self {
-            metric: "outcome".into(),
-            path: vec![Step::Key("outcome".into())],
+            metric: key.into(),
+            path: vec![Step::Key(key.into())],
             bound: Bound::Equals(Value::String("completed".into())),
             window: None,
             required: true,
@@ -256,6 +266,9 @@ fn check_bound_type(
 /// The top-level keys only runs write (docs/design.md, "report.json", "runs only").
 const RUN_ONLY: &[&str] = &[
     "settings",
+    "commands",
+    "host",
+    "plan_stall_ticks",
     "latency",
     "deadline_misses",
     "host_stall_ticks",
@@ -392,6 +405,24 @@ pub fn contract() -> &'static Value {
         report.latency = Some(Default::default());
         report.deadline_misses = Some(0);
         report.host_stall_ticks = Some(0);
+        report.plan_stall_ticks = Some(0);
+        report.commands = Some(logger::commands::CommandCounts::default().judge(0.0));
+        let mut host = host::HostFigures::default().judge(&host::THRESHOLDS);
+        host.preflight = Some(host::preflight::PreflightSummary {
+            fit: true,
+            reason: String::new(),
+            policy: String::new(),
+            fifo_permitted: false,
+            cores: 0,
+            wakeups: 0,
+            wakeup_p50_us: 0.0,
+            wakeup_p99_us: 0.0,
+            wakeup_max_us: 0.0,
+            steal_percent: Some(0.0),
+            effective_clock_ghz: 0.0,
+            wall_s: 0.0,
+        });
+        report.host = Some(host);
         report.miss_causes = Some(Default::default());
         report.overruns = Some(0);
         report.lost_samples = Some(Default::default());

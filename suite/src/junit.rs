@@ -5,10 +5,17 @@
 //! `name` the case id). A case whose verdict was not its `expect_verdict` has a
 //! `<failure>` per required expectation that failed (or one saying it passed when it was to
 //! fail); a case that crashed, timed out, was interrupted or met a broken harness has an
-//! `<error>`; a case not run is `<skipped>`. The schema gives a testcase no properties, so
+//! `<error>`; a case inconclusive on an unfit host has an `<error type="host_unfit">`; a
+//! case not run is `<skipped>`. A case flown again because it was inconclusive shows each
+//! earlier try as Surefire does a rerun: `<rerunError type="host_unfit">` when its last try
+//! failed or erred too, `<flakyError type="host_unfit">` when it then passed (what CI test
+//! reporters read, and nextest writes). The schema gives a testcase no properties, so
 //! each case's seed, faults and run directory are properties of the testsuite, named
 //! `<id>.seed`, `<id>.faults`, `<id>.run_dir` (and `<id>.<matrix key>`), and are repeated
 //! in the testcase's `<system-out>` with every expectation's figure.
+//!
+//! Written here rather than by `quick-junit` (nextest's crate): quick-junit 0.5 always
+//! writes a `disabled` attribute on `<testsuite>`, which Jenkins' schema refuses.
 
 use super::results::{CaseResult, Results, Status};
 use std::fmt::Write as _;
@@ -19,7 +26,7 @@ pub fn document(results: &Results) -> String {
     let (tests, failures, errors, skipped) = (
         results.cases.len(),
         results.count(Status::Failed),
-        results.count(Status::Error),
+        results.count(Status::Error) + results.count(Status::Inconclusive),
         results.count(Status::Skipped),
     );
     let time = format!("{:.3}", results.wall_time_s.max(0.0));
@@ -136,6 +143,19 @@ fn testcase(xml: &mut String, suite: &str, case: &CaseResult) {
         }
         Status::Error => element(xml, "error", error_type(&case.message), &case.message),
         Status::Skipped => element(xml, "skipped", "not-run", &case.message),
+        Status::Inconclusive => element(xml, "error", "host_unfit", &case.message),
+    }
+    let rerun = if case.status == Status::Passed {
+        "flakyError"
+    } else {
+        "rerunError"
+    };
+    for earlier in &case.tries {
+        let message = match &earlier.run_dir {
+            Some(dir) => format!("{} (run directory {dir})", earlier.message),
+            None => earlier.message.clone(),
+        };
+        element(xml, rerun, "host_unfit", &message);
     }
     let _ = writeln!(
         xml,

@@ -24,6 +24,10 @@ pub enum Status {
     Error,
     /// Not run: the campaign was stopped first.
     Skipped,
+    /// Its verdict would have counted against the device under test, but the host could not
+    /// keep the loop's time (`report.json`'s `host.fit` false): no verdict, after its
+    /// retries (`--retries`). An `<error type="host_unfit">`.
+    Inconclusive,
 }
 
 impl Status {
@@ -33,6 +37,7 @@ impl Status {
             Status::Failed => "failed",
             Status::Error => "error",
             Status::Skipped => "skipped",
+            Status::Inconclusive => "inconclusive",
         }
     }
 }
@@ -146,6 +151,22 @@ pub struct CaseResult {
     /// for the built-in controller.
     #[serde(default)]
     pub launch: Option<String>,
+    /// The earlier tries of a case flown again because it was inconclusive, first first;
+    /// empty for a case flown once.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub tries: Vec<EarlierTry>,
+}
+
+/// A try of a case that was inconclusive and flown again.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct EarlierTry {
+    pub status: Status,
+    /// Why it was inconclusive: the host's figures.
+    pub message: String,
+    pub outcome: Option<String>,
+    pub wall_time_s: f64,
+    /// Its run directory, kept beside the last try's (`cases/<id>.try1`).
+    pub run_dir: Option<String>,
 }
 
 impl CaseResult {
@@ -153,7 +174,7 @@ impl CaseResult {
     /// that failed (else the first that did), else the first expectation, or the error.
     pub fn decisive(&self) -> String {
         match self.status {
-            Status::Error | Status::Skipped => return self.message.clone(),
+            Status::Error | Status::Skipped | Status::Inconclusive => return self.message.clone(),
             _ => {}
         }
         let failed_required = self.expectations.iter().find(|e| e.required && !e.held);

@@ -14,7 +14,7 @@
 use super::expand::Case;
 use super::expect::{lookup, Expectation};
 use super::file::{ClockName, Verdict};
-use super::results::{CaseResult, Judged, Status};
+use super::results::{CaseResult, EarlierTry, Judged, Status};
 use super::window::{self, WindowObserver, Windows};
 use logger::recording::Recording;
 use role::stop_requested;
@@ -41,7 +41,14 @@ pub struct RunnerOptions {
     /// Cases at once (`sim` and `lockstep`).
     pub jobs: usize,
     pub keep: Keep,
+    /// How many times an inconclusive case is flown again (`--retries`).
+    pub retries: usize,
 }
+
+/// `--retries`' default: an inconclusive case is flown up to twice more. A host stall
+/// passes in seconds to minutes (docs/results.md, "The host on trial"), and each retry of a
+/// real-time case costs its duration again.
+pub const DEFAULT_RETRIES: usize = 2;
 
 /// [s] A launcher that has not stopped this long after its SIGINT is killed (its processes
 /// die with it).
@@ -106,10 +113,40 @@ fn worker_cores(worker: usize) -> Option<[usize; 2]> {
     (n >= 2).then(|| [allowed[(2 * worker) % n], allowed[(2 * worker + 1) % n]])
 }
 
+/// Flies `case`, and again while it is inconclusive, up to `opts.retries` more times; each
+/// earlier try's run directory is kept beside the last one's as `<id>.try<n>`.
 fn run_or_skip(case: &Case, opts: &RunnerOptions, cores: Option<[usize; 2]>) -> CaseResult {
-    if stop_requested() {
-        return skipped(case);
+    let mut tries = Vec::new();
+    loop {
+        if stop_requested() && tries.is_empty() {
+            return skipped(case);
+        }
+        let mut result = fly_once(case, opts, cores);
+        let again = result.status == Status::Inconclusive
+            && tries.len() < opts.retries
+            && !stop_requested();
+        if !again {
+            result.tries = tries;
+            return result;
+        }
+        let n = tries.len() + 1;
+        let dir = opts.out.join("cases").join(&case.dir_name);
+        let kept = format!("{}.try{n}", case.dir_name);
+        let run_dir = std::fs::rename(&dir, opts.out.join("cases").join(&kept))
+            .ok()
+            .map(|()| format!("cases/{kept}"));
+        tries.push(EarlierTry {
+            status: result.status,
+            message: result.message,
+            outcome: result.outcome,
+            wall_time_s: result.wall_time_s,
+            run_dir,
+        });
     }
+}
+
+/// One flight of `case`, judged, its artefacts kept or removed.
+fn fly_once(case: &Case, opts: &RunnerOptions, cores: Option<[usize; 2]>) -> CaseResult {
     let started = Instant::now();
     let dir = opts.out.join("cases").join(&case.dir_name);
     let flown = match case.clock {
@@ -411,7 +448,25 @@ fn judge(case: &Case, flown: Flown) -> CaseResult {
         }
         _ => result.decisive(),
     };
+    if let Some(host) = unfit_host(&report) {
+        // a verdict that counts against the device: a failure, or a negative case's
+        // expected failure; a positive case that passed stands
+        let against = result.status == Status::Failed || verdict == Verdict::Fail;
+        if against {
+            result.status = Status::Inconclusive;
+            result.message = format!(
+                "host_unfit: the host could not keep the loop's time ({host}), so the verdict is no verdict: {}",
+                result.message
+            );
+        }
+    }
     result
+}
+
+/// The host's reason when the run's report says it was unfit (`host.fit` false).
+fn unfit_host(report: &Value) -> Option<&str> {
+    let host = report.get("host")?;
+    (host.get("fit")? == &Value::Bool(false)).then(|| host["reason"].as_str().unwrap_or(""))
 }
 
 fn blank(case: &Case) -> CaseResult {
@@ -436,6 +491,7 @@ fn blank(case: &Case) -> CaseResult {
         run_dir: Some(format!("cases/{}", case.dir_name)),
         artefacts_kept: false,
         launch: case.flags.launch.as_ref().map(|p| p.display().to_string()),
+        tries: Vec::new(),
     }
 }
 

@@ -141,11 +141,12 @@ pub fn markdown(
     }
     let _ = writeln!(
         md,
-        "**{} cases: {} passed, {} failed, {} errors, {} skipped**{}\n",
+        "**{} cases: {} passed, {} failed, {} errors, {}{} skipped**{}\n",
         results.cases.len(),
         results.count(Status::Passed),
         results.count(Status::Failed),
         results.count(Status::Error),
+        super::campaign::inconclusive_count(results),
         results.count(Status::Skipped),
         if results.interrupted {
             " (interrupted)"
@@ -216,6 +217,7 @@ fn mark(status: Status) -> &'static str {
         Status::Failed => "**FAILED**",
         Status::Error => "**ERROR**",
         Status::Skipped => "skipped",
+        Status::Inconclusive => "**INCONCLUSIVE**",
     }
 }
 
