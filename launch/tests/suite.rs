@@ -526,20 +526,35 @@ fn shards_are_disjoint_and_whole_and_merge_back_into_one_report() {
         "{}",
         text(&again.stderr)
     );
+    // half a suite is no verdict: exit 1, the missing shard named, nothing written
     let partial = dir.join("partial");
-    let o = test(&[
+    let halves = [
         "merge",
         &dirs[0],
         &dirs[2],
         "--out",
         partial.to_str().unwrap(),
-    ]);
+    ];
+    let o = test(&halves);
+    assert_eq!(o.status.code(), Some(1), "{}", text(&o.stderr));
+    assert!(
+        text(&o.stderr).contains("without 2/3") && text(&o.stderr).contains("--partial"),
+        "a missing shard is named: {}",
+        text(&o.stderr)
+    );
+    assert!(
+        !partial.join("results.json").exists(),
+        "a merge refused writes nothing"
+    );
+    // unless asked for
+    let o = test(&[&halves[..], &["--partial"]].concat());
     assert_eq!(o.status.code(), Some(0), "{}", text(&o.stderr));
     assert!(
         text(&o.stderr).contains("without 2/3"),
-        "a missing shard is told: {}",
+        "{}",
         text(&o.stderr)
     );
+    assert!(partial.join("results.json").exists());
     let junit = fs::read_to_string(merged.join("junit.xml")).unwrap();
     validate_junit(&junit).unwrap();
     assert_eq!(junit.matches("<testcase ").count(), 8);
