@@ -37,7 +37,9 @@ What it skips, and says why:
 
 - a command with the trailing marker `# not run by tests: REASON`;
 - a command that SKIP_RULES names (cargo's own builds, tests and benchmarks, and the
-  benchmarks under `bench/`).
+  benchmarks under `bench/`);
+- a command whose exit code says the host could not keep the loop's time: 3 from `run` or
+  `test` (no verdict), 1 from `host check` (unfit). It counts as skipped, and says so.
 
 It prints each command it runs (as run, with its page and line) and each it skips with why;
 at the end the first command that failed, with its file:line and the tail of its output, and
@@ -79,6 +81,14 @@ SKIP_RULES = [
     ("python3 bench/", "a benchmark under bench/, minutes to hours"),
     ("bash bench/", "a benchmark under bench/, minutes to hours"),
 ]
+
+def host_said_unfit(argv, code):
+    """Whether `code` from `argv` is the host's verdict on itself, not a failure."""
+    words = [a for a in argv if not a.startswith("-")]
+    if code == 3 and any(w in ("run", "test") for w in words):
+        return True
+    return code == 1 and "host" in words and "check" in words
+
 
 MARKER = re.compile(r"#\s*not run by tests:\s*(.*)$")
 BINARY_PREFIXES = [
@@ -408,6 +418,12 @@ def main():
                 if code == 0:
                     passed += 1
                     print(f"   ok ({wall:.1f} s)", flush=True)
+                elif host_said_unfit(argv, code):
+                    # no verdict on the docs: the host could not keep the loop's time
+                    skipped += 1
+                    last = output.rstrip().split("\n")[-1] if output.strip() else ""
+                    print(f"-- inconclusive {cmd.where} (exit {code}: this host is unfit for "
+                          f"real time, docs/design.md \"The host on trial\"): {last}", flush=True)
                 else:
                     failed += 1
                     tail = "\n".join(output.rstrip().split("\n")[-TAIL_LINES:])
