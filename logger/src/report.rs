@@ -325,6 +325,7 @@ impl Report {
         ] {
             let _ = writeln!(md, "| {k} | {v} |");
         }
+        self.verdict_markdown(&mut md);
         let _ = writeln!(md, "\n## Tracking (e = μ − μ*, eq. 7)\n");
         let _ = writeln!(md, "| axis | ITAE (eq. 42) | ITSE | RMS error | max error |\n| --- | ---: | ---: | ---: | ---: |");
         for axis in bus::AXES {
@@ -465,6 +466,35 @@ impl Report {
             }
         }
         md
+    }
+
+    /// The "Verdict" section of `report.md`: what the vehicle did, the commands judged and
+    /// the host, where the run has them.
+    fn verdict_markdown(&self, md: &mut String) {
+        if self.commands.is_none() && self.host.is_none() {
+            return;
+        }
+        let _ = writeln!(md, "\n## Verdict\n");
+        let _ = writeln!(md, "| on trial | verdict |\n| --- | --- |");
+        if let Some(v) = self.vehicle_outcome {
+            let _ = writeln!(md, "| the vehicle | {} |", v.name());
+        }
+        if let Some(c) = &self.commands {
+            let flew = if c.flew { "flew it" } else { "did not fly it" };
+            let _ = writeln!(md, "| the controller | {flew}: {} |", c.describe());
+        }
+        if let Some(h) = &self.host {
+            let fit = if h.fit { "fit" } else { "**unfit**" };
+            let _ = writeln!(md, "| the host | {fit}: {} |", h.reason);
+            if let Some(p) = &h.preflight {
+                let _ = writeln!(
+                    md,
+                    "| the host before the run | {}: {} |",
+                    if p.fit { "fit" } else { "unfit" },
+                    p.reason
+                );
+            }
+        }
     }
 
     /// The "Faults" section of `report.md`: one row per fault.
