@@ -7,8 +7,8 @@
 //! held command is ramped linearly to zero (thrust, torques and rotor speed commands) over
 //! `ramp_down` seconds (`scenario::FailsafeSpec`); the next valid command ends it.
 
-use bus::{CommandSample, DT, GRAVITY, NUM_ROTORS};
-use scenario::{FailsafeSpec, Fidelity, Scenario};
+use bus::{CommandSample, DT, NUM_ROTORS};
+use scenario::{FailsafeSpec, Fidelity};
 
 /// Why a command was rejected.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -32,39 +32,7 @@ impl Rejection {
     }
 }
 
-/// The largest magnitudes a command may carry: thrust up to [`LIMIT_WEIGHTS`] times the
-/// vehicle's weight m g, each torque up to that force at the arm l, rotor speed commands in
-/// [0, ω_max]. No controller asks for more (the paper's ideal actuators are not bounded by
-/// rotors, so the rotors' maximum cannot be the test), so a command beyond these is corrupt:
-/// a large value written into a field, not a hard manoeuvre.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct CommandLimits {
-    /// Which fields drive the plant: u and τ (`ideal`) or the rotor speeds (`rotors`); the
-    /// others are not checked and may be NaN.
-    pub fidelity: Fidelity,
-    /// [N]
-    pub thrust: f64,
-    /// [N m] each of τ_φ, τ_θ, τ_ψ
-    pub torque: f64,
-    /// [rad/s]
-    pub rotor_speed: f64,
-}
-
-/// [-] The thrust limit in vehicle weights.
-pub const LIMIT_WEIGHTS: f64 = 50.0;
-
-impl CommandLimits {
-    /// The limits of the scenario's vehicle and rotors.
-    pub fn new(scenario: &Scenario) -> Self {
-        let thrust = LIMIT_WEIGHTS * scenario.vehicle.mass * GRAVITY;
-        Self {
-            fidelity: scenario.fidelity,
-            thrust,
-            torque: thrust * scenario.vehicle.arm,
-            rotor_speed: scenario.rotors.omega_max,
-        }
-    }
-}
+pub use scenario::limits::{CommandLimits, LIMIT_WEIGHTS};
 
 /// Whether command `c` may drive the motors at tick `k`: its seq is k, and the fields that
 /// drive the plant in its fidelity are finite and within the limits (u and τ in `ideal`,
@@ -144,6 +112,7 @@ impl Failsafe {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use scenario::Scenario;
 
     fn scenario() -> Scenario {
         Scenario::parse(

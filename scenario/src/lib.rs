@@ -9,6 +9,7 @@
 //!   scenario's;
 //! - [`axis`]: the six controlled coordinates q = [x y z φ θ ψ]ᵀ of eq. (2);
 //! - [`params`]: Table 1's vehicle and the rotor constants the paper leaves open;
+//! - [`limits`]: the largest command the plant accepts;
 //! - [`exact`]: fixed-size arrays that refuse a wrong length in a file; [`pinpoint`]: the
 //!   key an error inside a `kind` table is about; [`number`]: ranges and the short number
 //!   form of error lines.
@@ -19,6 +20,7 @@ pub mod axis;
 pub mod exact;
 pub mod experiment;
 pub mod faults;
+pub mod limits;
 pub mod load;
 pub mod number;
 pub mod params;
