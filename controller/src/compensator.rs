@@ -19,6 +19,10 @@
 //! saturated the integrators δ hold (conditional integration), so a saturated loop does
 //! not wind up its disturbance model.
 //!
+//! Gain scheduling: a change of the lead gain β_{r+3} is taken up by δ_{r+1}
+//! ([`Compensator::retune_lead`]), since β_{r+3} multiplies ê, which ramps under a constant
+//! disturbance; the other gains multiply e and the δ's inputs, which stay bounded.
+//!
 //! Bumpless engagement: an axis that was held at rest (on the ground) and starts again
 //! sets δ_{r+1} = −β_{r+2} e, so that v starts from 0 instead of jumping to −β_{r+2} e; the
 //! closed loop is the same linear system from other initial states, and the error still
@@ -93,6 +97,19 @@ impl Compensator {
             self.delta[j] += (self.delta[j - 1] + beta[j] * error) * dt;
         }
         self.delta[0] += beta[0] * error * dt;
+    }
+
+    /// Gain-scheduling bumplessly: the lead gain β_{r+3} of eq. (13) changes from `old` to
+    /// `new`, and δ_{r+1} takes up the difference, so that the term β_{r+3} ê keeps the
+    /// value it had. Under a constant disturbance ê ramps without bound (eq. 12: it differs
+    /// from ė by a polynomial of degree r + 1, absorbed by δ_{r+1}), so without this every
+    /// change Δβ_{r+3} moves v by Δβ_{r+3} ê, a kick that grows with the time flown
+    /// (docs/paper-notes.md, "Gain scheduling"). With constant gains it does nothing, and the
+    /// frozen-time closed loop of eq. (15) is the same.
+    #[inline]
+    pub fn retune_lead(&mut self, old: f64, new: f64) {
+        let r = self.order;
+        self.delta[r + 1] -= (new - old) * self.reconstructed_rate;
     }
 
     /// Starts from rest so that v = 0 for this error (bumpless engagement).
@@ -178,6 +195,25 @@ mod tests {
         );
         // and the error is gone at the end, ramp or not
         assert!(samples.last().unwrap().1.abs() < 1e-4 * 0.3);
+    }
+
+    /// Under a constant disturbance ê ramps (here to 50 m/s); a change of γ then moves v
+    /// only through the error terms, not by Δβ₄ ê.
+    #[test]
+    fn a_new_lead_gain_leaves_the_output_where_it_was() {
+        let (mut old, mut new) = ([0.0; MAX_GAINS], [0.0; MAX_GAINS]);
+        binomial_gains(6.0, 1, &mut old);
+        binomial_gains(6.5, 1, &mut new);
+        let mut c = Compensator::new(1, 1e-3);
+        for _ in 0..10_000 {
+            c.update(0.0, &old, 5.0, false);
+        }
+        assert!((c.reconstructed_rate() - 50.0).abs() < 1e-9);
+        let before = c.output(0.0, &old);
+        c.retune_lead(old[4], new[4]);
+        assert!((c.output(0.0, &new) - before).abs() < 1e-9);
+        // without the transfer the same change would move v by Δβ₄ ê = 2.5 · 50
+        assert!(((new[4] - old[4]) * c.reconstructed_rate() - 125.0).abs() < 1e-9);
     }
 
     #[test]

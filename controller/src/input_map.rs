@@ -22,6 +22,14 @@ pub fn thrust(v_z: f64, mass: f64, tilt_factor: f64) -> (f64, f64, bool) {
     }
 }
 
+/// Eq. (26) read backwards: the v_z that thrust u gives at tilt factor cos φ cos θ (kept at
+/// least [`MIN_TILT_FACTOR`], as in [`thrust`]), for the anti-windup of a thrust that was
+/// reduced after [`thrust`] asked it.
+#[inline]
+pub fn realised_v_z(thrust: f64, mass: f64, tilt_factor: f64) -> f64 {
+    thrust * tilt_factor.max(MIN_TILT_FACTOR) / mass - bus::GRAVITY
+}
+
 /// Eq. (26): τ_φ = I_x v_φ, τ_θ = I_y v_θ, τ_ψ = I_z v_ψ.
 #[inline]
 pub fn torques(v_attitude: [f64; 3], inertia: &[f64; 3]) -> [f64; 3] {
@@ -41,6 +49,14 @@ mod tests {
         let (u, realised, clipped) = thrust(0.0, 0.98, 1.0);
         assert!((u - 0.98 * bus::GRAVITY).abs() < 1e-12);
         assert_eq!((realised, clipped), (0.0, false));
+    }
+
+    #[test]
+    fn realised_v_z_inverts_thrust() {
+        for (v_z, tilt) in [(0.0, 1.0), (3.5, 0.9), (-2.0, 0.1)] {
+            let (u, _, _) = thrust(v_z, 0.98, tilt);
+            assert!((realised_v_z(u, 0.98, tilt) - v_z).abs() < 1e-12);
+        }
     }
 
     #[test]

@@ -46,6 +46,7 @@ use compensator::Compensator;
 use frames::kinematics::{self, TiltTrig};
 use gains::MAX_GAINS;
 use input_guard::{GuardCounters, InputGuard};
+use scenario::limits::CommandLimits;
 use scenario::{AxisGains, GainsMode, PlantModel, Polynomial, Scenario};
 
 /// One axis: its compensator and where its gains come from.
@@ -146,7 +147,9 @@ impl AxisLoop {
                 }
             }
         }
+        let lead = self.lead_gain();
         gains::gains(self.polynomial, &self.params, self.order, &mut self.beta);
+        self.compensator.retune_lead(lead, self.lead_gain());
     }
 
     /// Eq. (13) for this tick, engaging bumplessly after a rest.
@@ -199,6 +202,43 @@ impl AxisLoop {
     }
 }
 
+/// The u and τ_η a command carries ([`Controller::applied`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Applied {
+    /// [N] u.
+    thrust: f64,
+    /// [N m] generalised torques τ_η of eq. (5).
+    torque: [f64; 3],
+    /// Some channel carries less than the loops asked.
+    reduced: bool,
+}
+
+/// The loops' demand of one tick ([`Controller::demand`]); all zero when idle.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+struct Demand {
+    /// The virtual controls v_μ.
+    v: [f64; NUM_AXES],
+    /// [N] u of eq. (26).
+    thrust: f64,
+    /// [rad] φ*, θ* of eq. (8).
+    attitude_ref: [f64; 2],
+    height: HeightUpdate,
+    /// Eq. (8)'s tilt limit clipped a reference.
+    tilt_limited: bool,
+}
+
+/// What the height loop's update after the command needs, from before the mixer.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+struct HeightUpdate {
+    /// [m/s²] the v_z that eq. (26)'s u realises (−g where u was clipped at 0).
+    realised: f64,
+    /// u was clipped, or the ground held the vehicle up.
+    saturated: bool,
+    /// [-] cos φ cos θ at the measured attitude.
+    tilt_factor: f64,
+    on_ground: bool,
+}
+
 /// The whole controller; built once, [`Controller::step`] each tick without allocating.
 #[derive(Debug, Clone)]
 pub struct Controller {
@@ -207,8 +247,11 @@ pub struct Controller {
     inertia: [f64; 3],
     arm: f64,
     rotors: RotorParams,
-    /// `fidelity = "rotors"`: the loops integrate what the mixer realises (anti-windup).
+    /// `fidelity = "rotors"`: the command carries, and the loops integrate, what the mixer
+    /// realises (anti-windup); under `ideal`, what the plant's command limits let through.
     rotor_feedback: bool,
+    /// The plant's command checks; `ideal` keeps u and τ inside them.
+    limits: CommandLimits,
     /// sin of the tilt limit on |φ*| and |θ*| of eq. (8).
     sin_tilt_limit: f64,
     /// Eq. (8) reads (v_x, v_y) turned into the yaw frame ([`Scenario::eq8_in_yaw_frame`]).
@@ -275,6 +318,7 @@ impl Controller {
             arm: scenario.vehicle.arm,
             rotors: scenario.rotors,
             rotor_feedback: scenario.fidelity == scenario::Fidelity::Rotors,
+            limits: CommandLimits::new(scenario),
             sin_tilt_limit: c.tilt_limit.sin(),
             eq8_in_yaw_frame: scenario.eq8_in_yaw_frame(),
             model: scenario.plant.model,
@@ -333,6 +377,144 @@ impl Controller {
         (att, realised)
     }
 
+    /// The height loop's demand: v_z, and u by eq. (26)'s first row, with what the update
+    /// after the command needs.
+    #[inline]
+    fn height_demand(
+        &mut self,
+        error: f64,
+        tilt_factor: f64,
+        on_ground: bool,
+    ) -> (f64, f64, HeightUpdate) {
+        let z = &mut self.axes[Axis::Z.index()];
+        z.schedule(error, true);
+        let v_z = z.output(error);
+        let (u, mut realised, mut saturated) = input_map::thrust(v_z, self.mass, tilt_factor);
+        if on_ground && realised < 0.0 {
+            // the ground holds the vehicle up: no downward acceleration is realised
+            realised = 0.0;
+            saturated = true;
+        }
+        let height = HeightUpdate {
+            realised,
+            saturated,
+            tilt_factor,
+            on_ground,
+        };
+        (v_z, u, height)
+    }
+
+    /// The demand of a tick that is not idle: height first, then the plane by eq. (8) (whose
+    /// loops are updated here, with what the tilt limit let through), then the attitude
+    /// about the references eq. (8) gave; `error` gets the attitude errors.
+    #[inline]
+    fn demand(
+        &mut self,
+        q: &[f64; 6],
+        error: &mut [f64; NUM_AXES],
+        on_ground: bool,
+        cos_theta: f64,
+        tilt_factor: f64,
+    ) -> Demand {
+        let mut d = Demand::default();
+        (d.v[2], d.thrust, d.height) = self.height_demand(error[2], tilt_factor, on_ground);
+        // plane, eq. (8): on the ground the vehicle cannot move sideways, so the
+        // lateral loops rest and ask for a level attitude
+        if on_ground {
+            for i in [0, 1] {
+                self.axes[i].rest(error[i]);
+            }
+        } else {
+            for i in [0, 1] {
+                self.axes[i].schedule(error[i], true);
+                d.v[i] = self.axes[i].output(error[i]);
+            }
+            let (att, realised) = self.plane_references(d.v[0], d.v[1], d.thrust, q[5], cos_theta);
+            d.tilt_limited = att.limited;
+            for i in [0, 1] {
+                self.axes[i].update(error[i], realised[i], realised[i] != d.v[i]);
+            }
+            d.attitude_ref = [att.roll, att.pitch];
+        }
+        // attitude, eq. (26) last three rows: running from the first thrust on, so that
+        // a torque disturbance meets an engaged loop at lift-off
+        error[3] = q[3] - d.attitude_ref[0];
+        error[4] = q[4] - d.attitude_ref[1];
+        for i in [3, 4, 5] {
+            self.axes[i].schedule(error[i], true);
+            d.v[i] = self.axes[i].output(error[i]);
+        }
+        d
+    }
+
+    /// What a command carries of the loops' demand u, τ_η (eq. 26). Under `rotors`, what
+    /// the mixer's rotor speeds realise (eq. 1, [`mixer::mix_at`]): u and τ never ask for
+    /// more than the rotors give. Under `ideal`, the demand inside the plant's command
+    /// limits ([`CommandLimits`]), so that the plant never refuses it; a non-finite demand
+    /// becomes u = 0, τ = 0, as the mixer stops the rotors for one.
+    #[inline]
+    fn applied(&self, thrust: f64, torque: &[f64; 3], mixed: &mixer::Mixed) -> Applied {
+        if self.rotor_feedback {
+            return Applied {
+                thrust: mixed.thrust,
+                torque: mixed.torque,
+                reduced: mixed.saturated,
+            };
+        }
+        if !(thrust.is_finite() && torque.iter().all(|t| t.is_finite())) {
+            return Applied {
+                thrust: 0.0,
+                torque: [0.0; 3],
+                reduced: true,
+            };
+        }
+        let limits = &self.limits;
+        let bounded_thrust = thrust.clamp(0.0, limits.thrust);
+        let bounded_torque = torque.map(|t| t.clamp(-limits.torque, limits.torque));
+        Applied {
+            thrust: bounded_thrust,
+            torque: bounded_torque,
+            reduced: bounded_thrust != thrust || bounded_torque != *torque,
+        }
+    }
+
+    /// Eqs. (11) and (14) of the height and attitude loops after the command: each
+    /// integrates what `applied` realises of its demand (anti-windup,
+    /// [`compensator`]: ê takes the realised acceleration, the δ hold while it differs
+    /// from v). `thrust` is the u the height loop asked.
+    #[inline]
+    fn update_height_and_attitude(
+        &mut self,
+        error: &[f64; NUM_AXES],
+        v: &[f64; NUM_AXES],
+        thrust: f64,
+        applied: &Applied,
+        height: HeightUpdate,
+    ) {
+        let (mut realised_z, mut height_saturated) = (height.realised, height.saturated);
+        let mut realised = [v[3], v[4], v[5]];
+        let mut attitude_saturated = [false; 3];
+        if applied.reduced {
+            if applied.thrust != thrust {
+                let v_z = input_map::realised_v_z(applied.thrust, self.mass, height.tilt_factor);
+                // the ground holds the vehicle up: no downward acceleration is realised
+                realised_z = if height.on_ground { v_z.max(0.0) } else { v_z };
+                height_saturated = true;
+            }
+            for j in 0..3 {
+                let r = applied.torque[j] / self.inertia[j];
+                if (r - v[3 + j]).abs() > 1e-9 * (1.0 + v[3 + j].abs()) {
+                    realised[j] = r;
+                    attitude_saturated[j] = true;
+                }
+            }
+        }
+        self.axes[Axis::Z.index()].update(error[2], realised_z, height_saturated);
+        for j in 0..3 {
+            self.axes[3 + j].update(error[3 + j], realised[j], attitude_saturated[j]);
+        }
+    }
+
     /// One tick: command k from sensor k and reference k. Sets every field of `out` but
     /// `stamp_ns` and `sensor_received_ns`, which belong to the caller.
     pub fn step(
@@ -353,7 +535,6 @@ impl Controller {
         let idle = on_ground && reference_position[2] < self.ground_height;
         let (sphi, cphi) = q[3].sin_cos();
         let (stheta, ctheta) = q[4].sin_cos();
-        let mut v = [0.0; NUM_AXES];
         let mut flags = 0;
         if held_channels != 0 {
             flags |= COMMAND_FLAG_SENSOR_HELD;
@@ -361,60 +542,19 @@ impl Controller {
         if reference_held {
             flags |= COMMAND_FLAG_REFERENCE_HELD;
         }
-        let mut thrust = 0.0;
-        let mut attitude_ref = [0.0; 2];
-        // (realised v_z, saturated) for the height loop's update after the mixer
-        let mut height_update = (0.0, false);
-
-        if idle {
+        let demand = if idle {
             flags |= COMMAND_FLAG_IDLE;
             for (i, axis) in self.axes.iter_mut().enumerate() {
                 axis.rest(error[i]);
             }
+            Demand::default()
         } else {
-            // height, eq. (26) first row
-            let z = &mut self.axes[Axis::Z.index()];
-            z.schedule(error[2], true);
-            v[2] = z.output(error[2]);
-            let (u, mut realised_z, mut saturated) =
-                input_map::thrust(v[2], self.mass, cphi * ctheta);
-            if on_ground && realised_z < 0.0 {
-                // the ground holds the vehicle up: no downward acceleration is realised
-                realised_z = 0.0;
-                saturated = true;
-            }
-            height_update = (realised_z, saturated);
-            thrust = u;
-
-            // plane, eq. (8): on the ground the vehicle cannot move sideways, so the
-            // lateral loops rest and ask for a level attitude
-            if on_ground {
-                for i in [0, 1] {
-                    self.axes[i].rest(error[i]);
-                }
-            } else {
-                for i in [0, 1] {
-                    self.axes[i].schedule(error[i], true);
-                    v[i] = self.axes[i].output(error[i]);
-                }
-                let (att, realised) = self.plane_references(v[0], v[1], thrust, q[5], ctheta);
-                if att.limited {
-                    flags |= COMMAND_FLAG_TILT_LIMITED;
-                }
-                for i in [0, 1] {
-                    self.axes[i].update(error[i], realised[i], realised[i] != v[i]);
-                }
-                attitude_ref = [att.roll, att.pitch];
-            }
-            // attitude, eq. (26) last three rows: running from the first thrust on, so that
-            // a torque disturbance meets an engaged loop at lift-off
-            error[3] = q[3] - attitude_ref[0];
-            error[4] = q[4] - attitude_ref[1];
-            for i in [3, 4, 5] {
-                self.axes[i].schedule(error[i], true);
-                v[i] = self.axes[i].output(error[i]);
-            }
+            self.demand(&q, &mut error, on_ground, ctheta, cphi * ctheta)
+        };
+        if demand.tilt_limited {
+            flags |= COMMAND_FLAG_TILT_LIMITED;
         }
+        let (v, thrust) = (demand.v, demand.thrust);
         let torque = input_map::torques([v[3], v[4], v[5]], &self.inertia);
         let frame = mixer::TorqueFrame::new(
             self.model,
@@ -426,46 +566,22 @@ impl Controller {
             },
         );
         let mixed = mixer::mix_at(thrust, &torque, &frame, &self.rotors, self.arm);
-        let (rotor_speed, saturated) = (mixed.speed, mixed.saturated);
+        let applied = self.applied(thrust, &torque, &mixed);
         if !idle {
-            // with rotors, the loops integrate what the mixer could realise of their demand
-            // (anti-windup, controller::compensator); ideal applies u and τ as computed
-            let (mut realised_z, mut height_saturated) = height_update;
-            let mut realised = [v[3], v[4], v[5]];
-            let mut attitude_saturated = [false; 3];
-            if self.rotor_feedback && saturated {
-                if mixed.thrust != thrust {
-                    let tilt = (cphi * ctheta).max(input_map::MIN_TILT_FACTOR);
-                    let v_z = mixed.thrust * tilt / self.mass - bus::GRAVITY;
-                    // the ground holds the vehicle up, as above
-                    realised_z = if on_ground { v_z.max(0.0) } else { v_z };
-                    height_saturated = true;
-                }
-                for j in 0..3 {
-                    let r = mixed.torque[j] / self.inertia[j];
-                    if (r - v[3 + j]).abs() > 1e-9 * (1.0 + v[3 + j].abs()) {
-                        realised[j] = r;
-                        attitude_saturated[j] = true;
-                    }
-                }
-            }
-            self.axes[Axis::Z.index()].update(error[2], realised_z, height_saturated);
-            for j in 0..3 {
-                self.axes[3 + j].update(error[3 + j], realised[j], attitude_saturated[j]);
-            }
+            self.update_height_and_attitude(&error, &v, thrust, &applied, demand.height);
         }
-        if saturated {
+        if mixed.saturated {
             flags |= COMMAND_FLAG_ROTOR_SATURATED;
         }
 
         out.seq = sensor.seq;
         out.sensor_stamp_ns = sensor.stamp_ns;
         out.flags = flags;
-        out.thrust = thrust;
-        out.torque = torque;
-        out.rotor_speed = rotor_speed;
+        out.thrust = applied.thrust;
+        out.torque = applied.torque;
+        out.rotor_speed = mixed.speed;
         out.virtual_control = v;
-        out.attitude_ref = attitude_ref;
+        out.attitude_ref = demand.attitude_ref;
         out.error = error;
         for (i, axis) in self.axes.iter().enumerate() {
             out.gain_params[i] = axis.params;
@@ -622,6 +738,38 @@ mod tests {
                 out.virtual_control
             );
         }
+    }
+
+    /// Under `ideal` a demand beyond the plant's command limits is cut to them, so the
+    /// plant never refuses it, and the loops integrate what was cut (anti-windup).
+    #[test]
+    fn under_ideal_the_command_stays_inside_the_plants_limits() {
+        let s = hover(0.1);
+        let limits = CommandLimits::new(&s);
+        let mut c = Controller::new(&s, GainsMode::Fixed);
+        let mut out = CommandSample::default();
+        // 999 m below the reference and 3 rad off in yaw: far beyond 50 weights and 120 N m
+        let far = ReferenceSample {
+            position: [0.0, 0.0, 1000.0],
+            yaw: 3.0,
+            ..reference(0)
+        };
+        c.step(&sensor(0, 1.0), &far, &mut out);
+        assert!(s.vehicle.mass * out.virtual_control[2] > limits.thrust);
+        assert!(s.vehicle.inertia[2] * out.virtual_control[5].abs() > limits.torque);
+        assert_eq!(out.thrust, limits.thrust);
+        assert!(
+            out.torque.iter().all(|t| t.abs() <= limits.torque),
+            "{:?}",
+            out.torque
+        );
+        // the reconstructors took what was applied, not what was asked
+        let realised_yaw = out.torque[2] / s.vehicle.inertia[2];
+        let rate = c.axes[Axis::Psi.index()].compensator.reconstructed_rate();
+        assert!(
+            (rate - realised_yaw * DT).abs() < 1e-12,
+            "{rate} vs {realised_yaw}"
+        );
     }
 
     #[test]
