@@ -78,10 +78,12 @@ fn a_fault_free_report_has_an_empty_faults_list() {
     assert_eq!(report(&out)["faults"], serde_json::json!([]));
 }
 
-/// Commands beyond the vehicle's limits: the plant refuses them and its failsafe ramps the
-/// motors down; the run completes (it flew every tick) and says so in its counters.
+/// A reference far out of reach: the built-in controller asks the rotors for all they have
+/// and no more (issue 28: its u and τ stay inside the rotors and the plant's checks), so the
+/// plant refuses nothing and its failsafe never engages; the run completes and its counters
+/// say the rotors saturated.
 #[test]
-fn refused_commands_and_the_failsafe_are_counted_in_sim() {
+fn a_reference_out_of_reach_saturates_the_rotors_and_the_plant_refuses_nothing_in_sim() {
     let dir = TempDir::new("refused");
     let file = dir.join("s.toml");
     fs::write(
@@ -102,11 +104,11 @@ fn refused_commands_and_the_failsafe_are_counted_in_sim() {
     ]);
     let r = report(&out);
     let counters = &r["counters"];
-    let rejected = counters["rejected_command_ticks"].as_u64().unwrap();
-    let failsafe = counters["failsafe_ticks"].as_u64().unwrap();
-    assert!(rejected > 0 && failsafe > 0, "{counters}");
+    assert_eq!(counters["rejected_command_ticks"], 0, "{counters}");
+    assert_eq!(counters["failsafe_ticks"], 0, "{counters}");
+    let saturated = counters["rotor_saturated_ticks"].as_u64().unwrap();
     assert!(
-        rejected <= 500 && failsafe <= 500,
+        saturated > 0 && saturated <= 1000,
         "only after the step: {counters}"
     );
     assert_eq!(r["outcome"], "completed");

@@ -107,3 +107,64 @@ fn a_command_timeout_below_the_answer_time_fails_the_run_and_no_tick_leaves_the_
         "ISCI u {isci}: ticks left out"
     );
 }
+
+#[test]
+fn restarts_back_off_and_give_up_on_a_controller_that_keeps_crashing() {
+    let _serial = serial();
+    let venv = python_venv();
+    let dir = TempDir::new("verdict-restarts");
+    // it answers 500 ticks a life, then raises
+    let launch = faulty(&dir, "crash", "restart = \"on-failure\"");
+    let (code, out, r) = lockstep(&venv, &dir, &launch, "20");
+    assert_eq!(code, Some(1), "{out}");
+    assert_eq!(r["outcome"], "restart_limit", "{out}");
+    let reason = r["outcome_reason"].as_str().unwrap();
+    assert!(reason.contains("6 times within 10 s"), "{reason}");
+    let events = std::fs::read_to_string(dir.join("run").join("events.log")).unwrap();
+    let delays: Vec<&str> = events
+        .lines()
+        .filter_map(|l| l.split("controller: restarting in ").nth(1))
+        .map(|rest| rest.split(' ').next().unwrap())
+        .collect();
+    assert_eq!(delays, ["0", "50", "100", "200", "400"], "{events}");
+}
+
+/// A device under test that dies before the run begins is named every time, with the last
+/// line of its output (here Python's `ModuleNotFoundError`), never `plant_lost`.
+#[test]
+fn a_controller_that_dies_before_the_run_is_named_with_its_last_output_every_time() {
+    let _serial = serial();
+    let dir = TempDir::new("verdict-early-death");
+    let launch = dir.join("dies.toml");
+    std::fs::write(
+        &launch,
+        "[controller]\ncommand = [\"python3\", \"-c\", \"import quadloop_no_such_module\"]\nready_timeout = 5.0\n",
+    )
+    .unwrap();
+    for attempt in 0..5 {
+        let out = dir.join(&format!("run{attempt}"));
+        let o = quadloop(&[
+            "run",
+            "exp1",
+            "--clock",
+            "lockstep",
+            "--duration",
+            "1",
+            "--no-plots",
+            "--launch",
+            launch.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+        ]);
+        let said = format!("{}{}", text(&o.stdout), text(&o.stderr));
+        assert_eq!(o.status.code(), Some(1), "{said}");
+        let r = report(&out);
+        assert_eq!(r["outcome"], "aborted", "attempt {attempt}: {said}");
+        let reason = r["outcome_reason"].as_str().unwrap();
+        assert!(
+            reason.contains("the controller process ended before the run began")
+                && reason.contains("ModuleNotFoundError"),
+            "attempt {attempt}: {reason}"
+        );
+    }
+}

@@ -28,6 +28,9 @@ pub enum Outcome {
     /// The device under test did not fly the vehicle: too few ticks had a valid command in
     /// time (`report.json`'s `commands`).
     ControllerFailed,
+    /// `--restart` (or a launch file's `restart = "on-failure"`) gave up on a process that
+    /// kept ending: more restarts than the limit within its window.
+    RestartLimit,
 }
 
 impl Outcome {
@@ -39,6 +42,7 @@ impl Outcome {
             Outcome::Aborted => "aborted",
             Outcome::HostUnfit => "host_unfit",
             Outcome::ControllerFailed => "controller_failed",
+            Outcome::RestartLimit => "restart_limit",
         }
     }
 
@@ -51,6 +55,7 @@ impl Outcome {
             Outcome::Aborted => "the run was stopped before its end",
             Outcome::HostUnfit => "the host could not keep the loop's time",
             Outcome::ControllerFailed => "the controller did not fly the vehicle",
+            Outcome::RestartLimit => "a process kept ending and its restarts gave up",
         }
     }
 }

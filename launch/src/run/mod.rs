@@ -59,6 +59,8 @@ struct Ending {
     plant_lost: Option<String>,
     /// SIGINT or SIGTERM stopped the run.
     aborted_by_user: bool,
+    /// `--restart` gave up on a process that kept ending, and why.
+    restarts_exhausted: Option<String>,
 }
 
 /// What the launcher follows of a run besides its processes: the loop's t0 and time limit,
@@ -224,6 +226,7 @@ fn stop_due(
     let too_long = |now: u64| now - watch.loop_start > watch.limit_ns;
     if !(logger_done
         || ending.failure.is_some()
+        || ending.restarts_exhausted.is_some()
         || ending.diverged
         || ending.plant_lost.is_some()
         || stop_requested()

@@ -180,6 +180,8 @@ fn outcome_of(
                 bus::tick_time(ticks_seen)
             ),
         )
+    } else if let Some(why) = ending.restarts_exhausted {
+        (Outcome::RestartLimit, why)
     } else if let Some(f) = ending.failure {
         (Outcome::Aborted, f)
     } else if ending.aborted_by_user {

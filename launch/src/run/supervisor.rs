@@ -32,6 +32,9 @@ pub(super) struct Process {
     pub(super) restart_at_ns: Option<u64>,
     /// Times it was started again.
     pub(super) restarts: u32,
+    /// [ns] When each restart after an unplanned end (`--restart`, `restart =
+    /// "on-failure"`) was scheduled, the newest last: what the back-off and the limit count.
+    pub(super) failure_restarts: Vec<u64>,
     /// Not a built-in role: no `ready`, `t0` or `stats` lines (docs/controller-interface.md).
     pub(super) external: bool,
     /// An external process's (core or -1, policy) as the kernel gave them just after its
@@ -173,6 +176,7 @@ impl Spawner<'_> {
             killed_at_ns: None,
             restart_at_ns: None,
             restarts: 0,
+            failure_restarts: Vec::new(),
             external: true,
             placement: Some(placement),
             cpu_mark: None,
@@ -214,6 +218,7 @@ impl Spawner<'_> {
             killed_at_ns: None,
             restart_at_ns: None,
             restarts: 0,
+            failure_restarts: Vec::new(),
             external: false,
             placement: None,
             cpu_mark: None,
@@ -373,10 +378,12 @@ impl Supervisor<'_> {
         for p in self.processes.iter_mut() {
             if let Some((status, _)) = try_reap(&p.child) {
                 p.exit = Some(status);
+                let log = self.spawner.run_dir.join(format!("{}.log", p.role));
                 failure.get_or_insert(format!(
-                    "the {} process ended before the run began ({})",
+                    "the {} process ended before the run began ({}); its last output: {}",
                     p.role,
-                    describe(&status)
+                    describe(&status),
+                    last_line(&log)
                 ));
             }
         }
@@ -443,6 +450,7 @@ impl Supervisor<'_> {
                 match self.spawner.spawn(i, true) {
                     Ok(mut fresh) => {
                         fresh.restarts = p.restarts + 1;
+                        fresh.failure_restarts = std::mem::take(&mut p.failure_restarts);
                         events.add(format!(
                             "{}: restarted, pid {} (restart {})",
                             p.role,
@@ -545,6 +553,57 @@ impl Supervisor<'_> {
     }
 }
 
+/// [ns] `--restart`'s window: at most [`RESTART_LIMIT`] restarts after unplanned ends
+/// within this much wall time, then it gives up (docs/running.md, "Restarts").
+pub(super) const RESTART_WINDOW_NS: u64 = 10_000_000_000;
+
+/// The most restarts after unplanned ends within [`RESTART_WINDOW_NS`].
+pub(super) const RESTART_LIMIT: usize = 5;
+
+/// [ns] The back-off: the n-th restart within the window waits 50 ms × 2^(n−2) (the first
+/// at once), at most 1 s, so that a process that dies as it starts does not spin.
+fn restart_delay_ns(recent: usize) -> u64 {
+    match recent {
+        0 => 0,
+        n => (50_000_000u64 << (n - 1).min(5)).min(1_000_000_000),
+    }
+}
+
+/// Schedules `p`'s restart after an unplanned end at `now` [ns], backing off; past
+/// [`RESTART_LIMIT`] within the window it gives up, and the run ends `restart_limit`.
+fn schedule_restart(
+    p: &mut Process,
+    now: u64,
+    source: &str,
+    events: &mut Events,
+    ending: &mut Ending,
+) {
+    p.failure_restarts
+        .retain(|at| now.saturating_sub(*at) < RESTART_WINDOW_NS);
+    let recent = p.failure_restarts.len();
+    if recent >= RESTART_LIMIT {
+        let why = format!(
+            "the {} process ended {} times within {} s; {source} gave up restarting it",
+            p.role,
+            recent + 1,
+            RESTART_WINDOW_NS / 1_000_000_000
+        );
+        events.add(format!("{}: not restarted: {why}", p.role));
+        ending.restarts_exhausted.get_or_insert(why);
+        return;
+    }
+    let delay = restart_delay_ns(recent);
+    p.failure_restarts.push(now);
+    p.restart_at_ns = Some(now + delay);
+    events.add(format!(
+        "{}: restarting in {:.0} ms ({source}; restart {} of at most {RESTART_LIMIT} within {} s)",
+        p.role,
+        delay as f64 * 1e-6,
+        recent + 1,
+        RESTART_WINDOW_NS / 1_000_000_000
+    ));
+}
+
 /// What the end of `p` (with `status`) means: its line in `events.log`, its restart if it
 /// may have one (`--restart`, the launch file's `restart`; never the plant's), and for an end
 /// that nobody expected the run's [`Ending`]. `stopping`: the run is being stopped; `now`
@@ -581,12 +640,7 @@ fn ended(
     let i = ROLES.iter().position(|r| *r == p.role).expect("a role");
     if !planned && !normal_end && opts.restarts_on_failure(i) && restartable {
         if rejoined {
-            p.restart_at_ns = Some(now);
-            events.add(format!(
-                "{}: restarting ({})",
-                p.role,
-                opts.restart_source(i)
-            ));
+            schedule_restart(p, now, opts.restart_source(i), events, ending);
         } else {
             events.add(format!(
                 "{}: not restarted again: the restarted process ended before it rejoined the run",
@@ -597,13 +651,27 @@ fn ended(
     let expected = normal_end || planned || p.restart_at_ns.is_some();
     if p.role == "plant" && status.code() == Some(EXIT_DIVERGED) {
         ending.diverged = true;
-    } else if p.role == "plant" && !expected {
+    } else if p.role == "plant" && !expected && ending.failure.is_none() {
+        // a plant that ends after the run failed (its start did) ends for that failure
         ending.plant_lost = Some(describe(&status));
-    } else if !expected && ending.failure.is_none() {
+    } else if !expected && ending.failure.is_none() && ending.restarts_exhausted.is_none() {
         ending.failure = Some(format!(
             "the {} process ended during the run ({})",
             p.role,
             describe(&status)
         ));
     }
+}
+
+/// The last line a process wrote into its log (`<role>.log`), or `(no output)`.
+fn last_line(log: &Path) -> String {
+    std::fs::read_to_string(log)
+        .ok()
+        .and_then(|text| {
+            text.lines()
+                .rev()
+                .find(|l| !l.trim().is_empty())
+                .map(|l| l.trim().to_string())
+        })
+        .unwrap_or_else(|| "(no output)".to_string())
 }

@@ -1,7 +1,8 @@
 //! The verdict of a run (docs/design.md, "Verdicts"): what the vehicle did, judged against
 //! the host that ran it and the commands the device under test sent.
 //!
-//! In this order: a run that failed as a run (`plant_lost`, `aborted`) keeps that outcome; a
+//! In this order: a run that failed as a run (`plant_lost`, `aborted`, `restart_limit`)
+//! keeps that outcome; a
 //! host found unfit ([`host::fitness`]) turns a run that did not complete, or whose
 //! controller seemed not to fly it, into `host_unfit` (no verdict on the device under test);
 //! a controller that did not fly the vehicle ([`logger::commands`]) is `controller_failed`;
@@ -53,7 +54,9 @@ pub(super) fn judge(
     let (vehicle_outcome, vehicle_reason) = vehicle;
     let unfit = host.as_ref().filter(|h| !h.fit);
     let (outcome, reason) = match (vehicle_outcome, unfit) {
-        (Outcome::PlantLost | Outcome::Aborted, _) => (vehicle_outcome, vehicle_reason),
+        (Outcome::PlantLost | Outcome::Aborted | Outcome::RestartLimit, _) => {
+            (vehicle_outcome, vehicle_reason)
+        }
         (_, Some(h)) if vehicle_outcome != Outcome::Completed || !commands.flew => (
             Outcome::HostUnfit,
             format!(
