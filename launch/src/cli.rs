@@ -173,6 +173,12 @@ pub struct DutCheckArgs {
     /// [default: ready_timeout + 5 + 10 per simulated second].
     #[arg(long, value_parser = wall_seconds_arg)]
     pub timeout: Option<f64>,
+    /// The plant's equations of motion [default: the scenario's].
+    #[arg(long, value_enum)]
+    pub model: Option<ModelArg>,
+    /// The actuator fidelity [default: the scenario's].
+    #[arg(long, value_enum)]
+    pub fidelity: Option<FidelityArg>,
 }
 
 /// Flags of `quadloop test`.

@@ -20,6 +20,11 @@ use std::time::{Duration, Instant};
 /// What to check.
 pub struct CheckOptions<'a> {
     pub launch: &'a Path,
+    /// `--model`: the plant's equations of motion, `paper` or `rigid-body`; None: the
+    /// scenario's.
+    pub model: Option<&'a str>,
+    /// `--fidelity`: `ideal` or `rotors`; None: the scenario's.
+    pub fidelity: Option<&'a str>,
     /// A built-in scenario name or a path.
     pub scenario: &'a str,
     /// [s] simulated.
@@ -72,7 +77,11 @@ pub fn check(opts: &CheckOptions) -> Result<Verdict, String> {
     let budget = opts
         .timeout
         .unwrap_or_else(|| default_budget_s(&x, opts.duration));
-    let flown = fly(opts, &dir, budget)?;
+    // late answers may be the host's: measured first, said before the findings
+    let host = host::preflight::check(bus::rt::RtPolicy::Other, host::preflight::SHORT);
+    let mut flown = fly(opts, &dir, budget)?;
+    flown.command_timeout_s = file.command_timeout;
+    flown.unfit_host = (!host.fit).then_some(host.reason);
     let verdict = judge(&x, opts, &dir, &flown);
     if temporary {
         let _ = std::fs::remove_dir_all(&dir);
@@ -86,6 +95,10 @@ struct Flown {
     stderr: String,
     /// [s] Set if the budget ran out and the run was stopped.
     stopped_after: Option<f64>,
+    /// [s] The launch file's `controller.command_timeout`.
+    command_timeout_s: f64,
+    /// Why the host looked unfit before the check, if it did.
+    unfit_host: Option<String>,
 }
 
 /// Runs the short lockstep run into `dir`, stopping it after `budget_s` of wall time.
@@ -100,6 +113,13 @@ fn fly(opts: &CheckOptions, dir: &Path, budget_s: f64) -> Result<Flown, String> 
         .arg(opts.duration.to_string())
         .arg("--launch")
         .arg(opts.launch)
+        .args(opts.model.map(|m| ["--model", m]).into_iter().flatten())
+        .args(
+            opts.fidelity
+                .map(|f| ["--fidelity", f])
+                .into_iter()
+                .flatten(),
+        )
         .arg("--out")
         .arg(dir)
         .stdin(Stdio::null())
@@ -143,6 +163,8 @@ fn fly(opts: &CheckOptions, dir: &Path, budget_s: f64) -> Result<Flown, String> 
     Ok(Flown {
         stderr,
         stopped_after,
+        command_timeout_s: 0.0,
+        unfit_host: None,
     })
 }
 
@@ -176,12 +198,20 @@ fn judge(x: &External, opts: &CheckOptions, dir: &Path, flown: &Flown) -> Result
         .unwrap_or("<run>")
         .to_string();
     let mut lines = vec![format!(
-        "dut check: {} ({}), {} s of {} in lockstep",
+        "dut check: {} ({}), {} s of {} in lockstep, model {}, fidelity {}",
         x.argv.join(" "),
         opts.launch.display(),
         scenario::number::Short(opts.duration),
-        report["scenario"].as_str().unwrap_or(opts.scenario)
+        report["scenario"].as_str().unwrap_or(opts.scenario),
+        report["model"].as_str().unwrap_or("?"),
+        report["fidelity"].as_str().unwrap_or("?")
     )];
+    if let Some(why) = &flown.unfit_host {
+        lines.push(format!(
+            "note: this host looks unfit for real time ({why}): late or missing answers below \
+             may be the host's, not the controller's (`quadloop host check`)"
+        ));
+    }
     let mut problems = Vec::new();
     let started = events.contains("t0 = ");
     let outcome = report["outcome"].as_str().unwrap_or("?");
@@ -202,8 +232,17 @@ fn judge(x: &External, opts: &CheckOptions, dir: &Path, flown: &Flown) -> Result
         ));
     } else if outcome != "completed" {
         problems.push(format!("the run was {outcome}: {reason}"));
+        if report["vehicle_outcome"] == "diverged" && report["model"] == "paper" {
+            problems.push(
+                "the `paper` model is the paper's decoupled dynamics, not a rigid body: a \
+                 controller that reads `state` and is written for a rigid body flies \
+                 `--model rigid-body` (docs/controller-interface.md)"
+                    .to_string(),
+            );
+        }
     }
-    problems.extend(answers(&report, opts));
+    problems.extend(answers(&report, opts, flown.command_timeout_s));
+    lines.extend(answer_time_warning(&report, flown.command_timeout_s));
     let said = iceoryx2_errors(&log);
     let passed = problems.is_empty() && said.is_empty() && outcome == "completed";
     if passed {
@@ -258,7 +297,7 @@ fn ports_not_seen(events: &str) -> Vec<String> {
 }
 
 /// What the plant counted against the answers: misses, wrong seqs, rejected commands.
-fn answers(report: &Value, opts: &CheckOptions) -> Vec<String> {
+fn answers(report: &Value, opts: &CheckOptions, command_timeout_s: f64) -> Vec<String> {
     let plant = &report["processes"]["role_counters"]["plant"];
     let count = |k: &str| plant[k].as_u64().unwrap_or(0);
     let ticks = count("ticks");
@@ -268,6 +307,14 @@ fn answers(report: &Value, opts: &CheckOptions) -> Vec<String> {
         problems.push(format!(
             "no answer in time for {misses} of the {ticks} ticks flown (the plant waits up to \
              the launch file's controller.command_timeout for each)"
+        ));
+    }
+    let late = count("commands_late");
+    if late > 0 {
+        problems.push(format!(
+            "{late} answers came late: for a sensor sample the plant had already given up on \
+             (after the launch file's controller.command_timeout, {} ms)",
+            command_timeout_s * 1e3
         ));
     }
     let wrong_seq = count("commands_out_of_sequence");
@@ -298,6 +345,34 @@ fn answers(report: &Value, opts: &CheckOptions) -> Vec<String> {
         problems.push(format!("only {ticks} of {expected} ticks were flown"));
     }
     problems
+}
+
+/// A warning when the answer times measured reach the launch file's `command_timeout`:
+/// answers that came after the plant gave up (`commands_late`), or a controller compute
+/// (`latency.controller_compute`, for a controller that stamps its commands) at or above it.
+/// Each such answer is a miss, flown on the held command.
+fn answer_time_warning(report: &Value, command_timeout_s: f64) -> Option<String> {
+    let late = report["processes"]["role_counters"]["plant"]["commands_late"]
+        .as_u64()
+        .unwrap_or(0);
+    let compute = &report["latency"]["controller_compute"];
+    let measured = compute["count"].as_u64().unwrap_or(0) > 0;
+    let max_ms = compute["max_ns"].as_f64().unwrap_or(0.0) * 1e-6;
+    let timeout_ms = command_timeout_s * 1e3;
+    let slow = measured && max_ms >= timeout_ms;
+    if late == 0 && !slow {
+        return None;
+    }
+    let times = if measured {
+        format!("took up to {max_ms:.1} ms")
+    } else {
+        format!("came after it {late} times")
+    };
+    Some(format!(
+        "warning: its answers {times}, at or above the launch file's controller.command_timeout \
+         ({timeout_ms:.1} ms): the plant gives up on such answers and flies the held command; \
+         raise command_timeout above its answer times (docs/controller-interface.md)"
+    ))
 }
 
 /// iceoryx2's error names in the process's output, each translated.

@@ -26,12 +26,15 @@ use cli::*;
 
 /// `quadloop dut check`: the verdict on stdout (passed) or stderr (failed, exit code 2).
 fn dut_check(args: &DutCheckArgs) -> ExitCode {
+    let (model, fidelity) = (args.model.map(value_name), args.fidelity.map(value_name));
     let opts = launch::dut_check::CheckOptions {
         launch: &args.launch,
         scenario: &args.scenario,
         duration: args.duration,
         out: args.out.as_deref(),
         timeout: args.timeout,
+        model: model.as_deref(),
+        fidelity: fidelity.as_deref(),
     };
     match launch::dut_check::check(&opts) {
         Ok(v) if v.passed => {
@@ -51,6 +54,13 @@ fn dut_check(args: &DutCheckArgs) -> ExitCode {
             ExitCode::from(EXIT_USAGE)
         }
     }
+}
+
+/// A clap value's name as the command line spells it (`rigid-body`).
+fn value_name(v: impl clap::ValueEnum) -> String {
+    v.to_possible_value()
+        .map(|p| p.get_name().to_string())
+        .unwrap_or_default()
 }
 
 /// Bad input: exit code 2, one line.

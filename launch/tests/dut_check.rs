@@ -133,3 +133,46 @@ fn a_process_without_ports_and_bad_input_are_told_apart() {
         );
     }
 }
+
+/// A controller slower than its launch file's `command_timeout`: its answers are called
+/// late (not a wrong seq), the check warns that the timeout is below its answer times, and
+/// the header names the model and fidelity asked for.
+#[test]
+fn a_slow_controller_is_called_late_and_the_timeout_below_its_answers_is_named() {
+    let _serial = serial();
+    let venv = python_venv();
+    let dir = TempDir::new("dut-check-slow");
+    let script = repo_root().join("examples/python/faulty_controller.py");
+    let launch = dir.join("slow.toml");
+    std::fs::write(
+        &launch,
+        format!(
+            "[controller]\ncommand = [\"python3\", {:?}, \"--mistake\", \"slow\"]\nready_timeout = 5.0\ncommand_timeout = 0.002\n",
+            script.display().to_string()
+        ),
+    )
+    .unwrap();
+    let (code, out, err) = check(
+        &venv,
+        launch.to_str().unwrap(),
+        &[
+            "--duration",
+            "0.5",
+            "--model",
+            "rigid-body",
+            "--fidelity",
+            "rotors",
+        ],
+    );
+    assert_eq!(code, Some(2), "{out}{err}");
+    assert!(err.contains("model rigid-body, fidelity rotors"), "{err}");
+    assert!(err.contains("answers came late"), "{err}");
+    assert!(
+        !err.contains("wrong seq"),
+        "a late answer is not a wrong seq: {err}"
+    );
+    assert!(
+        err.contains("at or above the launch file's controller.command_timeout (2.0 ms)"),
+        "{err}"
+    );
+}

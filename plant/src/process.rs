@@ -173,8 +173,11 @@ struct PlantLoop {
     overruns: u64,
     /// Lockstep: the sleeps spent waiting for the logger.
     throttled: u64,
-    /// Commands received for another tick.
+    /// Commands received for a later tick than the one waited for (a wrong seq).
     out_of_sequence: u64,
+    /// Commands received for an earlier tick than the one waited for: answers that came
+    /// after the plant gave up on them (late).
+    late_answers: u64,
     counters: CommandCounters,
     /// Lockstep: the logger's last word on its progress (ticks recorded).
     logger_progress: Option<u64>,
@@ -213,6 +216,7 @@ impl PlantLoop {
             overruns: 0,
             throttled: 0,
             out_of_sequence: 0,
+            late_answers: 0,
             counters: CommandCounters::default(),
             logger_progress: None,
             diverged: None,
@@ -382,7 +386,7 @@ impl PlantLoop {
         } else {
             monotonic_ns() + self.command_timeout_us * 1000
         };
-        let out_of_sequence = &mut self.out_of_sequence;
+        let (out_of_sequence, late_answers) = (&mut self.out_of_sequence, &mut self.late_answers);
         let command = ports.command_sub.wait_then(
             self.wait,
             Some(monotonic_ns()),
@@ -392,7 +396,11 @@ impl PlantLoop {
                     if c.seq == k {
                         return Some((c, monotonic_ns()));
                     }
-                    *out_of_sequence += 1;
+                    if c.seq < k {
+                        *late_answers += 1;
+                    } else {
+                        *out_of_sequence += 1;
+                    }
                 }
                 None
             },
@@ -474,6 +482,9 @@ impl PlantLoop {
         stats
             .counters
             .insert(Rejection::WrongSequence.name().into(), self.out_of_sequence);
+        stats
+            .counters
+            .insert("commands_late".into(), self.late_answers);
         for (why, n) in [Rejection::NotFinite, Rejection::OutOfRange]
             .iter()
             .zip(self.counters.rejected)
