@@ -6,6 +6,7 @@
 //! - [`disturbances`]: eqs. (32), (35)–(40), (46), (48)–(49);
 //! - [`faults`]: the scenario's sensor and actuator faults;
 //! - [`failsafe`]: command validation and the actuator failsafe;
+//! - [`divergence`]: the bounds past which a run cannot go on, checked as the plant integrates;
 //! - [`Plant`]: state, RK4 integration, ground contact, sensor and truth samples.
 //! - [`process`]: the plant process of a run (`quadloop plant`): its ports, its clock, its loop.
 //!
@@ -22,6 +23,7 @@
 
 pub mod actuators;
 pub mod disturbances;
+pub mod divergence;
 pub mod failsafe;
 pub mod faults;
 pub mod process;
@@ -32,6 +34,7 @@ use bus::{
     CommandSample, RotorParams, SensorSample, TruthSample, VehicleParams, DT, GRAVITY, NUM_ROTORS,
 };
 use disturbances::{Disturbances, TimeTerms};
+pub use divergence::Divergence;
 use failsafe::{check_command, CommandLimits, Failsafe, Mode, Rejection};
 use faults::{PlantFaults, RotorCondition};
 use frames::kinematics::{self, TiltTrig};
@@ -107,31 +110,6 @@ impl Attitude {
     }
 }
 
-/// cos 80°: the tilt beyond which a run counts as diverged.
-const COS_80_DEG: f64 = 0.173_648_177_666_930_33;
-
-/// Why a run cannot go on.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Divergence {
-    /// A state variable is NaN or infinite.
-    NotFinite,
-    /// Tilt beyond 80°: eq. (8) and eq. (26) lose their meaning, and J(η) nears its singularity.
-    Tilt,
-    /// More than 1 km from the origin.
-    Distance,
-}
-
-impl Divergence {
-    /// One sentence for the report.
-    pub fn sentence(self) -> &'static str {
-        match self {
-            Divergence::NotFinite => "the plant state became NaN or infinite",
-            Divergence::Tilt => "the vehicle tilted past 80 degrees",
-            Divergence::Distance => "the vehicle flew more than 1 km from the origin",
-        }
-    }
-}
-
 /// The simulated vehicle.
 #[derive(Debug, Clone)]
 pub struct Plant {
@@ -162,6 +140,8 @@ pub struct Plant {
     failsafe: Failsafe,
     /// What the last step did with its command.
     last_step: StepOutcome,
+    /// The bound the state left, once it left one: the plant then integrates no further.
+    diverged: Option<Divergence>,
 }
 
 /// What one [`Plant::step`] did with its command.
@@ -184,7 +164,7 @@ impl Plant {
         let disturbances = Disturbances::new(&scenario.disturbances);
         let vehicle = scenario.plant_vehicle();
         let terms_now = disturbances.time_terms(0.0, vehicle.mass);
-        Self {
+        let mut plant = Self {
             vehicle,
             rotors: scenario.rotors,
             inertia: rigid_body::Inertia::new(Vector3::from(vehicle.inertia)),
@@ -213,7 +193,10 @@ impl Plant {
                 mode: Mode::Commanded,
                 rejected: None,
             },
-        }
+            diverged: None,
+        };
+        plant.diverged = plant.pose_divergence();
+        plant
     }
 
     /// The tick k of the current state.
@@ -289,7 +272,16 @@ impl Plant {
     /// [`failsafe::check_command`]) becomes the held input, stamped as received at
     /// `received_ns`; an invalid one is rejected; without a valid one the last is held and,
     /// after the failsafe's hold time, ramped down ([`failsafe`]).
+    ///
+    /// Each RK4 sub-step is checked against the bounds of [`divergence`] as it is taken;
+    /// the first past one ends the integration, and [`Plant::divergence`] names it from
+    /// then on. A diverged plant integrates no further: `step` then changes nothing and
+    /// returns the last step's outcome, so that every tick of an overrun stepped after
+    /// the divergence leaves the state as it was, finite.
     pub fn step(&mut self, command: Option<(&CommandSample, u64)>) -> StepOutcome {
+        if self.diverged.is_some() {
+            return self.last_step;
+        }
         let mut rejected = None;
         if let Some((c, received_ns)) = command {
             match check_command(c, self.k, &self.limits) {
@@ -326,6 +318,22 @@ impl Plant {
         if self.on_ground && self.net_lift(t0) > 0.0 {
             self.on_ground = false;
         }
+        self.integrate(t0);
+        if self.diverged.is_none() {
+            if self.ground && !self.on_ground && self.state[POS + 2] < 0.0 {
+                self.land();
+            }
+            self.diverged = self.pose_divergence();
+        }
+        self.k += 1;
+        self.last_step
+    }
+
+    /// The RK4 sub-steps of [t_k, t_k+1] from t_k = `t0`, each checked against the bounds
+    /// on motion ([`Plant::substep_divergence`]): the first past one stops the integration,
+    /// its result kept only if finite.
+    #[inline]
+    fn integrate(&mut self, t0: f64) {
         let h = DT / f64::from(self.substeps);
         let mass = self.vehicle.mass;
         let mut start = self.terms_now;
@@ -339,16 +347,20 @@ impl Plant {
             };
             let mid = self.disturbances.time_terms(t + 0.5 * h, mass);
             let end = self.disturbances.time_terms(t_end, mass);
-            self.state = self.rk4(t, h, t_end, [&start, &mid, &end]);
-            self.attitude = Attitude::of(&self.state, self.model);
+            let next = self.rk4(t, h, t_end, [&start, &mid, &end]);
+            let diverged = self.substep_divergence(&next);
+            // a result past a bound is kept if finite, so the state shows how far it went
+            if diverged.is_none() || next.iter().all(|v| v.is_finite()) {
+                self.state = next;
+                self.attitude = Attitude::of(&self.state, self.model);
+            }
+            if diverged.is_some() {
+                self.diverged = diverged;
+                return;
+            }
             start = end;
         }
         self.terms_now = start;
-        if self.ground && !self.on_ground && self.state[POS + 2] < 0.0 {
-            self.land();
-        }
-        self.k += 1;
-        self.last_step
     }
 
     /// The input over this tick: the held command, scaled down while the failsafe ramps.
@@ -364,22 +376,34 @@ impl Plant {
         }
     }
 
-    /// First sign of divergence, if any.
+    /// The bound the state left, if it left one ([`divergence`]): past it the run cannot go
+    /// on, and the plant integrates no further. The state is finite all the same.
     pub fn divergence(&self) -> Option<Divergence> {
-        if !self.state.iter().all(|v| v.is_finite()) {
-            return Some(Divergence::NotFinite);
+        self.diverged
+    }
+
+    /// The bound on the tilt or the distance that the current state left, if any: checked
+    /// at the end of each tick, after ground contact.
+    #[inline]
+    fn pose_divergence(&self) -> Option<Divergence> {
+        let position = self.state.fixed_rows::<3>(POS).into_owned();
+        Divergence::of_pose(&position, self.attitude.tilt_factor())
+    }
+
+    /// The bound on the Euler-angle rates or the speed that the sub-step result `next` left,
+    /// if any ([`Divergence::of_motion`]). A result within those but not finite is named by
+    /// the bound on the tilt or the distance it left, else [`Divergence::NotFinite`].
+    #[inline]
+    fn substep_divergence(&self, next: &State) -> Option<Divergence> {
+        let angle_rate = next.fixed_rows::<3>(ETA_DOT).into_owned();
+        let velocity = next.fixed_rows::<3>(VEL).into_owned();
+        let found = Divergence::of_motion(&angle_rate, &velocity);
+        if found.is_some() || next.iter().all(|v| v.is_finite()) {
+            return found;
         }
-        // tilt = acos(cos φ cos θ) > 80° without the acos
-        if self.attitude.tilt_factor() < COS_80_DEG {
-            return Some(Divergence::Tilt);
-        }
-        let distance =
-            (self.state[POS].powi(2) + self.state[POS + 1].powi(2) + self.state[POS + 2].powi(2))
-                .sqrt();
-        if distance > 1000.0 {
-            return Some(Divergence::Distance);
-        }
-        None
+        let position = next.fixed_rows::<3>(POS).into_owned();
+        let tilt = Attitude::of(next, self.model).tilt_factor();
+        Some(Divergence::of_pose(&position, tilt).unwrap_or(Divergence::NotFinite))
     }
 
     fn land(&mut self) {
@@ -632,5 +656,72 @@ mod tests {
         assert_eq!(plant.state[ETA], 0.0);
         assert_eq!(plant.state[ETA + 2], 0.3);
         assert!(plant.state.rows(VEL, 6).iter().all(|v| *v == 0.0));
+    }
+
+    /// The largest accepted pitch torque spins the vehicle up past the rate bound within a
+    /// few ticks: the sub-step that crosses it ends the integration (so with 64 sub-steps
+    /// the rate is found within one sub-step's gain of the bound), and the plant then
+    /// integrates no further, whatever it is stepped with.
+    #[test]
+    fn a_plant_past_a_bound_integrates_no_further() {
+        for substeps in [1, 64] {
+            let mut s = scenario(HOVER);
+            s.plant.substeps = substeps;
+            let mut plant = Plant::new(&s, [0.0, 0.0, 100.0, 0.0, 0.0, 0.0]);
+            let torque = plant.limits.torque;
+            let spin = |k| CommandSample {
+                seq: k,
+                thrust: 0.98 * GRAVITY,
+                torque: [0.0, torque, 0.0],
+                ..Default::default()
+            };
+            while plant.divergence().is_none() && plant.tick() < 100 {
+                plant.step(Some((&spin(plant.tick()), 0)));
+            }
+            assert_eq!(plant.divergence(), Some(Divergence::Rate), "{substeps}");
+            // one sub-step adds at most τ / I_y h of rate (Table 1: 120 N m / 0.01245 kg m²)
+            let gain = torque / 0.01245 * DT / f64::from(substeps);
+            let rate = plant.state[ETA_DOT + 1];
+            assert!(
+                rate > 50.0 && rate <= 50.0 + 1.01 * gain,
+                "{substeps}: {rate}"
+            );
+            let (state, k) = (plant.state, plant.tick());
+            for _ in 0..50 {
+                plant.step(None);
+            }
+            plant.step(Some((&spin(k), 0)));
+            assert_eq!((plant.state, plant.tick()), (state, k));
+            assert_eq!(plant.divergence(), Some(Divergence::Rate));
+        }
+    }
+
+    /// A sub-step result that is not finite but within the bounds on motion is named by the
+    /// bound on the pose it left, or as not finite when no bound covers it (a rotor speed).
+    #[test]
+    fn a_sub_step_result_that_is_not_finite_is_named_by_the_bound_it_left() {
+        let plant = Plant::new(&scenario(HOVER), [0.0, 0.0, 1.0, 0.0, 0.0, 0.0]);
+        let with = |i: usize, v: f64| {
+            let mut next = plant.state;
+            next[i] = v;
+            next
+        };
+        assert_eq!(plant.substep_divergence(&plant.state), None);
+        for bad in [f64::NAN, f64::INFINITY] {
+            for (i, expected) in [
+                (POS + 1, Divergence::Distance),
+                (ETA, Divergence::Tilt),
+                (ETA + 2, Divergence::NotFinite), // ψ: no bound covers yaw under `paper`
+                (VEL + 2, Divergence::Speed),
+                (ETA_DOT, Divergence::Rate),
+                (ROTOR + 3, Divergence::NotFinite),
+            ] {
+                assert_eq!(
+                    plant.substep_divergence(&with(i, bad)),
+                    Some(expected),
+                    "{i}"
+                );
+            }
+        }
     }
 }

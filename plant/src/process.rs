@@ -6,7 +6,7 @@
 //! [t_k, t_k+1] with it, or holds the last command and counts a deadline miss. When the
 //! plant itself wakes more than a tick late (a stall, a host pause), it integrates the
 //! elapsed ticks with the held command so that physics keeps to wall time, publishing their
-//! truth flagged as overruns. Lockstep: the plant waits for command_k with a wall-clock
+//! truth flagged as overruns, and stops at the first that diverges. Lockstep: the plant waits for command_k with a wall-clock
 //! timeout, and keeps within half the logger's buffer of the logger's progress.
 
 use crate::failsafe::{Mode, Rejection};
@@ -434,11 +434,14 @@ impl PlantLoop {
     }
 
     /// Real time, more than a tick behind: integrates the elapsed ticks with the held
-    /// command, publishing their truth flagged as overruns.
+    /// command, publishing their truth flagged as overruns. Each tick is checked for a
+    /// divergence as it is integrated ([`Plant::step`]); the catching up stops at the
+    /// first past a bound, and the next [`PlantLoop::tick`] ends the run with its cause.
     #[inline]
     fn catch_up(&mut self) -> Result<(), String> {
         // more than a tick behind: integrate the elapsed ticks with the held command
         while self.plant.tick() < self.end
+            && self.plant.divergence().is_none()
             && monotonic_ns() > self.clock.deadline(self.plant.tick()) + DT_NS
             && !stop_requested()
         {
