@@ -38,8 +38,8 @@ What it skips, and says why:
 - a command with the trailing marker `# not run by tests: REASON`;
 - a command that SKIP_RULES names (cargo's own builds, tests and benchmarks, and the
   benchmarks under `bench/`);
-- a command whose exit code says the host could not keep the loop's time: 3 from `run` or
-  `test` (no verdict), 1 from `host check` (unfit). It counts as skipped, and says so.
+- a command whose exit code says the host could not keep the loop's time: 3 from `run`,
+  `test` or `bench` (no verdict), 1 from `host check` (unfit). It counts as skipped, and says so.
 
 It prints each command it runs (as run, with its page and line) and each it skips with why;
 at the end the first command that failed, with its file:line and the tail of its output, and
@@ -85,7 +85,7 @@ SKIP_RULES = [
 def host_said_unfit(argv, code):
     """Whether `code` from `argv` is the host's verdict on itself, not a failure."""
     words = [a for a in argv if not a.startswith("-")]
-    if code == 3 and any(w in ("run", "test") for w in words):
+    if code == 3 and any(w in ("run", "test", "bench") for w in words):
         return True
     return code == 1 and "host" in words and "check" in words
 

@@ -36,6 +36,13 @@ impl BenchRun {
             .as_ref()
             .is_ok_and(|r| r.outcome == Outcome::Completed)
     }
+
+    /// True if the run's host could not keep its time (`host_unfit`): no verdict.
+    pub fn host_unfit(&self) -> bool {
+        self.report
+            .as_ref()
+            .is_ok_and(|r| r.outcome == Outcome::HostUnfit)
+    }
 }
 
 /// The name of a pair's run directory under the bench directory.

@@ -284,7 +284,8 @@ fn cores_or_default(cores: &Option<Vec<usize>>) -> Result<Vec<usize>, ExitCode> 
 }
 
 /// `quadloop bench transport`: bad input is one line and exit code 2 before anything runs;
-/// exit code 0 only if every run completed.
+/// exit code 0 only if every run completed, 3 if the only runs that did not were
+/// `host_unfit`.
 fn bench_transport(args: &BenchTransportArgs) -> ExitCode {
     let usage = |e: String| {
         eprintln!("quadloop: error: {e}");
@@ -356,7 +357,13 @@ fn bench_transport(args: &BenchTransportArgs) -> ExitCode {
                     "quadloop: bench transport: runs that did not complete: {}",
                     failed.join(", ")
                 );
-                ExitCode::FAILURE
+                // only the host's: no verdict (docs/cli.md, "Exit codes")
+                let unfit_only = runs.iter().all(|r| r.completed() || r.host_unfit());
+                if unfit_only {
+                    ExitCode::from(EXIT_HOST_UNFIT)
+                } else {
+                    ExitCode::FAILURE
+                }
             }
         }
         Err(e) => {

@@ -169,7 +169,7 @@ fn totals(results: &Results, out: &std::path::Path) -> ExitCode {
         results.count(Status::Passed),
         results.count(Status::Failed),
         results.count(Status::Error),
-        campaign::inconclusive_count(results),
+        results.inconclusive_count(),
         results.count(Status::Skipped),
         results.wall_time_s,
         if results.interrupted {

@@ -158,15 +158,6 @@ pub fn exit_code(results: &Results) -> u8 {
     }
 }
 
-/// `"K inconclusive, "` for the totals line when K > 0, else nothing (the line stays as it
-/// was for campaigns without).
-pub fn inconclusive_count(results: &Results) -> String {
-    match results.count(Status::Inconclusive) {
-        0 => String::new(),
-        n => format!("{n} inconclusive, "),
-    }
-}
-
 /// `quadloop test`'s exit code when no case failed but some were inconclusive (the host
 /// could not keep time): no verdict, neither pass nor fail.
 pub const EXIT_INCONCLUSIVE: u8 = 3;

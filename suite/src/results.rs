@@ -225,6 +225,15 @@ impl Results {
         self.cases.iter().filter(|c| c.status == status).count()
     }
 
+    /// `"K inconclusive, "` for the totals line when K > 0, else nothing (the line stays as
+    /// it was for campaigns without).
+    pub fn inconclusive_count(&self) -> String {
+        match self.count(Status::Inconclusive) {
+            0 => String::new(),
+            n => format!("{n} inconclusive, "),
+        }
+    }
+
     /// Reads `DIR/results.json`.
     pub fn read(dir: &Path) -> Result<Self, String> {
         let path = dir.join("results.json");

@@ -146,7 +146,7 @@ pub fn markdown(
         results.count(Status::Passed),
         results.count(Status::Failed),
         results.count(Status::Error),
-        super::campaign::inconclusive_count(results),
+        results.inconclusive_count(),
         results.count(Status::Skipped),
         if results.interrupted {
             " (interrupted)"
