@@ -9,17 +9,7 @@ use std::path::Path;
 
 /// A launch file for faulty_controller.py with `mistake`, in `dir`.
 fn faulty(dir: &TempDir, mistake: &str) -> String {
-    let script = repo_root().join("examples/python/faulty_controller.py");
-    let path = dir.join(&format!("faulty-{mistake}.toml"));
-    std::fs::write(
-        &path,
-        format!(
-            "[controller]\ncommand = [\"python3\", {:?}, \"--mistake\", \"{mistake}\"]\nready_timeout = 5.0\n",
-            script.display().to_string()
-        ),
-    )
-    .unwrap();
-    path.to_str().unwrap().to_string()
+    faulty_launch_file(dir, mistake, "")
 }
 
 fn check(venv: &Path, launch: &str, extra: &[&str]) -> (Option<i32>, String, String) {
@@ -142,19 +132,10 @@ fn a_slow_controller_is_called_late_and_the_timeout_below_its_answers_is_named()
     let _serial = serial();
     let venv = python_venv();
     let dir = TempDir::new("dut-check-slow");
-    let script = repo_root().join("examples/python/faulty_controller.py");
-    let launch = dir.join("slow.toml");
-    std::fs::write(
-        &launch,
-        format!(
-            "[controller]\ncommand = [\"python3\", {:?}, \"--mistake\", \"slow\"]\nready_timeout = 5.0\ncommand_timeout = 0.002\n",
-            script.display().to_string()
-        ),
-    )
-    .unwrap();
+    let launch = faulty_launch_file(&dir, "slow", "command_timeout = 0.002");
     let (code, out, err) = check(
         &venv,
-        launch.to_str().unwrap(),
+        &launch,
         &[
             "--duration",
             "0.5",

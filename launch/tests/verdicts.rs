@@ -6,22 +6,6 @@ mod common;
 
 use common::*;
 
-/// A launch file for faulty_controller.py with `mistake` and the launch file's `extra`
-/// keys, in `dir`.
-fn faulty(dir: &TempDir, mistake: &str, extra: &str) -> String {
-    let script = repo_root().join("examples/python/faulty_controller.py");
-    let path = dir.join(&format!("faulty-{mistake}.toml"));
-    std::fs::write(
-        &path,
-        format!(
-            "[controller]\ncommand = [\"python3\", {:?}, \"--mistake\", \"{mistake}\"]\nready_timeout = 5.0\n{extra}\n",
-            script.display().to_string()
-        ),
-    )
-    .unwrap();
-    path.to_str().unwrap().to_string()
-}
-
 /// Flies exp1 in lockstep for `duration` seconds under the launch file `launch`; the exit
 /// code, stderr and report.
 fn lockstep(
@@ -62,7 +46,7 @@ fn a_controller_that_sends_nan_from_one_second_on_did_not_fly_the_vehicle() {
     let _serial = serial();
     let venv = python_venv();
     let dir = TempDir::new("verdict-nan");
-    let launch = faulty(&dir, "nan", "");
+    let launch = faulty_launch_file(&dir, "nan", "");
     let (code, out, r) = lockstep(&venv, &dir, &launch, "4");
     assert_eq!(code, Some(1), "{out}");
     assert_eq!(r["outcome"], "controller_failed", "{out}");
@@ -88,7 +72,7 @@ fn a_command_timeout_below_the_answer_time_fails_the_run_and_no_tick_leaves_the_
     let _serial = serial();
     let venv = python_venv();
     let dir = TempDir::new("verdict-timeout");
-    let launch = faulty(&dir, "slow", "command_timeout = 0.002");
+    let launch = faulty_launch_file(&dir, "slow", "command_timeout = 0.002");
     let (code, out, r) = lockstep(&venv, &dir, &launch, "2");
     assert_eq!(code, Some(1), "{out}");
     assert_eq!(r["outcome"], "controller_failed", "{out}");
@@ -114,7 +98,7 @@ fn restarts_back_off_and_give_up_on_a_controller_that_keeps_crashing() {
     let venv = python_venv();
     let dir = TempDir::new("verdict-restarts");
     // it answers 500 ticks a life, then raises
-    let launch = faulty(&dir, "crash", "restart = \"on-failure\"");
+    let launch = faulty_launch_file(&dir, "crash", "restart = \"on-failure\"");
     let (code, out, r) = lockstep(&venv, &dir, &launch, "20");
     assert_eq!(code, Some(1), "{out}");
     assert_eq!(r["outcome"], "restart_limit", "{out}");

@@ -237,6 +237,23 @@ pub fn python_venv() -> PathBuf {
     PathBuf::from(text(&o.stdout).trim())
 }
 
+/// A launch file in `dir` whose controller is `examples/python/faulty_controller.py` with
+/// `mistake` (`layout`, `seq`, `silent`, `crash`, `nan`, `slow`), and the `[controller]`
+/// keys of `extra`; its path.
+pub fn faulty_launch_file(dir: &TempDir, mistake: &str, extra: &str) -> String {
+    let script = repo_root().join("examples/python/faulty_controller.py");
+    let path = dir.join(&format!("faulty-{mistake}.toml"));
+    std::fs::write(
+        &path,
+        format!(
+            "[controller]\ncommand = [\"python3\", {:?}, \"--mistake\", \"{mistake}\"]\nready_timeout = 5.0\n{extra}\n",
+            script.display().to_string()
+        ),
+    )
+    .unwrap();
+    path.to_str().unwrap().to_string()
+}
+
 /// `quadloop args` with the venv's python3 first on PATH, as the examples' launch files
 /// expect.
 pub fn run_with_venv(venv: &Path, args: &[&str]) -> Output {
