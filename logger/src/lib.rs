@@ -26,6 +26,7 @@
 pub mod assembler;
 pub mod commands;
 pub mod compensated;
+pub mod crash;
 pub mod faults;
 pub mod latency;
 pub mod loop_figures;

@@ -558,5 +558,6 @@ fn measurements(
         logger_restarts: counts.restarts,
         logger_gap_ticks: counts.gap_ticks,
         tick_accounting: assembler.accounting,
+        crash: recorder.crash.first,
     }
 }

@@ -1,6 +1,7 @@
 //! What every run records tick by tick, in process or in the logger process: the metrics,
 //! the counters of notable ticks, the faults' figures, and the time series.
 
+use crate::crash::CrashWatch;
 use crate::faults::FaultTracker;
 use crate::metrics::Metrics;
 use crate::recording::Recording;
@@ -20,6 +21,8 @@ pub struct TickRecorder<W: Write> {
     pub counters: Counters,
     /// One accumulator per fault of the scenario's plan (`report.json`'s `faults`).
     pub faults: FaultTracker,
+    /// The first crash of the flight, if any.
+    pub crash: CrashWatch,
     pub timeseries: Option<TimeseriesWriter<W>>,
     /// Ticks recorded into the metrics (every one, whatever the time series keeps).
     pub recorded: u64,
@@ -36,6 +39,7 @@ impl<W: Write> TickRecorder<W> {
             metrics: Metrics::new(scenario.objective),
             counters: Counters::default(),
             faults: FaultTracker::new(&scenario.faults),
+            crash: CrashWatch::new(scenario.plant.ground),
             timeseries,
             recorded: 0,
             recording: Recording::All,
@@ -81,6 +85,7 @@ impl<W: Write> TickRecorder<W> {
             .record_with_cos_tilt(k, truth, reference, flown, cos_tilt);
         self.faults
             .record_with_cos_tilt(k, truth, reference, command, cos_tilt);
+        self.crash.record(k, truth, reference);
         let c = &mut self.counters;
         c.tilt_limited_ticks += u64::from(command.flags & COMMAND_FLAG_TILT_LIMITED != 0);
         c.rotor_saturated_ticks += u64::from(command.flags & COMMAND_FLAG_ROTOR_SATURATED != 0);
@@ -114,5 +119,6 @@ impl<W: Write> TickRecorder<W> {
         let (command, reference) = (&self.held.0, &self.held.1);
         self.metrics.record(k, truth, reference, command);
         self.faults.record_without_command(k, truth, reference);
+        self.crash.record(k, truth, reference);
     }
 }

@@ -31,6 +31,11 @@ pub enum Outcome {
     /// `--restart` (or a launch file's `restart = "on-failure"`) gave up on a process that
     /// kept ending: more restarts than the limit within its window.
     RestartLimit,
+    /// The vehicle hit the ground faster than a landing, or (no ground) fell below its
+    /// take-off height ([`crate::crash`]).
+    Crashed,
+    /// The vehicle left the safety box around its reference ([`crate::crash`]).
+    LeftSafetyBox,
 }
 
 impl Outcome {
@@ -43,6 +48,8 @@ impl Outcome {
             Outcome::HostUnfit => "host_unfit",
             Outcome::ControllerFailed => "controller_failed",
             Outcome::RestartLimit => "restart_limit",
+            Outcome::Crashed => "crashed",
+            Outcome::LeftSafetyBox => "left_safety_box",
         }
     }
 
@@ -56,6 +63,8 @@ impl Outcome {
             Outcome::HostUnfit => "the host could not keep the loop's time",
             Outcome::ControllerFailed => "the controller did not fly the vehicle",
             Outcome::RestartLimit => "a process kept ending and its restarts gave up",
+            Outcome::Crashed => "the vehicle crashed",
+            Outcome::LeftSafetyBox => "the vehicle left its safety box",
         }
     }
 }
@@ -216,6 +225,9 @@ pub struct Measurements {
     /// Where each tick handed out went.
     #[serde(default)]
     pub tick_accounting: TickAccounting,
+    /// The flight's first crash, if it had one ([`crate::crash`]).
+    #[serde(default)]
+    pub crash: Option<crate::crash::Crash>,
 }
 
 /// Where the time went for each deadline miss; the first three and `controller_skipped` are

@@ -4,7 +4,7 @@ use crate::closed_loop::{ClosedLoop, Tick, TickObserver};
 use logger::faults::FaultTracker;
 use logger::recorder::TickRecorder;
 use logger::recording::Recording;
-use logger::report::{Report, TickAccounting, SCHEMA_VERSION};
+use logger::report::{Outcome, Report, TickAccounting, SCHEMA_VERSION};
 use logger::timeseries::TimeseriesWriter;
 use scenario::faults::Fault;
 use scenario::weights::WeightsFile;
@@ -140,6 +140,11 @@ fn build_report<W: std::io::Write>(
     recorder: &Recorder<W>,
     result: &crate::closed_loop::LoopResult,
 ) -> Report {
+    // a flight that ran to its end may still have crashed on the way (logger::crash)
+    let (outcome, reason) = match (result.outcome, recorder.ticks.crash.first) {
+        (Outcome::Completed, Some(crash)) => (crash.outcome(), crash.describe()),
+        _ => (result.outcome, result.reason.clone()),
+    };
     Report {
         schema_version: SCHEMA_VERSION,
         quadloop_version: VERSION.to_string(),
@@ -152,9 +157,9 @@ fn build_report<W: std::io::Write>(
         duration_s: bus::tick_time(result.ticks),
         ticks: result.ticks,
         wall_time_s: result.wall_time_s,
-        outcome: result.outcome,
-        outcome_reason: result.reason.clone(),
-        vehicle_outcome: Some(result.outcome),
+        outcome,
+        outcome_reason: reason,
+        vehicle_outcome: Some(outcome),
         host: None,
         commands: None,
         metrics: recorder.ticks.metrics.summary(),

@@ -160,7 +160,7 @@ fn close_services(
 
 /// The outcome of the run and its reason, in this order: a diverged loop, a lost plant,
 /// a failure, a requested stop, no measurements, ticks missing (the logger saw
-/// `ticks_seen` of `end_ticks`), else completed.
+/// `ticks_seen` of `end_ticks`), a crash on the way, else completed.
 fn outcome_of(
     ending: Ending,
     m: Option<&Measurements>,
@@ -202,6 +202,9 @@ fn outcome_of(
             Outcome::Aborted,
             format!("the logger saw {ticks_seen} of {end_ticks} ticks"),
         )
+    } else if let Some(crash) = m.and_then(|m| m.crash) {
+        // it flew to the end, but crashed on the way (logger::crash)
+        (crash.outcome(), crash.describe())
     } else {
         (
             Outcome::Completed,

@@ -20,6 +20,7 @@ pub(super) struct LoggerState<'a> {
     metrics: Cow<'a, crate::Metrics>,
     counters: crate::report::Counters,
     faults: Cow<'a, crate::faults::FaultTracker>,
+    crash: crate::crash::CrashWatch,
     latency: Cow<'a, LatencyFigures>,
     deadline_misses: u64,
     host_stall_ticks: u64,
@@ -62,6 +63,7 @@ impl LoggerLoop<'_> {
         self.recorder.metrics = state.metrics.into_owned();
         self.recorder.counters = state.counters;
         self.recorder.faults = state.faults.into_owned();
+        self.recorder.crash = state.crash;
         self.figures.latency = state.latency.into_owned();
         self.figures.deadline_misses = state.deadline_misses;
         self.figures.host_stall_ticks = state.host_stall_ticks;
@@ -94,6 +96,7 @@ impl LoggerLoop<'_> {
             metrics: Cow::Borrowed(&recorder.metrics),
             counters: recorder.counters,
             faults: Cow::Borrowed(&recorder.faults),
+            crash: recorder.crash.clone(),
             latency: Cow::Borrowed(&figures.latency),
             deadline_misses: figures.deadline_misses,
             host_stall_ticks: figures.host_stall_ticks,
