@@ -14,8 +14,8 @@
 //! thousands of rad/s; the Euler angles then turn by radians a tick, the tilt check sees
 //! them at random, and C(η, η̇)η̇ (eq. 6, quadratic in η̇) and W(η)⁻¹ (singular at 90°)
 //! carry the state to infinity. [`MAX_ANGLE_RATE`] ends such a run while the state is
-//! still meaningful, and keeps a tick's turn (at most about `MAX_ANGLE_RATE` × dt = 2.9°)
-//! well inside the 10° between [`COS_MAX_TILT`]'s 80° and the singularity.
+//! still meaningful, and keeps a tick's turn (at most about `MAX_ANGLE_RATE` × dt = 5.7°)
+//! inside the 10° between [`COS_MAX_TILT`]'s 80° and the singularity.
 //!
 //! References: Yañez-Badillo et al., Mathematics 2021, 9(19), 2367, eqs. (4)–(6).
 
@@ -27,11 +27,13 @@ pub const COS_MAX_TILT: f64 = 0.173_648_177_666_930_33;
 /// [m] The distance from the origin beyond which a run counts as diverged.
 pub const MAX_DISTANCE: f64 = 1000.0;
 
-/// [rad/s] The largest |φ̇|, |θ̇|, |ψ̇| of a vehicle still flying. A flight controller's gyro
-/// reads ±2000 °/s (34.9 rad/s); the paper's experiments stay below 10 rad/s (Exp. 4's gusts:
-/// 9.3). At this rate a tick turns the vehicle 2.9°, so the tilt check cannot be jumped
-/// over, and the state is still far from overflowing.
-pub const MAX_ANGLE_RATE: f64 = 50.0;
+/// [rad/s] The largest |φ̇|, |θ̇|, |ψ̇| of a vehicle still flying. The paper's experiments
+/// stay below 10 rad/s (Exp. 4's gusts: 9.3), but Exp. 1 with a stalled controller on a
+/// loaded host (`launch/tests/tick_accounting.rs`) swings to 69° and 55 rad/s and
+/// recovers, so the bound is well above that. At this rate a tick turns the vehicle 5.7°:
+/// a tick that ends past 80° ends before 86°, so the tilt check cannot be jumped over on
+/// the way to W(η)'s singularity at 90°, and the state is still far from overflowing.
+pub const MAX_ANGLE_RATE: f64 = 100.0;
 
 /// [m/s] The largest speed |λ̇| of a vehicle still flying: the speed of sound in air at
 /// 20 °C, which no rotorcraft reaches (eq. 1's F = k_f ω² means nothing there). A fall from
@@ -61,7 +63,7 @@ impl Divergence {
             Divergence::NotFinite => "the plant's integration gave a NaN or infinite value",
             Divergence::Tilt => "the vehicle tilted past 80 degrees",
             Divergence::Distance => "the vehicle flew more than 1 km from the origin",
-            Divergence::Rate => "the vehicle spun faster than 50 rad/s about an Euler axis",
+            Divergence::Rate => "the vehicle spun faster than 100 rad/s about an Euler axis",
             Divergence::Speed => "the vehicle flew faster than 343 m/s",
         }
     }
@@ -111,10 +113,15 @@ mod tests {
         let zero = Vector3::zeros();
         let rate = |r: f64| Vector3::new(0.0, r, 0.0);
         let speed = |v: f64| Vector3::new(0.0, 0.0, -v);
-        assert_eq!(Divergence::of_motion(&rate(-50.0), &speed(343.0)), None);
+        let (r_max, v_max) = (MAX_ANGLE_RATE, MAX_SPEED);
+        assert_eq!(Divergence::of_motion(&rate(-r_max), &speed(v_max)), None);
         assert_eq!(Divergence::of_pose(&speed(1000.0), COS_MAX_TILT), None);
         for bad in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
-            let far = [(50.000_001, 343.000_001), (bad, 0.0), (0.0, bad)];
+            let far = [
+                (r_max * 1.000_001, v_max * 1.000_001),
+                (bad, 0.0),
+                (0.0, bad),
+            ];
             for (r, v) in far {
                 let expected = Some(if r == 0.0 {
                     Divergence::Speed
@@ -142,8 +149,19 @@ mod tests {
         assert_eq!(Divergence::of_pose(&zero, 1.0), None);
     }
 
+    /// The sentences say the bounds' values.
     #[test]
-    fn cos_max_tilt_is_cos_80_degrees() {
+    fn the_sentences_name_the_bounds() {
         assert!((COS_MAX_TILT - 80f64.to_radians().cos()).abs() < 1e-16);
+        let says = |d: Divergence, what: String| {
+            assert!(d.sentence().contains(&what), "{}: {what}", d.sentence());
+        };
+        says(Divergence::Tilt, "80 degrees".into());
+        says(
+            Divergence::Distance,
+            format!("{} km", MAX_DISTANCE / 1000.0),
+        );
+        says(Divergence::Rate, format!("{MAX_ANGLE_RATE} rad/s"));
+        says(Divergence::Speed, format!("{MAX_SPEED} m/s"));
     }
 }

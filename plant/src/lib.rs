@@ -683,7 +683,8 @@ mod tests {
             let gain = torque / 0.01245 * DT / f64::from(substeps);
             let rate = plant.state[ETA_DOT + 1];
             assert!(
-                rate > 50.0 && rate <= 50.0 + 1.01 * gain,
+                rate > divergence::MAX_ANGLE_RATE
+                    && rate <= divergence::MAX_ANGLE_RATE + 1.01 * gain,
                 "{substeps}: {rate}"
             );
             let (state, k) = (plant.state, plant.tick());
