@@ -152,3 +152,58 @@ fn a_controller_that_dies_before_the_run_is_named_with_its_last_output_every_tim
         );
     }
 }
+
+/// `state` is the truth: a sensor fault under a controller that reads it is marked not
+/// seen (docs/faults.md, "What a fault reaches"); under the built-in controller, which reads
+/// `sensor`, it is not.
+#[test]
+fn a_sensor_fault_under_a_controller_that_reads_state_is_marked_not_seen() {
+    let _serial = serial();
+    let venv = python_venv();
+    let dir = TempDir::new("verdict-not-seen");
+    let root = repo_root();
+    let scenario = dir.join("yaw-noise.toml");
+    let base = std::fs::read_to_string(root.join("scenarios/yaw-turn.toml")).unwrap();
+    std::fs::write(
+        &scenario,
+        format!("{base}\n[[faults]]\nkind = \"sensor-noise\"\nchannel = \"x\"\nat = 1.0\nduration = 0.5\nsigma = 0.2\n"),
+    )
+    .unwrap();
+    let fly = |name: &str, launch: Option<&str>| {
+        let out = dir.join(name);
+        let mut args = vec![
+            "run",
+            scenario.to_str().unwrap(),
+            "--clock",
+            "lockstep",
+            "--duration",
+            "3",
+            "--no-plots",
+            "--out",
+            out.to_str().unwrap(),
+        ];
+        if let Some(l) = launch {
+            args.extend(["--launch", l]);
+        }
+        let o = run_with_venv(&venv, &args);
+        (
+            format!("{}{}", text(&o.stdout), text(&o.stderr)),
+            report(&out),
+        )
+    };
+    let state_toml = root.join("examples/python/state.toml");
+    let (said, r) = fly("state", Some(state_toml.to_str().unwrap()));
+    let fault = &r["faults"][0];
+    let why = fault["not_seen"]
+        .as_str()
+        .unwrap_or_else(|| panic!("{fault}\n{said}"));
+    assert!(why.contains("`state`"), "{why}");
+    let md = std::fs::read_to_string(dir.join("state").join("report.md")).unwrap();
+    assert!(md.contains("**not seen**"), "{md}");
+    let (said, r) = fly("built-in", None);
+    assert!(
+        r["faults"][0].get("not_seen").is_none(),
+        "{}\n{said}",
+        r["faults"][0]
+    );
+}

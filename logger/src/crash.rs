@@ -115,16 +115,16 @@ impl CrashWatch {
         let off = (0..3)
             .map(|i| (truth.position[i] - reference.position[i]).abs())
             .fold(0.0, f64::max);
-        let crash = if self.ground && on_ground && !self.was_on_ground && sinking > LANDING_SPEED_LIMIT
-        {
-            Some((CrashKind::HitGround, sinking))
-        } else if !self.ground && below > NO_GROUND_MARGIN {
-            Some((CrashKind::BelowTakeOff, below))
-        } else if off > SAFETY_BOX_HALF_WIDTH {
-            Some((CrashKind::LeftSafetyBox, off))
-        } else {
-            None
-        };
+        let crash =
+            if self.ground && on_ground && !self.was_on_ground && sinking > LANDING_SPEED_LIMIT {
+                Some((CrashKind::HitGround, sinking))
+            } else if !self.ground && below > NO_GROUND_MARGIN {
+                Some((CrashKind::BelowTakeOff, below))
+            } else if off > SAFETY_BOX_HALF_WIDTH {
+                Some((CrashKind::LeftSafetyBox, off))
+            } else {
+                None
+            };
         if let (None, Some((kind, figure))) = (self.first, crash) {
             self.first = Some(Crash {
                 kind,
@@ -170,7 +170,10 @@ mod tests {
             fall.record(k as u64, &truth(z, v, g), &reference);
         }
         let crash = fall.first.unwrap();
-        assert_eq!((crash.kind, crash.tick, crash.figure), (CrashKind::HitGround, 2, 9.0));
+        assert_eq!(
+            (crash.kind, crash.tick, crash.figure),
+            (CrashKind::HitGround, 2, 9.0)
+        );
         assert_eq!(crash.outcome(), Outcome::Crashed);
     }
 

@@ -179,6 +179,11 @@ pub struct FaultOutcome {
     pub recovered_s: Option<f64>,
     /// [s] `recovered_s` − `end_s` (open-ended: − `at_s`).
     pub recovery_time_s: Option<f64>,
+    /// Why the device under test may not have seen this fault, when it acts on `sensor` and
+    /// the controller reads `state`, the true state, which no fault touches (docs/faults.md,
+    /// "What a fault reaches"); absent when what the controller reads carried it.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub not_seen: Option<String>,
 }
 
 /// A running maximum of the error and the tilt over one interval; the tilt is kept as the
@@ -465,6 +470,7 @@ impl FaultTracker {
                 max_tilt_after_rad: a.after.tilt(),
                 recovered_s: a.recovered,
                 recovery_time_s: a.recovered.map(|r| r - a.recovery_from),
+                not_seen: None,
             })
             .collect()
     }

@@ -538,10 +538,14 @@ impl Report {
                 (Some(time), Some(at)) => format!("{time:.3} (at {at:.3})"),
                 _ => "not recovered".to_string(),
             };
+            let description = match &f.not_seen {
+                Some(why) => format!("{} (**not seen**: {why})", f.description),
+                None => f.description.clone(),
+            };
             let _ = writeln!(
                 md,
                 "| {} | {:.3} | {} | {reactions} | {} / {} | {} / {} | {recovery} |",
-                f.description,
+                description,
                 f.at_s,
                 opt(f.detected_s, 3),
                 opt(f.max_error_during_m, 4),

@@ -461,6 +461,18 @@ impl Fault {
         }
     }
 
+    /// True for faults that act on the `sensor` topic only: the sensor faults, and sample
+    /// faults on `sensor`. A controller that reads `state` (the truth) may not see them.
+    pub fn acts_on_sensor(&self) -> bool {
+        matches!(
+            self,
+            Fault::SensorNoise { .. }
+                | Fault::SensorBias { .. }
+                | Fault::SensorDrift { .. }
+                | Fault::SensorDropout { .. }
+        ) || self.topic() == Some(FaultTopic::Sensor)
+    }
+
     /// True for faults the plant applies (sensor and actuator faults), which `sim` runs too.
     pub fn in_plant(&self) -> bool {
         matches!(

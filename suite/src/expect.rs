@@ -455,6 +455,7 @@ pub fn contract() -> &'static Value {
             max_tilt_after_rad: Some(0.0),
             recovered_s: Some(0.0),
             recovery_time_s: Some(0.0),
+            not_seen: Some(String::new()),
         }];
         serde_json::to_value(&report).expect("a report serialises")
     })

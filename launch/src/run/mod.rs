@@ -87,6 +87,9 @@ struct Watch {
     intruders: intruders::Intruders,
     /// What the short preflight measured before a real-time run.
     preflight: Option<host::preflight::PreflightSummary>,
+    /// A process besides the logger subscribed to `state` (an external controller that
+    /// reads the true state): sensor faults may not reach it.
+    state_read: bool,
 }
 
 impl Watch {
@@ -117,13 +120,18 @@ impl Watch {
             last_live: 0,
             intruders: intruders::Intruders::default(),
             preflight,
+            state_read: false,
         }
     }
 
-    /// Looks for processes not of the run on its services, every 100 ms (iceoryx2).
+    /// Looks for processes not of the run on its services, every 100 ms (iceoryx2), and
+    /// whether a process besides the logger reads `state`.
     fn audit(&mut self, now: u64, events: &mut Events) {
         if let Ok((_, _, _, Some(held))) = &self.live_status {
             self.intruders.audit_due(held, now, events);
+            self.state_read |= held
+                .ports("state")
+                .is_some_and(|(_, subscribers)| subscribers >= 2);
         }
     }
 

@@ -106,7 +106,11 @@ pub(super) fn compose(
         miss_causes: Some(m.map(|m| m.miss_causes).unwrap_or_default()),
         overruns: Some(m.map_or(0, |m| m.overruns)),
         lost_samples: Some(m.map(|m| m.lost_samples).unwrap_or_default()),
-        faults: m.map(|m| m.faults.clone()).unwrap_or_default(),
+        faults: reached(
+            scenario,
+            m.map(|m| m.faults.clone()).unwrap_or_default(),
+            watch.state_read,
+        ),
         logger_gap_ticks: Some(m.map_or(0, |m| m.logger_gap_ticks)),
         recording: Some(opts.recording.to_string()),
         tick_accounting: Some(m.map(|m| m.tick_accounting).unwrap_or_default()),
@@ -120,6 +124,26 @@ pub(super) fn compose(
     }
     .map_err(io_error(dir))?;
     Ok((report, dir.path().to_path_buf()))
+}
+
+/// The faults' entries, each marked `not_seen` where it acts on `sensor` and a process
+/// besides the logger read `state`, the truth, which no fault touches (docs/faults.md, "What
+/// a fault reaches").
+fn reached(
+    scenario: &Scenario,
+    mut faults: Vec<logger::faults::FaultOutcome>,
+    state_read: bool,
+) -> Vec<logger::faults::FaultOutcome> {
+    if state_read {
+        for (fault, entry) in scenario.faults.iter().zip(faults.iter_mut()) {
+            if fault.acts_on_sensor() {
+                entry.not_seen = Some(
+                    "the controller subscribed to `state`, the true state, which this fault, on `sensor`, does not touch".into(),
+                );
+            }
+        }
+    }
+    faults
 }
 
 /// Closes the launcher's own ports (`live_status`), after counting what they carried, and,
