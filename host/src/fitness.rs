@@ -7,14 +7,15 @@
 //!   than `steal_percent` of the CPU time of the host (steal of all CPUs over wall time ×
 //!   CPUs, from `/proc/stat`);
 //! - **host stalls**: deadline misses with a delay of more than half a tick on either side
-//!   of the loop (`role::HOST_STALL_THRESHOLD_NS`), outside the windows of the fault plan
-//!   (a `stall` of the plant is the plan's, not the host's), on more than
-//!   `host_stall_percent` of the ticks and at least `min_host_stall_ticks` of them;
+//!   of the loop (`role::HOST_STALL_THRESHOLD_NS`), and overruns (ticks the plant started
+//!   more than a tick late and integrated without their samples), outside the windows of
+//!   the fault plan (a `stall` of the plant is the plan's, not the host's), together on more
+//!   than `host_stall_percent` of the ticks and at least `min_host_stall_ticks` of them;
 //! - **the longest stall**: the largest delay of a tick's start, its sensor sample's hop or
 //!   the controller's compute outside the plan's windows, above `longest_stall_ms`.
 //!
-//! A quiet host never trips it: its misses are a few in 45 s under SCHED_FIFO and about
-//! 0.3 % of the ticks under SCHED_OTHER, its delays a few milliseconds.
+//! A quiet host never trips it: its misses and overruns are a few in 45 s under SCHED_FIFO
+//! and at most 0.6 % of the ticks under SCHED_OTHER, its delays a few milliseconds.
 
 use serde::{Deserialize, Serialize};
 use std::fmt::Write as _;
@@ -50,6 +51,8 @@ pub struct HostFigures {
     pub host_stall_ticks: u64,
     /// Deadline misses inside the plan's windows (not counted against the host).
     pub plan_stall_ticks: u64,
+    /// Overruns outside the plan's windows.
+    pub overrun_ticks: u64,
     /// [ns] the longest delay of one tick outside the plan's windows.
     pub longest_stall_ns: u64,
     /// [s] steal time of all CPUs over the run, if `/proc/stat` could be read.
@@ -71,7 +74,10 @@ pub struct HostReport {
     pub steal_percent: Option<f64>,
     /// Host stalls outside the fault plan's windows.
     pub host_stall_ticks: u64,
-    /// [%] of the ticks.
+    /// Overruns outside the fault plan's windows.
+    #[serde(default)]
+    pub overrun_ticks: u64,
+    /// [%] of the ticks that were host stalls or overruns.
     pub host_stall_percent: f64,
     /// [ms] the longest delay of one tick outside the plan's windows.
     pub longest_stall_ms: f64,
@@ -93,12 +99,17 @@ impl HostFigures {
             .map(|s| 100.0 * s / cpu_time)
     }
 
-    /// [%] of the ticks that were host stalls.
+    /// The ticks the host took: host stalls and overruns.
+    pub fn lost_to_host(&self) -> u64 {
+        self.host_stall_ticks + self.overrun_ticks
+    }
+
+    /// [%] of the ticks that were host stalls or overruns.
     pub fn host_stall_percent(&self) -> f64 {
         if self.ticks == 0 {
             0.0
         } else {
-            100.0 * self.host_stall_ticks as f64 / self.ticks as f64
+            100.0 * self.lost_to_host() as f64 / self.ticks as f64
         }
     }
 
@@ -109,7 +120,7 @@ impl HostFigures {
         let longest_ms = self.longest_stall_ns as f64 * 1e-6;
         let steal_over = steal.is_some_and(|s| s > thresholds.steal_percent);
         let stalls_over = stall_percent > thresholds.host_stall_percent
-            && self.host_stall_ticks >= thresholds.min_host_stall_ticks;
+            && self.lost_to_host() >= thresholds.min_host_stall_ticks;
         let longest_over = longest_ms > thresholds.longest_stall_ms;
         let over = |failed: bool, limit: String| {
             if failed {
@@ -132,8 +143,9 @@ impl HostFigures {
         }
         let _ = write!(
             reason,
-            ", {} host-stall ticks ({stall_percent:.2} % of {}){}, longest stall {longest_ms:.1} ms{}",
+            ", {} host-stall ticks and {} overruns ({stall_percent:.2} % of {}){}, longest stall {longest_ms:.1} ms{}",
             self.host_stall_ticks,
+            self.overrun_ticks,
             self.ticks,
             over(stalls_over, format!("{} %", thresholds.host_stall_percent)),
             over(longest_over, format!("{} ms", thresholds.longest_stall_ms)),
@@ -144,6 +156,7 @@ impl HostFigures {
             reason,
             steal_percent: steal,
             host_stall_ticks: self.host_stall_ticks,
+            overrun_ticks: self.overrun_ticks,
             host_stall_percent: stall_percent,
             longest_stall_ms: longest_ms,
             plan_stall_ticks: self.plan_stall_ticks,
@@ -163,6 +176,7 @@ mod tests {
             ticks: 45_000,
             host_stall_ticks: 151,
             plan_stall_ticks: 0,
+            overrun_ticks: 89,
             longest_stall_ns: 4_000_000,
             steal_s: Some(0.03),
             wall_s: 45.0,
@@ -193,7 +207,19 @@ mod tests {
             longest_stall_ns: 80_000_000,
             ..quiet()
         };
-        for (figures, named) in [(stolen, "steal"), (stalled, "ticks"), (frozen, "ms)")] {
+        // a hog that takes the plant's core 20 ms of every 50: overruns, not misses
+        let hogged = HostFigures {
+            ticks: 2000,
+            host_stall_ticks: 0,
+            overrun_ticks: 800,
+            ..quiet()
+        };
+        for (figures, named) in [
+            (stolen, "steal"),
+            (stalled, "ticks"),
+            (frozen, "ms)"),
+            (hogged, "overruns"),
+        ] {
             let report = figures.judge(&THRESHOLDS);
             assert!(!report.fit, "{}", report.reason);
             let above = report.reason.find("above").expect("a threshold named");
@@ -216,6 +242,7 @@ mod tests {
         let short = HostFigures {
             ticks: 200,
             host_stall_ticks: 5,
+            overrun_ticks: 4,
             ..quiet()
         };
         assert!(short.judge(&THRESHOLDS).fit);

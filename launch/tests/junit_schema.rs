@@ -285,3 +285,54 @@ fn patterns_are_anchored_and_occurrences_counted() {
         "{err}"
     );
 }
+
+/// A retried case in `quadloop test`'s junit.xml (docs/test-suites.md, "Inconclusive
+/// cases"): one that passed on its last try shows its earlier tries as `<flakyError>`, one
+/// still inconclusive as `<error type="host_unfit">` with `<rerunError>`s; both validate.
+#[test]
+fn retried_cases_show_their_earlier_tries_as_surefire_reruns_and_validate() {
+    let case = |id: &str, status: &str, tries: usize| {
+        serde_json::json!({
+            "id": id, "name": id, "description": "", "clock": "realtime", "tags": [],
+            "scenario": "exp1", "seed": 1, "faults": [], "params": [], "drawn": [],
+            "expect_verdict": "pass", "verdict": null, "status": status,
+            "message": "host_unfit: the host could not keep the loop's time (steal 40 %)",
+            "outcome": "host_unfit", "expectations": [], "wall_time_s": 3.0,
+            "run_dir": format!("cases/{id}"), "artefacts_kept": false, "launch": null,
+            "tries": (0..tries).map(|n| serde_json::json!({
+                "status": "inconclusive", "message": "host_unfit: steal 40 %",
+                "outcome": "host_unfit", "wall_time_s": 3.0,
+                "run_dir": format!("cases/{id}.try{}", n + 1),
+            })).collect::<Vec<_>>(),
+        })
+    };
+    let results: suite::results::Results = serde_json::from_value(serde_json::json!({
+        "results_version": 1, "quadloop_version": "test", "suite": "s", "description": "",
+        "suite_file": "s.toml", "suite_digest": "", "seed": 1, "shard": null, "filters": [],
+        "started": "2026-12-25T00:00:00Z", "hostname": "h", "wall_time_s": 9.0,
+        "interrupted": false,
+        "cases": [case("flaky", "passed", 1), case("stuck", "inconclusive", 2)],
+    }))
+    .unwrap();
+    let xml = suite::junit::document(&results);
+    validate_junit(&xml).unwrap();
+    assert_eq!(
+        xml.matches("<flakyError type=\"host_unfit\"").count(),
+        1,
+        "{xml}"
+    );
+    assert_eq!(
+        xml.matches("<rerunError type=\"host_unfit\"").count(),
+        2,
+        "{xml}"
+    );
+    assert_eq!(
+        xml.matches("<error type=\"host_unfit\"").count(),
+        1,
+        "{xml}"
+    );
+    assert!(
+        xml.contains("errors=\"1\""),
+        "an inconclusive case counts as an error: {xml}"
+    );
+}

@@ -189,8 +189,9 @@ fn a_killed_reference_rejoins_and_its_gap_is_counted() {
 
 /// A controller killed for good: the plant holds the last command, then ramps the motors
 /// down (an ESC's failsafe, not an autopilot: with the last torques held the vehicle may
-/// tip over, and the run then ends as diverged, at once). Either way the run ends promptly
-/// and completely.
+/// tip over, and the run then ends as diverged, at once; or it falls, a crash). Either way
+/// the run ends promptly and completely, and the ticks without a controller are the plan's,
+/// not counted against it.
 #[test]
 fn without_a_controller_the_failsafe_takes_over_and_the_run_ends() {
     let _serial = serial();
@@ -224,6 +225,12 @@ fn without_a_controller_the_failsafe_takes_over_and_the_run_ends() {
         Some("diverged") => {
             assert!(!o.status.success());
             assert!(events.contains("plant: diverged"), "{events}");
+        }
+        // the motors ramped down: the vehicle falls below its take-off height (no ground)
+        Some("crashed") => {
+            assert_eq!(o.status.code(), Some(1));
+            assert_eq!(r["ticks"], 7000);
+            assert!(counter(&r, "plant", "failsafe_ticks") > 3000);
         }
         other => panic!("{other:?}: {}\n{events}", r["outcome_reason"]),
     }
@@ -277,7 +284,7 @@ fn killed_unplanned_with_restart(dir: &TempDir, role: &str) -> (Value, String, s
     let events = std::fs::read_to_string(out.join("events.log")).unwrap();
     assert!(o.status.success(), "{}\n{events}", text(&o.stderr));
     assert!(
-        events.contains(&format!("{role}: restarting (--restart)")),
+        events.contains(&format!("{role}: restarting in 0 ms (--restart;")),
         "{events}"
     );
     assert!(

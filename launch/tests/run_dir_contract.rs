@@ -78,19 +78,19 @@ fn a_fault_free_report_has_an_empty_faults_list() {
     assert_eq!(report(&out)["faults"], serde_json::json!([]));
 }
 
-/// A reference far out of reach: the built-in controller asks the rotors for all they have
-/// and no more (issue 28: its u and τ stay inside the rotors and the plant's checks), so the
-/// plant refuses nothing and its failsafe never engages; the run completes and its counters
-/// say the rotors saturated.
+/// A step the rotors cannot follow at once (4 m in 0.5 s, inside the ±5 m safety box): the
+/// built-in controller asks the rotors for all they have and no more (issue 28: its u and τ
+/// stay inside the rotors and the plant's checks), so the plant refuses nothing and its
+/// failsafe never engages; the run completes and its counters say the rotors saturated.
 #[test]
-fn a_reference_out_of_reach_saturates_the_rotors_and_the_plant_refuses_nothing_in_sim() {
+fn a_step_out_of_the_rotors_reach_saturates_them_and_the_plant_refuses_nothing_in_sim() {
     let dir = TempDir::new("refused");
     let file = dir.join("s.toml");
     fs::write(
         &file,
         OFF_ORIGIN.replace(
             "z = { kind = \"constant\", value = 1.0 }",
-            "z = { kind = \"step\", at = 0.5, from = 1.0, to = 5000.0 }",
+            "z = { kind = \"step\", at = 0.5, from = 1.0, to = 5.0 }",
         ),
     )
     .unwrap();

@@ -227,7 +227,14 @@ fn reordered_and_delayed_commands_are_misses_not_deadlocks() {
     let r = run(&dir, "run", &s, "lockstep", "7");
     let misses = counter(&r, "plant", "deadline_misses");
     assert!((3..=6).contains(&misses), "{misses} misses");
-    assert!(counter(&r, "plant", "commands_out_of_sequence") >= 2);
+    // a reordered or delayed command comes after the plant gave up on it: late, counted
+    // apart from a wrong seq (`dut check` calls each what it is)
+    assert!(
+        counter(&r, "plant", "commands_late") >= 2,
+        "{}",
+        r["processes"]
+    );
+    assert_eq!(counter(&r, "plant", "commands_out_of_sequence"), 0);
     assert_every_tick(&r, 7000, 0);
 }
 

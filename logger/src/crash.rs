@@ -15,7 +15,7 @@
 //! The first such event is kept; the run flies on (a crashed vehicle rests, or falls on)
 //! and its outcome says what happened, and when. Hot path: a few comparisons a tick.
 
-use crate::report::Outcome;
+use crate::outcome::Outcome;
 use bus::topics::TRUTH_FLAG_ON_GROUND;
 use bus::{ReferenceSample, TruthSample};
 use serde::{Deserialize, Serialize};

@@ -32,6 +32,7 @@ pub mod latency;
 pub mod loop_figures;
 pub mod metrics;
 pub mod misses;
+pub mod outcome;
 pub mod plan_windows;
 pub mod process;
 pub mod recorder;

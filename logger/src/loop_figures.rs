@@ -51,6 +51,8 @@ pub struct LoopFigures {
     pub plant_stall_ticks: u64,
     /// Misses inside the fault plan's windows: the plan's doing.
     pub plan_stall_ticks: u64,
+    /// Overruns outside the plan's windows: ticks the host kept the plant from on time.
+    pub host_overrun_ticks: u64,
     /// [ns] The latest start of a tick outside the plan's windows (the longest stall the
     /// host put on the plant).
     pub longest_stall_ns: u64,
@@ -82,6 +84,7 @@ impl LoopFigures {
             host_stall_ticks: 0,
             plant_stall_ticks: 0,
             plan_stall_ticks: 0,
+            host_overrun_ticks: 0,
             longest_stall_ns: 0,
             commands: CommandCounts::default(),
             plan,
@@ -178,6 +181,7 @@ impl LoopFigures {
             return;
         }
         self.longest_stall_ns = self.longest_stall_ns.max(jitter);
+        self.host_overrun_ticks += u64::from(truth_flags & TRUTH_FLAG_OVERRUN != 0);
         if k > 0 && truth_flags & TRUTH_FLAG_OVERRUN == 0 && !self.plan.contains(k - 1) {
             self.commands.judged_ticks += 1;
             self.commands.rejected += u64::from(truth_flags & TRUTH_FLAG_REJECTED != 0);

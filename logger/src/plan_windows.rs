@@ -5,7 +5,9 @@
 //! A process fault (`kill`, `stall`) or a sample fault (`drop`, `delay`, `duplicate`,
 //! `reorder`, `corrupt`, `freeze`) answers for [at, end + [`crate::faults::REACTION_S`]):
 //! the window of [`scenario::faults::Window`] and the second after it in which the loop
-//! settles, the same interval the report attributes reactions to a fault over. A fault the
+//! settles, the same interval the report attributes reactions to a fault over. A `kill`'s
+//! window lasts until its `restart_after` (wall seconds, taken as simulated ones), and to
+//! the end of the run without one: the process is gone by the plan's doing. A fault the
 //! plant applies (sensor values, rotors) changes what is measured or flown, not when
 //! samples come: it answers for no tick.
 
@@ -26,7 +28,14 @@ impl PlanWindows {
             .filter(|f| f.process().is_some() || f.topic().is_some())
             .map(|f| {
                 let window = f.window();
-                let end = window.end() + REACTION_S;
+                let end = match f {
+                    // a process killed for good is gone to the end by the plan's doing;
+                    // one restarted is back after its delay
+                    Fault::Kill {
+                        at, restart_after, ..
+                    } => restart_after.map_or(f64::INFINITY, |r| at + r) + REACTION_S,
+                    _ => window.end() + REACTION_S,
+                };
                 let end_tick = if end.is_finite() {
                     (end / bus::DT).ceil() as u64
                 } else {
@@ -64,6 +73,18 @@ mod tests {
         assert!(windows.contains(2000));
         assert!(windows.contains(3019));
         assert!(!windows.contains(3020));
+    }
+
+    #[test]
+    fn a_kill_answers_until_its_restart_and_for_good_without_one() {
+        let restarted = PlanWindows::new(&plan(
+            r#"[{"kind": "kill", "process": "controller", "at": 3.0, "restart_after": 0.5}]"#,
+        ));
+        assert!(restarted.contains(4499) && !restarted.contains(4500));
+        let for_good = PlanWindows::new(&plan(
+            r#"[{"kind": "kill", "process": "controller", "at": 3.0}]"#,
+        ));
+        assert!(!for_good.contains(2999) && for_good.contains(1_000_000));
     }
 
     #[test]

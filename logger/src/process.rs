@@ -544,6 +544,7 @@ fn measurements(
         host_stall_ticks: figures.host_stall_ticks,
         plant_stall_ticks: figures.plant_stall_ticks,
         plan_stall_ticks: figures.plan_stall_ticks,
+        host_overrun_ticks: figures.host_overrun_ticks,
         longest_stall_ns: figures.longest_stall_ns,
         commands: figures.commands,
         miss_causes: figures.causes,

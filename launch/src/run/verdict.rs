@@ -32,6 +32,7 @@ pub(super) fn host_figures(m: &Measurements, wall_s: f64, external: bool) -> Hos
             m.host_stall_ticks
         },
         plan_stall_ticks: m.plan_stall_ticks,
+        overrun_ticks: m.host_overrun_ticks,
         longest_stall_ns: m.longest_stall_ns,
         steal_s: m.steal_s,
         wall_s,

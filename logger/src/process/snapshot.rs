@@ -26,6 +26,7 @@ pub(super) struct LoggerState<'a> {
     host_stall_ticks: u64,
     plant_stall_ticks: u64,
     plan_stall_ticks: u64,
+    host_overrun_ticks: u64,
     longest_stall_ns: u64,
     commands: crate::commands::CommandCounts,
     overruns: u64,
@@ -69,6 +70,7 @@ impl LoggerLoop<'_> {
         self.figures.host_stall_ticks = state.host_stall_ticks;
         self.figures.plant_stall_ticks = state.plant_stall_ticks;
         self.figures.plan_stall_ticks = state.plan_stall_ticks;
+        self.figures.host_overrun_ticks = state.host_overrun_ticks;
         self.figures.longest_stall_ns = state.longest_stall_ns;
         self.figures.commands = state.commands;
         self.figures.overruns = state.overruns;
@@ -102,6 +104,7 @@ impl LoggerLoop<'_> {
             host_stall_ticks: figures.host_stall_ticks,
             plant_stall_ticks: figures.plant_stall_ticks,
             plan_stall_ticks: figures.plan_stall_ticks,
+            host_overrun_ticks: figures.host_overrun_ticks,
             longest_stall_ns: figures.longest_stall_ns,
             commands: figures.commands,
             overruns: figures.overruns,
