@@ -77,7 +77,7 @@ use serde::{Deserialize, Serialize};
 pub const AFTER_S: f64 = 5.0;
 
 /// [s] How long after a fault's end a reaction is still attributed to it.
-pub const REACTION_S: f64 = 1.0;
+pub use verdict::REACTION_S;
 
 /// [s] The interval before a fault whose largest error is its baseline.
 pub const BASELINE_S: f64 = 1.0;

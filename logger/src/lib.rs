@@ -24,16 +24,12 @@
 //! 2367, Section 4.3.
 
 pub mod assembler;
-pub mod commands;
 pub mod compensated;
-pub mod crash;
 pub mod faults;
 pub mod latency;
 pub mod loop_figures;
 pub mod metrics;
 pub mod misses;
-pub mod outcome;
-pub mod plan_windows;
 pub mod process;
 pub mod recorder;
 pub mod recording;
@@ -41,3 +37,6 @@ pub mod report;
 pub mod timeseries;
 
 pub use metrics::{AxisFigures, EffortFigures, Metrics, MetricsSummary};
+
+// the verdict's parts, where the logger's users have always found them
+pub use verdict::{commands, crash, outcome, plan_windows};

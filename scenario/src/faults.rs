@@ -464,26 +464,27 @@ impl Fault {
     /// True for faults that act on the `sensor` topic only: the sensor faults, and sample
     /// faults on `sensor`. A controller that reads `state` (the truth) may not see them.
     pub fn acts_on_sensor(&self) -> bool {
+        self.is_sensor_fault() || self.topic() == Some(FaultTopic::Sensor)
+    }
+
+    /// True for the plant's sensor faults (`sensor-noise`, `-bias`, `-drift`, `-dropout`).
+    fn is_sensor_fault(&self) -> bool {
         matches!(
             self,
             Fault::SensorNoise { .. }
                 | Fault::SensorBias { .. }
                 | Fault::SensorDrift { .. }
                 | Fault::SensorDropout { .. }
-        ) || self.topic() == Some(FaultTopic::Sensor)
+        )
     }
 
     /// True for faults the plant applies (sensor and actuator faults), which `sim` runs too.
     pub fn in_plant(&self) -> bool {
-        matches!(
-            self,
-            Fault::SensorNoise { .. }
-                | Fault::SensorBias { .. }
-                | Fault::SensorDrift { .. }
-                | Fault::SensorDropout { .. }
-                | Fault::RotorEfficiency { .. }
-                | Fault::RotorStuck { .. }
-        )
+        self.is_sensor_fault()
+            || matches!(
+                self,
+                Fault::RotorEfficiency { .. } | Fault::RotorStuck { .. }
+            )
     }
 
     /// One line for reports and events: kind, target, window.

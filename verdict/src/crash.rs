@@ -1,6 +1,6 @@
 //! A vehicle that falls is a crash (docs/design.md, "Crashes"): the outcomes `crashed` and
 //! `left_safety_box`, watched tick by tick from the true state, in `quadloop sim` and in the
-//! logger process alike ([`crate::recorder::TickRecorder`]).
+//! logger process alike (`logger::recorder::TickRecorder`).
 //!
 //! - **crashed**: the vehicle touched the ground (the truth's `TRUTH_FLAG_ON_GROUND` set
 //!   after a tick in the air) sinking faster than [`LANDING_SPEED_LIMIT`]; where the

@@ -3,7 +3,7 @@
 //! host's nor the device under test's (docs/design.md, "The host on trial").
 //!
 //! A process fault (`kill`, `stall`) or a sample fault (`drop`, `delay`, `duplicate`,
-//! `reorder`, `corrupt`, `freeze`) answers for [at, end + [`crate::faults::REACTION_S`]):
+//! `reorder`, `corrupt`, `freeze`) answers for [at, end + [`crate::REACTION_S`]):
 //! the window of [`scenario::faults::Window`] and the second after it in which the loop
 //! settles, the same interval the report attributes reactions to a fault over. A `kill`'s
 //! window lasts until its `restart_after` (wall seconds, taken as simulated ones), and to
@@ -11,7 +11,7 @@
 //! plant applies (sensor values, rotors) changes what is measured or flown, not when
 //! samples come: it answers for no tick.
 
-use crate::faults::REACTION_S;
+use crate::REACTION_S;
 use scenario::faults::Fault;
 
 /// The plan's intervals of ticks, [first, end).
