@@ -72,6 +72,17 @@ fn every_tick_of_a_run_with_faults_is_counted_once() {
         field("recorded"),
         r["processes"]["role_counters"]["logger"]["ticks_recorded"]
     );
+    // the metrics cover the recorded ticks and those flown on a held command; what they
+    // leave out (the gap, the dropped references) is said, and is no more than that
+    let left_out = r["metrics_ticks_left_out"]
+        .as_u64()
+        .expect("metrics_ticks_left_out");
+    println!("metrics_ticks_left_out {left_out}");
+    assert!(left_out >= field("logger_gap") + 1, "{left_out}: {a}");
+    assert!(
+        left_out <= field("lost") + field("logger_gap"),
+        "{left_out}: {a}"
+    );
     // an overrun tick that also lost a sample, or fell in the gap, is counted there
     assert!(field("overrun") <= r["overruns"].as_u64().unwrap(), "{a}");
 }

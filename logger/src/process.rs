@@ -537,6 +537,7 @@ fn measurements(
     Measurements {
         ticks_seen: assembler.next_tick(),
         ticks_recorded: counts.ticks_recorded,
+        metrics_ticks: Some(recorder.metrics.ticks()),
         metrics: recorder.metrics.summary(),
         counters: recorder.counters,
         latency: figures.latency.summary(),

@@ -101,6 +101,12 @@ pub struct Report {
     /// (their samples are in `lost_samples` too).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub logger_gap_ticks: Option<u64>,
+    /// Runs only: the ticks `metrics` leaves out, 0 when it covers every tick: those whose
+    /// true state never reached the logger (`tick_accounting.lost` with a lost `truth`,
+    /// `logger_gap`) or whose command only the logger lost (docs/design.md, "Every tick
+    /// accounted for").
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub metrics_ticks_left_out: Option<u64>,
     /// `--record`: `all`, `every=N` or `none` (what `timeseries.csv` holds).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub recording: Option<String>,
@@ -130,6 +136,10 @@ pub struct Measurements {
     pub ticks_seen: u64,
     /// Ticks recorded into the metrics and the time series (all four samples present).
     pub ticks_recorded: u64,
+    /// Ticks in the metrics: the recorded ones and those the plant flew on a held command
+    /// (absent from measurements written before the key: `ticks_recorded`).
+    #[serde(default)]
+    pub metrics_ticks: Option<u64>,
     pub metrics: MetricsSummary,
     pub counters: Counters,
     pub latency: LatencySummary,
@@ -173,6 +183,15 @@ pub struct Measurements {
     /// The flight's first crash, if it had one ([`crate::crash`]).
     #[serde(default)]
     pub crash: Option<crate::crash::Crash>,
+}
+
+impl Measurements {
+    /// The ticks handed out that the metrics leave out (`report.json`'s
+    /// `metrics_ticks_left_out`).
+    pub fn metrics_ticks_left_out(&self) -> u64 {
+        let in_metrics = self.metrics_ticks.unwrap_or(self.ticks_recorded);
+        self.ticks_seen.saturating_sub(in_metrics)
+    }
 }
 
 /// Where the time went for each deadline miss; the first three and `controller_skipped` are
@@ -415,6 +434,9 @@ impl Report {
                 lost.sensor, lost.truth, lost.reference, lost.command
             );
             let _ = writeln!(md, "| lost state | {} |", lost.state);
+            if let Some(left_out) = self.metrics_ticks_left_out {
+                let _ = writeln!(md, "| ticks the metrics leave out | {left_out} |");
+            }
         }
         if let Some(p) = &self.processes {
             let c = &p.cpu_percent;
@@ -551,6 +573,7 @@ mod tests {
             overruns: None,
             lost_samples: None,
             logger_gap_ticks: None,
+            metrics_ticks_left_out: None,
             recording: None,
             tick_accounting: None,
             refused_peers: None,

@@ -169,6 +169,7 @@ fn build_report<W: std::io::Write>(
         deadline_misses: None,
         host_stall_ticks: None,
         plan_stall_ticks: None,
+        metrics_ticks_left_out: None,
         miss_causes: None,
         overruns: None,
         lost_samples: None,

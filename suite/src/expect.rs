@@ -276,6 +276,7 @@ const RUN_ONLY: &[&str] = &[
     "overruns",
     "lost_samples",
     "logger_gap_ticks",
+    "metrics_ticks_left_out",
     "refused_peers",
     "processes",
 ];
@@ -406,6 +407,7 @@ pub fn contract() -> &'static Value {
         report.deadline_misses = Some(0);
         report.host_stall_ticks = Some(0);
         report.plan_stall_ticks = Some(0);
+        report.metrics_ticks_left_out = Some(0);
         report.commands = Some(logger::commands::CommandCounts::default().judge(0.0));
         let mut host = host::HostFigures::default().judge(&host::THRESHOLDS);
         host.preflight = Some(host::preflight::PreflightSummary {

@@ -112,6 +112,7 @@ pub(super) fn compose(
             watch.state_read,
         ),
         logger_gap_ticks: Some(m.map_or(0, |m| m.logger_gap_ticks)),
+        metrics_ticks_left_out: Some(m.map_or(0, Measurements::metrics_ticks_left_out)),
         recording: Some(opts.recording.to_string()),
         tick_accounting: Some(m.map(|m| m.tick_accounting).unwrap_or_default()),
         refused_peers: Some(refused_peers),
