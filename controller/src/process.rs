@@ -12,6 +12,7 @@ use bus::ports::{Bus, TopicPublisher, TopicSubscriber, WaitStrategy};
 use bus::rt::RtPolicy;
 use bus::topics::{CheckpointSample, COMMAND_FLAG_PREVIOUS_SENT_LATE, COMMAND_FLAG_SKIPPED_LATE};
 use bus::{CommandSample, ReferenceSample, SensorSample};
+use replay::{TickEvents, TimingScript};
 use role::{
     linger, parse_checkpoint_line, print_stats, read_stdin_line, stop_requested, RoleArgs,
     RoleSetup, RoleStats, LOCKSTEP_TIMEOUT_NS,
@@ -29,13 +30,24 @@ pub fn run(args: &RoleArgs) -> Result<(), String> {
     let mut controller = Controller::new(s, s.gains);
     let bus = Bus::open_with(setup.names.clone(), roles::CONTROLLER, setup.transport)
         .map_err(|e| e.to_string())?;
-    let ports = ControllerPorts::open(&bus, &setup, args.command_faults_on_receipt)?;
+    let replay = args
+        .replay_timing
+        .as_deref()
+        .map(TimingScript::load)
+        .transpose()?;
+    let ports = ControllerPorts::open(
+        &bus,
+        &setup,
+        args.command_faults_on_receipt,
+        replay.is_some(),
+    )?;
     let clock = args.ready_then_t0()?;
     if args.restarted && args.t0_stdin {
         resume_from_checkpoint(&mut controller, &ports.command_pub)?;
     }
     let (cpu0, wall0) = (bus::rt::cpu_time_s(), monotonic_ns());
     let mut controller_loop = ControllerLoop::new(args, &setup, controller, ports, clock);
+    controller_loop.replay = replay;
     controller_loop.run()?;
     controller_loop.print_stats(&setup, cpu0, wall0);
     linger();
@@ -79,10 +91,17 @@ struct ControllerPorts {
 impl ControllerPorts {
     /// Opens the ports, with the plan's faults on `command` unless they are applied where
     /// it is received (an external controller's run).
-    fn open(bus: &Bus, setup: &RoleSetup, command_faults_on_receipt: bool) -> Result<Self, String> {
+    fn open(
+        bus: &Bus,
+        setup: &RoleSetup,
+        command_faults_on_receipt: bool,
+        replaying: bool,
+    ) -> Result<Self, String> {
         let s = &setup.scenario;
+        // a replay's plant may run ahead over the recording's misses (replay::LEAD)
+        let sensor_buffer = if replaying { replay::REPLAY_BUFFER } else { 8 };
         let sensor_sub = bus
-            .subscriber::<SensorSample>(8, setup.wait.wakes())
+            .subscriber::<SensorSample>(sensor_buffer, setup.wait.wakes())
             .map_err(|e| e.to_string())?;
         let reference_sub = bus
             .subscriber::<ReferenceSample>(256, false)
@@ -164,6 +183,9 @@ struct ControllerLoop {
     restarted: bool,
     /// A spin under SCHED_FIFO, which must give time back every tick.
     spin_duty_bound: bool,
+    /// A lockstep replay's timing: the sensor samples to skip and the references to hold,
+    /// as the recording's controller did (docs/replay.md).
+    replay: Option<TimingScript>,
     ports: ControllerPorts,
 }
 
@@ -198,6 +220,7 @@ impl ControllerLoop {
             realtime: setup.clock == ClockMode::Realtime,
             end: setup.scenario.ticks(),
             restarted: args.restarted,
+            replay: None,
             spin_duty_bound,
             ports,
         }
@@ -264,6 +287,7 @@ impl ControllerLoop {
     /// returns the newest one and when it was received [ns], or None at the give-up.
     #[inline]
     fn wait_for_sensor(&mut self) -> Option<(SensorSample, u64)> {
+        let (replay, expected) = (&self.replay, self.expected);
         let (due, give_up) = if self.realtime {
             let due = self.clock.deadline(self.expected);
             (Some(due), due + 3 * DT_NS)
@@ -274,12 +298,22 @@ impl ControllerLoop {
             self.wait,
             due,
             give_up,
-            |sub| {
-                let mut newest = None;
-                while let Ok(Some(s)) = sub.try_recv() {
-                    newest = Some((s, monotonic_ns()));
+            |sub| match replay {
+                // in order, past the samples the recording's controller never answered
+                Some(script) => loop {
+                    match sub.try_recv() {
+                        Ok(Some(s)) if s.seq < expected || !script.at(s.seq).answered() => {}
+                        Ok(Some(s)) => break Some((s, monotonic_ns())),
+                        _ => break None,
+                    }
+                },
+                None => {
+                    let mut newest = None;
+                    while let Ok(Some(s)) = sub.try_recv() {
+                        newest = Some((s, monotonic_ns()));
+                    }
+                    newest
                 }
-                newest
             },
             || {
                 // shortly before the sample is due (after the hybrid sleep, or within the
@@ -304,6 +338,13 @@ impl ControllerLoop {
     fn take_reference(&mut self, k: u64) {
         // reference_k: what came before, then what is queued
         let mut found = matches!(self.pending, Some((r, _)) if r.seq == k);
+        if let Some(script) = &self.replay {
+            // the recording's controller held the last reference here
+            if script.at(k).has(TickEvents::REFERENCE_HELD) {
+                self.references_held += 1;
+                return;
+            }
+        }
         if !found {
             found = self.wait_for_reference(k);
         }

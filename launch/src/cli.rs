@@ -113,6 +113,20 @@ pub struct RunArgs {
     /// `quadloop test`, which draws them for the cases it keeps).
     #[arg(long, hide = true)]
     pub report_only: bool,
+    /// Re-fly the finished run in RUN_DIR in lockstep with its recorded timing (the
+    /// commands held, the overruns, the samples the controller skipped), its scenario,
+    /// seed, gains, fidelity, model and launch file taken from RUN_DIR, and compare it with
+    /// the recording: exit code 1 and `replay_drifted` at the first difference
+    /// (docs/replay.md).
+    #[arg(
+        long,
+        value_name = "RUN_DIR",
+        conflicts_with_all = [
+            "scenario", "duration", "gains", "fidelity", "model", "seed", "weights",
+            "launch", "clock", "restart", "fresh_restart", "record",
+        ]
+    )]
+    pub replay_timing: Option<PathBuf>,
 }
 
 #[derive(Args, Debug)]

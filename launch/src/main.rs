@@ -19,10 +19,12 @@ macro_rules! say {
 
 mod cli;
 mod host_cli;
+mod replay_cli;
 mod test_cli;
 mod tune_cli;
 
 use cli::*;
+use replay_cli::replay_run;
 
 /// `quadloop dut check`: the verdict on stdout (passed) or stderr (failed, exit code 2).
 fn dut_check(args: &DutCheckArgs) -> ExitCode {
@@ -197,6 +199,9 @@ fn finish(
 }
 
 fn run(args: &RunArgs) -> ExitCode {
+    if let Some(recording) = &args.replay_timing {
+        return replay_run(args, recording);
+    }
     let (scenario, out) = match prepare(&args.shared) {
         Ok(v) => v,
         Err(code) => return code,
@@ -231,6 +236,7 @@ fn run(args: &RunArgs) -> ExitCode {
         transport: args.transport.transport(),
         recording: args.shared.record,
         launch: launch_file,
+        replay_of: None,
     };
     if let Err(e) = opts.check(&scenario) {
         eprintln!("quadloop: error: {e}");
@@ -321,6 +327,7 @@ fn bench_transport(args: &BenchTransportArgs) -> ExitCode {
         transport: bus::transport::Transport::Iceoryx2,
         recording: Default::default(),
         launch: None,
+        replay_of: None,
     };
     let out = args
         .out

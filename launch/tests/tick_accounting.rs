@@ -78,7 +78,7 @@ fn every_tick_of_a_run_with_faults_is_counted_once() {
         .as_u64()
         .expect("metrics_ticks_left_out");
     println!("metrics_ticks_left_out {left_out}");
-    assert!(left_out >= field("logger_gap") + 1, "{left_out}: {a}");
+    assert!(left_out > field("logger_gap"), "{left_out}: {a}");
     assert!(
         left_out <= field("lost") + field("logger_gap"),
         "{left_out}: {a}"

@@ -35,6 +35,7 @@ pub mod recorder;
 pub mod recording;
 pub mod report;
 pub mod timeseries;
+pub mod timing_events;
 
 pub use metrics::{AxisFigures, EffortFigures, Metrics, MetricsSummary};
 

@@ -28,6 +28,7 @@ use bus::names::roles;
 use bus::ports::{Bus, TopicPublisher, TopicSubscriber};
 use bus::topics::StatusSample;
 use bus::{CommandSample, ReferenceSample, SensorSample, StateSample, TruthSample};
+use replay::TickEvents;
 use role::{
     pause_off_critical_path, print_stats, stop_requested, RoleArgs, RoleSetup, RoleStats,
     HOST_STALL_THRESHOLD_NS,
@@ -190,6 +191,8 @@ struct LoggerLoop<'a> {
     recorder: Recorder,
     /// `misses.csv`.
     miss_log: MissFile,
+    /// `timing.csv`, what a replay needs ([`crate::timing_events`]).
+    timing: crate::timing_events::TimingFile,
     figures: LoopFigures,
     assembler: Assembler,
     counts: RunCounts,
@@ -226,6 +229,7 @@ impl<'a> LoggerLoop<'a> {
         let lengths = restored.as_ref().map(LoggerState::file_lengths);
         let timeseries = open_timeseries(args, s, lengths.map(|(ts, _)| ts))?;
         let miss_log = open_miss_log(&args.out, lengths.map(|(_, misses)| misses))?;
+        let timing = crate::timing_events::open(&args.out, restored.is_some())?;
         let mut recorder = TickRecorder::new(s, timeseries);
         recorder.recording = args.record;
         let end = s.ticks();
@@ -233,6 +237,7 @@ impl<'a> LoggerLoop<'a> {
             out: &args.out,
             recorder,
             miss_log,
+            timing,
             figures: LoopFigures::new(PlanWindows::new(&s.faults)),
             assembler: Assembler::new(0, end),
             counts: RunCounts::default(),
@@ -338,11 +343,29 @@ impl<'a> LoggerLoop<'a> {
         while let Some(tick) = self.assembler.pop(give_up_rest) {
             self.figures.record(&tick);
             log_misses(&mut self.figures, &mut self.miss_log)?;
+            self.record_timing(&tick)?;
             if let Some(error) = self.record(&tick)? {
                 position_error = error;
             }
         }
         Ok(position_error)
+    }
+
+    /// Tick k's timing events into `timing.csv`, and the miss of tick k−1 its truth flags.
+    #[inline]
+    fn record_timing(&mut self, tick: &AssembledTick) -> Result<(), String> {
+        let in_gap = tick.k < self.assembler.gap_until && tick.complete().is_none();
+        let events = crate::timing_events::events_of(tick, in_gap);
+        let held = tick
+            .truth
+            .as_ref()
+            .and_then(crate::timing_events::held_before);
+        let err = |e: std::io::Error| format!("{}: {e}", replay::recording::TIMING_FILE);
+        self.timing.record(tick.k, events).map_err(err)?;
+        if let Some(k) = held {
+            self.timing.record(k, TickEvents::HELD).map_err(err)?;
+        }
+        Ok(())
     }
 
     /// Records a complete tick into the metrics and the time series (returning its position
@@ -411,12 +434,14 @@ impl<'a> LoggerLoop<'a> {
             ports,
             mut recorder,
             mut miss_log,
+            timing,
             mut figures,
             assembler,
             counts,
             ..
         } = self;
         let io = io_error(out);
+        crate::timing_events::finish(timing, &assembler).map_err(io)?;
         if let Some(ts) = recorder.timeseries.take() {
             ts.finish().map_err(io)?;
         }

@@ -119,6 +119,10 @@ pub struct Report {
     /// peers by pid and uid in `events.log`). iceoryx2 leaves this to file permissions.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub refused_peers: Option<u64>,
+    /// `quadloop run --replay-timing` only: the replay against its recording
+    /// (docs/replay.md, "Drift").
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub replay: Option<replay::compare::ReplayReport>,
     /// Runs only: CPU, steal time and other figures of the processes.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub processes: Option<ProcessFigures>,
@@ -242,6 +246,10 @@ pub struct Settings {
     /// (a launch file's `controller.command`, its words joined by spaces).
     #[serde(default = "built_in")]
     pub controller: String,
+    /// The launch file the run named (`--launch`), as an absolute path: a replay of the run
+    /// takes it from here.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub launch_file: Option<String>,
 }
 
 fn paper() -> String {
@@ -574,6 +582,7 @@ mod tests {
             lost_samples: None,
             logger_gap_ticks: None,
             metrics_ticks_left_out: None,
+            replay: None,
             recording: None,
             tick_accounting: None,
             refused_peers: None,

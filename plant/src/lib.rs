@@ -27,6 +27,7 @@ pub mod divergence;
 pub mod failsafe;
 pub mod faults;
 pub mod process;
+pub mod replay_pacing;
 pub mod rigid_body;
 
 use bus::topics::{TRUTH_FLAG_FAILSAFE, TRUTH_FLAG_ON_GROUND, TRUTH_FLAG_REJECTED};

@@ -10,6 +10,7 @@
 //! timeout, and keeps within half the logger's buffer of the logger's progress.
 
 use crate::failsafe::{Mode, Rejection};
+use crate::replay_pacing::{ReplayPacing, REPLAY_BUFFER};
 use crate::{Plant, StepOutcome};
 use bus::clock::{monotonic_ns, ClockMode, TickClock, DT_NS};
 use bus::names::roles;
@@ -19,6 +20,7 @@ use bus::topics::{StatusSample, TRUTH_FLAG_MISS, TRUTH_FLAG_OVERRUN};
 use bus::{CommandSample, SensorSample, StateSample, TruthSample};
 use reference::start_pose;
 use reference::ReferenceGenerator;
+use replay::TickEvents;
 use role::{linger, print_stats, read_stdin_line, stop_requested, RoleArgs, RoleSetup, RoleStats};
 
 /// [ns] The plant stops waiting for command_k this long before tick k+1 is due, to
@@ -53,10 +55,26 @@ pub fn run(args: &RoleArgs) -> Result<(), String> {
     let plant = Plant::new(s, start_pose(s, &ReferenceGenerator::new(&s.reference)));
     let bus = Bus::open_with(setup.names.clone(), roles::PLANT, setup.transport)
         .map_err(|e| e.to_string())?;
-    let ports = PlantPorts::open(&bus, &setup, args.command_faults_on_receipt)?;
+    let replay = args
+        .replay_timing
+        .as_deref()
+        .map(replay::TimingScript::load)
+        .transpose()?
+        .map(ReplayPacing::new);
+    let ports = PlantPorts::open(
+        &bus,
+        &setup,
+        args.command_faults_on_receipt,
+        replay.is_some(),
+    )?;
     let clock = args.ready_then_t0()?;
     let (cpu0, wall0) = (bus::rt::cpu_time_s(), monotonic_ns());
     let mut plant_loop = PlantLoop::new(args, &setup, plant, ports, clock);
+    plant_loop.replay = replay;
+    if plant_loop.replay.is_some() {
+        // the recording's timing has the process faults' effects: none is hit again
+        plant_loop.pauses = Vec::new().into_iter().peekable();
+    }
     plant_loop.run()?;
     plant_loop.print_stats(&setup, cpu0, wall0);
     if let Some(reason) = &plant_loop.diverged {
@@ -90,7 +108,12 @@ struct PlantPorts {
 impl PlantPorts {
     /// Opens the ports, with the plan's sample faults on `sensor` and `truth` (and on
     /// `command` as received, for an external controller).
-    fn open(bus: &Bus, setup: &RoleSetup, command_faults_on_receipt: bool) -> Result<Self, String> {
+    fn open(
+        bus: &Bus,
+        setup: &RoleSetup,
+        command_faults_on_receipt: bool,
+        replaying: bool,
+    ) -> Result<Self, String> {
         let s = &setup.scenario;
         let sensor_pub = bus
             .publisher::<SensorSample>()
@@ -102,7 +125,10 @@ impl PlantPorts {
             .with_faults(&s.faults, s.seed);
         let state_pub = bus.publisher::<StateSample>().map_err(|e| e.to_string())?;
         let mut command_sub = bus
-            .subscriber::<CommandSample>(16, setup.wait.wakes())
+            .subscriber::<CommandSample>(
+                if replaying { REPLAY_BUFFER } else { 16 },
+                setup.wait.wakes(),
+            )
             .map_err(|e| e.to_string())?;
         if command_faults_on_receipt {
             command_sub = command_sub.with_faults_on_receipt(&s.faults, s.seed);
@@ -185,6 +211,8 @@ struct PlantLoop {
     diverged: Option<String>,
     /// The ticks to pause before ([`lockstep_pauses`]), the next first.
     pauses: std::iter::Peekable<std::vec::IntoIter<u64>>,
+    /// A lockstep replay's timing ([`crate::replay_pacing`]).
+    replay: Option<ReplayPacing>,
     ports: PlantPorts,
 }
 
@@ -223,6 +251,7 @@ impl PlantLoop {
             pauses: lockstep_pauses(s, realtime, args.t0_stdin)
                 .into_iter()
                 .peekable(),
+            replay: None,
             ports,
         }
     }
@@ -249,6 +278,16 @@ impl PlantLoop {
                 bus::tick_time(k)
             ));
             return Ok(false);
+        }
+        let recorded = self.replay.as_ref().map(|r| r.events(k));
+        if recorded.is_some_and(|e| e.has(TickEvents::OVERRUN)) && k < self.end {
+            // the real-time plant integrated this tick late, without a sensor sample
+            self.throttle_to_logger(k);
+            self.integrate_overrun()?;
+            return Ok(true);
+        }
+        if recorded.is_some() {
+            self.keep_within_lead(k);
         }
         // sample k is the state at t_k, known since step k-1 ended: computed before the
         // deadline, so that the tick's critical path is a stamp and a send
@@ -277,8 +316,10 @@ impl PlantLoop {
             self.ports.truth_pub.send(truth).map_err(send_err)?;
             return Ok(false); // truth_N closes the run: the state after the last tick
         }
-        let command = self.exchange(k, tick_start, deadline)?;
-        self.step(command);
+        let held = recorded.is_some_and(|e| e.has(TickEvents::HELD));
+        let command = self.exchange(k, tick_start, deadline, !held)?;
+        // a replay flies a recorded miss on the held command, whatever came
+        self.step(command.filter(|_| !held));
         if self.realtime {
             self.catch_up()?;
         }
@@ -359,6 +400,7 @@ impl PlantLoop {
         k: u64,
         tick_start: u64,
         deadline: u64,
+        wait: bool,
     ) -> Result<Option<(CommandSample, u64)>, String> {
         let ports = &self.ports;
         // the critical path: sensor out (the controller's wake-up deferred while it is
@@ -383,16 +425,22 @@ impl PlantLoop {
         }
         let give_up = if self.realtime {
             self.clock.deadline(k + 1).saturating_sub(COMMAND_GUARD_NS)
-        } else {
+        } else if wait {
             monotonic_ns() + self.command_timeout_us * 1000
+        } else {
+            monotonic_ns()
         };
         let (out_of_sequence, late_answers) = (&mut self.out_of_sequence, &mut self.late_answers);
+        let replay = &mut self.replay;
         let command = ports.command_sub.wait_then(
             self.wait,
             Some(monotonic_ns()),
             give_up,
             |sub| {
                 while let Ok(Some(c)) = sub.try_recv() {
+                    if let Some(r) = replay.as_mut() {
+                        r.heard(c.seq);
+                    }
                     if c.seq == k {
                         return Some((c, monotonic_ns()));
                     }
@@ -453,23 +501,52 @@ impl PlantLoop {
             && monotonic_ns() > self.clock.deadline(self.plant.tick()) + DT_NS
             && !stop_requested()
         {
-            let j = self.plant.tick();
-            let truth = &mut self.truth;
-            self.plant.truth(truth);
-            truth.flags |= TRUTH_FLAG_OVERRUN | self.flags;
-            truth.tick_start_ns = monotonic_ns();
-            truth.tick_deadline_ns = self.clock.deadline(j);
-            truth.sensor_stamp_ns = 0;
-            truth.stamp_ns = truth.tick_start_ns;
-            self.ports
-                .truth_pub
-                .send_silently(truth)
-                .map_err(send_err)?;
-            self.counters.count(&self.plant.step(None));
-            self.overruns += 1;
-            self.flags = 0;
+            self.integrate_overrun()?;
         }
         Ok(())
+    }
+
+    /// One tick integrated on the held command without a sensor sample, its truth flagged
+    /// as an overrun (real time behind the clock, or a replay of such a tick).
+    #[inline]
+    fn integrate_overrun(&mut self) -> Result<(), String> {
+        let j = self.plant.tick();
+        let truth = &mut self.truth;
+        self.plant.truth(truth);
+        truth.flags |= TRUTH_FLAG_OVERRUN | self.flags;
+        truth.tick_start_ns = monotonic_ns();
+        truth.tick_deadline_ns = if self.realtime {
+            self.clock.deadline(j)
+        } else {
+            0
+        };
+        truth.sensor_stamp_ns = 0;
+        truth.stamp_ns = truth.tick_start_ns;
+        self.ports
+            .truth_pub
+            .send_silently(truth)
+            .map_err(send_err)?;
+        self.counters.count(&self.plant.step(None));
+        self.overruns += 1;
+        self.flags = 0;
+        Ok(())
+    }
+
+    /// A replay: before sensor_k goes out, waits (a lockstep wait, bounded) until the
+    /// commands heard reach the newest the controller answered [`crate::replay_pacing::LEAD`]
+    /// ticks ago, so that it never falls so far behind that its queues overflow.
+    #[inline]
+    fn keep_within_lead(&mut self, k: u64) {
+        let give_up = monotonic_ns() + self.command_timeout_us * 1000;
+        let Some(replay) = self.replay.as_mut() else {
+            return;
+        };
+        while replay.still_owed(k).is_some() && monotonic_ns() < give_up && !stop_requested() {
+            match self.ports.command_sub.try_recv() {
+                Ok(Some(c)) => replay.heard(c.seq),
+                _ => std::hint::spin_loop(),
+            }
+        }
     }
 
     /// Prints the stats line: misses, overruns, throttle waits, ticks, the commands'

@@ -208,6 +208,10 @@ pub struct RoleArgs {
     /// one, obeys.
     #[arg(long, env = "QUADLOOP_COMMAND_FAULTS_ON_RECEIPT")]
     pub command_faults_on_receipt: bool,
+    /// Lockstep replay of a recorded run: the recording's `timing.csv`, whose events the
+    /// plant and the built-in controller follow (docs/replay.md).
+    #[arg(long, value_name = "timing.csv")]
+    pub replay_timing: Option<PathBuf>,
 }
 
 /// [ns] The hybrid margin a process under `obtained` waits with: `--margin-us` if given,

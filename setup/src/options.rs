@@ -38,6 +38,9 @@ pub struct RunOptions {
     pub recording: Recording,
     /// `--launch`: which process plays each role, and their settings.
     pub launch: Option<LaunchFile>,
+    /// `--replay-timing`: the recorded run directory this lockstep run replays; the plant
+    /// and the built-in controller follow its `timing.csv` (docs/replay.md).
+    pub replay_of: Option<std::path::PathBuf>,
 }
 
 impl RunOptions {

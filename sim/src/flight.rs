@@ -170,6 +170,7 @@ fn build_report<W: std::io::Write>(
         host_stall_ticks: None,
         plan_stall_ticks: None,
         metrics_ticks_left_out: None,
+        replay: None,
         miss_causes: None,
         overruns: None,
         lost_samples: None,

@@ -478,6 +478,7 @@ fn check_clock(
             .transport(),
         recording: Default::default(),
         launch: launch.cloned(),
+        replay_of: None,
     };
     options
         .check(scenario)

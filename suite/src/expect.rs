@@ -402,6 +402,7 @@ pub fn contract() -> &'static Value {
             kernel: String::new(),
             rt_warnings: Vec::new(),
             controller: String::new(),
+            launch_file: None,
         });
         report.latency = Some(Default::default());
         report.deadline_misses = Some(0);

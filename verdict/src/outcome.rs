@@ -28,6 +28,9 @@ pub enum Outcome {
     Crashed,
     /// The vehicle left the safety box around its reference ([`crate::crash`]).
     LeftSafetyBox,
+    /// `quadloop run --replay-timing`: the replay differed from its recording
+    /// (`report.json`'s `replay.drift`; `vehicle_outcome` says what the replayed vehicle did).
+    ReplayDrifted,
 }
 
 impl Outcome {
@@ -42,6 +45,7 @@ impl Outcome {
             Outcome::RestartLimit => "restart_limit",
             Outcome::Crashed => "crashed",
             Outcome::LeftSafetyBox => "left_safety_box",
+            Outcome::ReplayDrifted => "replay_drifted",
         }
     }
 
@@ -57,6 +61,7 @@ impl Outcome {
             Outcome::RestartLimit => "a process kept ending and its restarts gave up",
             Outcome::Crashed => "the vehicle crashed",
             Outcome::LeftSafetyBox => "the vehicle left its safety box",
+            Outcome::ReplayDrifted => "the replay differed from its recording",
         }
     }
 }

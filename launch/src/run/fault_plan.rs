@@ -45,6 +45,11 @@ impl FaultPlan {
         FaultPlan { faults }
     }
 
+    /// No process fault at all (a replay, whose timing holds what they did).
+    pub(super) fn none() -> Self {
+        FaultPlan { faults: Vec::new() }
+    }
+
     /// Applies what is due at CLOCK_MONOTONIC `now` [ns], the loop being at `tick_now`: the
     /// faults whose tick has come hit their process, the stalls whose time is over end
     /// with SIGCONT. `processes` is the run's table, in [`setup::ROLES`] order.

@@ -13,6 +13,7 @@
 
 mod fault_plan;
 mod intruders;
+mod replay_check;
 mod report;
 mod start;
 mod supervisor;
@@ -330,6 +331,10 @@ pub fn run(
         failure,
     } = start::start(opts, &dir, &names, &mut events)?;
     let mut plan = FaultPlan::new(scenario);
+    if opts.replay_of.is_some() {
+        // the recording's timing holds what the process faults did: none is hit again
+        plan = FaultPlan::none();
+    }
     let mut watch = Watch::new(scenario, opts, t0, live_status, preflight);
     let mut ending = Ending {
         failure,

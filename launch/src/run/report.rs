@@ -116,8 +116,13 @@ pub(super) fn compose(
         recording: Some(opts.recording.to_string()),
         tick_accounting: Some(m.map(|m| m.tick_accounting).unwrap_or_default()),
         refused_peers: Some(refused_peers),
+        replay: None,
         processes: Some(process_figures(sup, &stats, m)),
     };
+    let mut report = report;
+    if let Some(recording) = &opts.replay_of {
+        super::replay_check::judge(recording, dir, &mut report, events);
+    }
     if opts.report_only {
         dir.complete_report_only(&report)
     } else {
@@ -302,6 +307,12 @@ fn settings(
         controller: opts
             .external_controller()
             .map_or_else(|| "built-in".to_string(), |x| x.argv.join(" ")),
+        launch_file: opts.launch.as_ref().map(|l| {
+            std::fs::canonicalize(&l.path)
+                .unwrap_or_else(|_| l.path.clone())
+                .display()
+                .to_string()
+        }),
     }
 }
 

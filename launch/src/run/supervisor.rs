@@ -275,6 +275,12 @@ impl Spawner<'_> {
         if opts.external_controller().is_some() && (role == "plant" || role == "logger") {
             cmd.arg("--command-faults-on-receipt");
         }
+        if let Some(recording) = opts.replay_of.as_ref() {
+            if role == "plant" || role == "controller" {
+                cmd.arg("--replay-timing")
+                    .arg(recording.join(replay::recording::TIMING_FILE));
+            }
+        }
         if role == "logger" {
             cmd.arg("--out").arg(&self.run_dir);
             cmd.arg("--record").arg(opts.recording.to_string());

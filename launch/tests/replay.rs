@@ -1,0 +1,232 @@
+//! A real-time run's timing replayed in lockstep (issue 29, docs/replay.md): a run with
+//! misses and overruns made on purpose (a stalled controller, a stalled plant) re-flies
+//! bit-identically, joined on `t` column by column; a recording tampered with in one field
+//! is refused or reported as drifting; a flag that would change the flight is refused.
+
+mod common;
+
+use common::*;
+use std::collections::BTreeMap;
+use std::path::Path;
+
+/// A 50 ms controller stall (misses, skipped samples, coasting) and a 30 ms plant stall
+/// (overruns integrated on the held command).
+const STALLS: &str = r#"
+[[faults]]
+kind = "stall"
+process = "controller"
+at = 1.0
+duration = 0.05
+
+[[faults]]
+kind = "stall"
+process = "plant"
+at = 2.0
+duration = 0.03
+"#;
+
+/// `timeseries.csv` as rows keyed by `t`, each a map of column to text.
+fn rows(dir: &Path) -> BTreeMap<String, BTreeMap<String, String>> {
+    let mut reader = csv::Reader::from_path(dir.join("timeseries.csv")).unwrap();
+    let header: Vec<String> = reader.headers().unwrap().iter().map(String::from).collect();
+    reader
+        .records()
+        .map(|r| {
+            let r = r.unwrap();
+            let row: BTreeMap<String, String> = header
+                .iter()
+                .cloned()
+                .zip(r.iter().map(String::from))
+                .collect();
+            (row["t"].clone(), row)
+        })
+        .collect()
+}
+
+/// Flies exp1 for 4 s in real time with the stalls into `dir/rt`.
+fn recorded_run(dir: &TempDir) -> std::path::PathBuf {
+    let scenario = exp1_with(dir, STALLS);
+    let run = dir.join("rt");
+    let o = quadloop(&[
+        "run",
+        scenario.to_str().unwrap(),
+        "--duration",
+        "4",
+        "--no-plots",
+        "--out",
+        run.to_str().unwrap(),
+    ]);
+    assert!(run.join("report.json").is_file(), "{}", text(&o.stderr));
+    run
+}
+
+fn replay(recording: &Path, out: &Path) -> std::process::Output {
+    quadloop(&[
+        "run",
+        "--replay-timing",
+        recording.to_str().unwrap(),
+        "--no-plots",
+        "--out",
+        out.to_str().unwrap(),
+    ])
+}
+
+#[test]
+fn a_real_time_run_with_misses_and_overruns_replays_bit_identically() {
+    let _serial = serial();
+    let dir = TempDir::new("replay-identical");
+    let run = recorded_run(&dir);
+    let recorded = report(&run);
+    let (misses, overruns) = (
+        recorded["deadline_misses"].as_u64().unwrap(),
+        recorded["overruns"].as_u64().unwrap(),
+    );
+    println!(
+        "recorded: {} misses, {overruns} overruns: {}",
+        misses, recorded["outcome"]
+    );
+    assert!(
+        misses >= 20,
+        "a 50 ms controller stall makes misses: {misses}"
+    );
+    assert!(
+        overruns >= 10,
+        "a 30 ms plant stall makes overruns: {overruns}"
+    );
+    let timing = std::fs::read_to_string(run.join("timing.csv")).unwrap();
+    assert!(
+        timing.lines().count() < 1000,
+        "timing.csv holds the events only"
+    );
+
+    let out = dir.join("replay");
+    let o = replay(&run, &out);
+    let replayed = report(&out);
+    assert_eq!(
+        replayed["replay"]["identical"],
+        true,
+        "{}\n{}",
+        replayed["replay"],
+        text(&o.stderr)
+    );
+    assert_eq!(
+        o.status.code(),
+        recorded_exit(&recorded),
+        "{}",
+        text(&o.stderr)
+    );
+    assert_eq!(replayed["clock"], "lockstep");
+
+    // column by column, joined on t, independently of the product's own comparison
+    let (a, b) = (rows(&run), rows(&out));
+    assert_eq!(
+        a.len() as u64,
+        recorded["tick_accounting"]["recorded"].as_u64().unwrap()
+    );
+    assert_eq!(a.keys().collect::<Vec<_>>(), b.keys().collect::<Vec<_>>());
+    for (t, row) in &a {
+        for (column, value) in row {
+            assert_eq!(&b[t][column], value, "t = {t}: {column}");
+        }
+    }
+    assert_eq!(recorded["tick_accounting"], replayed["tick_accounting"]);
+    assert_eq!(metric_bits(&recorded), metric_bits(&replayed));
+    assert_eq!(recorded["deadline_misses"], replayed["deadline_misses"]);
+    assert_eq!(recorded["overruns"], replayed["overruns"]);
+}
+
+/// The exit code a run of that outcome has.
+fn recorded_exit(r: &serde_json::Value) -> Option<i32> {
+    Some(if r["outcome"] == "completed" { 0 } else { 1 })
+}
+
+#[test]
+fn a_recording_tampered_with_is_refused_or_drifts_loudly() {
+    let _serial = serial();
+    let dir = TempDir::new("replay-tampered");
+    let run = recorded_run(&dir);
+    let copy = |name: &str| {
+        let to = dir.join(name);
+        std::fs::create_dir_all(&to).unwrap();
+        for f in [
+            "report.json",
+            "scenario.toml",
+            "timing.csv",
+            "timeseries.csv",
+        ] {
+            std::fs::copy(run.join(f), to.join(f)).unwrap();
+        }
+        to
+    };
+
+    // one `skipped` row moved to the tick after: the counts still agree, the flight not
+    let moved = copy("moved");
+    let timing = std::fs::read_to_string(moved.join("timing.csv")).unwrap();
+    let row = timing
+        .lines()
+        .find(|l| l.ends_with(",skipped"))
+        .expect("the stall skipped samples")
+        .to_string();
+    let k: u64 = row.split(',').next().unwrap().parse().unwrap();
+    let tampered = timing.replacen(&format!("{row}\n"), &format!("{},skipped\n", k + 400), 1);
+    std::fs::write(moved.join("timing.csv"), tampered).unwrap();
+    let out = dir.join("replay-moved");
+    let o = replay(&moved, &out);
+    let r = report(&out);
+    println!("moved {row}: {}", r["outcome_reason"]);
+    assert_eq!(o.status.code(), Some(1), "{}", text(&o.stderr));
+    assert_eq!(r["outcome"], "replay_drifted");
+    let drift = &r["replay"]["drift"];
+    assert!(drift["tick"].as_u64().unwrap() <= k + 400, "{drift}");
+    assert!(text(&o.stderr).contains("the replay drifted from its recording at tick"));
+
+    // a count that disagrees, another version, a missing part: refused, one line, exit 2
+    let held = copy("held-count");
+    let timing = std::fs::read_to_string(held.join("timing.csv")).unwrap();
+    let first_held = timing
+        .lines()
+        .find(|l| l.ends_with(",held"))
+        .unwrap()
+        .to_string();
+    std::fs::write(
+        held.join("timing.csv"),
+        timing.replacen(&format!("{first_held}\n"), "", 1),
+    )
+    .unwrap();
+    let version = copy("version");
+    let mut r = report(&version);
+    r["quadloop_version"] = "0.0.1".into();
+    std::fs::write(version.join("report.json"), r.to_string()).unwrap();
+    let missing = copy("missing");
+    std::fs::remove_file(missing.join("timing.csv")).unwrap();
+    for (dir_name, expected) in [
+        (&held, "the run directory's parts disagree"),
+        (&version, "quadloop_version: \"0.0.1\""),
+        (&missing, "timing.csv: missing"),
+    ] {
+        let o = replay(dir_name, &dir.join("never"));
+        let err = text(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{err}");
+        assert!(err.contains(expected), "{err}");
+        assert_eq!(err.trim().lines().count(), 1, "{err}");
+    }
+    assert!(
+        !dir.join("never").exists(),
+        "a refused replay writes nothing"
+    );
+
+    // what decides the flight comes from the recording
+    let o = quadloop(&[
+        "run",
+        "--replay-timing",
+        run.to_str().unwrap(),
+        "--duration",
+        "3",
+    ]);
+    assert_eq!(o.status.code(), Some(2), "{}", text(&o.stderr));
+    assert!(
+        text(&o.stderr).contains("--duration"),
+        "{}",
+        text(&o.stderr)
+    );
+}
