@@ -133,6 +133,82 @@ fn a_real_time_run_with_misses_and_overruns_replays_bit_identically() {
     assert_eq!(metric_bits(&recorded), metric_bits(&replayed));
     assert_eq!(recorded["deadline_misses"], replayed["deadline_misses"]);
     assert_eq!(recorded["overruns"], replayed["overruns"]);
+
+    // a replay is a suite case: the recording becomes a regression test
+    replay_as_a_suite_case(&dir, &run, &recorded);
+}
+
+/// A suite of two replay cases of `run`: one that expects what the recording did, and passes;
+/// one that expects otherwise, and fails; and a case that sets a key the recording decides,
+/// refused.
+fn replay_as_a_suite_case(dir: &TempDir, run: &Path, recorded: &serde_json::Value) {
+    let misses = recorded["deadline_misses"].as_u64().unwrap();
+    let suite = dir.join("suite.toml");
+    let outcome = recorded["outcome"].as_str().unwrap();
+    std::fs::write(
+        &suite,
+        format!(
+            r#"[suite]
+name = "replays"
+
+[[case]]
+name = "as-recorded"
+replay = "rt"
+expect = [
+  {{ metric = "outcome", equals = "{outcome}" }},
+  {{ metric = "replay.identical", equals = true }},
+  {{ metric = "deadline_misses", equals = {misses} }},
+]
+
+[[case]]
+name = "fewer-misses"
+replay = "rt"
+expect = [{{ metric = "deadline_misses", max = {} }}]
+"#,
+            misses / 2
+        ),
+    )
+    .unwrap();
+    assert!(run.ends_with("rt"));
+    let out = dir.join("suite-out");
+    let o = quadloop(&[
+        "test",
+        suite.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    let results: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("results.json")).unwrap()).unwrap();
+    let status = |id: &str| {
+        results["cases"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .find(|c| c["id"] == id)
+            .map(|c| c["status"].clone())
+    };
+    assert_eq!(status("as-recorded"), Some("passed".into()), "{results}");
+    assert_eq!(status("fewer-misses"), Some("failed".into()), "{results}");
+    assert_eq!(o.status.code(), Some(1), "{}", text(&o.stderr));
+
+    let bad = dir.join("bad-suite.toml");
+    std::fs::write(
+        &bad,
+        "[suite]\nname = \"bad\"\n\n[[case]]\nname = \"longer\"\nreplay = \"rt\"\nduration = 9.0\n",
+    )
+    .unwrap();
+    let o = quadloop(&[
+        "test",
+        bad.to_str().unwrap(),
+        "--out",
+        dir.join("bad-out").to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(2), "{}", text(&o.stderr));
+    assert!(
+        text(&o.stderr).contains("duration: a replay takes it from its recording"),
+        "{}",
+        text(&o.stderr)
+    );
 }
 
 /// The exit code a run of that outcome has.

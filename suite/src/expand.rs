@@ -50,6 +50,8 @@ pub struct RunFlags {
     pub rt: Option<RtArg>,
     pub transport: Option<TransportArg>,
     pub launch: Option<PathBuf>,
+    /// `quadloop run --replay-timing`: the recorded run directory the case replays.
+    pub replay: Option<PathBuf>,
 }
 
 /// [s] The default wall-time limit of a case flown as processes: the start, then 10 s a
@@ -104,6 +106,14 @@ fn expand_entry(
     total: &mut usize,
 ) -> Result<Vec<Case>, String> {
     check_name(&entry.name, at)?;
+    if let Some(recording) = &entry.replay {
+        return crate::replay_case::expand(loaded, index, entry, recording, at).map(|c| vec![c]);
+    }
+    if entry.scenario.is_empty() {
+        return Err(format!(
+            "{at}.scenario: missing: give a scenario, or `replay` a recorded run"
+        ));
+    }
     let scenario_ref = resolve_scenario(&entry.scenario, &loaded.dir);
     let source =
         sim::scenarios::source(&scenario_ref).map_err(|e| format!("{at}.scenario: {e}"))?;
@@ -337,7 +347,7 @@ fn case_overrides(entry: &CaseEntry) -> Vec<(&'static str, toml::Value)> {
     set
 }
 
-fn run_flags(
+pub(crate) fn run_flags(
     entry: &CaseEntry,
     at: &str,
     clock: ClockName,
@@ -364,6 +374,7 @@ fn run_flags(
         rt: pick(&entry.rt, at, "rt")?,
         transport: pick(&entry.transport, at, "transport")?,
         launch: entry.launch.as_ref().map(|p| dir.join(p)),
+        replay: entry.replay.as_ref().map(|p| dir.join(p)),
     };
     if clock == ClockName::Sim {
         for (key, set) in [
@@ -392,7 +403,7 @@ pub fn case_id(name: &str, params: &[(String, String)]) -> String {
 }
 
 /// The id with what a directory name should not hold replaced by `_`.
-fn dir_name(id: &str) -> String {
+pub(crate) fn dir_name(id: &str) -> String {
     super::file_name_of(id, "._-+=,[]")
 }
 
@@ -485,7 +496,7 @@ fn check_clock(
         .map_err(|e| format!("{at}: {}", e.strip_prefix("command line: ").unwrap_or(&e)))
 }
 
-fn expectations(
+pub(crate) fn expectations(
     entry: &CaseEntry,
     at: &str,
     clock: ClockName,
@@ -516,7 +527,7 @@ fn expectations(
     Ok(list)
 }
 
-fn timeout(
+pub(crate) fn timeout(
     entry: &CaseEntry,
     at: &str,
     clock: ClockName,

@@ -277,6 +277,7 @@ const RUN_ONLY: &[&str] = &[
     "lost_samples",
     "logger_gap_ticks",
     "metrics_ticks_left_out",
+    "replay",
     "refused_peers",
     "processes",
 ];
@@ -409,6 +410,12 @@ pub fn contract() -> &'static Value {
         report.host_stall_ticks = Some(0);
         report.plan_stall_ticks = Some(0);
         report.metrics_ticks_left_out = Some(0);
+        report.replay = Some(replay::compare::ReplayReport {
+            recording: String::new(),
+            compared: Vec::new(),
+            identical: true,
+            drift: None,
+        });
         report.commands = Some(logger::commands::CommandCounts::default().judge(0.0));
         let mut host = host::HostFigures::default().judge(&host::THRESHOLDS);
         host.preflight = Some(host::preflight::PreflightSummary {

@@ -84,8 +84,13 @@ pub struct CaseEntry {
     /// One line for the summary.
     #[serde(default)]
     pub description: String,
-    /// A built-in scenario name or a path, relative to the suite file.
+    /// A built-in scenario name or a path, relative to the suite file; absent for a
+    /// replay, which flies its recording's.
+    #[serde(default)]
     pub scenario: String,
+    /// A recorded run directory, relative to the suite file, to fly again in lockstep with
+    /// its timing (`quadloop run --replay-timing`, docs/replay.md).
+    pub replay: Option<PathBuf>,
     /// [default: `lockstep` with a `launch` file, else `sim`].
     pub clock: Option<ClockName>,
     pub duration: Option<f64>,

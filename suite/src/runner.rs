@@ -307,14 +307,21 @@ fn spawn_and_wait(
         std::fs::File::create(log).map_err(|e| format!("harness: {}: {e}", log.display()))?;
     let errors = output.try_clone().map_err(|e| format!("harness: {e}"))?;
     let mut command = Command::new(exe);
-    command
-        .arg("run")
-        .arg(scenario)
-        .args(["--clock", case.clock.name(), "--report-only", "--record"])
-        .arg(record.to_string())
-        .arg("--out")
-        .arg(dir);
     let f = &case.flags;
+    match &f.replay {
+        // the recording decides the scenario, the clock and what is recorded
+        Some(recording) => command
+            .arg("run")
+            .arg("--replay-timing")
+            .arg(recording)
+            .arg("--report-only"),
+        None => command
+            .arg("run")
+            .arg(scenario)
+            .args(["--clock", case.clock.name(), "--report-only", "--record"])
+            .arg(record.to_string()),
+    };
+    command.arg("--out").arg(dir);
     if let Some(w) = f.wait {
         command.args(["--wait", role::wait_name(w)]);
     }
