@@ -306,3 +306,77 @@ fn a_recording_tampered_with_is_refused_or_drifts_loudly() {
         text(&o.stderr)
     );
 }
+
+/// A foreign controller, the Python PD example, replayed with the launch file its run
+/// named: the report says whether its commands came out the same, and where they first
+/// differed if not. The bench never finishes such a replay quietly with other numbers.
+#[test]
+fn a_foreign_controller_is_replayed_and_its_differences_are_named() {
+    let _serial = serial();
+    let venv = python_venv();
+    let dir = TempDir::new("replay-foreign");
+    let scenario = exp1_with(
+        &dir,
+        "[[faults]]\nkind = \"stall\"\nprocess = \"controller\"\nat = 1.0\nduration = 0.03\n",
+    );
+    let launch = repo_root().join("examples/python/pd.toml");
+    let run = dir.join("rt");
+    let o = run_with_venv(
+        &venv,
+        &[
+            "run",
+            scenario.to_str().unwrap(),
+            "--duration",
+            "3",
+            "--no-plots",
+            "--launch",
+            launch.to_str().unwrap(),
+            "--out",
+            run.to_str().unwrap(),
+        ],
+    );
+    let recorded = report(&run);
+    println!(
+        "recorded: {}, {} misses: {}",
+        recorded["outcome"],
+        recorded["deadline_misses"],
+        text(&o.stderr)
+    );
+    assert!(
+        recorded["settings"]["launch_file"]
+            .as_str()
+            .is_some_and(|p| p.ends_with("examples/python/pd.toml")),
+        "{}",
+        recorded["settings"]
+    );
+    let out = dir.join("replay");
+    let o = run_with_venv(
+        &venv,
+        &[
+            "run",
+            "--replay-timing",
+            run.to_str().unwrap(),
+            "--no-plots",
+            "--out",
+            out.to_str().unwrap(),
+        ],
+    );
+    let replayed = report(&out);
+    let finding = &replayed["replay"];
+    println!("replay: {}: {finding}", replayed["outcome"]);
+    assert_eq!(replayed["settings"]["controller"], recorded["settings"]["controller"]);
+    match finding["identical"].as_bool() {
+        Some(true) => {
+            assert_eq!(replayed["outcome"], recorded["outcome"]);
+            assert_eq!(metric_bits(&recorded), metric_bits(&replayed));
+        }
+        Some(false) => {
+            assert_eq!(o.status.code(), Some(1), "{}", text(&o.stderr));
+            assert_eq!(replayed["outcome"], "replay_drifted");
+            let column = finding["drift"]["column"].as_str().unwrap();
+            assert!(!column.is_empty(), "{finding}");
+            assert!(text(&o.stderr).contains(column), "{}", text(&o.stderr));
+        }
+        None => panic!("no replay finding: {replayed}"),
+    }
+}

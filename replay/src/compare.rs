@@ -47,6 +47,13 @@ impl Drift {
         } else {
             format!(" (and {})", self.other_columns.join(", "))
         };
+        if self.column == "row" {
+            // a tick complete in one and not in the other: a command that came in only one
+            return format!(
+                "the replay drifted from its recording {at}row: recorded {}, replayed {} (the tick's command came in one of them only)",
+                self.recorded, self.replayed
+            );
+        }
         format!(
             "the replay drifted from its recording {at}{}: recorded {}, replayed {}{others}",
             self.column, self.recorded, self.replayed
