@@ -27,7 +27,7 @@ How a command is made fit for a test, always the same way:
   several runs without `--out` gets one there, so nothing is written into the checkout but
   `target/py-venv`.
 - Time: a `run` in real time (no `--clock lockstep`) and a `bench transport` fly
-  `--duration 1` whatever they say; a `sim` or lockstep `run` without `--duration` flies 2 s;
+  `--duration 1` whatever they say (a `run --replay-timing` flies its recording's); a `sim` or lockstep `run` without `--duration` flies 2 s;
   `tune` gets `--particles 4 --iterations 2` instead of its swarm.
 - The Python venv: before the first command that names `target/py-venv`, `examples/python/`
   or `<my_controller.toml>`, `examples/python/venv.sh` makes `target/py-venv` from
@@ -39,7 +39,8 @@ What it skips, and says why:
 - a command that SKIP_RULES names (cargo's own builds, tests and benchmarks, and the
   benchmarks under `bench/`);
 - a command whose exit code says the host could not keep the loop's time: 3 from `run`,
-  `test` or `bench` (no verdict), 1 from `host check` (unfit). It counts as skipped, and says so.
+  `test` or `bench` (no verdict), 1 from `host check` (unfit). It counts as skipped, and says so,
+  and so does a later command that reads its run directory (a replay of it).
 
 It prints each command it runs (as run, with its page and line) and each it skips with why;
 at the end the first command that failed, with its file:line and the tail of its output, and
@@ -69,6 +70,7 @@ PAGES = [
     "docs/cli.md",
     "docs/controller-interface.md",
     "docs/test-suites.md",
+    "docs/replay.md",
 ]
 
 # Commands skipped by their start, with the reason printed.
@@ -109,7 +111,7 @@ PLACEHOLDERS = {
     "run-dir-b": "another such run directory",
 }
 # Flags whose value is a file or directory an earlier command may have written.
-PATH_FLAGS = {"--weights", "--launch", "--check"}
+PATH_FLAGS = {"--weights", "--launch", "--check", "--replay-timing"}
 # Subcommands that write a default directory under runs/ unless given --out.
 WRITERS = {"sim", "run", "tune", "test", "bench"}
 TAIL_LINES = 30
@@ -322,7 +324,10 @@ def prepare(cmd, quadloop, placeholders, outs, tmp, counter):
     # time
     clock = flag_value(args, "--clock")
     lockstep = clock is not None and args[clock] == "lockstep"
-    if sub == "run" and not lockstep:
+    replay = flag_value(args, "--replay-timing") is not None
+    if replay:
+        pass  # a replay flies its recording's duration, and refuses one of its own
+    elif sub == "run" and not lockstep:
         set_flag(args, "--duration", "1")
     elif sub == "bench":
         set_flag(args, "--duration", "1")
@@ -374,7 +379,7 @@ def main():
     started = time.monotonic()
     try:
         for page in PAGES:
-            outs, counter = {}, [0]
+            outs, counter, unfit_places = {}, [0], []
             for line, text in sh_blocks(page):
                 cmd = Command(page, line, text)
                 if opts.only and opts.only not in text:
@@ -398,6 +403,12 @@ def main():
                         break
                     continue
                 env, env_shown, argv = prepared
+                if any(a.startswith(p) for a in argv[1:] for p in unfit_places):
+                    # a replay of a run the host left without a verdict: none here either
+                    skipped += 1
+                    print(f"-- skip {cmd.where}: {text}\n   because: it reads a run that was "
+                          f"inconclusive on this host", flush=True)
+                    continue
                 shown = " ".join(env_shown + [shlex.quote(a) for a in argv])
                 print(f"== run {cmd.where}: {text}\n   as: {shown}", flush=True)
                 if opts.list:
@@ -421,6 +432,9 @@ def main():
                 elif host_said_unfit(argv, code):
                     # no verdict on the docs: the host could not keep the loop's time
                     skipped += 1
+                    out = flag_value(argv, "--out")
+                    if out is not None:
+                        unfit_places.append(argv[out])
                     last = output.rstrip().split("\n")[-1] if output.strip() else ""
                     print(f"-- inconclusive {cmd.where} (exit {code}: this host is unfit for "
                           f"real time, docs/design.md \"The host on trial\"): {last}", flush=True)

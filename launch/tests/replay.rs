@@ -144,7 +144,7 @@ fn a_real_time_run_with_misses_and_overruns_replays_bit_identically() {
 fn replay_as_a_suite_case(dir: &TempDir, run: &Path, recorded: &serde_json::Value) {
     let misses = recorded["deadline_misses"].as_u64().unwrap();
     let suite = dir.join("suite.toml");
-    let outcome = recorded["outcome"].as_str().unwrap();
+    let outcome = recorded["vehicle_outcome"].as_str().unwrap();
     std::fs::write(
         &suite,
         format!(
@@ -211,9 +211,13 @@ expect = [{{ metric = "deadline_misses", max = {} }}]
     );
 }
 
-/// The exit code a run of that outcome has.
+/// The exit code of a faithful replay of `r`: `run`'s for what the vehicle did.
 fn recorded_exit(r: &serde_json::Value) -> Option<i32> {
-    Some(if r["outcome"] == "completed" { 0 } else { 1 })
+    Some(if r["vehicle_outcome"] == "completed" {
+        0
+    } else {
+        1
+    })
 }
 
 #[test]
@@ -364,10 +368,13 @@ fn a_foreign_controller_is_replayed_and_its_differences_are_named() {
     let replayed = report(&out);
     let finding = &replayed["replay"];
     println!("replay: {}: {finding}", replayed["outcome"]);
-    assert_eq!(replayed["settings"]["controller"], recorded["settings"]["controller"]);
+    assert_eq!(
+        replayed["settings"]["controller"],
+        recorded["settings"]["controller"]
+    );
     match finding["identical"].as_bool() {
         Some(true) => {
-            assert_eq!(replayed["outcome"], recorded["outcome"]);
+            assert_eq!(replayed["outcome"], recorded["vehicle_outcome"]);
             assert_eq!(metric_bits(&recorded), metric_bits(&replayed));
         }
         Some(false) => {

@@ -9,7 +9,8 @@ use std::path::Path;
 
 /// The `report.json` keys a replay must reproduce exactly: what the vehicle and the loop
 /// did, not how long it took (latency, causes of misses and wall time are the host's).
-pub const REPORT_KEYS: [&str; 6] = [
+pub const REPORT_KEYS: [&str; 7] = [
+    "vehicle_outcome",
     "metrics",
     "tick_accounting",
     "deadline_misses",

@@ -57,7 +57,12 @@ pub(super) fn compose(
     let host_figures = m
         .filter(|_| watch.realtime)
         .map(|m| verdict::host_figures(m, wall_time_s, opts.external_controller().is_some()));
-    let mut verdict = verdict::judge(vehicle, host_figures, m);
+    let mut verdict = verdict::judge(vehicle.clone(), host_figures, m);
+    if opts.replay_of.is_some() {
+        // a replay's misses are its recording's, flown on purpose: its verdict is what the
+        // vehicle did, and whether that matched the recording (`replay_check`)
+        (verdict.outcome, verdict.reason) = vehicle;
+    }
     if let Some(host) = verdict.host.as_mut() {
         host.preflight = watch.preflight.clone();
         events.add(format!(
