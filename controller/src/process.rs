@@ -30,17 +30,8 @@ pub fn run(args: &RoleArgs) -> Result<(), String> {
     let mut controller = Controller::new(s, s.gains);
     let bus = Bus::open_with(setup.names.clone(), roles::CONTROLLER, setup.transport)
         .map_err(|e| e.to_string())?;
-    let replay = args
-        .replay_timing
-        .as_deref()
-        .map(TimingScript::load)
-        .transpose()?;
-    let ports = ControllerPorts::open(
-        &bus,
-        &setup,
-        args.command_faults_on_receipt,
-        replay.is_some(),
-    )?;
+    let replay = args.replay_script()?;
+    let ports = ControllerPorts::open(&bus, &setup, args)?;
     let clock = args.ready_then_t0()?;
     if args.restarted && args.t0_stdin {
         resume_from_checkpoint(&mut controller, &ports.command_pub)?;
@@ -91,13 +82,10 @@ struct ControllerPorts {
 impl ControllerPorts {
     /// Opens the ports, with the plan's faults on `command` unless they are applied where
     /// it is received (an external controller's run).
-    fn open(
-        bus: &Bus,
-        setup: &RoleSetup,
-        command_faults_on_receipt: bool,
-        replaying: bool,
-    ) -> Result<Self, String> {
+    fn open(bus: &Bus, setup: &RoleSetup, args: &RoleArgs) -> Result<Self, String> {
         let s = &setup.scenario;
+        let (command_faults_on_receipt, replaying) =
+            (args.command_faults_on_receipt, args.replay_timing.is_some());
         // a replay's plant may run ahead over the recording's misses (replay::LEAD)
         let sensor_buffer = if replaying { replay::REPLAY_BUFFER } else { 8 };
         let sensor_sub = bus

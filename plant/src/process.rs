@@ -55,18 +55,8 @@ pub fn run(args: &RoleArgs) -> Result<(), String> {
     let plant = Plant::new(s, start_pose(s, &ReferenceGenerator::new(&s.reference)));
     let bus = Bus::open_with(setup.names.clone(), roles::PLANT, setup.transport)
         .map_err(|e| e.to_string())?;
-    let replay = args
-        .replay_timing
-        .as_deref()
-        .map(replay::TimingScript::load)
-        .transpose()?
-        .map(ReplayPacing::new);
-    let ports = PlantPorts::open(
-        &bus,
-        &setup,
-        args.command_faults_on_receipt,
-        replay.is_some(),
-    )?;
+    let replay = args.replay_script()?.map(ReplayPacing::new);
+    let ports = PlantPorts::open(&bus, &setup, args)?;
     let clock = args.ready_then_t0()?;
     let (cpu0, wall0) = (bus::rt::cpu_time_s(), monotonic_ns());
     let mut plant_loop = PlantLoop::new(args, &setup, plant, ports, clock);
@@ -108,13 +98,10 @@ struct PlantPorts {
 impl PlantPorts {
     /// Opens the ports, with the plan's sample faults on `sensor` and `truth` (and on
     /// `command` as received, for an external controller).
-    fn open(
-        bus: &Bus,
-        setup: &RoleSetup,
-        command_faults_on_receipt: bool,
-        replaying: bool,
-    ) -> Result<Self, String> {
+    fn open(bus: &Bus, setup: &RoleSetup, args: &RoleArgs) -> Result<Self, String> {
         let s = &setup.scenario;
+        let (command_faults_on_receipt, replaying) =
+            (args.command_faults_on_receipt, args.replay_timing.is_some());
         let sensor_pub = bus
             .publisher::<SensorSample>()
             .map_err(|e| e.to_string())?

@@ -11,6 +11,7 @@ use super::draws::{matrix_axes, monte_carlo, product, sample_rows, Axis, Samples
 use super::expect::{self, Expectation};
 use super::file::{self, CaseEntry, ClockName, Loaded, Verdict};
 use super::keys::{check_key, set_key, Setting};
+use replay::recording::Recording;
 use role::{RtArg, TransportArg, WaitArg};
 use scenario::number::Short;
 use scenario::Scenario;
@@ -107,7 +108,7 @@ fn expand_entry(
 ) -> Result<Vec<Case>, String> {
     check_name(&entry.name, at)?;
     if let Some(recording) = &entry.replay {
-        return crate::replay_case::expand(loaded, index, entry, recording, at).map(|c| vec![c]);
+        return expand_replay(loaded, index, entry, recording, at).map(|c| vec![c]);
     }
     if entry.scenario.is_empty() {
         return Err(format!(
@@ -193,6 +194,72 @@ fn expand_entry(
         }
     }
     Ok(cases)
+}
+
+/// A case that replays a recorded run (`replay = "DIR"`, docs/test-suites.md, "Replays"):
+/// the run directory flown again in lockstep with its recorded timing (`quadloop run
+/// --replay-timing`, docs/replay.md), judged by the case's expectations, so that a
+/// divergence seen once on a noisy host becomes a regression test. What decides the flight
+/// comes from the recording: a key of the case that would change it is refused.
+///
+/// The one case of `entry`, which replays `recording` (relative to the suite file).
+fn expand_replay(
+    loaded: &Loaded,
+    index: usize,
+    entry: &CaseEntry,
+    recording: &Path,
+    at: &str,
+) -> Result<Case, String> {
+    refuse_flight_keys(entry, at)?;
+    let dir = loaded.dir.join(recording);
+    let rec = Recording::open(&dir, sim::VERSION).map_err(|e| format!("{at}.replay: {e}"))?;
+    let scenario = sim::scenarios::load(&rec.scenario.display().to_string())
+        .map_err(|e| format!("{at}.replay: {e}"))?;
+    let clock = ClockName::Lockstep;
+    let flags = run_flags(entry, at, clock, &loaded.dir)?;
+    Ok(Case {
+        dir_name: dir_name(&entry.name),
+        id: entry.name.clone(),
+        name: entry.name.clone(),
+        entry: index,
+        description: entry.description.clone(),
+        clock,
+        timeout_s: timeout(entry, at, clock, &scenario, None)?,
+        expectations: expectations(entry, at, clock, scenario.duration)?,
+        scenario,
+        flags,
+        tags: entry.tags.clone(),
+        expect_verdict: entry.expect_verdict,
+        params: Vec::new(),
+        drawn: Vec::new(),
+    })
+}
+
+/// The keys a replay takes from its recording, or cannot have.
+fn refuse_flight_keys(entry: &CaseEntry, at: &str) -> Result<(), String> {
+    let set = [
+        ("scenario", !entry.scenario.is_empty()),
+        ("duration", entry.duration.is_some()),
+        ("gains", entry.gains.is_some()),
+        ("fidelity", entry.fidelity.is_some()),
+        ("model", entry.model.is_some()),
+        ("seed", entry.seed.is_some()),
+        ("weights", entry.weights.is_some()),
+        ("launch", entry.launch.is_some()),
+        ("faults", !entry.faults.is_empty()),
+        ("matrix", !entry.matrix.is_empty()),
+        ("monte_carlo", entry.monte_carlo.is_some()),
+        (
+            "clock",
+            entry.clock.is_some_and(|c| c != ClockName::Lockstep),
+        ),
+    ];
+    match set.iter().find(|(_, is_set)| *is_set) {
+        Some((key, _)) => Err(format!(
+            "{at}.{key}: a replay takes it from its recording (`replay`): remove it"
+        )),
+        None => Ok(()),
+    }
 }
 
 /// Adds the entry's cases (its matrix times its samples) to `total`, refusing more than
@@ -347,7 +414,7 @@ fn case_overrides(entry: &CaseEntry) -> Vec<(&'static str, toml::Value)> {
     set
 }
 
-pub(crate) fn run_flags(
+fn run_flags(
     entry: &CaseEntry,
     at: &str,
     clock: ClockName,
@@ -403,7 +470,7 @@ pub fn case_id(name: &str, params: &[(String, String)]) -> String {
 }
 
 /// The id with what a directory name should not hold replaced by `_`.
-pub(crate) fn dir_name(id: &str) -> String {
+fn dir_name(id: &str) -> String {
     super::file_name_of(id, "._-+=,[]")
 }
 
@@ -496,7 +563,7 @@ fn check_clock(
         .map_err(|e| format!("{at}: {}", e.strip_prefix("command line: ").unwrap_or(&e)))
 }
 
-pub(crate) fn expectations(
+fn expectations(
     entry: &CaseEntry,
     at: &str,
     clock: ClockName,
@@ -527,7 +594,7 @@ pub(crate) fn expectations(
     Ok(list)
 }
 
-pub(crate) fn timeout(
+fn timeout(
     entry: &CaseEntry,
     at: &str,
     clock: ClockName,

@@ -19,7 +19,6 @@ pub mod expect;
 pub mod file;
 pub mod junit;
 pub mod keys;
-pub mod replay_case;
 pub mod results;
 pub mod runner;
 pub mod select;

@@ -54,29 +54,8 @@ pub(super) fn compose(
     let m = measurements.as_ref();
     let vehicle = outcome_of(ending, m, ticks_seen, scenario.ticks());
     let vehicle_outcome = vehicle.0;
-    let host_figures = m
-        .filter(|_| watch.realtime)
-        .map(|m| verdict::host_figures(m, wall_time_s, opts.external_controller().is_some()));
-    let mut verdict = verdict::judge(vehicle.clone(), host_figures, m);
-    if opts.replay_of.is_some() {
-        // a replay's misses are its recording's, flown on purpose: its verdict is what the
-        // vehicle did, and whether that matched the recording (`replay_check`)
-        (verdict.outcome, verdict.reason) = vehicle;
-    }
-    if let Some(host) = verdict.host.as_mut() {
-        host.preflight = watch.preflight.clone();
-        events.add(format!(
-            "host: {}: {}",
-            if host.fit { "fit" } else { "unfit" },
-            host.reason
-        ));
-        if !host.fit && verdict.outcome == Outcome::Completed {
-            eprintln!(
-                "quadloop: warning: the host could not keep the loop's time ({}): the run completed, but its timing figures are the host's",
-                host.reason
-            );
-        }
-    }
+    let host = (watch.realtime, watch.preflight.clone());
+    let verdict = judged(vehicle, m, host, opts, wall_time_s, events);
     let (outcome, reason) = (verdict.outcome, verdict.reason);
     events.add(format!("outcome: {}: {reason}", outcome.name()));
     let stats: Vec<Option<&RoleStats>> = sup.processes.iter().map(|p| p.stats.as_ref()).collect();
@@ -135,6 +114,42 @@ pub(super) fn compose(
     }
     .map_err(io_error(dir))?;
     Ok((report, dir.path().to_path_buf()))
+}
+
+/// The run's verdict on what the vehicle did (`vehicle`), with the host (of a real-time
+/// run, and its preflight) and the commands judged ([`verdict::judge`]); a replay's is the vehicle's alone, its misses being its
+/// recording's, flown on purpose (whether it matched is `replay_check`'s). The host's
+/// judgement goes to `events.log`, and a completed run on an unfit host says so.
+fn judged(
+    vehicle: (Outcome, String),
+    m: Option<&Measurements>,
+    (realtime, preflight): (bool, Option<host::preflight::PreflightSummary>),
+    opts: &RunOptions,
+    wall_time_s: f64,
+    events: &mut Events,
+) -> verdict::Verdict {
+    let host_figures = m
+        .filter(|_| realtime)
+        .map(|m| verdict::host_figures(m, wall_time_s, opts.external_controller().is_some()));
+    let mut verdict = verdict::judge(vehicle.clone(), host_figures, m);
+    if opts.replay_of.is_some() {
+        (verdict.outcome, verdict.reason) = vehicle;
+    }
+    if let Some(host) = verdict.host.as_mut() {
+        host.preflight = preflight;
+        events.add(format!(
+            "host: {}: {}",
+            if host.fit { "fit" } else { "unfit" },
+            host.reason
+        ));
+        if !host.fit && verdict.outcome == Outcome::Completed {
+            eprintln!(
+                "quadloop: warning: the host could not keep the loop's time ({}): the run completed, but its timing figures are the host's",
+                host.reason
+            );
+        }
+    }
+    verdict
 }
 
 /// The faults' entries, each marked `not_seen` where it acts on `sensor` and a process
