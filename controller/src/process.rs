@@ -30,7 +30,7 @@ pub fn run(args: &RoleArgs) -> Result<(), String> {
     let mut controller = Controller::new(s, s.gains);
     let bus = Bus::open_with(setup.names.clone(), roles::CONTROLLER, setup.transport)
         .map_err(|e| e.to_string())?;
-    let replay = args.replay_script()?;
+    let replay = replay::TimingScript::load_if(args.replay_timing.as_deref())?;
     let ports = ControllerPorts::open(&bus, &setup, args)?;
     let clock = args.ready_then_t0()?;
     if args.restarted && args.t0_stdin {

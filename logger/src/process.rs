@@ -28,7 +28,6 @@ use bus::names::roles;
 use bus::ports::{Bus, TopicPublisher, TopicSubscriber};
 use bus::topics::StatusSample;
 use bus::{CommandSample, ReferenceSample, SensorSample, StateSample, TruthSample};
-use replay::TickEvents;
 use role::{
     pause_off_critical_path, print_stats, stop_requested, RoleArgs, RoleSetup, RoleStats,
     HOST_STALL_THRESHOLD_NS,
@@ -343,29 +342,13 @@ impl<'a> LoggerLoop<'a> {
         while let Some(tick) = self.assembler.pop(give_up_rest) {
             self.figures.record(&tick);
             log_misses(&mut self.figures, &mut self.miss_log)?;
-            self.record_timing(&tick)?;
+            crate::timing_events::record(&mut self.timing, &tick, self.assembler.gap_until)
+                .map_err(|e| format!("{}: {e}", replay::recording::TIMING_FILE))?;
             if let Some(error) = self.record(&tick)? {
                 position_error = error;
             }
         }
         Ok(position_error)
-    }
-
-    /// Tick k's timing events into `timing.csv`, and the miss of tick k−1 its truth flags.
-    #[inline]
-    fn record_timing(&mut self, tick: &AssembledTick) -> Result<(), String> {
-        let in_gap = tick.k < self.assembler.gap_until && tick.complete().is_none();
-        let events = crate::timing_events::events_of(tick, in_gap);
-        let held = tick
-            .truth
-            .as_ref()
-            .and_then(crate::timing_events::held_before);
-        let err = |e: std::io::Error| format!("{}: {e}", replay::recording::TIMING_FILE);
-        self.timing.record(tick.k, events).map_err(err)?;
-        if let Some(k) = held {
-            self.timing.record(k, TickEvents::HELD).map_err(err)?;
-        }
-        Ok(())
     }
 
     /// Records a complete tick into the metrics and the time series (returning its position

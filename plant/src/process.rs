@@ -55,7 +55,8 @@ pub fn run(args: &RoleArgs) -> Result<(), String> {
     let plant = Plant::new(s, start_pose(s, &ReferenceGenerator::new(&s.reference)));
     let bus = Bus::open_with(setup.names.clone(), roles::PLANT, setup.transport)
         .map_err(|e| e.to_string())?;
-    let replay = args.replay_script()?.map(ReplayPacing::new);
+    let replay =
+        replay::TimingScript::load_if(args.replay_timing.as_deref())?.map(ReplayPacing::new);
     let ports = PlantPorts::open(&bus, &setup, args)?;
     let clock = args.ready_then_t0()?;
     let (cpu0, wall0) = (bus::rt::cpu_time_s(), monotonic_ns());

@@ -1,12 +1,13 @@
 //! A real-time run's timing, recorded so that the run can be flown again in lockstep with
-//! the same timing (docs/replay.md): the events of each tick ([`timing`]), what a run
-//! directory must hold to be replayed ([`recording`]), and the comparison of a replay with
-//! its recording ([`compare`]).
+//! the same timing (docs/replay.md): the events of each tick ([`timing`]) and how they are
+//! read from its samples ([`events`]), what a run directory must hold to be replayed
+//! ([`recording`]), and the comparison of a replay with its recording ([`compare`]).
 //!
 //! The logger writes the events, the launcher checks a recording and compares, the plant
 //! and the built-in controller follow the events in a replay.
 
 pub mod compare;
+pub mod events;
 pub mod recording;
 pub mod timing;
 

@@ -172,7 +172,13 @@ impl TimingScript {
         Ok(Self { events })
     }
 
-    /// An empty script of `ticks` ticks, and ticks set as events (tests, benches).
+    /// [`TimingScript::load`] of the path a replay's process was given (`--replay-timing`);
+    /// None outside a replay.
+    pub fn load_if(path: Option<&Path>) -> Result<Option<Self>, String> {
+        path.map(Self::load).transpose()
+    }
+
+    /// A script of the events of each tick, in order (tests).
     pub fn from_events(events: Vec<TickEvents>) -> Self {
         Self { events }
     }

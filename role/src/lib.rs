@@ -214,17 +214,6 @@ pub struct RoleArgs {
     pub replay_timing: Option<PathBuf>,
 }
 
-impl RoleArgs {
-    /// The recording's timing a replay's plant or controller follows (`--replay-timing`),
-    /// read before t0; None outside a replay.
-    pub fn replay_script(&self) -> Result<Option<replay::TimingScript>, String> {
-        self.replay_timing
-            .as_deref()
-            .map(replay::TimingScript::load)
-            .transpose()
-    }
-}
-
 /// [ns] The hybrid margin a process under `obtained` waits with: `--margin-us` if given,
 /// else the policy's default ([`WaitStrategy::default_margin_ns`]).
 pub fn resolve_margin_ns(margin_us: Option<u64>, obtained: RtPolicy) -> u64 {
